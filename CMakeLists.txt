@@ -1,0 +1,150 @@
+cmake_minimum_required(VERSION 3.18)
+project(stwp VERSION 0.1.0 LANGUAGES CXX)
+
+# ---------------------------------------------------------------------------
+# Build configuration
+# ---------------------------------------------------------------------------
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  # CGAL and Ceres are very slow without optimisation; default to an optimised build.
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(STWP_BUILD_TESTS "Build the test suite" ON)
+option(STWP_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(STWP_BUILD_EXPERIMENTS "Build the experiment binaries" ON)
+option(STWP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(STWP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+if(STWP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---------------------------------------------------------------------------
+# Dependencies (Debian 12 packages; see install.sh)
+# ---------------------------------------------------------------------------
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(glog CONFIG QUIET)
+find_package(Ceres REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PNG REQUIRED)
+if(STWP_BUILD_EXPERIMENTS OR STWP_BUILD_TESTS)
+  find_package(CLI11 REQUIRED)
+endif()
+if(STWP_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+include(GNUInstallDirs)
+
+# Directory holding the shared real-world data (maps, scenarios) used by some tests.
+# A user's clone usually has none; those tests skip with a message.
+set(STWP_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data directory")
+# Directory holding stwp's own built-in data (office map, trained weights).
+set(STWP_SOURCE_DATA_DIR "${CMAKE_SOURCE_DIR}")
+
+# stwp_add_library(<module> SOURCES ... DEPS ...): library stwp_<module>, alias stwp::<module>.
+function(stwp_add_library module)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(stwp_${module} ${ARG_SOURCES})
+  add_library(stwp::${module} ALIAS stwp_${module})
+  set_target_properties(stwp_${module} PROPERTIES EXPORT_NAME ${module} OUTPUT_NAME stwp_${module})
+  target_include_directories(stwp_${module} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_options(stwp_${module} PRIVATE ${STWP_WARNINGS})
+  target_link_libraries(stwp_${module} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  install(TARGETS stwp_${module} EXPORT stwpTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()
+
+# stwp_add_executable(<name> SOURCES ... DEPS ...): lands in build/bin/<name>.
+function(stwp_add_executable name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${STWP_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+endfunction()
+
+# stwp_add_benchmark(<name> SOURCES ... DEPS ...): a Google Benchmark binary in build/bin.
+function(stwp_add_benchmark name)
+  if(STWP_BUILD_BENCHMARKS)
+    cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+    stwp_add_executable(${name} SOURCES ${ARG_SOURCES} DEPS ${ARG_DEPS} benchmark::benchmark)
+    target_compile_definitions(${name} PRIVATE
+      STWP_SHARED_DATA_DIR="${STWP_SHARED_DATA_DIR}" STWP_SOURCE_DATA_DIR="${STWP_SOURCE_DATA_DIR}")
+  endif()
+endfunction()
+
+# stwp_add_test(<name> <source> [libs...]): one GoogleTest binary registered with ctest.
+# Tests see STWP_SHARED_DATA_DIR (may not exist) and STWP_SOURCE_DATA_DIR.
+function(stwp_add_test name source)
+  add_executable(${name} ${source})
+  target_compile_options(${name} PRIVATE ${STWP_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    STWP_SHARED_DATA_DIR="${STWP_SHARED_DATA_DIR}" STWP_SOURCE_DATA_DIR="${STWP_SOURCE_DATA_DIR}"
+    STWP_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endfunction()
+
+# ---------------------------------------------------------------------------
+# Modules, in pipeline order. A module links only core and modules upstream of it.
+# ---------------------------------------------------------------------------
+add_subdirectory(core)
+foreach(module global frontend backend local)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
+
+add_library(stwp_stwp INTERFACE)
+add_library(stwp::stwp ALIAS stwp_stwp)
+set_target_properties(stwp_stwp PROPERTIES EXPORT_NAME stwp)
+foreach(module core global frontend backend local)
+  if(TARGET stwp_${module})
+    target_link_libraries(stwp_stwp INTERFACE stwp_${module})
+  endif()
+endforeach()
+install(TARGETS stwp_stwp EXPORT stwpTargets)
+
+if(STWP_BUILD_EXPERIMENTS)
+  add_subdirectory(experiments)
+endif()
+if(STWP_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# ---------------------------------------------------------------------------
+# Installed CMake package: find_package(stwp) + target_link_libraries(... stwp::stwp)
+# ---------------------------------------------------------------------------
+include(CMakePackageConfigHelpers)
+set(STWP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/stwp)
+install(EXPORT stwpTargets NAMESPACE stwp:: DESTINATION ${STWP_CMAKE_DIR})
+configure_package_config_file(${CMAKE_CURRENT_SOURCE_DIR}/core/stwpConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/stwpConfig.cmake INSTALL_DESTINATION ${STWP_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/stwpConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/stwpConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/stwpConfigVersion.cmake
+  DESTINATION ${STWP_CMAKE_DIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/core/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/stwp/core/data)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/local/models)
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/local/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/stwp/local/models)
+endif()

@@ -1,0 +1,91 @@
+#pragma once
+// The interfaces between the layers: what a waypoint generator (SUB-WP, SH-WP, ST-WP) sees
+// and returns. The simulator drives these; every generator implements WaypointGenerator.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "stwp/core/robot.hpp"
+#include "stwp/core/static_map.hpp"
+#include "stwp/core/types.hpp"
+
+namespace stwp {
+
+/// A dynamic obstacle as the robot observes it (position, velocity, radius).
+struct ObservedObstacle {
+  int id = -1;
+  Vec2 position = Vec2::Zero();
+  Vec2 velocity = Vec2::Zero();
+  double radius = 0.3;
+};
+
+struct RobotState {
+  Vec2 position = Vec2::Zero();
+  double yaw = 0.0;
+  Vec2 velocity = Vec2::Zero();  ///< world frame
+  double omega = 0.0;
+};
+
+struct WaypointQuery {
+  double time = 0.0;  ///< simulated time [s]
+  RobotState robot;
+  std::vector<ObservedObstacle> obstacles;  ///< within sensing range only
+};
+
+/// What a generator returns each time it is asked.
+struct WaypointReport {
+  Vec2 subgoal = Vec2::Zero();
+  bool subgoal_is_goal = false;
+  bool subgoal_changed = false;   ///< differs from the previous call's subgoal
+  bool global_replanned = false;  ///< a global plan was (re)computed in this call
+  bool mid_replanned = false;     ///< the mid planner ran in this call (ST-WP)
+  bool ok = true;                 ///< false when planning failed and a fallback was used
+  std::string reason;             ///< why the subgoal changed / why a replan happened
+  double planning_time_s = 0.0;   ///< wall time spent in this call
+  double global_time_s = 0.0, frontend_time_s = 0.0, backend_time_s = 0.0;
+  std::vector<Vec2> planned_path;  ///< current mid-term (or global) plan, for pictures
+};
+
+class WaypointGenerator {
+ public:
+  virtual ~WaypointGenerator() = default;
+  virtual std::string name() const = 0;
+  /// Starts a new episode on `map` from start to goal (plans globally).
+  virtual void Reset(std::shared_ptr<const StaticMap> map, const Vec2& start, const Vec2& goal) = 0;
+  /// The current subgoal for the robot; called at the generator's own rate.
+  virtual WaypointReport Update(const WaypointQuery& query) = 0;
+  /// The global path of the current plan (for pictures and SH-WP/SUB-WP), may be empty.
+  virtual std::vector<Vec2> GlobalPath() const { return {}; }
+};
+
+/// What a local planner sees each control step. It is fed the subgoal, never the far goal.
+struct LocalObservation {
+  double time = 0.0;   ///< simulated time [s]
+  double dt = 0.1;     ///< control period [s]
+  RobotState robot;
+  RobotParams params;
+  Vec2 subgoal = Vec2::Zero();
+  bool subgoal_is_goal = false;
+  std::vector<ObservedObstacle> obstacles;  ///< within sensing range only
+  const StaticMap* map = nullptr;           ///< the known static map (may be null)
+};
+
+/// A velocity command: (v, omega) for a differential-drive robot; `velocity` (world frame)
+/// when RobotParams::holonomic. Planners fill both where they can.
+struct VelocityCommand {
+  double v = 0.0;
+  double omega = 0.0;
+  Vec2 velocity = Vec2::Zero();
+};
+
+class LocalPlanner {
+ public:
+  virtual ~LocalPlanner() = default;
+  virtual std::string name() const = 0;
+  /// Starts a new episode; planners with randomness derive it from `seed`.
+  virtual void Reset(std::uint64_t seed) { (void)seed; }
+  virtual VelocityCommand Act(const LocalObservation& observation) = 0;
+};
+
+}  // namespace stwp
