@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.18)
+project(stwp_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(stwp REQUIRED)
+add_executable(stwp_consumer main.cpp)
+target_link_libraries(stwp_consumer PRIVATE stwp::stwp)

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds stwp and runs the whole test suite twice: the Release build
+# and an AddressSanitizer + UndefinedBehaviorSanitizer build. Exits non-zero on any failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=${STWP_JOBS:-$(nproc)}
+./install.sh
+
+echo "== Release build and tests"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake --build build -j"$jobs"
+ctest --test-dir build --output-on-failure -j"$jobs" --timeout 900
+
+echo "== Sanitizer (ASan + UBSan) build and tests"
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DSTWP_SANITIZE=ON \
+  -DSTWP_BUILD_BENCHMARKS=OFF -DSTWP_BUILD_EXPERIMENTS=OFF > /dev/null
+cmake --build build-asan -j"$jobs"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --test-dir build-asan --output-on-failure -j"$jobs" --timeout 1800
