@@ -69,6 +69,7 @@ struct StageTimings {
   Summary backend;    ///< WaypointReport::backend_time_s
   Summary generator;  ///< WaypointReport::planning_time_s (whole generator call)
   Summary local;      ///< LocalPlanner::Act
+  double generator_reset_s = 0.0;  ///< WaypointGenerator::Reset (the initial global plan)
   double episode_wall_s = 0.0;  ///< whole episode, simulator included
   double simulator_wall_s = 0.0;  ///< physics + sensing + bookkeeping only
 };
@@ -138,7 +139,7 @@ class Simulator {
   void SetSubgoal(const Vec2& subgoal, bool is_goal);
   /// Sets the subgoal from a generator report and records its metrics and timings.
   void ApplyWaypointReport(const WaypointReport& report);
-  /// Records the wall time of one local planner call (for the timing summary).
+  /// Records one local planner call and its wall time (for the timing summary).
   void RecordLocalPlanningTime(double seconds);
 
   // --- Stepping. A command is held until the next call. Both are no-ops once done().
@@ -197,6 +198,7 @@ class Simulator {
   int local_every_ = 2, waypoint_every_ = 2;  ///< periods in physics steps
 
   int step_ = 0;
+  bool started_ = false;  ///< the t = 0 state has been checked and recorded
   RobotState robot_;
   double v_ = 0.0;  ///< signed forward speed (differential drive)
   Vec2 subgoal_ = Vec2::Zero();
