@@ -564,6 +564,13 @@ EpisodeResult Simulator::TakeResult() {
 // RunEpisode
 // ---------------------------------------------------------------------------------------------
 
+std::shared_ptr<const StaticMap> BuildEpisodeMap(const OccupancyGrid& base,
+                                                 const Scenario& scenario) {
+  OccupancyGrid raw = base;
+  ApplyStaticObstacles(scenario, &raw);
+  return StaticMap::Build(std::move(raw), scenario.robot.radius);
+}
+
 EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticMap> map,
                          WaypointGenerator* generator, LocalPlanner* local_planner,
                          const SimOptions& options, std::uint64_t seed) {

@@ -215,6 +215,12 @@ class Simulator {
   EpisodeResult result_;
 };
 
+/// The episode's static map: `base` with the scenario's static circles and polygons
+/// rasterised in (ApplyStaticObstacles), inflated and distance-transformed for the
+/// scenario robot's radius.
+std::shared_ptr<const StaticMap> BuildEpisodeMap(const OccupancyGrid& base,
+                                                 const Scenario& scenario);
+
 /// Runs one episode: the generator (if any) every waypoint_period, the local planner every
 /// local_period, physics every physics_dt, until goal / time limit / abort. `generator` may
 /// be null: the subgoal is then the goal. The local planner is Reset with a seed derived
