@@ -4,12 +4,28 @@
 // Distances are in metres, measured at cell centres: positive in free cells (distance to the
 // nearest blocked cell's boundary, i.e. centre distance minus half a cell), negative inside
 // blocked cells (minus the distance to the nearest free cell's boundary). Computed with the
-// two-pass 1-D lower envelope of parabolas (Felzenszwalb-Huttenlocher).
+// two-pass 1-D lower envelope of parabolas (Felzenszwalb-Huttenlocher) in exact integer
+// arithmetic on squared cell distances; the only rounding is the final sqrt.
+//
+// The outside of the grid counts as blocked (as OccupancyGrid::IsBlocked says), so a free
+// cell's distance is also bounded by its distance to the grid edge and every free cell has a
+// finite value. A grid with no free cell at all gets -hypot(width, height) * resolution in
+// every cell (a finite stand-in for "no free space anywhere").
+#include <cstdint>
 #include <vector>
 
 #include "stwp/core/occupancy_grid.hpp"
 
 namespace stwp {
+
+/// Sentinel of SquaredDistanceTransform for "no target cell anywhere".
+constexpr std::int32_t kNoTargetSquaredDistance = INT32_MAX;
+
+/// Squared Euclidean distance, in cells², from each cell centre to the nearest centre of a
+/// target cell: the blocked cells (and the ring of cells just outside the grid) when
+/// `to_blocked`, else the free cells (kNoTargetSquaredDistance when there is none).
+/// Row-major iy * width + ix. Exact integers.
+std::vector<std::int32_t> SquaredDistanceTransform(const OccupancyGrid& grid, bool to_blocked);
 
 class Esdf {
  public:
@@ -18,8 +34,13 @@ class Esdf {
 
   /// Full recomputation.
   void Recompute(const OccupancyGrid& grid);
-  /// Incremental update after the cells in the window [x0, x1] x [y0, y1] (inclusive) of
-  /// `grid` changed (inserted or removed obstacles); the result equals Recompute(grid).
+  /// Incremental update after the cells in the window [x0, x1] x [y0, y1] (inclusive, clipped
+  /// to the grid) of `grid` changed (inserted or removed obstacles); the result is bitwise
+  /// equal to Recompute(grid). Method: the first (vertical) pass is separable per column, so
+  /// only the columns x0..x1 are redone; every row in which a vertical distance or a cell
+  /// state changed is then redone by the second (horizontal) pass, and no other row can
+  /// change. Cost O(height * window width + changed rows * width). A grid of a different
+  /// size, resolution or origin falls back to Recompute.
   void UpdateWindow(const OccupancyGrid& grid, int x0, int y0, int x1, int y1);
 
   int width() const { return width_; }
@@ -28,24 +49,35 @@ class Esdf {
   const Vec2& origin() const { return origin_; }
   bool empty() const { return dist_.empty(); }
 
-  /// Signed distance at the centre of cell (ix, iy); out-of-bounds cells are blocked.
+  /// Signed distance at the centre of cell (ix, iy). Out-of-bounds cells are blocked: their
+  /// value is min(value of the nearest in-grid cell, resolution/2) minus the distance between
+  /// the two cell centres, so the zero level of a free border lies on the grid edge and the
+  /// field keeps falling away from the grid.
   double CellDistance(int ix, int iy) const;
-  /// Bilinear interpolation of the cell-centre field. Outside the grid the value keeps
-  /// falling with the distance to the grid (so outside is always "in obstacle").
+  /// Bilinear interpolation of the cell-centre field (CellDistance, so it is defined
+  /// everywhere). Far outside the grid (beyond the ring of out-of-bounds cells) the value is
+  /// the value at the nearest point of that ring minus the distance to it. NaN for a
+  /// non-finite p or an empty field.
   double Distance(const Vec2& p) const;
-  /// Distance and its gradient (of the bilinear interpolant).
+  /// Distance and its gradient (of the bilinear interpolant; one-sided on cell seams).
   double DistanceWithGradient(const Vec2& p, Vec2* gradient) const;
 
   const std::vector<double>& data() const { return dist_; }  ///< row-major iy*width+ix
 
  private:
+  struct RowScratch;
+  // Second pass for row iy from the stored vertical distances, writing dist_ of that row.
+  void ComputeRow(const OccupancyGrid& grid, int iy, RowScratch* scratch);
+  double Interpolate(const Vec2& p, Vec2* gradient) const;
+
   int width_ = 0, height_ = 0;
   double resolution_ = 0.05;
   Vec2 origin_ = Vec2::Zero();
   std::vector<double> dist_;
-  // Internal state for incremental updates (nearest-obstacle indices etc.) lives here.
-  std::vector<int> nearest_blocked_;
-  std::vector<int> nearest_free_;
+  // First-pass results kept for UpdateWindow: per cell the vertical distance (cells) to the
+  // nearest blocked cell (or the grid edge ring) and to the nearest free cell in its column.
+  std::vector<std::int32_t> column_to_blocked_;
+  std::vector<std::int32_t> column_to_free_;
 };
 
 }  // namespace stwp

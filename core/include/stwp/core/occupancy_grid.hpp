@@ -43,12 +43,18 @@ class OccupancyGrid {
   /// Centre of cell (ix, iy).
   Vec2 CellToWorld(int ix, int iy) const;
 
-  /// Marks every cell whose centre lies inside the disc / polygon.
+  /// Marks every cell whose centre lies inside the disc (distance <= radius) / the polygon
+  /// (even-odd rule, any vertex order). Parts outside the grid are ignored. Throws InputError
+  /// for a negative or non-finite radius, fewer than 3 vertices, or a non-finite vertex.
   void FillCircle(const Vec2& center, double radius, Cell value = Cell::kOccupied);
   void FillPolygon(const std::vector<Vec2>& vertices, Cell value = Cell::kOccupied);
 
   /// Blocked cells dilated by a disc of `radius` metres (a cell becomes blocked when its
-  /// centre is within radius of a blocked cell's centre). Unknown stays blocked.
+  /// centre is within radius of a blocked cell's centre). Unknown stays unknown; newly
+  /// blocked cells become kOccupied. The outside of the grid counts as blocked (as in
+  /// IsBlocked), so cells within `radius` of the grid edge are blocked too. Exact: computed
+  /// from the squared Euclidean distance transform in integer cells. Throws InputError for a
+  /// negative or non-finite radius.
   OccupancyGrid Inflated(double radius) const;
 
   /// Row-major, index iy * width + ix.
