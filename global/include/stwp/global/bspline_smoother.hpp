@@ -1,0 +1,94 @@
+#pragma once
+// Smoothing and re-timing of the hybrid A* trajectory as a cubic uniform B-spline (SPEC §2).
+//
+// 1. Sample the kinodynamic trajectory uniformly in time (knot span ~ control_point_spacing /
+//    v_max) and least-squares fit a cubic B-spline (UniformBspline::FitCubic).
+// 2. Fix the first and last three control points so the spline starts exactly at
+//    (start, start velocity, zero acceleration) and ends at (end, end velocity, zero
+//    acceleration), and optimise the others with Ceres (one residual block per term):
+//      jerk        sqrt(lambda_smooth) (Q[i+3] - 3Q[i+2] + 3Q[i+1] - Q[i])
+//      clearance   sqrt(lambda_clearance) max(0, safe_distance - esdf_inflated(p(t_j)))
+//                  at samples_per_span points per knot span
+//      feasibility sqrt(lambda_feasibility) max(0, |V_i| - v_max), max(0, |A_i| - a_max) on
+//                  the velocity / acceleration control points.
+// 3. Check the result densely (points at most half a map cell apart) against the inflated
+//    ESDF (>= min_clearance, inside the map); on failure double lambda_clearance and solve
+//    again ("rebound", at most max_rebounds times), then fall back to the unsmoothed fit and
+//    finally to a spline whose control points are dense samples of the original trajectory.
+// 4. Re-time uniformly (UniformBspline::RetimeToLimits) so the velocity and acceleration
+//    control points, and hence the curve, satisfy v_max and a_max.
+#include <memory>
+#include <string>
+
+#include "stwp/core/bspline.hpp"
+#include "stwp/core/budget.hpp"
+#include "stwp/core/static_map.hpp"
+#include "stwp/global/double_integrator.hpp"
+
+namespace stwp {
+
+enum class SmootherLinearSolver { kSparseNormalCholesky, kDenseQr };
+const char* ToString(SmootherLinearSolver solver);
+
+struct BsplineSmootherOptions {
+  double v_max = 1.0;                  ///< speed limit [m/s], > 0
+  double a_max = 1.0;                  ///< acceleration-norm limit [m/s^2], > 0
+  double control_point_spacing = 0.3;  ///< target control point spacing at v_max [m], > 0
+  double lambda_smooth = 1.0;          ///< jerk weight, >= 0
+  double lambda_clearance = 20.0;      ///< clearance weight, > 0
+  double lambda_feasibility = 1.0;     ///< velocity / acceleration limit weight, >= 0
+  double safe_distance = 0.3;          ///< clearance term active below this ESDF value [m]
+  double min_clearance = 0.05;         ///< accepted inflated-ESDF distance [m], >= 0
+  int samples_per_span = 3;            ///< clearance samples per knot span, >= 1
+  int max_iterations = 50;             ///< Ceres iterations per solve, >= 1
+  int max_rebounds = 3;                ///< extra solves with doubled lambda_clearance, >= 0
+  bool optimize = true;                ///< false: fit and re-time only
+  SmootherLinearSolver linear_solver = SmootherLinearSolver::kSparseNormalCholesky;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// Which spline was kept.
+enum class SmoothingOutcome {
+  kSmoothed,        ///< the optimised spline passed the check
+  kFitted,          ///< fallback: the unsmoothed least-squares fit passed the check
+  kDenseFallback,   ///< fallback: dense-sample control points passed the check
+  kFailed,          ///< nothing passed; the dense fallback is returned anyway
+};
+const char* ToString(SmoothingOutcome outcome);
+
+struct SmoothingSummary {
+  SmoothingOutcome outcome = SmoothingOutcome::kFailed;
+  std::string message;
+  int solves = 0;             ///< Ceres solves (1 + rebounds used)
+  int iterations = 0;         ///< Ceres iterations over all solves
+  double initial_cost = 0.0;  ///< Ceres cost of the fitted spline in the first solve
+  double final_cost = 0.0;    ///< Ceres cost at the end of the last solve
+  double min_distance = 0.0;  ///< min inflated-ESDF value along the returned spline [m]
+  double retime_factor = 1.0; ///< new ts / fitted ts
+  double time_s = 0.0;
+  bool ok() const { return outcome != SmoothingOutcome::kFailed; }
+};
+
+/// Dense check of a spline against the rule of the smoother: min inflated-ESDF value over
+/// points at most half a map cell apart, -inf when a point leaves the map.
+double MinSplineDistance(const StaticMap& map, const UniformBspline& spline);
+
+class BsplineSmoother {
+ public:
+  /// Throws InputError for a null map or invalid options.
+  BsplineSmoother(std::shared_ptr<const StaticMap> map, const BsplineSmootherOptions& options);
+
+  /// Smooths `trajectory` (non-empty). The spline starts at trajectory.Position(0) with the
+  /// trajectory's start velocity and ends at its last position with its end velocity.
+  UniformBspline Smooth(const PolynomialTrajectory& trajectory, const Budget& budget,
+                        SmoothingSummary* summary) const;
+
+  const BsplineSmootherOptions& options() const { return options_; }
+
+ private:
+  std::shared_ptr<const StaticMap> map_;
+  BsplineSmootherOptions options_;
+};
+
+}  // namespace stwp

@@ -1,0 +1,167 @@
+#pragma once
+// Hybrid A* over (p, v) with 2-D double-integrator motion primitives (SPEC §2).
+//
+// Primitives: constant input u = (ux, uy), each axis from `accel_levels` values evenly spread
+// over [-a_max, a_max] (5 -> {-1, -0.5, 0, 0.5, 1} a_max, 25 primitives), held for tau.
+// A child whose speed |v| exceeds v_max, that lands in its parent's hash cell, in a closed
+// cell, or whose primitive touches an obstacle is rejected. Edge cost (|u|^2 + rho) tau;
+// heuristic epsilon * MinimumBoundaryValueCost to the goal at rest. Within shot_distance of the
+// goal an analytic shot (BoundaryValueCubic to the goal at rest) is tried and, when feasible
+// and collision-free, ends the search with an EXACT result.
+//
+// Collision: the robot centre at p is free when p lies inside the map and
+// esdf_inflated.Distance(p) >= clearance. Each primitive is checked at >= min_samples points,
+// at most max_sample_spacing_cells * resolution apart along the curve.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "stwp/core/budget.hpp"
+#include "stwp/core/static_map.hpp"
+#include "stwp/core/types.hpp"
+#include "stwp/global/double_integrator.hpp"
+
+namespace stwp {
+
+/// What to do when the start or the goal is in collision.
+enum class EndpointPolicy {
+  kReject,       ///< INVALID_START / INVALID_GOAL
+  kNearestFree,  ///< move it to the nearest free point within nudge_max_distance (reported)
+};
+const char* ToString(EndpointPolicy policy);
+
+struct HybridAStarOptions {
+  double v_max = 1.0;          ///< speed limit on |v| [m/s], > 0
+  double a_max = 1.0;          ///< per-axis input magnitude limit [m/s^2], > 0
+  int accel_levels = 5;        ///< input values per axis, odd, >= 3 (25 primitives for 5)
+  double tau = 0.6;            ///< primitive duration [s], > 0
+  double rho = 10.0;           ///< time weight in the edge cost (|u|^2 + rho) tau, > 0
+  double epsilon = 1.5;        ///< heuristic weight, >= 1 (1 = plain A*)
+  /// Lower bound of the heuristic's T: T >= |dp|_inf / (heuristic_speed_fraction v_max)
+  /// (SPEC §2 uses 0.5), in (0, 1].
+  double heuristic_speed_fraction = 0.5;
+  double resolution = 0.1;     ///< position hash cell [m], > 0
+  int velocity_bins = 0;       ///< velocity hash bins per axis over [-v_max, v_max]; 0 = off
+  double clearance = 0.05;     ///< required inflated-ESDF distance [m], >= 0 (>= one map cell
+                               ///< guarantees the robot centre stays in free inflated cells)
+  int min_samples = 5;         ///< collision samples per primitive, >= 1
+  double max_sample_spacing_cells = 0.5;  ///< max sample spacing in map cells, in (0, 1]
+  /// Skip the samples of a primitive when the ESDF at its start certifies it free
+  /// (distance - clearance > sqrt(2) * primitive length bound; sqrt(2) bounds the gradient
+  /// norm of the bilinear field). Changes no result, only saves work.
+  bool distance_certificate = true;
+  double shot_distance = 1.0;  ///< try the analytic shot within this distance of the goal [m]
+  /// Durations tried for the shot, as multiples of the heuristic's optimal T (all > 0).
+  std::vector<double> shot_time_scales = {1.0, 1.5, 2.0, 3.0};
+  double min_shot_duration = 0.1;  ///< lower bound of a shot's duration [s], > 0
+  EndpointPolicy start_policy = EndpointPolicy::kReject;  ///< start in collision
+  EndpointPolicy goal_policy = EndpointPolicy::kReject;   ///< goal in collision
+  double nudge_max_distance = 1.0;  ///< search radius of kNearestFree [m], > 0
+  /// Before searching, compare the 8-connected components of the free cells of the inflated
+  /// ESDF (a conservative test: never rejects a reachable goal) and return NO_PATH at once
+  /// when start and goal do not share one.
+  bool connectivity_check = true;
+  std::int64_t max_nodes = 2000000;  ///< node pool limit, > 0
+  bool record_expansions = false;    ///< keep the expanded nodes for pictures
+
+  /// Returns false and names the first bad field and the violated bound in *error.
+  bool IsValid(std::string* error) const;
+};
+
+enum class HybridAStarStatus {
+  kExact,         ///< reached the goal (analytic shot)
+  kApproximate,   ///< search space exhausted; trajectory to the node nearest the goal
+  kInvalidStart,  ///< start outside the map, non-finite, too fast, or in collision (kReject)
+  kInvalidGoal,   ///< goal outside the map, non-finite or in collision (kReject)
+  kNoPath,        ///< start and goal are not connected
+  kTimeout,       ///< budget ran out; trajectory to the node nearest the goal so far
+};
+const char* ToString(HybridAStarStatus status);
+
+/// One expanded node, for pictures.
+struct ExpansionRecord {
+  Vec2 position = Vec2::Zero();
+  Vec2 parent = Vec2::Zero();
+};
+
+struct HybridAStarResult {
+  HybridAStarStatus status = HybridAStarStatus::kNoPath;
+  std::string message;
+  PolynomialTrajectory trajectory;  ///< from start_used; ends at goal_used when EXACT
+  double cost = 0.0;                ///< sum of edge costs (+ the shot's cost)
+  std::int64_t expansions = 0;
+  std::int64_t nodes_generated = 0;
+  double time_s = 0.0;
+  Vec2 start_requested = Vec2::Zero(), start_used = Vec2::Zero();
+  Vec2 goal_requested = Vec2::Zero(), goal_used = Vec2::Zero();
+  bool start_adjusted = false;  ///< kNearestFree moved the start
+  bool goal_adjusted = false;   ///< kNearestFree moved the goal
+  std::vector<ExpansionRecord> expansions_log;  ///< when record_expansions
+
+  /// EXACT, or APPROXIMATE/TIMEOUT with a non-empty partial trajectory.
+  bool HasTrajectory() const { return !trajectory.empty(); }
+  bool Reached() const { return status == HybridAStarStatus::kExact; }
+};
+
+class HybridAStar {
+ public:
+  /// Throws InputError for a null/empty map or invalid options. Precomputes the
+  /// connectivity labels (one pass over the map).
+  HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStarOptions& options = {});
+
+  /// Plans from (start, start_velocity) to goal at rest. Not thread-safe (reuses buffers).
+  HybridAStarResult Plan(const Vec2& start, const Vec2& start_velocity, const Vec2& goal,
+                         const Budget& budget = Budget());
+
+  /// The search's collision rule for a single point.
+  bool IsFree(const Vec2& p) const;
+  /// The search's collision rule along a segment (>= min_samples points, spacing rule).
+  bool IsSegmentFree(const TrajectorySegment& segment, double speed_bound) const;
+
+  const HybridAStarOptions& options() const { return options_; }
+  const StaticMap& map() const { return *map_; }
+
+ private:
+  struct Node {
+    Vec2 p, v, u;
+    double g = 0.0, f = 0.0;
+    int parent = -1;
+    int key = -1;
+  };
+  struct HeapEntry {
+    double f;
+    int node;
+  };
+
+  int PositionCell(const Vec2& p) const;  // -1 outside the hash grid
+  int Key(int cell, const Vec2& v) const;
+  double Heuristic(const Vec2& p, const Vec2& v, double* duration) const;
+  bool TryShot(const Node& node, TrajectorySegment* shot, double* shot_cost) const;
+  bool Nudge(const Vec2& p, Vec2* free_point) const;
+  void LabelComponents();
+  bool Connected(const Vec2& a, const Vec2& b) const;
+  PolynomialTrajectory Reconstruct(int node) const;
+
+  std::shared_ptr<const StaticMap> map_;
+  HybridAStarOptions options_;
+  std::vector<Vec2> inputs_;
+  std::vector<double> input_costs_;
+  Vec2 goal_ = Vec2::Zero();
+  double sample_spacing_ = 0.025;
+  // Hash grid.
+  Vec2 hash_origin_ = Vec2::Zero();
+  int hash_width_ = 0, hash_height_ = 0;
+  int num_velocity_keys_ = 1;
+  // Per-key search state, valid when stamp_[key] == generation_.
+  std::vector<std::uint32_t> stamp_;
+  std::vector<int> key_node_;
+  std::vector<std::uint8_t> key_closed_;
+  std::uint32_t generation_ = 0;
+  std::vector<Node> nodes_;
+  std::vector<HeapEntry> heap_;
+  // Connected-component label per ESDF cell (-1 blocked).
+  std::vector<int> component_;
+};
+
+}  // namespace stwp

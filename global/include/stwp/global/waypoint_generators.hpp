@@ -1,0 +1,121 @@
+#pragma once
+// The two baseline waypoint generators of the experiment (SPEC §5). Both pick the subgoal from
+// the global path alone, ignoring dynamic obstacles.
+//
+// SUB-WP (SubsamplingWaypoints): waypoints every `spacing` metres of arc length along the
+// global path, plus the goal. The current waypoint advances when the robot comes within
+// `reach_radius` of it; within `goal_radius` of the goal the subgoal is the goal. The global
+// path is planned only on Reset (a new goal).
+//
+// SH-WP (SpatialHorizonWaypoints): the subgoal is the point of the dense global path furthest
+// along it whose distance from the robot lies in (horizon - tolerance, horizon + tolerance);
+// the goal within `goal_radius`. When no point qualifies the global path is replanned from
+// the robot's position (at most once per min_replan_interval).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "stwp/core/navigation.hpp"
+#include "stwp/global/global_planner.hpp"
+
+namespace stwp {
+
+/// Options for the global plans both baselines make (start/goal nudging on by default, since
+/// a replan starts wherever the robot happens to be).
+GlobalPlannerOptions DefaultBaselinePlannerOptions();
+
+struct SubsamplingWaypointsOptions {
+  GlobalPlannerOptions planner = DefaultBaselinePlannerOptions();
+  double spacing = 3.0;        ///< waypoint spacing along the path [m], > 0
+  double reach_radius = 1.2;   ///< advance when this close to the current waypoint [m], > 0
+  double goal_radius = 3.0;    ///< the goal becomes the subgoal within this distance [m], >= 0
+  double planning_budget_s = 1.0;          ///< wall-clock limit of one global plan [s], > 0
+  std::int64_t planning_max_expansions = 200000;  ///< expansion limit of one plan, > 0
+
+  bool IsValid(std::string* error) const;
+};
+
+class SubsamplingWaypoints : public WaypointGenerator {
+ public:
+  /// Throws InputError for invalid options.
+  explicit SubsamplingWaypoints(const SubsamplingWaypointsOptions& options = {});
+
+  std::string name() const override { return "SUB-WP"; }
+  void Reset(std::shared_ptr<const StaticMap> map, const Vec2& start, const Vec2& goal) override;
+  WaypointReport Update(const WaypointQuery& query) override;
+  std::vector<Vec2> GlobalPath() const override { return plan_.path; }
+
+  const GlobalPlan& plan() const { return plan_; }
+  const std::vector<Vec2>& waypoints() const { return waypoints_; }
+  int current_index() const { return current_; }
+
+ private:
+  SubsamplingWaypointsOptions options_;
+  std::unique_ptr<GlobalPlanner> planner_;
+  GlobalPlan plan_;
+  Vec2 goal_ = Vec2::Zero();
+  std::vector<Vec2> waypoints_;
+  int current_ = 0;
+  bool has_episode_ = false;
+  bool planned_in_reset_ = false;
+  double reset_planning_time_s_ = 0.0;
+  bool has_previous_ = false;
+  Vec2 previous_subgoal_ = Vec2::Zero();
+};
+
+struct SpatialHorizonWaypointsOptions {
+  GlobalPlannerOptions planner = DefaultBaselinePlannerOptions();
+  double horizon = 3.0;        ///< H [m], > tolerance
+  double tolerance = 1.0;      ///< the annulus is (H - tol, H + tol) [m], > 0
+  double goal_radius = 3.0;    ///< the goal becomes the subgoal within this distance [m], >= 0
+  double min_replan_interval = 1.0;  ///< simulated seconds between replans, >= 0
+  /// Only path points after the robot's progress point (the nearest path point, searched
+  /// forward from the last one) count, so the subgoal never jumps back along the path.
+  bool forward_only = true;
+  /// Arc-length window [m] in which the progress point may move forward per call, > 0.
+  double progress_window = 6.0;
+  /// Only path points in line of sight of the robot (the segment is free on the raw map)
+  /// qualify. Deviation from SPEC §5 (off there): without it the furthest point in the
+  /// annulus can lie behind a wall, e.g. on the other leg of a U-turn.
+  bool require_line_of_sight = true;
+  double planning_budget_s = 1.0;          ///< wall-clock limit of one global plan [s], > 0
+  std::int64_t planning_max_expansions = 200000;  ///< expansion limit of one plan, > 0
+
+  bool IsValid(std::string* error) const;
+};
+
+class SpatialHorizonWaypoints : public WaypointGenerator {
+ public:
+  /// Throws InputError for invalid options.
+  explicit SpatialHorizonWaypoints(const SpatialHorizonWaypointsOptions& options = {});
+
+  std::string name() const override { return "SH-WP"; }
+  void Reset(std::shared_ptr<const StaticMap> map, const Vec2& start, const Vec2& goal) override;
+  WaypointReport Update(const WaypointQuery& query) override;
+  std::vector<Vec2> GlobalPath() const override { return plan_.path; }
+
+  const GlobalPlan& plan() const { return plan_; }
+  int replans() const { return replans_; }
+
+ private:
+  // Index of the furthest qualifying path point, -1 when none.
+  int FindSubgoal(const Vec2& robot);
+  bool LineOfSight(const Vec2& a, const Vec2& b) const;
+  void Replan(const Vec2& from, const Vec2& velocity, double time);
+
+  SpatialHorizonWaypointsOptions options_;
+  std::unique_ptr<GlobalPlanner> planner_;
+  std::shared_ptr<const StaticMap> map_;
+  GlobalPlan plan_;
+  Vec2 goal_ = Vec2::Zero();
+  int progress_ = 0;
+  int replans_ = 0;
+  double last_replan_time_ = -1e300;
+  bool has_episode_ = false;
+  bool pending_reset_plan_ = false;
+  double reset_planning_time_s_ = 0.0;
+  bool has_previous_ = false;
+  Vec2 previous_subgoal_ = Vec2::Zero();
+};
+
+}  // namespace stwp

@@ -1,0 +1,394 @@
+#include "stwp/global/bspline_smoother.hpp"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace stwp {
+namespace {
+
+// Uniform cubic B-spline basis at local parameter u in [0, 1].
+void CubicBasis(double u, double b[4]) {
+  const double u2 = u * u, u3 = u2 * u, w = 1.0 - u;
+  b[0] = w * w * w / 6.0;
+  b[1] = (3.0 * u3 - 6.0 * u2 + 4.0) / 6.0;
+  b[2] = (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) / 6.0;
+  b[3] = u3 / 6.0;
+}
+
+// sqrt(w) (Q3 - 3 Q2 + 3 Q1 - Q0).
+class JerkResidual : public ceres::SizedCostFunction<2, 2, 2, 2, 2> {
+ public:
+  explicit JerkResidual(double weight) : w_(std::sqrt(weight)) {}
+  bool Evaluate(double const* const* q, double* r, double** jacobians) const override {
+    static constexpr double kC[4] = {-1.0, 3.0, -3.0, 1.0};
+    for (int d = 0; d < 2; ++d) {
+      r[d] = w_ * (kC[0] * q[0][d] + kC[1] * q[1][d] + kC[2] * q[2][d] + kC[3] * q[3][d]);
+    }
+    if (jacobians != nullptr) {
+      for (int k = 0; k < 4; ++k) {
+        if (jacobians[k] == nullptr) continue;
+        double* j = jacobians[k];  // 2 x 2 row-major
+        j[0] = w_ * kC[k];
+        j[1] = 0.0;
+        j[2] = 0.0;
+        j[3] = w_ * kC[k];
+      }
+    }
+    return true;
+  }
+
+ private:
+  double w_;
+};
+
+// sqrt(w) max(0, safe - d(p)), p = sum_k b_k Q_k.
+class ClearanceResidual : public ceres::SizedCostFunction<1, 2, 2, 2, 2> {
+ public:
+  ClearanceResidual(const Esdf* esdf, double u, double safe, double weight)
+      : esdf_(esdf), safe_(safe), w_(std::sqrt(weight)) {
+    CubicBasis(u, b_);
+  }
+  bool Evaluate(double const* const* q, double* r, double** jacobians) const override {
+    Vec2 p = Vec2::Zero();
+    for (int k = 0; k < 4; ++k) p += b_[k] * Vec2(q[k][0], q[k][1]);
+    Vec2 gradient = Vec2::Zero();
+    const double d = esdf_->DistanceWithGradient(p, &gradient);
+    if (!std::isfinite(d)) return false;
+    const bool active = d < safe_;
+    r[0] = active ? w_ * (safe_ - d) : 0.0;
+    if (jacobians != nullptr) {
+      for (int k = 0; k < 4; ++k) {
+        if (jacobians[k] == nullptr) continue;
+        jacobians[k][0] = active ? -w_ * b_[k] * gradient.x() : 0.0;
+        jacobians[k][1] = active ? -w_ * b_[k] * gradient.y() : 0.0;
+      }
+    }
+    return true;
+  }
+
+ private:
+  const Esdf* esdf_;
+  double b_[4];
+  double safe_, w_;
+};
+
+// sqrt(w) max(0, |sum_k c_k Q_k| - limit): velocity (c = (-1, 1)/ts) or acceleration
+// (c = (1, -2, 1)/ts^2) control point over its limit.
+template <int N>
+class LimitResidual;
+
+template <>
+class LimitResidual<2> : public ceres::SizedCostFunction<1, 2, 2> {
+ public:
+  LimitResidual(double ts, double limit, double weight)
+      : c_{-1.0 / ts, 1.0 / ts}, limit_(limit), w_(std::sqrt(weight)) {}
+  bool Evaluate(double const* const* q, double* r, double** jacobians) const override {
+    return EvaluateLimit(q, 2, c_, limit_, w_, r, jacobians);
+  }
+  static bool EvaluateLimit(double const* const* q, int n, const double* c, double limit,
+                            double w, double* r, double** jacobians) {
+    Vec2 x = Vec2::Zero();
+    for (int k = 0; k < n; ++k) x += c[k] * Vec2(q[k][0], q[k][1]);
+    const double norm = x.norm();
+    const bool active = norm > limit && norm > 0.0;
+    r[0] = active ? w * (norm - limit) : 0.0;
+    if (jacobians != nullptr) {
+      const Vec2 unit = active ? Vec2(x / norm) : Vec2::Zero();
+      for (int k = 0; k < n; ++k) {
+        if (jacobians[k] == nullptr) continue;
+        jacobians[k][0] = w * c[k] * unit.x();
+        jacobians[k][1] = w * c[k] * unit.y();
+      }
+    }
+    return true;
+  }
+
+ private:
+  double c_[2];
+  double limit_, w_;
+};
+
+template <>
+class LimitResidual<3> : public ceres::SizedCostFunction<1, 2, 2, 2> {
+ public:
+  LimitResidual(double ts, double limit, double weight)
+      : c_{1.0 / (ts * ts), -2.0 / (ts * ts), 1.0 / (ts * ts)}, limit_(limit),
+        w_(std::sqrt(weight)) {}
+  bool Evaluate(double const* const* q, double* r, double** jacobians) const override {
+    return LimitResidual<2>::EvaluateLimit(q, 3, c_, limit_, w_, r, jacobians);
+  }
+
+ private:
+  double c_[3];
+  double limit_, w_;
+};
+
+// The three control points that give position p, velocity v and acceleration a at an end of
+// a cubic uniform B-spline with knot span ts (for the start, in order Q0, Q1, Q2; for the end,
+// reversed time: Q_{n-1}, Q_{n-2}, Q_{n-3} with -v).
+void BoundaryPoints(const Vec2& p, const Vec2& v, const Vec2& a, double ts, Vec2 out[3]) {
+  const Vec2 q1 = p - a * ts * ts / 6.0;
+  out[1] = q1;
+  out[0] = q1 - (v * ts - 0.5 * a * ts * ts);
+  out[2] = q1 + (v * ts + 0.5 * a * ts * ts);
+}
+
+void FixEnds(const Vec2& p0, const Vec2& v0, const Vec2& p1, const Vec2& v1, double ts,
+             Eigen::Matrix2Xd* q) {
+  const int n = static_cast<int>(q->cols());
+  Vec2 start[3], end[3];
+  BoundaryPoints(p0, v0, Vec2::Zero(), ts, start);
+  BoundaryPoints(p1, v1, Vec2::Zero(), ts, end);  // end[0..2] = Q_{n-3}, Q_{n-2}, Q_{n-1}
+  for (int i = 0; i < 3; ++i) {
+    q->col(i) = start[i];
+    q->col(n - 3 + i) = end[i];
+  }
+}
+
+}  // namespace
+
+const char* ToString(SmootherLinearSolver solver) {
+  switch (solver) {
+    case SmootherLinearSolver::kSparseNormalCholesky:
+      return "sparse_normal_cholesky";
+    case SmootherLinearSolver::kDenseQr:
+      return "dense_qr";
+  }
+  return "unknown";
+}
+
+const char* ToString(SmoothingOutcome outcome) {
+  switch (outcome) {
+    case SmoothingOutcome::kSmoothed:
+      return "smoothed";
+    case SmoothingOutcome::kFitted:
+      return "fitted";
+    case SmoothingOutcome::kDenseFallback:
+      return "dense_fallback";
+    case SmoothingOutcome::kFailed:
+      return "failed";
+  }
+  return "unknown";
+}
+
+bool BsplineSmootherOptions::IsValid(std::string* error) const {
+  auto fail = [error](const std::string& field, double value, const std::string& bound) {
+    if (error != nullptr) {
+      *error = "BsplineSmootherOptions::" + field + " = " + FormatNumber(value) +
+               ". Violated constraint: " + bound;
+    }
+    return false;
+  };
+  auto positive = [](double x) { return std::isfinite(x) && x > 0.0; };
+  auto non_negative = [](double x) { return std::isfinite(x) && x >= 0.0; };
+  if (!positive(v_max)) return fail("v_max", v_max, "> 0");
+  if (!positive(a_max)) return fail("a_max", a_max, "> 0");
+  if (!positive(control_point_spacing)) {
+    return fail("control_point_spacing", control_point_spacing, "> 0");
+  }
+  if (!non_negative(lambda_smooth)) return fail("lambda_smooth", lambda_smooth, ">= 0");
+  if (!positive(lambda_clearance)) return fail("lambda_clearance", lambda_clearance, "> 0");
+  if (!non_negative(lambda_feasibility)) {
+    return fail("lambda_feasibility", lambda_feasibility, ">= 0");
+  }
+  if (!non_negative(min_clearance)) return fail("min_clearance", min_clearance, ">= 0");
+  if (!(std::isfinite(safe_distance) && safe_distance >= min_clearance)) {
+    return fail("safe_distance", safe_distance, ">= min_clearance");
+  }
+  if (samples_per_span < 1) return fail("samples_per_span", samples_per_span, ">= 1");
+  if (max_iterations < 1) return fail("max_iterations", max_iterations, ">= 1");
+  if (max_rebounds < 0) return fail("max_rebounds", max_rebounds, ">= 0");
+  return true;
+}
+
+double MinSplineDistance(const StaticMap& map, const UniformBspline& spline) {
+  if (spline.empty()) return -std::numeric_limits<double>::infinity();
+  const double spacing = 0.5 * map.esdf_inflated.resolution();
+  const double speed = std::max(spline.MaxVelocityControlNorm(), 1e-9);
+  const double duration = spline.duration();
+  const int n = std::max(1, static_cast<int>(std::ceil(duration * speed / spacing)));
+  double min_distance = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= n; ++k) {
+    const Vec2 p = spline.Evaluate(duration * k / n);
+    if (!map.inflated.InBoundsWorld(p)) return -std::numeric_limits<double>::infinity();
+    min_distance = std::min(min_distance, map.esdf_inflated.Distance(p));
+  }
+  return min_distance;
+}
+
+BsplineSmoother::BsplineSmoother(std::shared_ptr<const StaticMap> map,
+                                 const BsplineSmootherOptions& options)
+    : map_(std::move(map)), options_(options) {
+  if (map_ == nullptr || map_->esdf_inflated.empty()) {
+    throw InputError("<input>", "BsplineSmoother::map", "empty",
+                     "needs a StaticMap with an inflated ESDF");
+  }
+  std::string error;
+  if (!options_.IsValid(&error)) {
+    throw InputError("<input>", "BsplineSmootherOptions", "invalid", error);
+  }
+}
+
+UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory,
+                                       const Budget& budget, SmoothingSummary* summary) const {
+  Stopwatch watch;
+  SmoothingSummary local;
+  SmoothingSummary& s = summary != nullptr ? *summary : local;
+  s = SmoothingSummary();
+  if (trajectory.empty()) {
+    s.message = "empty trajectory";
+    s.time_s = watch.Seconds();
+    return UniformBspline();
+  }
+  const double duration = trajectory.duration();
+  const Vec2 p0 = trajectory.Position(0.0), v0 = trajectory.Velocity(0.0);
+  const Vec2 p1 = trajectory.Position(duration), v1 = trajectory.Velocity(duration);
+
+  // 1. Uniform-time samples and the least-squares fit.
+  const double ts_target = options_.control_point_spacing / options_.v_max;
+  const int segments = std::max(1, static_cast<int>(std::ceil(duration / ts_target)));
+  const double ts = std::max(duration, 1e-6) / segments;
+  std::vector<Vec2> points(segments + 1);
+  for (int k = 0; k <= segments; ++k) points[k] = trajectory.Position(duration * k / segments);
+  UniformBspline fitted = UniformBspline::FitCubic(points, ts, v0, v1, Vec2::Zero(), Vec2::Zero());
+  Eigen::Matrix2Xd q = fitted.control_points();
+  FixEnds(p0, v0, p1, v1, ts, &q);
+  fitted = UniformBspline(q, 3, ts);
+  const int n = fitted.num_control_points();
+
+  auto accept = [&](UniformBspline spline, SmoothingOutcome outcome) {
+    s.retime_factor = spline.RetimeToLimits(options_.v_max, options_.a_max);
+    s.outcome = outcome;
+    s.time_s = watch.Seconds();
+    return spline;
+  };
+
+  // 2-3. Optimise, check, rebound.
+  const int free_begin = 3, free_end = n - 3;  // free control points [free_begin, free_end)
+  double lambda_clearance = options_.lambda_clearance;
+  if (options_.optimize && free_end > free_begin) {
+    for (int attempt = 0; attempt <= options_.max_rebounds; ++attempt) {
+      Eigen::Matrix2Xd x = fitted.control_points();
+      ceres::Problem::Options problem_options;
+      problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+      ceres::Problem problem(problem_options);
+      std::vector<double*> block(n);
+      for (int i = 0; i < n; ++i) {
+        block[i] = x.col(i).data();
+        problem.AddParameterBlock(block[i], 2);
+        if (i < free_begin || i >= free_end) problem.SetParameterBlockConstant(block[i]);
+      }
+      auto any_free = [&](int first, int count) {
+        return first + count - 1 >= free_begin && first < free_end;
+      };
+      if (options_.lambda_smooth > 0.0) {
+        for (int i = 0; i + 3 < n; ++i) {
+          if (!any_free(i, 4)) continue;
+          problem.AddResidualBlock(new JerkResidual(options_.lambda_smooth), nullptr, block[i],
+                                   block[i + 1], block[i + 2], block[i + 3]);
+        }
+      }
+      const int m = options_.samples_per_span;
+      for (int k = 0; k + 3 < n; ++k) {
+        if (!any_free(k, 4)) continue;
+        for (int j = 0; j < m; ++j) {
+          const double u = (j + 0.5) / m;
+          problem.AddResidualBlock(
+              new ClearanceResidual(&map_->esdf_inflated, u, options_.safe_distance,
+                                    lambda_clearance),
+              nullptr, block[k], block[k + 1], block[k + 2], block[k + 3]);
+        }
+      }
+      if (options_.lambda_feasibility > 0.0) {
+        for (int i = 0; i + 1 < n; ++i) {
+          if (!any_free(i, 2)) continue;
+          problem.AddResidualBlock(
+              new LimitResidual<2>(ts, options_.v_max, options_.lambda_feasibility), nullptr,
+              block[i], block[i + 1]);
+        }
+        for (int i = 0; i + 2 < n; ++i) {
+          if (!any_free(i, 3)) continue;
+          problem.AddResidualBlock(
+              new LimitResidual<3>(ts, options_.a_max, options_.lambda_feasibility), nullptr,
+              block[i], block[i + 1], block[i + 2]);
+        }
+      }
+      ceres::Solver::Options solver_options;
+      solver_options.minimizer_type = ceres::TRUST_REGION;
+      solver_options.linear_solver_type =
+          options_.linear_solver == SmootherLinearSolver::kDenseQr ? ceres::DENSE_QR
+                                                                   : ceres::SPARSE_NORMAL_CHOLESKY;
+      solver_options.max_num_iterations = options_.max_iterations;
+      solver_options.num_threads = 1;
+      solver_options.logging_type = ceres::SILENT;
+      solver_options.minimizer_progress_to_stdout = false;
+      const double remaining = budget.max_seconds() - budget.ElapsedSeconds();
+      if (std::isfinite(remaining)) {
+        solver_options.max_solver_time_in_seconds = std::max(1e-3, remaining);
+      }
+      ceres::Solver::Summary ceres_summary;
+      ceres::Solve(solver_options, &problem, &ceres_summary);
+      ++s.solves;
+      s.iterations += static_cast<int>(ceres_summary.iterations.size());
+      if (attempt == 0) s.initial_cost = ceres_summary.initial_cost;
+      s.final_cost = ceres_summary.final_cost;
+      if (!ceres_summary.IsSolutionUsable() || !x.allFinite()) {
+        s.message = "ceres: " + ceres_summary.message;
+        break;
+      }
+      UniformBspline smoothed(x, 3, ts);
+      const double d = MinSplineDistance(*map_, smoothed);
+      if (d >= options_.min_clearance) {
+        s.min_distance = d;
+        s.message = "smoothed in " + std::to_string(s.solves) + " solve(s), " +
+                    std::to_string(s.iterations) + " iterations";
+        return accept(smoothed, SmoothingOutcome::kSmoothed);
+      }
+      s.message = "smoothed spline comes within " + FormatNumber(d) + " m of the inflated map";
+      lambda_clearance *= 2.0;
+    }
+  } else if (!options_.optimize) {
+    s.message = "optimisation disabled";
+  }
+
+  // Fallbacks.
+  const double d_fit = MinSplineDistance(*map_, fitted);
+  if (d_fit >= options_.min_clearance) {
+    s.min_distance = d_fit;
+    s.message += (s.message.empty() ? "" : "; ") + std::string("kept the least-squares fit");
+    return accept(fitted, options_.optimize && free_end > free_begin ? SmoothingOutcome::kFitted
+                                                                     : SmoothingOutcome::kSmoothed);
+  }
+  // Dense control points: the curve stays within a few centimetres of the trajectory.
+  const double spacing = 0.5 * map_->esdf_inflated.resolution();
+  double speed_bound = 0.0;
+  for (int k = 0; k <= 100; ++k) {
+    speed_bound = std::max(speed_bound, trajectory.Velocity(duration * k / 100).norm());
+  }
+  const int dense_segments = std::max(
+      1, static_cast<int>(std::ceil(duration * std::max(speed_bound, 1e-3) / spacing)));
+  const double ts_dense = std::max(duration, 1e-6) / dense_segments;
+  Eigen::Matrix2Xd qd(2, dense_segments + 3);
+  for (int k = 0; k <= dense_segments; ++k) {
+    qd.col(k + 1) = trajectory.Position(duration * k / dense_segments);
+  }
+  qd.col(0) = qd.col(1);
+  qd.col(dense_segments + 2) = qd.col(dense_segments + 1);
+  FixEnds(p0, v0, p1, v1, ts_dense, &qd);
+  UniformBspline dense(qd, 3, ts_dense);
+  const double d_dense = MinSplineDistance(*map_, dense);
+  s.min_distance = d_dense;
+  if (d_dense >= options_.min_clearance) {
+    s.message += "; kept dense-sample control points";
+    return accept(dense, SmoothingOutcome::kDenseFallback);
+  }
+  s.message += "; no spline passed the clearance check (dense fallback within " +
+               FormatNumber(d_dense) + " m)";
+  return accept(dense, SmoothingOutcome::kFailed);
+}
+
+}  // namespace stwp

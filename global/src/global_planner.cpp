@@ -1,0 +1,75 @@
+#include "stwp/global/global_planner.hpp"
+
+#include <cmath>
+
+#include "stwp/global/polyline.hpp"
+
+namespace stwp {
+namespace {
+
+GlobalPlannerOptions Harmonised(GlobalPlannerOptions o) {
+  o.smoothing.v_max = o.search.v_max;
+  o.smoothing.a_max = o.search.a_max;
+  o.smoothing.min_clearance = o.search.clearance;
+  if (o.smoothing.safe_distance < o.smoothing.min_clearance) {
+    o.smoothing.safe_distance = o.smoothing.min_clearance;
+  }
+  return o;
+}
+
+const GlobalPlannerOptions& Checked(const GlobalPlannerOptions& o) {
+  std::string error;
+  if (!o.IsValid(&error)) throw InputError("<input>", "GlobalPlannerOptions", "invalid", error);
+  return o;
+}
+
+}  // namespace
+
+bool GlobalPlannerOptions::IsValid(std::string* error) const {
+  if (!search.IsValid(error)) return false;
+  if (!Harmonised(*this).smoothing.IsValid(error)) return false;
+  if (!(std::isfinite(path_spacing) && path_spacing > 0.0)) {
+    if (error != nullptr) {
+      *error = "GlobalPlannerOptions::path_spacing = " + FormatNumber(path_spacing) +
+               ". Violated constraint: > 0";
+    }
+    return false;
+  }
+  return true;
+}
+
+GlobalPlanner::GlobalPlanner(std::shared_ptr<const StaticMap> map,
+                             const GlobalPlannerOptions& options)
+    : map_(map),
+      options_(Harmonised(Checked(options))),
+      search_(map, options_.search),
+      smoother_(map, options_.smoothing) {}
+
+GlobalPlan GlobalPlanner::Plan(const Vec2& start, const Vec2& goal, const Vec2& start_velocity,
+                               const Budget& budget) {
+  Stopwatch watch;
+  GlobalPlan plan;
+  plan.search = search_.Plan(start, start_velocity, goal, budget);
+  plan.status = plan.search.status;
+  plan.search_time_s = plan.search.time_s;
+  plan.message = std::string(ToString(plan.status)) + ": " + plan.search.message;
+  if (plan.search.HasTrajectory()) {
+    plan.trajectory = smoother_.Smooth(plan.search.trajectory, budget, &plan.smoothing);
+    plan.smoothing_time_s = plan.smoothing.time_s;
+    plan.message += std::string("; smoothing ") + ToString(plan.smoothing.outcome) + ": " +
+                    plan.smoothing.message;
+    if (!plan.trajectory.empty()) {
+      plan.duration = plan.trajectory.duration();
+      // Dense samples (at most a quarter of the spacing apart), then uniform arc length.
+      const double speed = std::max(plan.trajectory.MaxVelocityControlNorm(), 1e-9);
+      const double dt = std::min(0.25 * options_.path_spacing / speed, plan.duration);
+      const std::vector<Vec2> dense = plan.trajectory.Sample(std::max(dt, 1e-6));
+      plan.path = ResamplePolyline(dense, options_.path_spacing);
+      plan.length = PolylineLength(plan.path);
+    }
+  }
+  plan.total_time_s = watch.Seconds();
+  return plan;
+}
+
+}  // namespace stwp

@@ -1,0 +1,525 @@
+#include "stwp/global/hybrid_astar.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <sstream>
+
+namespace stwp {
+namespace {
+
+bool HeapGreater(double fa, int na, double fb, int nb) {
+  // Min-heap on f; ties broken by node index for determinism.
+  return fa > fb || (fa == fb && na > nb);
+}
+
+std::string Describe(const Vec2& p) {
+  std::ostringstream out;
+  out << "(" << FormatNumber(p.x()) << ", " << FormatNumber(p.y()) << ")";
+  return out.str();
+}
+
+}  // namespace
+
+const char* ToString(EndpointPolicy policy) {
+  switch (policy) {
+    case EndpointPolicy::kReject:
+      return "reject";
+    case EndpointPolicy::kNearestFree:
+      return "nearest_free";
+  }
+  return "unknown";
+}
+
+const char* ToString(HybridAStarStatus status) {
+  switch (status) {
+    case HybridAStarStatus::kExact:
+      return "EXACT";
+    case HybridAStarStatus::kApproximate:
+      return "APPROXIMATE";
+    case HybridAStarStatus::kInvalidStart:
+      return "INVALID_START";
+    case HybridAStarStatus::kInvalidGoal:
+      return "INVALID_GOAL";
+    case HybridAStarStatus::kNoPath:
+      return "NO_PATH";
+    case HybridAStarStatus::kTimeout:
+      return "TIMEOUT";
+  }
+  return "UNKNOWN";
+}
+
+bool HybridAStarOptions::IsValid(std::string* error) const {
+  auto fail = [error](const std::string& field, double value, const std::string& bound) {
+    if (error != nullptr) {
+      *error = "HybridAStarOptions::" + field + " = " + FormatNumber(value) +
+               ". Violated constraint: " + bound;
+    }
+    return false;
+  };
+  auto positive = [](double x) { return std::isfinite(x) && x > 0.0; };
+  if (!positive(v_max)) return fail("v_max", v_max, "> 0");
+  if (!positive(a_max)) return fail("a_max", a_max, "> 0");
+  if (accel_levels < 3 || accel_levels % 2 == 0) {
+    return fail("accel_levels", accel_levels, "odd and >= 3");
+  }
+  if (!positive(tau)) return fail("tau", tau, "> 0");
+  if (!positive(rho)) return fail("rho", rho, "> 0");
+  if (!(std::isfinite(epsilon) && epsilon >= 1.0)) return fail("epsilon", epsilon, ">= 1");
+  if (!(positive(heuristic_speed_fraction) && heuristic_speed_fraction <= 1.0)) {
+    return fail("heuristic_speed_fraction", heuristic_speed_fraction, "in (0, 1]");
+  }
+  if (!positive(resolution)) return fail("resolution", resolution, "> 0");
+  if (velocity_bins < 0) return fail("velocity_bins", velocity_bins, ">= 0");
+  if (!(std::isfinite(clearance) && clearance >= 0.0)) {
+    return fail("clearance", clearance, ">= 0");
+  }
+  if (min_samples < 1) return fail("min_samples", min_samples, ">= 1");
+  if (!(positive(max_sample_spacing_cells) && max_sample_spacing_cells <= 1.0)) {
+    return fail("max_sample_spacing_cells", max_sample_spacing_cells, "in (0, 1]");
+  }
+  if (!(std::isfinite(shot_distance) && shot_distance >= 0.0)) {
+    return fail("shot_distance", shot_distance, ">= 0");
+  }
+  if (shot_time_scales.empty()) return fail("shot_time_scales.size()", 0, ">= 1");
+  for (double s : shot_time_scales) {
+    if (!positive(s)) return fail("shot_time_scales[]", s, "> 0");
+  }
+  if (!positive(min_shot_duration)) return fail("min_shot_duration", min_shot_duration, "> 0");
+  if (!positive(nudge_max_distance)) {
+    return fail("nudge_max_distance", nudge_max_distance, "> 0");
+  }
+  if (max_nodes <= 0) return fail("max_nodes", static_cast<double>(max_nodes), "> 0");
+  return true;
+}
+
+HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStarOptions& options)
+    : map_(std::move(map)), options_(options) {
+  if (map_ == nullptr || map_->esdf_inflated.empty() || map_->inflated.empty()) {
+    throw InputError("<input>", "HybridAStar::map", "empty",
+                     "needs a StaticMap with an inflated grid and its ESDF");
+  }
+  std::string error;
+  if (!options_.IsValid(&error)) {
+    throw InputError("<input>", "HybridAStarOptions", "invalid", error);
+  }
+  const int levels = options_.accel_levels;
+  const int half = levels / 2;
+  for (int ix = -half; ix <= half; ++ix) {
+    for (int iy = -half; iy <= half; ++iy) {
+      const Vec2 u(options_.a_max * ix / half, options_.a_max * iy / half);
+      inputs_.push_back(u);
+      input_costs_.push_back((u.squaredNorm() + options_.rho) * options_.tau);
+    }
+  }
+  const Esdf& esdf = map_->esdf_inflated;
+  sample_spacing_ = options_.max_sample_spacing_cells * esdf.resolution();
+  hash_origin_ = map_->inflated.min_corner();
+  const Vec2 extent = map_->inflated.max_corner() - hash_origin_;
+  hash_width_ = std::max(1, static_cast<int>(std::ceil(extent.x() / options_.resolution)));
+  hash_height_ = std::max(1, static_cast<int>(std::ceil(extent.y() / options_.resolution)));
+  num_velocity_keys_ =
+      options_.velocity_bins > 0 ? options_.velocity_bins * options_.velocity_bins : 1;
+  const std::size_t keys =
+      static_cast<std::size_t>(hash_width_) * hash_height_ * num_velocity_keys_;
+  stamp_.assign(keys, 0);
+  key_node_.assign(keys, -1);
+  key_closed_.assign(keys, 0);
+  if (options_.connectivity_check) LabelComponents();
+}
+
+bool HybridAStar::IsFree(const Vec2& p) const {
+  if (!map_->inflated.InBoundsWorld(p)) return false;
+  return map_->esdf_inflated.Distance(p) >= options_.clearance;
+}
+
+bool HybridAStar::IsSegmentFree(const TrajectorySegment& segment, double speed_bound) const {
+  const double length_bound = speed_bound * segment.duration;
+  const Vec2 p0 = segment.Position(0.0);
+  if (options_.distance_certificate && map_->inflated.InBoundsWorld(p0)) {
+    // The bilinear field's gradient norm is at most sqrt(2); the curve stays within
+    // length_bound of p0. Being inside the map is checked separately at the end points and
+    // is implied for the curve when the map border itself is blocked by inflation.
+    const double d = map_->esdf_inflated.Distance(p0);
+    if (d - options_.clearance > std::sqrt(2.0) * length_bound &&
+        map_->inflated.InBoundsWorld(segment.Position(segment.duration))) {
+      return true;
+    }
+  }
+  const int n = std::max(options_.min_samples,
+                         static_cast<int>(std::ceil(length_bound / sample_spacing_)));
+  for (int k = 1; k <= n; ++k) {
+    if (!IsFree(segment.Position(segment.duration * k / n))) return false;
+  }
+  return true;
+}
+
+int HybridAStar::PositionCell(const Vec2& p) const {
+  const double fx = (p.x() - hash_origin_.x()) / options_.resolution;
+  const double fy = (p.y() - hash_origin_.y()) / options_.resolution;
+  if (!(fx >= 0.0 && fy >= 0.0)) return -1;
+  const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
+  if (ix >= hash_width_ || iy >= hash_height_) return -1;
+  return iy * hash_width_ + ix;
+}
+
+int HybridAStar::Key(int cell, const Vec2& v) const {
+  if (options_.velocity_bins <= 0) return cell;
+  const int b = options_.velocity_bins;
+  auto bin = [&](double x) {
+    const int i = static_cast<int>(std::floor((x + options_.v_max) / (2.0 * options_.v_max) * b));
+    return std::clamp(i, 0, b - 1);
+  };
+  return cell * num_velocity_keys_ + bin(v.y()) * b + bin(v.x());
+}
+
+double HybridAStar::Heuristic(const Vec2& p, const Vec2& v, double* duration) const {
+  const Vec2 dp = goal_ - p;
+  const double t_min = dp.lpNorm<Eigen::Infinity>() /
+                       (options_.heuristic_speed_fraction * options_.v_max);
+  const BoundaryValueCost c = MinimumBoundaryValueCost(dp, v, Vec2::Zero(), options_.rho, t_min);
+  if (duration != nullptr) *duration = c.duration;
+  return options_.epsilon * c.cost;
+}
+
+bool HybridAStar::TryShot(const Node& node, TrajectorySegment* shot, double* shot_cost) const {
+  double t_opt = 0.0;
+  Heuristic(node.p, node.v, &t_opt);
+  for (double scale : options_.shot_time_scales) {
+    const double T = std::max(options_.min_shot_duration, scale * t_opt);
+    const TrajectorySegment s = BoundaryValueCubic(node.p, node.v, goal_, Vec2::Zero(), T);
+    // The input is linear in time: its per-axis extremes are at the ends.
+    const Vec2 a0 = s.Acceleration(0.0), a1 = s.Acceleration(T);
+    const double limit = options_.a_max * (1.0 + 1e-9);
+    if (a0.cwiseAbs().maxCoeff() > limit || a1.cwiseAbs().maxCoeff() > limit) continue;
+    // Speed is the norm of a quadratic: sample it densely enough (and bound the length).
+    const int n = std::max(options_.min_samples, 16);
+    double speed_bound = 0.0;
+    bool too_fast = false;
+    for (int k = 0; k <= n; ++k) {
+      const double speed = s.Velocity(T * k / n).norm();
+      speed_bound = std::max(speed_bound, speed);
+      if (speed > options_.v_max * (1.0 + 1e-9)) too_fast = true;
+    }
+    if (too_fast) continue;
+    // Between velocity samples the speed can exceed the sampled maximum by at most
+    // |a|max * dt / 2; use that as the length bound for the collision sampling.
+    const double a_bound = std::max(a0.norm(), a1.norm());
+    speed_bound += 0.5 * a_bound * T / n;
+    if (!IsSegmentFree(s, speed_bound)) continue;
+    // Cost: integral of |u|^2 (u linear: exact Simpson) plus rho T.
+    const Vec2 am = s.Acceleration(0.5 * T);
+    const double effort = T / 6.0 * (a0.squaredNorm() + 4.0 * am.squaredNorm() + a1.squaredNorm());
+    *shot = s;
+    *shot_cost = effort + options_.rho * T;
+    return true;
+  }
+  return false;
+}
+
+bool HybridAStar::Nudge(const Vec2& p, Vec2* free_point) const {
+  // Nearest cell centre of the ESDF grid that is free by the search's rule (its centre
+  // distance equals the field there), searched over the disc of radius nudge_max_distance.
+  const Esdf& esdf = map_->esdf_inflated;
+  const double res = esdf.resolution();
+  const int r = static_cast<int>(std::ceil(options_.nudge_max_distance / res));
+  const int cx = static_cast<int>(std::floor((p.x() - esdf.origin().x()) / res));
+  const int cy = static_cast<int>(std::floor((p.y() - esdf.origin().y()) / res));
+  double best = std::numeric_limits<double>::infinity();
+  for (int iy = cy - r; iy <= cy + r; ++iy) {
+    for (int ix = cx - r; ix <= cx + r; ++ix) {
+      if (ix < 0 || iy < 0 || ix >= esdf.width() || iy >= esdf.height()) continue;
+      const Vec2 c = esdf.origin() + res * Vec2(ix + 0.5, iy + 0.5);
+      const double d = (c - p).norm();
+      if (d > options_.nudge_max_distance || d >= best) continue;
+      if (!IsFree(c)) continue;
+      best = d;
+      *free_point = c;
+    }
+  }
+  return std::isfinite(best);
+}
+
+void HybridAStar::LabelComponents() {
+  const Esdf& esdf = map_->esdf_inflated;
+  const int w = esdf.width(), h = esdf.height();
+  const std::vector<double>& dist = esdf.data();
+  component_.assign(static_cast<std::size_t>(w) * h, -1);
+  std::vector<int> queue;
+  queue.reserve(component_.size());
+  int label = 0;
+  for (int start = 0; start < w * h; ++start) {
+    if (component_[start] != -1 || dist[start] < options_.clearance) continue;
+    component_[start] = label;
+    queue.clear();
+    queue.push_back(start);
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const int c = queue[head];
+      const int cx = c % w, cy = c / w;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = cx + dx, ny = cy + dy;
+          if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+          const int n = ny * w + nx;
+          if (component_[n] != -1 || dist[n] < options_.clearance) continue;
+          component_[n] = label;
+          queue.push_back(n);
+        }
+      }
+    }
+    ++label;
+  }
+}
+
+bool HybridAStar::Connected(const Vec2& a, const Vec2& b) const {
+  if (component_.empty()) return true;
+  // A free point's bilinear cell has at least one free corner among the cell centres around
+  // it; a continuous free path only passes between 8-adjacent free centres, so two points in
+  // different components of every such corner are disconnected.
+  const Esdf& esdf = map_->esdf_inflated;
+  const double res = esdf.resolution();
+  auto labels = [&](const Vec2& p, int* out) {
+    int n = 0;
+    const int bx = static_cast<int>(std::floor((p.x() - esdf.origin().x()) / res - 0.5));
+    const int by = static_cast<int>(std::floor((p.y() - esdf.origin().y()) / res - 0.5));
+    for (int dy = 0; dy <= 1; ++dy) {
+      for (int dx = 0; dx <= 1; ++dx) {
+        const int x = bx + dx, y = by + dy;
+        if (x < 0 || y < 0 || x >= esdf.width() || y >= esdf.height()) continue;
+        const int l = component_[y * esdf.width() + x];
+        if (l >= 0) out[n++] = l;
+      }
+    }
+    return n;
+  };
+  int la[4], lb[4];
+  const int na = labels(a, la), nb = labels(b, lb);
+  for (int i = 0; i < na; ++i) {
+    for (int j = 0; j < nb; ++j) {
+      if (la[i] == lb[j]) return true;
+    }
+  }
+  return false;
+}
+
+PolynomialTrajectory HybridAStar::Reconstruct(int node) const {
+  std::vector<int> chain;
+  for (int n = node; n >= 0; n = nodes_[n].parent) chain.push_back(n);
+  std::reverse(chain.begin(), chain.end());
+  PolynomialTrajectory trajectory;
+  for (std::size_t i = 1; i < chain.size(); ++i) {
+    const Node& parent = nodes_[chain[i - 1]];
+    const Node& child = nodes_[chain[i]];
+    trajectory.Append(
+        TrajectorySegment::ConstantInput(parent.p, parent.v, child.u, options_.tau));
+  }
+  return trajectory;
+}
+
+HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocity,
+                                    const Vec2& goal, const Budget& budget) {
+  Stopwatch watch;
+  HybridAStarResult result;
+  result.start_requested = result.start_used = start;
+  result.goal_requested = result.goal_used = goal;
+  auto finish = [&](HybridAStarStatus status, const std::string& message) {
+    result.status = status;
+    result.message = message;
+    result.time_s = watch.Seconds();
+    return result;
+  };
+
+  // --- Validate and, by policy, repair the end points.
+  if (!AllFinite(start) || !AllFinite(start_velocity)) {
+    return finish(HybridAStarStatus::kInvalidStart, "start or start velocity is not finite");
+  }
+  if (!AllFinite(goal)) return finish(HybridAStarStatus::kInvalidGoal, "goal is not finite");
+  if (start_velocity.norm() > options_.v_max * (1.0 + 1e-9)) {
+    return finish(HybridAStarStatus::kInvalidStart,
+                  "start speed " + FormatNumber(start_velocity.norm()) + " exceeds v_max " +
+                      FormatNumber(options_.v_max));
+  }
+  if (!map_->inflated.InBoundsWorld(start)) {
+    return finish(HybridAStarStatus::kInvalidStart, "start " + Describe(start) +
+                                                        " is outside the map");
+  }
+  if (!map_->inflated.InBoundsWorld(goal)) {
+    return finish(HybridAStarStatus::kInvalidGoal, "goal " + Describe(goal) +
+                                                       " is outside the map");
+  }
+  std::string notes;
+  if (!IsFree(start)) {
+    Vec2 moved;
+    if (options_.start_policy == EndpointPolicy::kReject) {
+      return finish(HybridAStarStatus::kInvalidStart,
+                    "start " + Describe(start) + " is in collision (policy reject)");
+    }
+    if (!Nudge(start, &moved)) {
+      return finish(HybridAStarStatus::kInvalidStart,
+                    "start " + Describe(start) + " is in collision and no free point lies within " +
+                        FormatNumber(options_.nudge_max_distance) + " m");
+    }
+    result.start_used = moved;
+    result.start_adjusted = true;
+    notes += "; start moved " + FormatNumber((moved - start).norm()) + " m to " + Describe(moved);
+  }
+  if (!IsFree(goal)) {
+    Vec2 moved;
+    if (options_.goal_policy == EndpointPolicy::kReject) {
+      return finish(HybridAStarStatus::kInvalidGoal,
+                    "goal " + Describe(goal) + " is in collision (policy reject)");
+    }
+    if (!Nudge(goal, &moved)) {
+      return finish(HybridAStarStatus::kInvalidGoal,
+                    "goal " + Describe(goal) + " is in collision and no free point lies within " +
+                        FormatNumber(options_.nudge_max_distance) + " m");
+    }
+    result.goal_used = moved;
+    result.goal_adjusted = true;
+    notes += "; goal moved " + FormatNumber((moved - goal).norm()) + " m to " + Describe(moved);
+  }
+  if (options_.connectivity_check && !Connected(result.start_used, result.goal_used)) {
+    return finish(HybridAStarStatus::kNoPath,
+                  "start and goal lie in different free components of the inflated map" + notes);
+  }
+
+  // --- Search.
+  goal_ = result.goal_used;
+  if (++generation_ == 0) {  // wrapped: clear the stamps once
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    generation_ = 1;
+  }
+  nodes_.clear();
+  heap_.clear();
+  auto heap_push = [&](double f, int n) {
+    heap_.push_back({f, n});
+    std::push_heap(heap_.begin(), heap_.end(), [](const HeapEntry& a, const HeapEntry& b) {
+      return HeapGreater(a.f, a.node, b.f, b.node);
+    });
+  };
+  auto heap_pop = [&]() {
+    std::pop_heap(heap_.begin(), heap_.end(), [](const HeapEntry& a, const HeapEntry& b) {
+      return HeapGreater(a.f, a.node, b.f, b.node);
+    });
+    const HeapEntry e = heap_.back();
+    heap_.pop_back();
+    return e;
+  };
+
+  {
+    Node root;
+    root.p = result.start_used;
+    root.v = start_velocity;
+    root.u = Vec2::Zero();
+    root.g = 0.0;
+    root.f = Heuristic(root.p, root.v, nullptr);
+    const int cell = PositionCell(root.p);
+    root.key = Key(cell, root.v);
+    nodes_.push_back(root);
+    stamp_[root.key] = generation_;
+    key_node_[root.key] = 0;
+    key_closed_[root.key] = 0;
+    heap_push(root.f, 0);
+  }
+  int best_node = 0;
+  double best_distance = (nodes_[0].p - goal_).norm();
+  bool pool_full = false;
+
+  while (!heap_.empty()) {
+    if (budget.Exhausted(result.expansions)) {
+      result.trajectory = Reconstruct(best_node);
+      result.cost = nodes_[best_node].g;
+      result.nodes_generated = static_cast<std::int64_t>(nodes_.size());
+      return finish(HybridAStarStatus::kTimeout,
+                    "budget exhausted after " + std::to_string(result.expansions) +
+                        " expansions; trajectory ends " + FormatNumber(best_distance) +
+                        " m from the goal" + notes);
+    }
+    const HeapEntry entry = heap_pop();
+    const Node node = nodes_[entry.node];
+    if (key_node_[node.key] != entry.node || key_closed_[node.key]) continue;  // stale
+    key_closed_[node.key] = 1;
+    ++result.expansions;
+    if (options_.record_expansions) {
+      const Vec2 parent = node.parent >= 0 ? nodes_[node.parent].p : node.p;
+      result.expansions_log.push_back({node.p, parent});
+    }
+    const double distance = (node.p - goal_).norm();
+    if (distance < best_distance) {
+      best_distance = distance;
+      best_node = entry.node;
+    }
+    if (distance <= options_.shot_distance) {
+      TrajectorySegment shot;
+      double shot_cost = 0.0;
+      if (TryShot(node, &shot, &shot_cost)) {
+        result.trajectory = Reconstruct(entry.node);
+        result.trajectory.Append(shot);
+        result.cost = node.g + shot_cost;
+        result.nodes_generated = static_cast<std::int64_t>(nodes_.size());
+        return finish(HybridAStarStatus::kExact,
+                      "reached the goal after " + std::to_string(result.expansions) +
+                          " expansions" + notes);
+      }
+    }
+    const int parent_cell = node.key / num_velocity_keys_;
+    const double speed0 = node.v.norm();
+    for (std::size_t i = 0; i < inputs_.size(); ++i) {
+      const Vec2& u = inputs_[i];
+      const double tau = options_.tau;
+      const Vec2 v1 = node.v + u * tau;
+      const double speed1 = v1.norm();
+      if (speed1 > options_.v_max * (1.0 + 1e-9)) continue;
+      const Vec2 p1 = node.p + node.v * tau + 0.5 * tau * tau * u;
+      const int cell = PositionCell(p1);
+      if (cell < 0 || cell == parent_cell) continue;
+      const int key = Key(cell, v1);
+      const bool seen = stamp_[key] == generation_;
+      if (seen && key_closed_[key]) continue;
+      const double g = node.g + input_costs_[i];
+      if (seen && key_node_[key] >= 0 && nodes_[key_node_[key]].g <= g) continue;
+      // Speed along a constant-input primitive is the norm of a linear function of time:
+      // its maximum is at an end.
+      const TrajectorySegment segment = TrajectorySegment::ConstantInput(node.p, node.v, u, tau);
+      if (!IsSegmentFree(segment, std::max(speed0, speed1))) continue;
+      if (static_cast<std::int64_t>(nodes_.size()) >= options_.max_nodes) {
+        pool_full = true;
+        break;
+      }
+      Node child;
+      child.p = p1;
+      child.v = v1;
+      child.u = u;
+      child.g = g;
+      child.f = g + Heuristic(p1, v1, nullptr);
+      child.parent = entry.node;
+      child.key = key;
+      const int index = static_cast<int>(nodes_.size());
+      nodes_.push_back(child);
+      if (!seen) {
+        stamp_[key] = generation_;
+        key_closed_[key] = 0;
+      }
+      key_node_[key] = index;
+      heap_push(child.f, index);
+    }
+    if (pool_full) break;
+  }
+
+  result.nodes_generated = static_cast<std::int64_t>(nodes_.size());
+  if (best_node == 0) {
+    return finish(HybridAStarStatus::kNoPath,
+                  std::string(pool_full ? "node pool full" : "search space exhausted") +
+                      " without leaving the start" + notes);
+  }
+  result.trajectory = Reconstruct(best_node);
+  result.cost = nodes_[best_node].g;
+  return finish(HybridAStarStatus::kApproximate,
+                std::string(pool_full ? "node pool full" : "search space exhausted") +
+                    " after " + std::to_string(result.expansions) +
+                    " expansions; trajectory ends " + FormatNumber(best_distance) +
+                    " m from the goal" + notes);
+}
+
+}  // namespace stwp

@@ -1,0 +1,154 @@
+#include "stwp/global/landmarks.hpp"
+
+#include <cmath>
+
+namespace stwp {
+namespace {
+
+// Alg. 1 over any trajectory given as state(t, &p, &v, &a) on [0, duration].
+template <typename State>
+std::vector<Landmark> Walk(double duration, const Vec2& goal, const LandmarkOptions& o,
+                           const State& state) {
+  std::vector<Landmark> landmarks;
+  auto goal_landmark = [&]() {
+    Landmark g;
+    g.position = goal;
+    g.time = duration;
+    g.reason = LandmarkReason::kGoal;
+    return g;
+  };
+  if (o.final_goal_only || !(duration > 0.0)) {
+    landmarks.push_back(goal_landmark());
+    return landmarks;
+  }
+  Vec2 p, v, a;
+  state(0.0, &p, &v, &a);
+  Vec2 previous_landmark = p;
+  double dtheta = 0.0;
+  int previous_sign = 0;
+  bool have_heading = false, in_gap = false;
+  double last_heading = 0.0;
+  const double d_min = o.min_distance;
+  auto far_enough = [&](const Vec2& x) {
+    return (x - previous_landmark).norm() > d_min && (x - goal).norm() > o.goal_exclusion_distance;
+  };
+  auto emit = [&](const Vec2& x, double t, LandmarkReason reason) {
+    Landmark l;
+    l.position = x;
+    l.time = t;
+    l.turn_angle = dtheta;
+    l.reason = reason;
+    landmarks.push_back(l);
+    previous_landmark = x;
+    dtheta = 0.0;
+  };
+  const int steps = static_cast<int>(std::ceil(duration / o.dt - 1e-9));
+  for (int k = 0; k <= steps; ++k) {
+    const double t = std::min(k * o.dt, duration);
+    const double step = k == 0 ? 0.0 : t - std::min((k - 1) * o.dt, duration);
+    state(t, &p, &v, &a);
+    const double speed = v.norm();
+    if (speed < o.min_speed) {
+      in_gap = have_heading;
+      continue;
+    }
+    const double heading = std::atan2(v.y(), v.x());
+    double increment = 0.0;
+    if (in_gap) {
+      // Heading jump across a stop: counts as a turn of that size.
+      increment = WrapAngle(heading - last_heading);
+      in_gap = false;
+    }
+    const double omega = Cross(v, a) / (speed * speed);
+    increment += omega * step;
+    last_heading = heading;
+    have_heading = true;
+    const double rate = step > 0.0 ? increment / step : omega;
+    const int sign = rate > o.omega_deadband ? 1 : (rate < -o.omega_deadband ? -1 : 0);
+    if (sign != 0 && previous_sign != 0 && sign != previous_sign) {
+      if (o.landmark_on_reversal && std::abs(dtheta) >= o.reversal_min_turn && far_enough(p)) {
+        emit(p, t, LandmarkReason::kReversal);
+      }
+      if (o.reset_on_sign_change) dtheta = 0.0;
+    }
+    if (sign != 0) previous_sign = sign;
+    dtheta += increment;
+    if (std::abs(dtheta) > o.delta_theta_threshold && far_enough(p)) {
+      emit(p, t, LandmarkReason::kTurn);
+    }
+  }
+  landmarks.push_back(goal_landmark());
+  return landmarks;
+}
+
+void Validate(const LandmarkOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("<input>", "LandmarkOptions", "invalid", error);
+}
+
+}  // namespace
+
+const char* ToString(LandmarkReason reason) {
+  switch (reason) {
+    case LandmarkReason::kTurn:
+      return "turn";
+    case LandmarkReason::kReversal:
+      return "reversal";
+    case LandmarkReason::kGoal:
+      return "goal";
+  }
+  return "unknown";
+}
+
+bool LandmarkOptions::IsValid(std::string* error) const {
+  auto fail = [error](const std::string& field, double value, const std::string& bound) {
+    if (error != nullptr) {
+      *error = "LandmarkOptions::" + field + " = " + FormatNumber(value) +
+               ". Violated constraint: " + bound;
+    }
+    return false;
+  };
+  auto positive = [](double x) { return std::isfinite(x) && x > 0.0; };
+  auto non_negative = [](double x) { return std::isfinite(x) && x >= 0.0; };
+  if (!positive(dt)) return fail("dt", dt, "> 0");
+  if (!positive(delta_theta_threshold)) {
+    return fail("delta_theta_threshold", delta_theta_threshold, "> 0");
+  }
+  if (!non_negative(min_distance)) return fail("min_distance", min_distance, ">= 0");
+  if (!non_negative(goal_exclusion_distance)) {
+    return fail("goal_exclusion_distance", goal_exclusion_distance, ">= 0");
+  }
+  if (!non_negative(reversal_min_turn)) {
+    return fail("reversal_min_turn", reversal_min_turn, ">= 0");
+  }
+  if (!non_negative(omega_deadband)) return fail("omega_deadband", omega_deadband, ">= 0");
+  if (!positive(min_speed)) return fail("min_speed", min_speed, "> 0");
+  return true;
+}
+
+std::vector<Landmark> ComputeLandmarks(const UniformBspline& trajectory, const Vec2& goal,
+                                       const LandmarkOptions& options) {
+  Validate(options);
+  if (trajectory.empty() || trajectory.degree() < 2) {
+    return Walk(0.0, goal, options, [](double, Vec2*, Vec2*, Vec2*) {});
+  }
+  return Walk(trajectory.duration(), goal, options,
+              [&](double t, Vec2* p, Vec2* v, Vec2* a) {
+                *p = trajectory.Evaluate(t);
+                *v = trajectory.Velocity(t);
+                *a = trajectory.Acceleration(t);
+              });
+}
+
+std::vector<Landmark> ComputeLandmarks(const PolynomialTrajectory& trajectory, const Vec2& goal,
+                                       const LandmarkOptions& options) {
+  Validate(options);
+  return Walk(trajectory.empty() ? 0.0 : trajectory.duration(), goal, options,
+              [&](double t, Vec2* p, Vec2* v, Vec2* a) {
+                *p = trajectory.Position(t);
+                *v = trajectory.Velocity(t);
+                *a = trajectory.Acceleration(t);
+              });
+}
+
+}  // namespace stwp

@@ -1,0 +1,309 @@
+#include "stwp/global/waypoint_generators.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "stwp/global/polyline.hpp"
+
+namespace stwp {
+namespace {
+
+bool Fail(std::string* error, const std::string& field, double value, const std::string& bound) {
+  if (error != nullptr) {
+    *error = field + " = " + FormatNumber(value) + ". Violated constraint: " + bound;
+  }
+  return false;
+}
+
+bool Positive(double x) { return std::isfinite(x) && x > 0.0; }
+bool NonNegative(double x) { return std::isfinite(x) && x >= 0.0; }
+
+std::string PointText(const Vec2& p) {
+  return "(" + FormatNumber(std::round(p.x() * 100.0) / 100.0) + ", " +
+         FormatNumber(std::round(p.y() * 100.0) / 100.0) + ")";
+}
+
+// Fills subgoal_changed against the previous subgoal and remembers the new one.
+void MarkChange(WaypointReport* report, bool* has_previous, Vec2* previous) {
+  report->subgoal_changed = !*has_previous || (report->subgoal - *previous).norm() > 1e-9;
+  *has_previous = true;
+  *previous = report->subgoal;
+}
+
+}  // namespace
+
+GlobalPlannerOptions DefaultBaselinePlannerOptions() {
+  GlobalPlannerOptions o;
+  o.search.start_policy = EndpointPolicy::kNearestFree;
+  o.search.goal_policy = EndpointPolicy::kNearestFree;
+  return o;
+}
+
+// --------------------------------------------------------------------------------------------
+// SUB-WP
+
+bool SubsamplingWaypointsOptions::IsValid(std::string* error) const {
+  if (!planner.IsValid(error)) return false;
+  const std::string p = "SubsamplingWaypointsOptions::";
+  if (!Positive(spacing)) return Fail(error, p + "spacing", spacing, "> 0");
+  if (!Positive(reach_radius)) return Fail(error, p + "reach_radius", reach_radius, "> 0");
+  if (!NonNegative(goal_radius)) return Fail(error, p + "goal_radius", goal_radius, ">= 0");
+  if (!Positive(planning_budget_s)) {
+    return Fail(error, p + "planning_budget_s", planning_budget_s, "> 0");
+  }
+  if (planning_max_expansions <= 0) {
+    return Fail(error, p + "planning_max_expansions",
+                static_cast<double>(planning_max_expansions), "> 0");
+  }
+  return true;
+}
+
+SubsamplingWaypoints::SubsamplingWaypoints(const SubsamplingWaypointsOptions& options)
+    : options_(options) {
+  std::string error;
+  if (!options_.IsValid(&error)) {
+    throw InputError("<input>", "SubsamplingWaypointsOptions", "invalid", error);
+  }
+}
+
+void SubsamplingWaypoints::Reset(std::shared_ptr<const StaticMap> map, const Vec2& start,
+                                 const Vec2& goal) {
+  if (planner_ == nullptr || planner_->map() != map) {
+    planner_ = std::make_unique<GlobalPlanner>(map, options_.planner);
+  }
+  goal_ = goal;
+  plan_ = planner_->Plan(start, goal, Vec2::Zero(),
+                         Budget(options_.planning_budget_s, options_.planning_max_expansions));
+  reset_planning_time_s_ = plan_.total_time_s;
+  waypoints_.clear();
+  if (plan_.ok()) {
+    // Every `spacing` metres along the path, then the goal; the start itself is not one.
+    std::vector<Vec2> samples = ResamplePolyline(plan_.path, options_.spacing);
+    for (std::size_t i = 1; i + 1 < samples.size(); ++i) waypoints_.push_back(samples[i]);
+  }
+  waypoints_.push_back(goal_);
+  current_ = 0;
+  has_episode_ = true;
+  planned_in_reset_ = true;
+  has_previous_ = false;
+}
+
+WaypointReport SubsamplingWaypoints::Update(const WaypointQuery& query) {
+  Stopwatch watch;
+  WaypointReport report;
+  if (!has_episode_) {
+    report.subgoal = query.robot.position;
+    report.ok = false;
+    report.reason = "no episode: Reset was not called";
+    report.planning_time_s = watch.Seconds();
+    return report;
+  }
+  std::vector<std::string> reasons;
+  if (planned_in_reset_) {
+    report.global_replanned = true;
+    report.global_time_s = reset_planning_time_s_;
+    reasons.push_back(plan_.ok() ? "initial global plan (" + FormatNumber(plan_.length) + " m, " +
+                                       std::to_string(waypoints_.size()) + " waypoints)"
+                                 : "initial global plan failed: " + plan_.message);
+    planned_in_reset_ = false;
+  }
+  report.ok = plan_.ok();
+  const Vec2& robot = query.robot.position;
+  const int last = static_cast<int>(waypoints_.size()) - 1;
+  if ((robot - goal_).norm() <= options_.goal_radius) {
+    if (current_ != last) reasons.push_back("within goal_radius of the goal");
+    current_ = last;
+  }
+  while (current_ < last && (robot - waypoints_[current_]).norm() <= options_.reach_radius) {
+    ++current_;
+    reasons.push_back("reached waypoint, advanced to " + std::to_string(current_ + 1) + "/" +
+                      std::to_string(last + 1));
+  }
+  report.subgoal = waypoints_[current_];
+  report.subgoal_is_goal = current_ == last;
+  MarkChange(&report, &has_previous_, &previous_subgoal_);
+  for (std::size_t i = 0; i < reasons.size(); ++i) {
+    report.reason += (i > 0 ? "; " : "") + reasons[i];
+  }
+  if (report.subgoal_changed && report.reason.empty()) report.reason = "subgoal set";
+  report.planned_path = plan_.path;
+  report.planning_time_s = watch.Seconds() + report.global_time_s;
+  return report;
+}
+
+// --------------------------------------------------------------------------------------------
+// SH-WP
+
+bool SpatialHorizonWaypointsOptions::IsValid(std::string* error) const {
+  if (!planner.IsValid(error)) return false;
+  const std::string p = "SpatialHorizonWaypointsOptions::";
+  if (!Positive(tolerance)) return Fail(error, p + "tolerance", tolerance, "> 0");
+  if (!(std::isfinite(horizon) && horizon > tolerance)) {
+    return Fail(error, p + "horizon", horizon, "> tolerance");
+  }
+  if (!NonNegative(goal_radius)) return Fail(error, p + "goal_radius", goal_radius, ">= 0");
+  if (!NonNegative(min_replan_interval)) {
+    return Fail(error, p + "min_replan_interval", min_replan_interval, ">= 0");
+  }
+  if (!Positive(progress_window)) {
+    return Fail(error, p + "progress_window", progress_window, "> 0");
+  }
+  if (!Positive(planning_budget_s)) {
+    return Fail(error, p + "planning_budget_s", planning_budget_s, "> 0");
+  }
+  if (planning_max_expansions <= 0) {
+    return Fail(error, p + "planning_max_expansions",
+                static_cast<double>(planning_max_expansions), "> 0");
+  }
+  return true;
+}
+
+SpatialHorizonWaypoints::SpatialHorizonWaypoints(const SpatialHorizonWaypointsOptions& options)
+    : options_(options) {
+  std::string error;
+  if (!options_.IsValid(&error)) {
+    throw InputError("<input>", "SpatialHorizonWaypointsOptions", "invalid", error);
+  }
+}
+
+void SpatialHorizonWaypoints::Replan(const Vec2& from, const Vec2& velocity, double time) {
+  plan_ = planner_->Plan(from, goal_, velocity,
+                         Budget(options_.planning_budget_s, options_.planning_max_expansions));
+  progress_ = 0;
+  last_replan_time_ = time;
+  ++replans_;
+}
+
+void SpatialHorizonWaypoints::Reset(std::shared_ptr<const StaticMap> map, const Vec2& start,
+                                    const Vec2& goal) {
+  if (planner_ == nullptr || planner_->map() != map) {
+    planner_ = std::make_unique<GlobalPlanner>(map, options_.planner);
+  }
+  map_ = map;
+  goal_ = goal;
+  replans_ = 0;
+  last_replan_time_ = -std::numeric_limits<double>::infinity();
+  Replan(start, Vec2::Zero(), last_replan_time_);
+  replans_ = 0;  // the initial plan is not a replan
+  reset_planning_time_s_ = plan_.total_time_s;
+  has_episode_ = true;
+  pending_reset_plan_ = true;
+  has_previous_ = false;
+}
+
+bool SpatialHorizonWaypoints::LineOfSight(const Vec2& a, const Vec2& b) const {
+  // The robot centre may travel along a -> b without its disc touching the raw map.
+  const double step = 0.5 * map_->esdf.resolution();
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+  for (int k = 0; k <= n; ++k) {
+    const Vec2 p = a + (b - a) * (static_cast<double>(k) / n);
+    if (map_->esdf.Distance(p) < map_->robot_radius) return false;
+  }
+  return true;
+}
+
+int SpatialHorizonWaypoints::FindSubgoal(const Vec2& robot) {
+  const std::vector<Vec2>& path = plan_.path;
+  if (path.empty()) return -1;
+  const int n = static_cast<int>(path.size());
+  int first = 0;
+  if (options_.forward_only) {
+    // Progress point: nearest path point within the forward window.
+    const int window = std::max(
+        1, static_cast<int>(std::ceil(options_.progress_window / options_.planner.path_spacing)));
+    const int end = std::min(n, progress_ + window + 1);
+    int best = progress_;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (int i = progress_; i < end; ++i) {
+      const double d = (path[i] - robot).norm();
+      if (d < best_d) {
+        best_d = d;
+        best = i;
+      }
+    }
+    progress_ = best;
+    first = progress_;
+  }
+  const double lo = options_.horizon - options_.tolerance;
+  const double hi = options_.horizon + options_.tolerance;
+  for (int i = n - 1; i >= first; --i) {
+    const double d = (path[i] - robot).norm();
+    if (d <= lo || d >= hi) continue;
+    if (options_.require_line_of_sight && !LineOfSight(robot, path[i])) continue;
+    return i;
+  }
+  return -1;
+}
+
+WaypointReport SpatialHorizonWaypoints::Update(const WaypointQuery& query) {
+  Stopwatch watch;
+  WaypointReport report;
+  if (!has_episode_) {
+    report.subgoal = query.robot.position;
+    report.ok = false;
+    report.reason = "no episode: Reset was not called";
+    report.planning_time_s = watch.Seconds();
+    return report;
+  }
+  std::vector<std::string> reasons;
+  double reset_time_reported = 0.0;
+  if (pending_reset_plan_) {
+    report.global_replanned = true;
+    report.global_time_s = reset_planning_time_s_;
+    reset_time_reported = reset_planning_time_s_;
+    reasons.push_back(plan_.ok() ? "initial global plan (" + FormatNumber(plan_.length) + " m)"
+                                 : "initial global plan failed: " + plan_.message);
+    pending_reset_plan_ = false;
+    last_replan_time_ = query.time;
+  }
+  const Vec2& robot = query.robot.position;
+  if ((robot - goal_).norm() <= options_.goal_radius) {
+    report.subgoal = goal_;
+    report.subgoal_is_goal = true;
+    report.ok = true;
+    MarkChange(&report, &has_previous_, &previous_subgoal_);
+    if (report.subgoal_changed) reasons.push_back("within goal_radius of the goal");
+  } else {
+    int index = FindSubgoal(robot);
+    if (index < 0 && query.time - last_replan_time_ >= options_.min_replan_interval) {
+      reasons.push_back("no path point in (" + FormatNumber(options_.horizon - options_.tolerance) +
+                        ", " + FormatNumber(options_.horizon + options_.tolerance) +
+                        ") m of the robot: replanned from " + PointText(robot));
+      Replan(robot, Vec2::Zero(), query.time);
+      report.global_replanned = true;
+      report.global_time_s += plan_.total_time_s;
+      if (!plan_.ok()) reasons.push_back("replan failed: " + plan_.message);
+      index = FindSubgoal(robot);
+    }
+    if (index >= 0) {
+      report.subgoal = plan_.path[index];
+      report.subgoal_is_goal = index == static_cast<int>(plan_.path.size()) - 1 &&
+                               (plan_.path.back() - goal_).norm() < 1e-6;
+      report.ok = plan_.ok();
+      MarkChange(&report, &has_previous_, &previous_subgoal_);
+      if (report.subgoal_changed) {
+        reasons.push_back("furthest path point in the horizon annulus is " +
+                          std::to_string(index) + "/" + std::to_string(plan_.path.size()));
+      }
+    } else {
+      // Nothing qualifies (and no replan allowed yet, or the replan did not help): keep the
+      // previous subgoal, or head for the goal.
+      report.subgoal = has_previous_ ? previous_subgoal_ : goal_;
+      report.subgoal_is_goal = (report.subgoal - goal_).norm() < 1e-9;
+      report.ok = false;
+      MarkChange(&report, &has_previous_, &previous_subgoal_);
+      reasons.push_back("no path point qualifies; kept " +
+                        std::string(report.subgoal_is_goal ? "the goal" : "the previous subgoal"));
+    }
+  }
+  for (std::size_t i = 0; i < reasons.size(); ++i) {
+    report.reason += (i > 0 ? "; " : "") + reasons[i];
+  }
+  report.planned_path = plan_.path;
+  // Wall time of this call, plus the initial plan made in Reset when it is reported here.
+  report.planning_time_s = watch.Seconds() + reset_time_reported;
+  return report;
+}
+
+}  // namespace stwp
