@@ -57,6 +57,9 @@ struct StateTimeAStarOptions {
   int max_nodes = 20000;
   /// Required clearance between the robot disc and the walls, from the static ESDF [m].
   double wall_clearance = 0.0;
+  /// Escape mode: an obstacle (wall) closer than SAFE_DIST (the wall clearance) at the start
+  /// may come this much closer than at the start, no more [m], >= 0.
+  double escape_allowance = 0.1;
   /// Step of the output path [s], > 0.
   double output_dt = 0.2;
 

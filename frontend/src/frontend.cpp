@@ -1,0 +1,61 @@
+// PlanFrontend: graph build + state-time A* in one call.
+#include "stwp/frontend/frontend.hpp"
+
+#include <cmath>
+
+namespace stwp {
+
+bool FrontendOptions::IsValid(std::string* error) const {
+  if (!robot.IsValid(error)) return false;
+  if (!graph.IsValid(error)) return false;
+  if (!search.IsValid(error)) return false;
+  for (std::size_t i = 0; i < search.drive_speeds.size(); ++i) {
+    if (search.drive_speeds[i] > robot.v_max) {
+      if (error) {
+        *error = "StateTimeAStarOptions::drive_speeds[" + std::to_string(i) +
+                 "] = " + FormatNumber(search.drive_speeds[i]) +
+                 ". Violated constraint: <= RobotParams::v_max = " + FormatNumber(robot.v_max);
+      }
+      return false;
+    }
+  }
+  return true;
+}
+
+FrontendResult PlanFrontend(const FrontendQuery& query, const FrontendOptions& options,
+                            const Budget& budget) {
+  Stopwatch total;
+  FrontendResult bad;
+  std::string error;
+  if (!options.IsValid(&error)) {
+    bad.status = FrontendStatus::kInvalidInput;
+    bad.message = error;
+    return bad;
+  }
+  if (!query.robot.position.allFinite() || !std::isfinite(query.robot.yaw)) {
+    bad.status = FrontendStatus::kInvalidStart;
+    bad.message = "robot pose is not finite";
+    return bad;
+  }
+  if (!query.target.allFinite()) {
+    bad.status = FrontendStatus::kInvalidInput;
+    bad.message = "target is not finite";
+    return bad;
+  }
+  TimedDelaunayGraph graph;
+  try {
+    graph.Build(query.robot, query.target, query.obstacles, options.robot, options.graph);
+  } catch (const InputError& e) {
+    bad.status = FrontendStatus::kInvalidInput;
+    bad.message = e.what();
+    return bad;
+  }
+  const double graph_seconds = total.Seconds();
+  const StateTimeAStar search(options.search, options.robot);
+  FrontendResult res = search.Search(graph, query.robot, query.obstacles, query.map, budget);
+  res.graph_seconds = graph_seconds;
+  res.total_seconds = total.Seconds();
+  return res;
+}
+
+}  // namespace stwp

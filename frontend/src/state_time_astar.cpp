@@ -1,0 +1,556 @@
+// State-time A* over the timed Delaunay triangle graph (SPEC §3).
+#include "stwp/frontend/state_time_astar.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <queue>
+#include <sstream>
+#include <unordered_set>
+
+namespace stwp {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Upper bound of the gradient norm of a bilinearly interpolated 1-Lipschitz grid field.
+constexpr double kBilinearLipschitz = 1.4142135623730951;
+
+struct Node {
+  Vec2 p = Vec2::Zero();
+  double yaw = 0.0;
+  double t = 0.0;
+  int slice = 0;
+  double g = 0.0;
+  double h = 0.0;
+  int parent = -1;
+  // The action that led here from the parent.
+  double omega = 0.0;
+  double turn = 0.0;
+  double v = 0.0;
+  double drive = 0.0;
+  bool shortened = false;
+  // Search bookkeeping.
+  int hint = -1;              ///< graph vertex near p, a locate hint
+  double ttc_still = kInf;    ///< time to collision standing still from t
+};
+
+/// An obstacle as the collision checks see it.
+struct MovingDisc {
+  Vec2 p, v;
+  double clearance;  ///< required centre distance (SAFE_DIST, or less in escape mode)
+};
+
+struct OpenEntry {
+  double f;
+  std::int64_t order;
+  int node;
+  bool operator>(const OpenEntry& o) const {
+    return f != o.f ? f > o.f : order > o.order;
+  }
+};
+
+/// Time of the first contact of a disc pair at p_rel moving at v_rel with `dist`, from now.
+double FirstContact(const Vec2& r, const Vec2& w, double dist) {
+  const double c = r.squaredNorm() - dist * dist;
+  if (c < 0.0) return 0.0;
+  const double b = r.dot(w);
+  if (b >= 0.0) return kInf;  // not approaching
+  const double a = w.squaredNorm();
+  const double disc = b * b - a * c;
+  if (disc <= 0.0) return kInf;  // passes by farther than dist
+  return c / (-b + std::sqrt(disc));  // the smaller root, cancellation-free
+}
+
+std::uint64_t CellKey(const Vec2& p, double t, double xy_res, double t_res) {
+  const auto ix = static_cast<std::int64_t>(std::floor(p.x() / xy_res));
+  const auto iy = static_cast<std::int64_t>(std::floor(p.y() / xy_res));
+  const auto it = static_cast<std::int64_t>(std::floor(t / t_res));
+  std::uint64_t k = static_cast<std::uint64_t>(ix) * 0x9E3779B97F4A7C15ULL;
+  k ^= static_cast<std::uint64_t>(iy) + 0x7F4A7C159E3779B9ULL + (k << 6) + (k >> 2);
+  k ^= static_cast<std::uint64_t>(it) * 0xC2B2AE3D27D4EB4FULL + (k << 6) + (k >> 2);
+  return k;
+}
+
+class Search {
+ public:
+  Search(const StateTimeAStarOptions& options, const RobotParams& robot,
+         const TimedDelaunayGraph& graph, const std::vector<ObservedObstacle>& obstacles,
+         const StaticMap* map)
+      : opt_(options), robot_(robot), graph_(graph), map_(map), target_(graph.target()) {
+    discs_.reserve(obstacles.size());
+    for (const ObservedObstacle& o : obstacles) {
+      discs_.push_back({o.position, o.velocity, robot.radius + o.radius + options.safety_margin});
+    }
+    edge_min_length_ = robot.radius + options.edge_obstacle_radius + options.safety_margin;
+    if (map_ != nullptr && !map_->esdf.empty()) {
+      wall_required_ = robot.radius + options.wall_clearance;
+      wall_min_step_ = 0.25 * map_->esdf.resolution();
+    } else {
+      map_ = nullptr;
+    }
+  }
+
+  FrontendResult Run(const RobotState& robot, const Budget& budget);
+
+ private:
+  // Minimum time to collision over all obstacles for a robot at p from time t moving at u.
+  double MinContact(const Vec2& p, double t, const Vec2& u) const {
+    double best = kInf;
+    for (const MovingDisc& d : discs_) {
+      const Vec2 r = p - (d.p + d.v * t);
+      best = std::min(best, FirstContact(r, u - d.v, d.clearance));
+      if (best <= 0.0) break;
+    }
+    return best;
+  }
+  // Distance along p0 -> p0 + dir * length where the wall clearance first drops below the
+  // required one (sphere tracing on the ESDF); +inf when it never does.
+  double WallHit(const Vec2& p0, const Vec2& dir, double length) const {
+    if (map_ == nullptr) return kInf;
+    double s = 0.0;
+    for (;;) {
+      const double c = map_->esdf.Distance(p0 + dir * s) - wall_required_;
+      if (c < 0.0) return s;
+      if (s >= length) return kInf;
+      s = std::min(length, s + std::max(c / kBilinearLipschitz, wall_min_step_));
+    }
+  }
+  double Heuristic(const Vec2& p, double yaw, double ttc_still) const {
+    const Vec2 d = target_ - p;
+    const double dist = d.norm();
+    double h = dist / opt_.heuristic_speed;
+    if (dist > opt_.goal_tolerance) {
+      h += std::abs(WrapAngle(std::atan2(d.y(), d.x()) - yaw)) / robot_.omega_max;
+    }
+    if (ttc_still < opt_.t_safe) h += opt_.avoid_weight * (opt_.t_safe - ttc_still);
+    return h;
+  }
+  void Expand(int index, bool first);
+  // Tries to drive from node `from` to `q`; returns true when a child reached q unshortened.
+  bool TryMove(int from, const Vec2& q);
+  void TryWait(int from, double duration);
+  void AddChild(Node child);
+  void CollectSamples(const Node& n, bool first);
+
+  const StateTimeAStarOptions& opt_;
+  const RobotParams& robot_;
+  const TimedDelaunayGraph& graph_;
+  const StaticMap* map_;
+  Vec2 target_;
+  std::vector<MovingDisc> discs_;
+  double edge_min_length_ = 0.0;
+  double wall_required_ = 0.0;
+  double wall_min_step_ = 0.01;
+
+  std::vector<Node> nodes_;
+  std::priority_queue<OpenEntry, std::vector<OpenEntry>, std::greater<OpenEntry>> open_;
+  std::unordered_set<std::uint64_t> seen_;
+  std::int64_t order_ = 0;
+  int best_ = 0;
+  double best_dist_ = kInf;
+  bool pool_full_ = false;
+  std::vector<GraphEdge> edges_;
+  std::vector<Vec2> samples_;
+  FrontendResult res_;
+};
+
+void Search::AddChild(Node child) {
+  if (child.t > opt_.max_node_time) return;
+  const std::uint64_t key = CellKey(child.p, child.t, opt_.xy_resolution, opt_.time_resolution);
+  if (!seen_.insert(key).second) {
+    ++res_.duplicates;
+    return;
+  }
+  if (static_cast<int>(nodes_.size()) >= opt_.max_nodes) {
+    pool_full_ = true;
+    return;
+  }
+  child.slice = graph_.SliceAt(child.t);
+  child.ttc_still = MinContact(child.p, child.t, Vec2::Zero());
+  child.h = Heuristic(child.p, child.yaw, child.ttc_still);
+  const int index = static_cast<int>(nodes_.size());
+  const double dist = (child.p - target_).norm();
+  nodes_.push_back(child);
+  if (dist < best_dist_ - 1e-12) {
+    best_dist_ = dist;
+    best_ = index;
+  }
+  open_.push({child.g + child.h, order_++, index});
+}
+
+bool Search::TryMove(int from, const Vec2& q) {
+  const Node n = nodes_[static_cast<std::size_t>(from)];
+  const Vec2 delta = q - n.p;
+  const double length = delta.norm();
+  if (length < opt_.xy_resolution) return false;
+  const Vec2 dir = delta / length;
+  const double heading = std::atan2(dir.y(), dir.x());
+  const double dyaw = WrapAngle(heading - n.yaw);
+  const double turn = std::abs(dyaw) / robot_.omega_max;
+  ++res_.samples;
+  // Turning in place: reject when an obstacle reaches the standing robot first.
+  if (turn > n.ttc_still) {
+    ++res_.rejected_turn;
+    return false;
+  }
+  const double wall = WallHit(n.p, dir, length);
+  bool reached = false;
+  for (double v : opt_.drive_speeds) {
+    const double ts = n.t + turn;
+    double drive = length / v;
+    bool shortened = false;
+    const double wall_time = wall / v;
+    const double contact = std::min(MinContact(n.p, ts, dir * v), wall_time);
+    if (contact <= drive) {
+      // Collision during the drive: shorten it to end t_safe before the contact if that
+      // still leaves a useful move (SPEC §3 safe-sample re-computation).
+      if (contact < opt_.t_safe || v * (contact - opt_.t_safe) < opt_.min_shortened_length) {
+        if (wall_time <= contact) {
+          ++res_.rejected_wall;
+        } else {
+          ++res_.rejected_drive;
+        }
+        continue;
+      }
+      drive = contact - opt_.t_safe;
+      shortened = true;
+      ++res_.shortened;
+    }
+    Node c;
+    c.p = n.p + dir * (v * drive);
+    c.yaw = turn > 0.0 ? heading : n.yaw;
+    c.t = ts + drive;
+    c.g = n.g + turn + drive;
+    c.parent = from;
+    c.omega = dyaw >= 0.0 ? robot_.omega_max : -robot_.omega_max;
+    if (turn == 0.0) c.omega = 0.0;
+    c.turn = turn;
+    c.v = v;
+    c.drive = drive;
+    c.shortened = shortened;
+    c.hint = n.hint;
+    reached = reached || !shortened;
+    AddChild(c);
+  }
+  return reached;
+}
+
+void Search::TryWait(int from, double duration) {
+  const Node n = nodes_[static_cast<std::size_t>(from)];
+  ++res_.samples;
+  if (duration > n.ttc_still) {
+    ++res_.rejected_turn;
+    return;
+  }
+  Node c = n;
+  c.t = n.t + duration;
+  c.g = n.g + duration;
+  c.parent = from;
+  c.omega = 0.0;
+  c.turn = 0.0;
+  c.v = 0.0;
+  c.drive = duration;
+  c.shortened = false;
+  AddChild(c);
+}
+
+void Search::CollectSamples(const Node& n, bool first) {
+  samples_.clear();
+  const int k = first ? opt_.first_edge_samples : opt_.edge_samples;
+  const Vec2 to_target = target_ - n.p;
+  for (const GraphEdge& e : edges_) {
+    const Vec2 ab = e.pb - e.pa;
+    const double len = ab.norm();
+    if (len < edge_min_length_) continue;
+    // Crossing of the segment node -> target with the edge.
+    const double denom = Cross(to_target, ab);
+    if (std::abs(denom) > 1e-12) {
+      const Vec2 ap = e.pa - n.p;
+      const double s = Cross(ap, ab) / denom;          // along node -> target
+      const double u = Cross(ap, to_target) / denom;   // along the edge
+      if (s > 0.0 && s <= 1.0 && u > 0.0 && u < 1.0) samples_.push_back(e.pa + ab * u);
+    }
+    for (int j = 1; j <= k; ++j) samples_.push_back(e.pa + ab * (static_cast<double>(j) / (k + 1)));
+  }
+}
+
+void Search::Expand(int index, bool first) {
+  Node& node = nodes_[static_cast<std::size_t>(index)];
+  edges_.clear();
+  const GraphLocation loc = graph_.Locate(node.slice, node.p, node.hint, &edges_);
+  node.hint = loc.hint;
+  const Node n = node;  // nodes_ may reallocate below
+
+  const double to_target = (target_ - n.p).norm();
+  const bool target_near = loc.target_is_corner || to_target < edge_min_length_;
+  bool target_done = false;
+  if (opt_.always_try_target || target_near) target_done = TryMove(index, target_);
+  // The SPEC samples only the target when it is near; we also sample the edges whenever the
+  // direct move failed or had to be shortened.
+  if (!(target_near && target_done)) {
+    CollectSamples(n, first);
+    for (const Vec2& q : samples_) TryMove(index, q);
+  }
+  for (double w : opt_.wait_durations) TryWait(index, w);
+}
+
+FrontendResult Search::Run(const RobotState& robot, const Budget& budget) {
+  res_ = FrontendResult();
+  res_.target = target_;
+  res_.target_clipped = graph_.target_clipped();
+  res_.graph_obstacles = graph_.num_obstacles_in_graph();
+
+  // Escape mode: an obstacle already closer than SAFE_DIST at t = 0 must not come closer
+  // than its start distance minus escape_allowance; walls likewise when the start violates
+  // the wall clearance. Without this every action from such a start would be rejected.
+  for (MovingDisc& d : discs_) {
+    const double d0 = (robot.position - d.p).norm();
+    if (d0 < d.clearance) {
+      d.clearance = std::max(0.0, d0 - opt_.escape_allowance);
+      res_.start_in_collision = true;
+    }
+  }
+  if (map_ != nullptr) {
+    const double c0 = map_->esdf.Distance(robot.position);
+    if (c0 < wall_required_) {
+      wall_required_ = c0 - opt_.escape_allowance;
+      res_.start_in_collision = true;
+    }
+  }
+
+  nodes_.reserve(static_cast<std::size_t>(std::min(opt_.max_nodes, 4096)));
+  Node root;
+  root.p = robot.position;
+  root.yaw = WrapAngle(robot.yaw);
+  root.hint = TimedDelaunayGraph::kRobotVertex;
+  seen_.insert(CellKey(root.p, 0.0, opt_.xy_resolution, opt_.time_resolution));
+  root.ttc_still = MinContact(root.p, 0.0, Vec2::Zero());
+  root.h = Heuristic(root.p, root.yaw, root.ttc_still);
+  nodes_.push_back(root);
+  best_dist_ = (root.p - target_).norm();
+  open_.push({root.h, order_++, 0});
+
+  int goal = -1;
+  bool timeout = false;
+  while (!open_.empty()) {
+    if (budget.Exhausted(res_.expansions)) {
+      timeout = true;
+      break;
+    }
+    const OpenEntry top = open_.top();
+    open_.pop();
+    if ((nodes_[static_cast<std::size_t>(top.node)].p - target_).norm() <= opt_.goal_tolerance) {
+      goal = top.node;
+      break;
+    }
+    Expand(top.node, res_.expansions == 0);
+    ++res_.expansions;
+    if (pool_full_) break;
+  }
+
+  const int last = goal >= 0 ? goal : best_;
+  if (goal >= 0) {
+    res_.status = FrontendStatus::kReached;
+    res_.message = "reached the target";
+  } else if (timeout) {
+    res_.status = FrontendStatus::kTimeout;
+    res_.message = "budget exhausted; path to the node nearest the target";
+  } else if (last == 0) {
+    res_.status = FrontendStatus::kNoPath;
+    res_.message = "no safe action leaves the start";
+  } else {
+    res_.status = FrontendStatus::kApproximate;
+    res_.message = pool_full_ ? "node pool exhausted; path to the node nearest the target"
+                              : "search space exhausted; path to the node nearest the target";
+  }
+  if (res_.start_in_collision) res_.message += " (start closer than the safe distance: escape mode)";
+
+  // Actions from the root to the last node.
+  std::vector<int> chain;
+  for (int i = last; i > 0; i = nodes_[static_cast<std::size_t>(i)].parent) chain.push_back(i);
+  std::reverse(chain.begin(), chain.end());
+  for (int i : chain) {
+    const Node& c = nodes_[static_cast<std::size_t>(i)];
+    const Node& p = nodes_[static_cast<std::size_t>(c.parent)];
+    FrontendAction a;
+    a.start = p.p;
+    a.start_yaw = p.yaw;
+    a.start_time = p.t;
+    a.omega = c.omega;
+    a.turn_duration = c.turn;
+    a.v = c.v;
+    a.drive_duration = c.drive;
+    a.end = c.p;
+    a.end_yaw = c.yaw;
+    a.shortened = c.shortened;
+    res_.actions.push_back(a);
+  }
+  // Timed path: every output_dt, plus the end point.
+  const Node& end = nodes_[static_cast<std::size_t>(last)];
+  const double t_end = end.t;
+  std::size_t ai = 0;
+  auto position_at = [&](double t) {
+    while (ai < res_.actions.size() && res_.actions[ai].end_time() < t) ++ai;
+    if (ai >= res_.actions.size()) return end.p;
+    const FrontendAction& a = res_.actions[ai];
+    const double moving = t - a.start_time - a.turn_duration;
+    if (moving <= 0.0 || a.v == 0.0) return a.start;
+    const Vec2 dir = (a.end - a.start).normalized();
+    return Vec2(a.start + dir * (a.v * std::min(moving, a.drive_duration)));
+  };
+  const int steps = static_cast<int>(std::floor(t_end / opt_.output_dt + 1e-9));
+  for (int i = 0; i <= steps; ++i) {
+    const double t = i * opt_.output_dt;
+    res_.path.push_back({position_at(t), t});
+  }
+  if (res_.path.back().t < t_end - 1e-9) res_.path.push_back({end.p, t_end});
+  res_.path.back().p = end.p;  // exact end
+  res_.path_duration = res_.path.back().t;
+  res_.distance_to_target = (end.p - target_).norm();
+  res_.nodes = static_cast<int>(nodes_.size());
+  return res_;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+
+bool StateTimeAStarOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& field, double value, const std::string& bound) {
+    if (error) {
+      *error = "StateTimeAStarOptions::" + field + " = " + FormatNumber(value) +
+               ". Violated constraint: " + bound;
+    }
+    return false;
+  };
+  auto positive = [](double x) { return std::isfinite(x) && x > 0.0; };
+  auto non_negative = [](double x) { return std::isfinite(x) && x >= 0.0; };
+  if (drive_speeds.empty()) return fail("drive_speeds.size()", 0, ">= 1");
+  for (std::size_t i = 0; i < drive_speeds.size(); ++i) {
+    if (!positive(drive_speeds[i])) {
+      return fail("drive_speeds[" + std::to_string(i) + "]", drive_speeds[i], "> 0");
+    }
+  }
+  for (std::size_t i = 0; i < wait_durations.size(); ++i) {
+    if (!positive(wait_durations[i])) {
+      return fail("wait_durations[" + std::to_string(i) + "]", wait_durations[i], "> 0");
+    }
+  }
+  if (!non_negative(safety_margin)) return fail("safety_margin", safety_margin, ">= 0");
+  if (!non_negative(edge_obstacle_radius)) {
+    return fail("edge_obstacle_radius", edge_obstacle_radius, ">= 0");
+  }
+  if (edge_samples < 1) return fail("edge_samples", edge_samples, ">= 1");
+  if (first_edge_samples < 1) return fail("first_edge_samples", first_edge_samples, ">= 1");
+  if (edge_samples > 1000) return fail("edge_samples", edge_samples, "<= 1000");
+  if (first_edge_samples > 1000) return fail("first_edge_samples", first_edge_samples, "<= 1000");
+  if (!positive(t_safe)) return fail("t_safe", t_safe, "> 0");
+  if (!positive(min_shortened_length)) {
+    return fail("min_shortened_length", min_shortened_length, "> 0");
+  }
+  if (!positive(heuristic_speed)) return fail("heuristic_speed", heuristic_speed, "> 0");
+  if (!non_negative(avoid_weight)) return fail("avoid_weight", avoid_weight, ">= 0");
+  if (!positive(xy_resolution)) return fail("xy_resolution", xy_resolution, "> 0");
+  if (!positive(time_resolution)) return fail("time_resolution", time_resolution, "> 0");
+  if (!positive(goal_tolerance)) return fail("goal_tolerance", goal_tolerance, "> 0");
+  if (!positive(max_node_time)) return fail("max_node_time", max_node_time, "> 0");
+  if (max_nodes < 2) return fail("max_nodes", max_nodes, ">= 2");
+  if (!std::isfinite(wall_clearance)) return fail("wall_clearance", wall_clearance, "finite");
+  if (!non_negative(escape_allowance)) return fail("escape_allowance", escape_allowance, ">= 0");
+  if (!positive(output_dt)) return fail("output_dt", output_dt, "> 0");
+  return true;
+}
+
+const char* ToString(FrontendStatus status) {
+  switch (status) {
+    case FrontendStatus::kReached: return "REACHED";
+    case FrontendStatus::kApproximate: return "APPROXIMATE";
+    case FrontendStatus::kTimeout: return "TIMEOUT";
+    case FrontendStatus::kNoPath: return "NO_PATH";
+    case FrontendStatus::kInvalidStart: return "INVALID_START";
+    case FrontendStatus::kInvalidInput: return "INVALID_INPUT";
+  }
+  return "?";
+}
+
+bool FrontendResult::IsUsable() const {
+  return (status == FrontendStatus::kReached || status == FrontendStatus::kApproximate ||
+          status == FrontendStatus::kTimeout) &&
+         path.size() >= 2;
+}
+
+std::string FrontendResult::BriefReport() const {
+  std::ostringstream os;
+  os << ToString(status) << ": " << message << "; expansions " << expansions << ", nodes "
+     << nodes << ", samples " << samples << " (turn-rejected " << rejected_turn
+     << ", drive-rejected " << rejected_drive << ", wall-rejected " << rejected_wall
+     << ", shortened " << shortened << ", duplicates " << duplicates << "), "
+     << graph_obstacles << " obstacles in graph, path " << path.size() << " points / "
+     << path_duration << " s, " << distance_to_target << " m short of target; graph "
+     << graph_seconds * 1e3 << " ms, search " << search_seconds * 1e3 << " ms, total "
+     << total_seconds * 1e3 << " ms";
+  return os.str();
+}
+
+double TimeToCollision(const Vec2& p_rel, const Vec2& v_rel, double safe_dist) {
+  return FirstContact(p_rel, v_rel, safe_dist);
+}
+
+StateTimeAStar::StateTimeAStar(const StateTimeAStarOptions& options, const RobotParams& robot)
+    : options_(options), robot_(robot) {}
+
+FrontendResult StateTimeAStar::Search(const TimedDelaunayGraph& graph, const RobotState& robot,
+                                      const std::vector<ObservedObstacle>& obstacles,
+                                      const StaticMap* map, const Budget& budget) const {
+  Stopwatch watch;
+  FrontendResult bad;
+  std::string error;
+  if (!options_.IsValid(&error) || !robot_.IsValid(&error)) {
+    bad.status = FrontendStatus::kInvalidInput;
+    bad.message = error;
+    return bad;
+  }
+  for (double v : options_.drive_speeds) {
+    if (v > robot_.v_max) {
+      bad.status = FrontendStatus::kInvalidInput;
+      bad.message = "StateTimeAStarOptions::drive_speeds entry = " + FormatNumber(v) +
+                    ". Violated constraint: <= RobotParams::v_max = " +
+                    FormatNumber(robot_.v_max);
+      return bad;
+    }
+  }
+  if (!graph.built()) {
+    bad.status = FrontendStatus::kInvalidInput;
+    bad.message = "the graph has not been built";
+    return bad;
+  }
+  if (!robot.position.allFinite() || !std::isfinite(robot.yaw)) {
+    bad.status = FrontendStatus::kInvalidStart;
+    bad.message = "robot pose is not finite";
+    return bad;
+  }
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    const ObservedObstacle& o = obstacles[i];
+    if (!o.position.allFinite() || !o.velocity.allFinite() || !std::isfinite(o.radius) ||
+        o.radius < 0.0) {
+      bad.status = FrontendStatus::kInvalidInput;
+      bad.message = "obstacles[" + std::to_string(i) + "] has a non-finite or negative field";
+      return bad;
+    }
+  }
+  if (map != nullptr && !map->esdf.empty() && !map->raw.empty() &&
+      !map->raw.InBoundsWorld(robot.position)) {
+    bad.status = FrontendStatus::kInvalidStart;
+    bad.message = "robot position outside the static map";
+    return bad;
+  }
+  stwp::Search search(options_, robot_, graph, obstacles, map);
+  FrontendResult res = search.Run(robot, budget);
+  res.search_seconds = watch.Seconds();
+  res.total_seconds = res.search_seconds;
+  return res;
+}
+
+}  // namespace stwp
