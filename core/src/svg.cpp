@@ -84,6 +84,12 @@ void SvgWriter::Rect(const Vec2& a, const Vec2& b, const SvgStyle& style) {
            "/>\n";
 }
 
+void SvgWriter::RectPx(const Vec2& top_left_px, const Vec2& size_px, const SvgStyle& style) {
+  body_ += "<rect x=\"" + Num(top_left_px.x()) + "\" y=\"" + Num(top_left_px.y()) +
+           "\" width=\"" + Num(size_px.x()) + "\" height=\"" + Num(size_px.y()) + "\"" +
+           Style(style) + "/>\n";
+}
+
 void SvgWriter::Circle(const Vec2& center, double radius_m, const SvgStyle& style) {
   const Vec2 c = ToPixel(center);
   body_ += "<circle cx=\"" + Num(c.x()) + "\" cy=\"" + Num(c.y()) + "\" r=\"" +
@@ -148,28 +154,53 @@ void SvgWriter::Map(const OccupancyGrid& grid, double cell_size_m, const std::st
       }
     }
   }
+  // Runs along x, merged upwards while the next row has the identical run; drawn with crisp
+  // edges so abutting rectangles leave no anti-aliasing seams.
+  struct Run {
+    int x0, x1;
+    std::uint8_t value;
+    int y0;
+  };
+  const double map_w = grid.width() * grid.resolution(), map_h = grid.height() * grid.resolution();
   SvgStyle style;
   style.stroke = "none";
   style.stroke_width = 0.0;
-  for (int by = 0; by < bh; ++by) {
-    int bx = 0;
-    while (bx < bw) {
-      const std::uint8_t v = coarse[static_cast<std::size_t>(by) * bw + bx];
-      if (v == 0) {
-        ++bx;
-        continue;
+  body_ += "<g shape-rendering=\"crispEdges\">\n";
+  const auto emit = [&](const Run& r, int y1) {
+    style.fill = r.value == 1 ? occupied : unknown;
+    const Vec2 lo = grid.origin() + Vec2(r.x0 * size, r.y0 * size);
+    const Vec2 hi = grid.origin() + Vec2(std::min(r.x1 * size, map_w), std::min(y1 * size, map_h));
+    Rect(lo, hi, style);
+  };
+  std::vector<Run> open, next;
+  for (int by = 0; by <= bh; ++by) {
+    next.clear();
+    if (by < bh) {
+      const std::uint8_t* row = &coarse[static_cast<std::size_t>(by) * bw];
+      for (int bx = 0; bx < bw;) {
+        if (row[bx] == 0) {
+          ++bx;
+          continue;
+        }
+        int end = bx + 1;
+        while (end < bw && row[end] == row[bx]) ++end;
+        next.push_back(Run{bx, end, row[bx], by});
+        bx = end;
       }
-      int end = bx + 1;
-      while (end < bw && coarse[static_cast<std::size_t>(by) * bw + end] == v) ++end;
-      style.fill = v == 1 ? occupied : unknown;
-      const Vec2 lo = grid.origin() + Vec2(bx * size, by * size);
-      const Vec2 hi = grid.origin() + Vec2(std::min(end * size, grid.width() * grid.resolution()),
-                                           std::min((by + 1) * size,
-                                                    grid.height() * grid.resolution()));
-      Rect(lo, hi, style);
-      bx = end;
     }
+    // Both lists are sorted by x0: a run continues when the previous row had the same one.
+    std::size_t i = 0;
+    for (Run& r : next) {
+      while (i < open.size() && open[i].x0 < r.x0) emit(open[i++], by);
+      if (i < open.size() && open[i].x0 == r.x0 && open[i].x1 == r.x1 &&
+          open[i].value == r.value) {
+        r.y0 = open[i++].y0;
+      }
+    }
+    while (i < open.size()) emit(open[i++], by);
+    std::swap(open, next);
   }
+  body_ += "</g>\n";
 }
 
 void SvgWriter::Legend(const std::vector<SvgLegendEntry>& entries, double size_px) {
@@ -372,7 +403,16 @@ std::string RenderEpisodeSvg(const EpisodeTrace& tr, const OccupancyGrid& map,
     svg.Text(a + Vec2(0.5 * scale_bar, 0.15), Num1(scale_bar) + " m", 11.0, "black", "middle");
   }
   if (!opt.title.empty()) {
-    svg.TextPx(Vec2(svg.width_px() - 16.0, 28.0), opt.title, 14.0, "black", "end");
+    // Top centre, on a white box so walls do not run through the text.
+    const double size = 14.0, w = 0.6 * size * static_cast<double>(opt.title.size()) + 12.0;
+    SvgStyle s;
+    s.stroke = "#808080";
+    s.stroke_width = 0.5;
+    s.fill = "white";
+    s.opacity = 0.9;
+    const Vec2 c(0.5 * svg.width_px(), 26.0);
+    svg.RectPx(Vec2(c.x() - 0.5 * w, c.y() - size), Vec2(w, 1.4 * size), s);
+    svg.TextPx(c, opt.title, size, "black", "middle");
   }
 
   std::vector<SvgLegendEntry> legend;

@@ -43,6 +43,8 @@ class SvgWriter {
   Vec2 ToPixel(const Vec2& p) const;
 
   void Rect(const Vec2& min, const Vec2& max, const SvgStyle& style);
+  /// A rectangle in pixel coordinates (top-left corner and size), e.g. behind labels.
+  void RectPx(const Vec2& top_left_px, const Vec2& size_px, const SvgStyle& style);
   void Circle(const Vec2& center, double radius_m, const SvgStyle& style);
   /// A circle of fixed pixel radius (markers that must stay visible at any scale).
   void Dot(const Vec2& center, double radius_px, const std::string& fill);
