@@ -159,14 +159,17 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
   query_ = WaypointQuery();
   query_.obstacles.reserve(static_cast<std::size_t>(n));
 
-  const std::size_t calls =
-      static_cast<std::size_t>(std::ceil(time_limit_ / options_.waypoint_period)) + 2;
+  // Capacity for the expected number of calls / frames, capped for very long limits.
+  const auto expected = [](double count) {
+    return static_cast<std::size_t>(std::min(std::ceil(count), 65536.0)) + 2;
+  };
+  const std::size_t calls = expected(time_limit_ / options_.waypoint_period);
   for (auto* v : {&t_global_, &t_frontend_, &t_backend_, &t_generator_}) {
     v->clear();
     v->reserve(calls);
   }
   t_local_.clear();
-  t_local_.reserve(static_cast<std::size_t>(std::ceil(time_limit_ / options_.local_period)) + 2);
+  t_local_.reserve(expected(time_limit_ / options_.local_period));
   sim_wall_s_ = 0.0;
 
   result_ = EpisodeResult();
@@ -178,6 +181,7 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
   result_.min_wall_clearance = kInf;
   result_.min_obstacle_clearance = kInf;
   result_.final_distance_to_goal = (scenario_.goal - scenario_.start).norm();
+  result_.collision_events.reserve(64);  // events are rare; keeps the step loop allocation-free
 
   if (options_.record_trace) {
     EpisodeTrace& tr = result_.trace;
@@ -194,8 +198,8 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
       tr.watcher_pos.push_back(w.pos);
       tr.watcher_range.push_back(w.range);
     }
-    const std::size_t frames = static_cast<std::size_t>(
-        std::ceil(time_limit_ / (options_.physics_dt * options_.trace_every))) + 2;
+    const std::size_t frames =
+        expected(time_limit_ / (options_.physics_dt * options_.trace_every));
     tr.time.reserve(frames);
     tr.robot_xy.reserve(frames);
     tr.robot_yaw.reserve(frames);

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <functional>
+#include <new>
 #include <memory>
 #include <random>
 #include <stdexcept>
@@ -15,6 +18,30 @@
 #include "stwp/core/scenario.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/trace.hpp"
+
+// Counts heap allocations so a test can check that the step loop does not allocate.
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+// The replaced new allocates with malloc, so every delete frees (GCC cannot see the pairing).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 namespace stwp {
 namespace {
@@ -611,6 +638,40 @@ TEST(Simulator, AgentsMoveWithTheirVelocityAndAreSensedAndCollided) {
   sim.Step(VelocityCommand());
   EXPECT_EQ(sim.agent(0).position, p);
   EXPECT_THROW(sim.SetAgent(3, Vec2(0, 0), Vec2(0, 0)), std::out_of_range);
+}
+
+TEST(Simulator, StepAndObserveDoNotAllocate) {
+  auto map = RoomMap(20, 20);
+  Scenario s = MakeScenario(Vec2(10.0, 10.0), Vec2(18.0, 18.0));
+  for (int i = 0; i < 20; ++i) {
+    DynamicObstacle o;
+    o.name = "o" + std::to_string(i);
+    o.speed = 0.5;
+    o.path = {Vec2(2.0 + 0.8 * i, 2.0), Vec2(2.0 + 0.8 * i, 17.0), Vec2(3.0 + 0.8 * i, 17.0)};
+    o.mode = i % 2 ? MotionMode::kYoyo : MotionMode::kLoop;
+    s.dynamic_obstacles.push_back(o);
+  }
+  SimOptions opt;
+  opt.occlusion = true;
+  Simulator sim(opt);
+  sim.Reset(s, map, 1);
+  sim.AddAgent(Vec2(5.0, 5.0), Vec2(0.2, 0.1));
+  VelocityCommand cmd;
+  cmd.v = 0.5;
+  cmd.omega = 0.3;
+  for (int i = 0; i < 10; ++i) sim.Step(cmd);  // warm-up: first-step bookkeeping
+  std::size_t sensed = 0;
+  const long before = g_allocations.load();
+  for (int i = 0; i < 500; ++i) {
+    sensed += sim.Observe().obstacles.size();
+    sensed += sim.ObserveForGenerator().obstacles.size();
+    sim.Step(cmd);
+  }
+  const long allocations = g_allocations.load() - before;
+  EXPECT_FALSE(sim.done());
+  EXPECT_GT(sensed, 0u);
+  EXPECT_EQ(allocations, 0) << "allocations in the hot path ("
+                            << sim.result().collisions << " collision events)";
 }
 
 Scenario CrossingScenario() {
