@@ -1,0 +1,58 @@
+#pragma once
+// B-spline refinement as a Ceres problem (SPEC §4): one small residual block per term and
+// window of control points (a banded Jacobian), analytic Jacobians from the shared term
+// definitions, the first and last three control points held constant.
+#include <string>
+
+#include "stwp/backend/bspline_refiner.hpp"
+
+namespace stwp::backend {
+
+/// Which Ceres method solves the subproblem.
+enum class CeresMethod {
+  kDenseQr,               ///< trust region (Levenberg-Marquardt), DENSE_QR
+  kDenseNormalCholesky,   ///< trust region, DENSE_NORMAL_CHOLESKY
+  kSparseNormalCholesky,  ///< trust region, SPARSE_NORMAL_CHOLESKY through SuiteSparse
+  kLineSearchLbfgs,       ///< ceres::Problem with the line-search minimiser, L-BFGS
+  kGradientLbfgs,         ///< ceres::GradientProblem (one objective), L-BFGS as EGO-Planner
+};
+const char* ToString(CeresMethod method);
+/// "dense_qr" | "dense_normal_cholesky" | "sparse_normal_cholesky" | "lbfgs" |
+/// "gradient_lbfgs"; false otherwise.
+bool CeresMethodFromString(const std::string& name, CeresMethod* method);
+
+struct CeresRefinerOptions {
+  RefineOptions refine;                     ///< the problem (shared with Ipopt)
+  CeresMethod method = CeresMethod::kDenseQr;  ///< solver choice, reported in the result
+  int max_iterations = 50;                  ///< per solve; >= 1
+  double function_tolerance = 1e-6;         ///< relative cost change to stop; > 0
+  double gradient_tolerance = 1e-8;         ///< max-norm of the projected gradient; > 0
+  double parameter_tolerance = 1e-8;        ///< relative step size to stop; > 0
+  int lbfgs_rank = 16;                      ///< L-BFGS memory (EGO-Planner: 16); >= 1
+
+  bool IsValid(std::string* error) const;
+};
+
+class CeresRefiner : public BsplineRefiner {
+ public:
+  using Options = CeresRefinerOptions;
+
+  explicit CeresRefiner(const Options& options = Options());
+  std::string name() const override { return "ceres"; }
+  std::string solver_name() const override { return ToString(options_.method); }
+  const Options& options() const { return options_; }
+
+ protected:
+  bool SolverOptionsValid(std::string* error) const override { return options_.IsValid(error); }
+  int max_iterations_per_solve() const override { return options_.max_iterations; }
+  bool uses_penalty_weights() const override { return true; }
+  SolveReport Solve(const SolveInput& input, Eigen::Matrix2Xd* q) override;
+
+ private:
+  SolveReport SolveLeastSquares(const SolveInput& input, Eigen::Matrix2Xd* q);
+  SolveReport SolveGradient(const SolveInput& input, Eigen::Matrix2Xd* q);
+
+  Options options_;
+};
+
+}  // namespace stwp::backend

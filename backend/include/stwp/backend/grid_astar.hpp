@@ -1,0 +1,48 @@
+#pragma once
+// 8-connected grid A* in a rectangular window of an occupancy grid: the detour search the
+// EGO-style collision pairs are built from (SPEC §4). Scratch memory is reused between calls.
+#include <cstdint>
+#include <vector>
+
+#include "stwp/core/occupancy_grid.hpp"
+
+namespace stwp::backend {
+
+enum class GridAStarStatus {
+  kFound,         ///< a path from start to goal inside the window
+  kNoPath,        ///< the window holds no path
+  kBudget,        ///< the expansion budget ran out
+  kInvalidStart,  ///< start blocked or outside the window
+  kInvalidGoal,   ///< goal blocked or outside the window
+};
+const char* ToString(GridAStarStatus status);
+
+class GridAStar {
+ public:
+  struct Result {
+    GridAStarStatus status = GridAStarStatus::kNoPath;
+    std::vector<Vec2> path;  ///< cell centres from start to goal (world frame)
+    int expansions = 0;
+  };
+
+  /// Searches from the cell of `start` to the cell of `goal` over free cells of `grid`,
+  /// restricted to the cell window [lo, hi] (inclusive, clipped to the grid). Costs are
+  /// Euclidean (1 and sqrt 2 per step), the heuristic is the octile distance; diagonal moves
+  /// may not cut a blocked corner.
+  Result Search(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal, Vec2i lo,
+                Vec2i hi, int max_expansions);
+
+ private:
+  std::vector<float> g_;
+  std::vector<std::int32_t> parent_;
+  std::vector<std::uint32_t> stamp_;  // cell is valid in this search iff stamp == search_id_
+  std::vector<std::uint8_t> closed_;
+  std::uint32_t search_id_ = 0;
+  struct HeapItem {
+    float f;
+    std::int32_t cell;
+  };
+  std::vector<HeapItem> heap_;
+};
+
+}  // namespace stwp::backend

@@ -1,0 +1,82 @@
+#pragma once
+// Options shared by both refiners (the problem they solve is the same; only the solver
+// differs). Every number is a default from SPEC §4 or tuned on the map1 problems
+// (docs/backend.md).
+#include <string>
+
+namespace stwp::backend {
+
+/// Static collision model.
+enum class StaticCollisionModel {
+  kPairs,  ///< EGO-Planner {p, v} pairs from a grid A* (no ESDF needed)
+  kEsdf,   ///< ESDF clearance of each control point
+};
+const char* ToString(StaticCollisionModel model);
+/// "pairs" | "esdf"; false otherwise.
+bool StaticCollisionModelFromString(const std::string& name, StaticCollisionModel* model);
+
+/// Weights of the cost terms (lambda in SPEC §4). Ipopt uses only smoothness and fitness:
+/// the others become hard constraints there.
+struct CostWeights {
+  double smoothness = 1.0;         ///< lambda_s, jerk differences; > 0
+  double static_collision = 1.0;   ///< lambda_c, {p, v} pairs; >= 0
+  double esdf_clearance = 1.0;     ///< ESDF clearance (kEsdf model); >= 0
+  double dynamic_clearance = 1.0;  ///< predicted-obstacle clearance; >= 0
+  double velocity = 1.0;           ///< lambda_f for velocity control points; >= 0
+  double acceleration = 1.0;       ///< lambda_f for acceleration control points; >= 0
+  double fitness = 0.1;            ///< fit to RefineProblem::reference_points; >= 0
+
+  bool IsValid(std::string* error) const;
+};
+
+/// EGO-style pair generation (the polygon walk and the grid A* around each run).
+struct CollisionPairOptions {
+  double walk_step = 0.5;        ///< polygon walk step in cells of the inflated grid; (0, 1]
+  double window_margin = 2.0;    ///< A* window margin around a run [m]; > 0
+  int max_expansions = 20000;    ///< A* expansion budget per run; >= 1
+  double max_surface_search = 3.0;  ///< longest walk from a point to the obstacle surface [m]
+
+  bool IsValid(std::string* error) const;
+};
+
+/// Dense check of a finished trajectory against map, predicted obstacles and limits.
+struct TrajectoryCheckOptions {
+  double max_sample_spacing = 0.02;  ///< largest distance between samples [m]; > 0
+  double max_sample_dt = 0.05;       ///< largest time between samples [s]; > 0
+  double wall_margin = 0.0;          ///< required robot-surface-to-wall distance [m]; >= 0
+  double obstacle_margin = 0.0;      ///< required surface-to-surface obstacle distance [m]
+  double limit_tolerance = 0.02;     ///< relative slack on v_max and a_max; >= 0
+  /// When the start itself is in collision (robot already too close), ignore collisions
+  /// until the curve first becomes free, so an escape is not rejected. Reported.
+  bool ignore_initial_overlap = true;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct RefineOptions {
+  CostWeights weights;
+  StaticCollisionModel static_model = StaticCollisionModel::kPairs;
+  CollisionPairOptions pairs;
+  TrajectoryCheckOptions check;
+  /// Safe distance to a predicted obstacle: r_robot + r_obstacle + dynamic_margin [m]; >= 0.
+  double dynamic_margin = 0.2;
+  /// s of the dynamic clearance penalty [m]; > 0.
+  double dynamic_penalty_scale = 0.5;
+  /// A control point gets a dynamic term for an obstacle when it comes within safe distance
+  /// + this [m] of its prediction (checked again after every solve); >= 0.
+  double dynamic_activation = 1.0;
+  /// Rebound restarts: new collisions after a solve add pairs and restart; >= 0.
+  int max_rebounds = 20;
+  /// When the converged curve still collides, double the collision weights and re-solve at
+  /// most this often; >= 0.
+  int max_weight_doublings = 3;
+  /// Slow the result down uniformly when it exceeds v_max or a_max.
+  bool retime = true;
+  /// Fallbacks when the refined curve fails the dense check.
+  bool fallback_to_initial = true;
+  bool fallback_to_quintic = true;
+
+  bool IsValid(std::string* error) const;
+};
+
+}  // namespace stwp::backend

@@ -1,0 +1,75 @@
+#pragma once
+// One result for both refiners (SPEC §4): what the solver did, what it cost, and the checked
+// trajectory that is handed on.
+#include <string>
+
+#include "stwp/backend/refine_terms.hpp"
+#include "stwp/backend/trajectory_check.hpp"
+#include "stwp/core/bspline.hpp"
+
+namespace stwp::backend {
+
+/// Outcome of the whole refinement: which trajectory is returned and whether it may be used.
+enum class RefineStatus {
+  kSuccess,          ///< the refined spline passed the dense check (possibly re-timed)
+  kFallbackInitial,  ///< the refined spline failed; the initial spline passed instead
+  kFallbackQuintic,  ///< both failed; a quintic from the start state to the target passed
+  kFailed,           ///< no candidate passed: `spline` is the refined one, NOT usable
+  kInvalidInput,     ///< the problem or the options are invalid (message says which field)
+};
+const char* ToString(RefineStatus status);
+
+/// What the (last) numerical solve reported, mapped from Ceres or Ipopt.
+enum class SolverStatus {
+  kNotRun,            ///< nothing was solved (no free control point, or invalid input)
+  kConverged,         ///< a convergence tolerance was met
+  kIterationLimit,    ///< the iteration limit (options or budget) ended the solve
+  kTimeLimit,         ///< the budget's wall clock ended the solve
+  kInfeasible,        ///< the constraints could not be satisfied (Ipopt)
+  kNumericalFailure,  ///< NaN, divergence, a failed line search or restoration
+  kError,             ///< the solver itself failed (bad option, internal error, memory)
+};
+const char* ToString(SolverStatus status);
+
+/// Violation of the collision and limit constraints at the returned control points (the
+/// Ipopt constraint set; for Ceres they are penalties). 0 = satisfied.
+struct ConstraintViolation {
+  double pair = 0.0;          ///< max over pairs of s_f - (Q - p) . v  [m]
+  double dynamic = 0.0;       ///< max of D - |Q_j - o_i(t_j)| over the dynamic links [m]
+  double velocity = 0.0;      ///< max of |v control point| - v_max [m/s]
+  double acceleration = 0.0;  ///< max of |a control point| - a_max [m/s^2]
+  double worst() const;
+};
+
+struct RefineResult {
+  RefineStatus status = RefineStatus::kInvalidInput;
+  SolverStatus solver_status = SolverStatus::kNotRun;
+  std::string backend;          ///< "ceres" | "ipopt"
+  std::string solver;           ///< linear solver / method actually used
+  std::string message;          ///< what happened, including any fallback reason
+  std::string fallback_reason;  ///< why the refined spline was not used (empty: it was)
+  int iterations = 0;           ///< solver iterations summed over all solves
+  int solves = 0;               ///< solver runs (1 + rebounds + weight doublings)
+  int rebounds = 0;             ///< restarts because new collisions appeared
+  int weight_doublings = 0;     ///< collision weight doublings after a failed dense check
+  int num_pairs = 0;            ///< {p, v} pairs at the end
+  int num_dynamic_links = 0;    ///< control-point / obstacle links at the end
+  double solve_time_s = 0.0;    ///< wall time inside the numerical solver(s)
+  double total_time_s = 0.0;    ///< wall time of Refine(), checks and fallbacks included
+  TermCosts initial_cost;       ///< per term, at the initial control points (base weights)
+  TermCosts final_cost;         ///< per term, at the refined control points (base weights)
+  ConstraintViolation violation;  ///< at the refined control points
+  bool retimed = false;         ///< the returned spline was slowed down
+  double retime_factor = 1.0;   ///< new ts / old ts
+  TrajectoryCheck check;        ///< dense check of the returned spline (always filled)
+  UniformBspline refined;       ///< the optimiser's spline before any fallback
+  UniformBspline spline;        ///< the returned trajectory (see usable())
+
+  /// True when `spline` passed the dense check (success or a fallback).
+  bool usable() const {
+    return status == RefineStatus::kSuccess || status == RefineStatus::kFallbackInitial ||
+           status == RefineStatus::kFallbackQuintic;
+  }
+};
+
+}  // namespace stwp::backend

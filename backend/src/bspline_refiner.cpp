@@ -1,0 +1,246 @@
+#include "stwp/backend/bspline_refiner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "stwp/backend/collision_pairs.hpp"
+#include "stwp/backend/trajectory_check.hpp"
+
+namespace stwp::backend {
+
+ConstraintViolation MeasureViolation(const RefineProblem& problem, const RefineOptions& options,
+                                     const ActiveConstraints& active,
+                                     const Eigen::Matrix2Xd& q) {
+  ConstraintViolation v;
+  const int n = static_cast<int>(q.cols());
+  const double ts = problem.initial.ts();
+  const ControlLayout layout(n);
+  if (options.static_model == StaticCollisionModel::kPairs) {
+    for (const CollisionPair& pair : active.pairs) {
+      if (!layout.IsFree(pair.control_index)) continue;
+      v.pair = std::max(v.pair, problem.clearance - PairGap(pair, q.col(pair.control_index)));
+    }
+  } else {
+    for (int j = layout.first_free; j <= layout.last_free; ++j) {
+      const double clearance = problem.map->esdf.Distance(q.col(j)) - problem.map->robot_radius;
+      v.pair = std::max(v.pair, problem.clearance - clearance);
+    }
+  }
+  for (const DynamicLink& link : active.dynamic) {
+    const Vec2 o = problem.obstacles[link.obstacle_index].PositionAt(
+        ControlPointTime(link.control_index, n, ts));
+    const double d = (Vec2(q.col(link.control_index)) - o).norm();
+    v.dynamic = std::max(v.dynamic, SafeDistance(problem, options, link.obstacle_index) - d);
+  }
+  for (int i = 0; i + 1 < n; ++i) {
+    v.velocity = std::max(v.velocity, (q.col(i + 1) - q.col(i)).norm() / ts -
+                                          problem.limits.v_max);
+  }
+  for (int i = 0; i + 2 < n; ++i) {
+    v.acceleration =
+        std::max(v.acceleration, (q.col(i + 2) - 2.0 * q.col(i + 1) + q.col(i)).norm() /
+                                         (ts * ts) - problem.limits.a_max);
+  }
+  return v;
+}
+
+UniformBspline QuinticToTarget(const UniformBspline& initial, const KinematicLimits& limits) {
+  const double duration0 = initial.duration();
+  const Vec2 p0 = initial.Evaluate(0.0);
+  const Vec2 v0 = initial.Velocity(0.0);
+  const Vec2 a0 = initial.Acceleration(0.0);
+  const Vec2 p1 = initial.Evaluate(duration0);
+  const Vec2 h = p1 - p0;
+  const double length = h.norm();
+  // Rest-to-rest quintic peaks at 1.875 L / T in speed and 5.77 L / T^2 in acceleration.
+  const double t_min = std::max(1.875 * length / limits.v_max,
+                                std::sqrt(5.7735 * length / limits.a_max));
+  const double ts0 = initial.ts();
+  const double duration = std::max({duration0, t_min, 2.0 * ts0});
+  const int segments = std::max(2, static_cast<int>(std::ceil(duration / ts0)));
+  const double ts = duration / segments;
+  const double T = duration, T2 = T * T, T3 = T2 * T, T4 = T3 * T, T5 = T4 * T;
+  // Quintic with x(0)=p0, x'(0)=v0, x''(0)=a0, x(T)=p1, x'(T)=x''(T)=0.
+  const Vec2 c3 = (20.0 * h - 12.0 * v0 * T - 3.0 * a0 * T2) / (2.0 * T3);
+  const Vec2 c4 = (-30.0 * h + 16.0 * v0 * T + 3.0 * a0 * T2) / (2.0 * T4);
+  const Vec2 c5 = (12.0 * h - 6.0 * v0 * T - a0 * T2) / (2.0 * T5);
+  std::vector<Vec2> points;
+  points.reserve(segments + 1);
+  for (int k = 0; k <= segments; ++k) {
+    const double t = k * ts;
+    points.push_back(p0 + v0 * t + 0.5 * a0 * t * t + c3 * t * t * t + c4 * t * t * t * t +
+                     c5 * t * t * t * t * t);
+  }
+  return UniformBspline::FitCubic(points, ts, v0, Vec2::Zero(), a0, Vec2::Zero());
+}
+
+namespace {
+
+bool IsFailure(SolverStatus s) {
+  return s == SolverStatus::kNumericalFailure || s == SolverStatus::kError;
+}
+
+}  // namespace
+
+RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& budget) {
+  Stopwatch total;
+  RefineResult res;
+  res.backend = name();
+  res.solver = solver_name();
+  std::string error;
+  if (!problem.IsValid(&error) || !refine_options_.IsValid(&error) ||
+      !SolverOptionsValid(&error)) {
+    res.status = RefineStatus::kInvalidInput;
+    res.message = error;
+    res.total_time_s = total.Seconds();
+    return res;
+  }
+  const RefineOptions& opt = refine_options_;
+  const bool use_pairs = opt.static_model == StaticCollisionModel::kPairs;
+  const int n = problem.initial.num_control_points();
+  const double ts = problem.initial.ts();
+  const ControlLayout layout(n);
+  Eigen::Matrix2Xd q = problem.initial.control_points();
+
+  ActiveConstraints active;
+  CollisionPairBuilder builder(problem.map.get(), opt.pairs);
+  if (use_pairs) builder.AddPairs(q, layout, &active.pairs);
+  AddDynamicLinks(problem, opt, q, opt.dynamic_activation, &active.dynamic);
+  res.initial_cost = EvaluateTermCosts(BuildTermList(problem, opt, opt.weights, active, false), q);
+
+  CostWeights weights = opt.weights;
+  RefineOptions solve_options = opt;
+  SolveReport last;
+  std::int64_t iterations_used = 0;
+  bool stop = false;  // budget out or solver failure: no more solves
+  if (layout.num_free() > 0) {
+    for (int attempt = 0; !stop; ++attempt) {
+      for (int rebound = 0;; ++rebound) {
+        if (budget.Exhausted(iterations_used)) {
+          last.status = budget.IterationsExhausted(iterations_used) ? SolverStatus::kIterationLimit
+                                                                    : SolverStatus::kTimeLimit;
+          last.message = "budget exhausted before the solve";
+          stop = true;
+          break;
+        }
+        solve_options.weights = weights;
+        const TermList terms = BuildTermList(problem, solve_options, weights, active, true);
+        SolveInput input;
+        input.problem = &problem;
+        input.options = &solve_options;
+        input.terms = &terms;
+        input.layout = layout;
+        input.max_iterations = static_cast<int>(std::min<std::int64_t>(
+            max_iterations_per_solve(), budget.max_iterations() - iterations_used));
+        input.max_seconds = budget.max_seconds() - budget.ElapsedSeconds();
+        Stopwatch sw;
+        last = Solve(input, &q);
+        res.solve_time_s += sw.Seconds();
+        ++res.solves;
+        iterations_used += last.iterations;
+        if (IsFailure(last.status) || last.status == SolverStatus::kTimeLimit ||
+            budget.Exhausted(iterations_used)) {
+          stop = true;
+          break;
+        }
+        int added = 0;
+        if (use_pairs) added += builder.AddPairs(q, layout, &active.pairs);
+        added += AddDynamicLinks(problem, opt, q, opt.dynamic_activation, &active.dynamic);
+        if (added == 0 || rebound >= opt.max_rebounds) break;
+        ++res.rebounds;
+      }
+      if (stop || attempt >= opt.max_weight_doublings) break;
+      const UniformBspline current(q, 3, ts);
+      const TrajectoryCheck check = CheckTrajectory(current, problem, opt.check);
+      if (check.collision_free()) break;
+      // The curve (not the polygon) still collides: pairs from the curve, heavier weights.
+      int added = 0;
+      if (!check.wall_free && use_pairs) {
+        added += builder.AddPairsFromCurve(current, layout, opt.check.max_sample_spacing,
+                                           &active.pairs);
+      }
+      if (uses_penalty_weights()) {
+        if (!check.wall_free) {
+          weights.static_collision *= 2.0;
+          weights.esdf_clearance *= 2.0;
+        }
+        if (!check.obstacle_free) weights.dynamic_clearance *= 2.0;
+      } else if (added == 0) {
+        break;  // hard constraints and nothing new: another solve would change nothing
+      }
+      ++res.weight_doublings;
+    }
+  }
+  res.solver_status = last.status;
+  res.iterations = static_cast<int>(iterations_used);
+  res.num_pairs = static_cast<int>(active.pairs.size());
+  res.num_dynamic_links = static_cast<int>(active.dynamic.size());
+  res.refined = UniformBspline(q, 3, ts);
+  res.final_cost = EvaluateTermCosts(BuildTermList(problem, opt, opt.weights, active, false), q);
+  res.violation = MeasureViolation(problem, opt, active, q);
+
+  // Dense check, re-timing, fallbacks: nothing leaves unchecked.
+  auto finalize = [&](UniformBspline spline, RefineResult* out) {
+    out->check = CheckTrajectory(spline, problem, opt.check);
+    out->retimed = false;
+    out->retime_factor = 1.0;
+    if (out->check.collision_free() && !out->check.within_limits() && opt.retime) {
+      out->retime_factor = spline.RetimeToLimits(problem.limits.v_max, problem.limits.a_max);
+      out->retimed = out->retime_factor > 1.0;
+      out->check = CheckTrajectory(spline, problem, opt.check);
+    }
+    out->spline = std::move(spline);
+    return out->check.ok();
+  };
+  std::ostringstream msg;
+  msg << "solver " << ToString(last.status);
+  if (!last.message.empty()) msg << " (" << last.message << ")";
+  msg << ", " << res.iterations << " iterations, " << res.solves << " solves, " << res.rebounds
+      << " rebounds, " << res.weight_doublings << " weight doublings";
+  if (finalize(res.refined, &res)) {
+    res.status = RefineStatus::kSuccess;
+  } else {
+    const TrajectoryCheck refined_check = res.check;
+    const UniformBspline refined_spline = res.spline;
+    const bool refined_retimed = res.retimed;
+    const double refined_factor = res.retime_factor;
+    res.fallback_reason = "refined spline rejected: " + refined_check.Describe();
+    if (layout.num_free() > 0 && (IsFailure(last.status) || last.status == SolverStatus::kTimeLimit ||
+                                  last.status == SolverStatus::kInfeasible)) {
+      res.fallback_reason += std::string(" (solver ") + ToString(last.status) + ")";
+    }
+    bool done = false;
+    if (opt.fallback_to_initial && finalize(problem.initial, &res)) {
+      res.status = RefineStatus::kFallbackInitial;
+      done = true;
+    }
+    if (!done && opt.fallback_to_quintic) {
+      UniformBspline quintic;
+      try {
+        quintic = QuinticToTarget(problem.initial, problem.limits);
+      } catch (const InputError&) {
+        quintic = UniformBspline();
+      }
+      if (!quintic.empty() && finalize(quintic, &res)) {
+        res.status = RefineStatus::kFallbackQuintic;
+        done = true;
+      }
+    }
+    if (!done) {
+      res.status = RefineStatus::kFailed;
+      res.check = refined_check;
+      res.spline = refined_spline;
+      res.retimed = refined_retimed;
+      res.retime_factor = refined_factor;
+      res.fallback_reason += "; no fallback passed the check";
+    }
+    msg << "; " << res.fallback_reason;
+  }
+  msg << "; returned: " << ToString(res.status) << ", check " << res.check.Describe();
+  res.message = msg.str();
+  res.total_time_s = total.Seconds();
+  return res;
+}
+
+}  // namespace stwp::backend

@@ -1,0 +1,226 @@
+#include "stwp/backend/ceres_refiner.hpp"
+
+#include <ceres/ceres.h>
+
+#include <memory>
+#include <vector>
+
+#include "validation.hpp"
+
+namespace stwp::backend {
+
+using internal::AtLeast;
+using internal::Positive;
+
+const char* ToString(CeresMethod method) {
+  switch (method) {
+    case CeresMethod::kDenseQr: return "dense_qr";
+    case CeresMethod::kDenseNormalCholesky: return "dense_normal_cholesky";
+    case CeresMethod::kSparseNormalCholesky: return "sparse_normal_cholesky";
+    case CeresMethod::kLineSearchLbfgs: return "lbfgs";
+    case CeresMethod::kGradientLbfgs: return "gradient_lbfgs";
+  }
+  return "unknown";
+}
+
+bool CeresMethodFromString(const std::string& name, CeresMethod* method) {
+  for (CeresMethod m : {CeresMethod::kDenseQr, CeresMethod::kDenseNormalCholesky,
+                        CeresMethod::kSparseNormalCholesky, CeresMethod::kLineSearchLbfgs,
+                        CeresMethod::kGradientLbfgs}) {
+    if (name == ToString(m)) {
+      *method = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool CeresRefinerOptions::IsValid(std::string* error) const {
+  return refine.IsValid(error) &&
+         AtLeast(max_iterations, 1, "CeresRefiner::Options::max_iterations", error) &&
+         Positive(function_tolerance, "CeresRefiner::Options::function_tolerance", error) &&
+         Positive(gradient_tolerance, "CeresRefiner::Options::gradient_tolerance", error) &&
+         Positive(parameter_tolerance, "CeresRefiner::Options::parameter_tolerance", error) &&
+         AtLeast(lbfgs_rank, 1, "CeresRefiner::Options::lbfgs_rank", error);
+}
+
+CeresRefiner::CeresRefiner(const Options& options)
+    : BsplineRefiner(options.refine), options_(options) {}
+
+namespace {
+
+/// A shared term as a Ceres cost function: N parameter blocks of size 2 (the control
+/// points), analytic Jacobians from Term::Evaluate.
+template <class Term>
+class TermCostFunction final : public ceres::CostFunction {
+ public:
+  explicit TermCostFunction(const Term& term) : term_(term) {
+    set_num_residuals(Term::kNumResiduals);
+    for (int k = 0; k < Term::kNumPoints; ++k) mutable_parameter_block_sizes()->push_back(2);
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    return term_.Evaluate(parameters, residuals, jacobians);
+  }
+
+ private:
+  Term term_;
+};
+
+/// The whole objective as one function of the free control points, for L-BFGS.
+class RefineFirstOrderFunction final : public ceres::FirstOrderFunction {
+ public:
+  RefineFirstOrderFunction(const TermList* terms, const Eigen::Matrix2Xd& q,
+                           const ControlLayout& layout)
+      : terms_(terms), layout_(layout), q_(q), g_(2, q.cols()) {}
+  int NumParameters() const override { return 2 * layout_.num_free(); }
+  bool Evaluate(const double* x, double* cost, double* gradient) const override {
+    std::copy(x, x + NumParameters(), q_.data() + 2 * layout_.first_free);
+    if (!EvaluateObjective(*terms_, q_, cost, gradient != nullptr ? &g_ : nullptr)) return false;
+    if (gradient != nullptr) {
+      const double* g = g_.data() + 2 * layout_.first_free;
+      std::copy(g, g + NumParameters(), gradient);
+    }
+    return true;
+  }
+
+ private:
+  const TermList* terms_;
+  ControlLayout layout_;
+  mutable Eigen::Matrix2Xd q_;
+  mutable Eigen::Matrix2Xd g_;
+};
+
+template <class Term>
+void AddBlocks(const std::vector<PlacedTerm<Term>>& placed, double* base,
+               const ControlLayout& layout, ceres::Problem* problem,
+               std::vector<char>* present) {
+  std::vector<double*> blocks(Term::kNumPoints);
+  for (const PlacedTerm<Term>& t : placed) {
+    for (int k = 0; k < Term::kNumPoints; ++k) {
+      blocks[k] = base + 2 * t.index[k];
+      (*present)[t.index[k]] = 1;
+    }
+    problem->AddResidualBlock(new TermCostFunction<Term>(t.term), nullptr, blocks);
+  }
+  (void)layout;
+}
+
+SolverStatus MapTermination(ceres::TerminationType type, int iterations, int max_iterations) {
+  switch (type) {
+    case ceres::CONVERGENCE:
+    case ceres::USER_SUCCESS:
+      return SolverStatus::kConverged;
+    case ceres::NO_CONVERGENCE:
+      return iterations >= max_iterations ? SolverStatus::kIterationLimit
+                                          : SolverStatus::kTimeLimit;
+    case ceres::FAILURE:
+      return SolverStatus::kNumericalFailure;
+    case ceres::USER_FAILURE:
+      return SolverStatus::kError;
+  }
+  return SolverStatus::kError;
+}
+
+}  // namespace
+
+SolveReport CeresRefiner::Solve(const SolveInput& input, Eigen::Matrix2Xd* q) {
+  if (options_.method == CeresMethod::kGradientLbfgs) return SolveGradient(input, q);
+  return SolveLeastSquares(input, q);
+}
+
+SolveReport CeresRefiner::SolveLeastSquares(const SolveInput& input, Eigen::Matrix2Xd* q) {
+  ceres::Problem::Options problem_options;
+  problem_options.enable_fast_removal = false;
+  ceres::Problem problem(problem_options);
+  double* base = q->data();
+  const TermList& terms = *input.terms;
+  std::vector<char> present(q->cols(), 0);
+  AddBlocks(terms.smoothness, base, input.layout, &problem, &present);
+  AddBlocks(terms.static_collision, base, input.layout, &problem, &present);
+  AddBlocks(terms.esdf_clearance, base, input.layout, &problem, &present);
+  AddBlocks(terms.dynamic_clearance, base, input.layout, &problem, &present);
+  AddBlocks(terms.velocity, base, input.layout, &problem, &present);
+  AddBlocks(terms.acceleration, base, input.layout, &problem, &present);
+  AddBlocks(terms.fitness, base, input.layout, &problem, &present);
+  for (int j = 0; j < q->cols(); ++j) {
+    if (present[j] && !input.layout.IsFree(j)) problem.SetParameterBlockConstant(base + 2 * j);
+  }
+
+  ceres::Solver::Options so;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  so.max_num_iterations = input.max_iterations;
+  so.max_solver_time_in_seconds = input.max_seconds;
+  so.function_tolerance = options_.function_tolerance;
+  so.gradient_tolerance = options_.gradient_tolerance;
+  so.parameter_tolerance = options_.parameter_tolerance;
+  switch (options_.method) {
+    case CeresMethod::kDenseQr:
+      so.linear_solver_type = ceres::DENSE_QR;
+      break;
+    case CeresMethod::kDenseNormalCholesky:
+      so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+      break;
+    case CeresMethod::kSparseNormalCholesky:
+      so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+      so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+      break;
+    case CeresMethod::kLineSearchLbfgs:
+      so.minimizer_type = ceres::LINE_SEARCH;
+      so.line_search_direction_type = ceres::LBFGS;
+      so.max_lbfgs_rank = options_.lbfgs_rank;
+      break;
+    case CeresMethod::kGradientLbfgs:
+      break;  // handled by SolveGradient
+  }
+  ceres::Solver::Summary summary;
+  const Eigen::Matrix2Xd before = *q;
+  ceres::Solve(so, &problem, &summary);
+  SolveReport report;
+  report.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
+  report.status = MapTermination(summary.termination_type, report.iterations,
+                                 input.max_iterations);
+  if (report.status != SolverStatus::kConverged) report.message = summary.message;
+  if (!q->allFinite()) {
+    *q = before;
+    report.status = SolverStatus::kNumericalFailure;
+    report.message = "non-finite control points";
+  }
+  return report;
+}
+
+SolveReport CeresRefiner::SolveGradient(const SolveInput& input, Eigen::Matrix2Xd* q) {
+  const ControlLayout& layout = input.layout;
+  ceres::GradientProblem problem(new RefineFirstOrderFunction(input.terms, *q, layout));
+  Eigen::VectorXd x(2 * layout.num_free());
+  std::copy(q->data() + 2 * layout.first_free, q->data() + 2 * (layout.last_free + 1), x.data());
+  ceres::GradientProblemSolver::Options so;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  so.line_search_direction_type = ceres::LBFGS;
+  so.max_lbfgs_rank = options_.lbfgs_rank;
+  so.max_num_iterations = input.max_iterations;
+  so.max_solver_time_in_seconds = input.max_seconds;
+  so.function_tolerance = options_.function_tolerance;
+  so.gradient_tolerance = options_.gradient_tolerance;
+  so.parameter_tolerance = options_.parameter_tolerance;
+  ceres::GradientProblemSolver::Summary summary;
+  ceres::Solve(so, problem, x.data(), &summary);
+  SolveReport report;
+  report.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  if (report.iterations < 0) report.iterations = 0;
+  report.status = MapTermination(summary.termination_type, report.iterations,
+                                 input.max_iterations);
+  if (report.status != SolverStatus::kConverged) report.message = summary.message;
+  if (!x.allFinite()) {
+    report.status = SolverStatus::kNumericalFailure;
+    report.message = "non-finite control points";
+    return report;
+  }
+  std::copy(x.data(), x.data() + x.size(), q->data() + 2 * layout.first_free);
+  return report;
+}
+
+}  // namespace stwp::backend

@@ -1,0 +1,68 @@
+#include "stwp/backend/refine_options.hpp"
+
+#include "validation.hpp"
+
+namespace stwp::backend {
+
+using internal::AtLeast;
+using internal::Fail;
+using internal::NonNegative;
+using internal::Positive;
+using internal::Str;
+
+const char* ToString(StaticCollisionModel model) {
+  switch (model) {
+    case StaticCollisionModel::kPairs: return "pairs";
+    case StaticCollisionModel::kEsdf: return "esdf";
+  }
+  return "unknown";
+}
+
+bool StaticCollisionModelFromString(const std::string& name, StaticCollisionModel* model) {
+  if (name == "pairs") {
+    *model = StaticCollisionModel::kPairs;
+  } else if (name == "esdf") {
+    *model = StaticCollisionModel::kEsdf;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool CostWeights::IsValid(std::string* error) const {
+  return Positive(smoothness, "CostWeights::smoothness", error) &&
+         NonNegative(static_collision, "CostWeights::static_collision", error) &&
+         NonNegative(esdf_clearance, "CostWeights::esdf_clearance", error) &&
+         NonNegative(dynamic_clearance, "CostWeights::dynamic_clearance", error) &&
+         NonNegative(velocity, "CostWeights::velocity", error) &&
+         NonNegative(acceleration, "CostWeights::acceleration", error) &&
+         NonNegative(fitness, "CostWeights::fitness", error);
+}
+
+bool CollisionPairOptions::IsValid(std::string* error) const {
+  if (!(std::isfinite(walk_step) && walk_step > 0.0 && walk_step <= 1.0)) {
+    return Fail(error, "CollisionPairOptions::walk_step", Str(walk_step), "in (0, 1]");
+  }
+  return Positive(window_margin, "CollisionPairOptions::window_margin", error) &&
+         AtLeast(max_expansions, 1, "CollisionPairOptions::max_expansions", error) &&
+         Positive(max_surface_search, "CollisionPairOptions::max_surface_search", error);
+}
+
+bool TrajectoryCheckOptions::IsValid(std::string* error) const {
+  return Positive(max_sample_spacing, "TrajectoryCheckOptions::max_sample_spacing", error) &&
+         Positive(max_sample_dt, "TrajectoryCheckOptions::max_sample_dt", error) &&
+         NonNegative(wall_margin, "TrajectoryCheckOptions::wall_margin", error) &&
+         NonNegative(obstacle_margin, "TrajectoryCheckOptions::obstacle_margin", error) &&
+         NonNegative(limit_tolerance, "TrajectoryCheckOptions::limit_tolerance", error);
+}
+
+bool RefineOptions::IsValid(std::string* error) const {
+  return weights.IsValid(error) && pairs.IsValid(error) && check.IsValid(error) &&
+         NonNegative(dynamic_margin, "RefineOptions::dynamic_margin", error) &&
+         Positive(dynamic_penalty_scale, "RefineOptions::dynamic_penalty_scale", error) &&
+         NonNegative(dynamic_activation, "RefineOptions::dynamic_activation", error) &&
+         AtLeast(max_rebounds, 0, "RefineOptions::max_rebounds", error) &&
+         AtLeast(max_weight_doublings, 0, "RefineOptions::max_weight_doublings", error);
+}
+
+}  // namespace stwp::backend
