@@ -89,8 +89,8 @@ class LimitResidual<2> : public ceres::SizedCostFunction<1, 2, 2> {
   bool Evaluate(double const* const* q, double* r, double** jacobians) const override {
     return EvaluateLimit(q, 2, c_, limit_, w_, r, jacobians);
   }
-  static bool EvaluateLimit(double const* const* q, int n, const double* c, double limit,
-                            double w, double* r, double** jacobians) {
+  static bool EvaluateLimit(double const* const* q, int n, const double* c, double limit, double w,
+                            double* r, double** jacobians) {
     Vec2 x = Vec2::Zero();
     for (int k = 0; k < n; ++k) x += c[k] * Vec2(q[k][0], q[k][1]);
     const double norm = x.norm();
@@ -116,7 +116,8 @@ template <>
 class LimitResidual<3> : public ceres::SizedCostFunction<1, 2, 2, 2> {
  public:
   LimitResidual(double ts, double limit, double weight)
-      : c_{1.0 / (ts * ts), -2.0 / (ts * ts), 1.0 / (ts * ts)}, limit_(limit),
+      : c_{1.0 / (ts * ts), -2.0 / (ts * ts), 1.0 / (ts * ts)},
+        limit_(limit),
         w_(std::sqrt(weight)) {}
   bool Evaluate(double const* const* q, double* r, double** jacobians) const override {
     return LimitResidual<2>::EvaluateLimit(q, 3, c_, limit_, w_, r, jacobians);
@@ -233,8 +234,8 @@ BsplineSmoother::BsplineSmoother(std::shared_ptr<const StaticMap> map,
   }
 }
 
-UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory,
-                                       const Budget& budget, SmoothingSummary* summary) const {
+UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, const Budget& budget,
+                                       SmoothingSummary* summary) const {
   Stopwatch watch;
   SmoothingSummary local;
   SmoothingSummary& s = summary != nullptr ? *summary : local;
@@ -297,10 +298,9 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory,
         if (!any_free(k, 4)) continue;
         for (int j = 0; j < m; ++j) {
           const double u = (j + 0.5) / m;
-          problem.AddResidualBlock(
-              new ClearanceResidual(&map_->esdf_inflated, u, options_.safe_distance,
-                                    lambda_clearance),
-              nullptr, block[k], block[k + 1], block[k + 2], block[k + 3]);
+          problem.AddResidualBlock(new ClearanceResidual(&map_->esdf_inflated, u,
+                                                         options_.safe_distance, lambda_clearance),
+                                   nullptr, block[k], block[k + 1], block[k + 2], block[k + 3]);
         }
       }
       if (options_.lambda_feasibility > 0.0) {
@@ -319,9 +319,9 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory,
       }
       ceres::Solver::Options solver_options;
       solver_options.minimizer_type = ceres::TRUST_REGION;
-      solver_options.linear_solver_type =
-          options_.linear_solver == SmootherLinearSolver::kDenseQr ? ceres::DENSE_QR
-                                                                   : ceres::SPARSE_NORMAL_CHOLESKY;
+      solver_options.linear_solver_type = options_.linear_solver == SmootherLinearSolver::kDenseQr
+                                              ? ceres::DENSE_QR
+                                              : ceres::SPARSE_NORMAL_CHOLESKY;
       solver_options.max_num_iterations = options_.max_iterations;
       solver_options.num_threads = 1;
       solver_options.logging_type = ceres::SILENT;
@@ -369,8 +369,8 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory,
   for (int k = 0; k <= 100; ++k) {
     speed_bound = std::max(speed_bound, trajectory.Velocity(duration * k / 100).norm());
   }
-  const int dense_segments = std::max(
-      1, static_cast<int>(std::ceil(duration * std::max(speed_bound, 1e-3) / spacing)));
+  const int dense_segments =
+      std::max(1, static_cast<int>(std::ceil(duration * std::max(speed_bound, 1e-3) / spacing)));
   const double ts_dense = std::max(duration, 1e-6) / dense_segments;
   Eigen::Matrix2Xd qd(2, dense_segments + 3);
   for (int k = 0; k <= dense_segments; ++k) {

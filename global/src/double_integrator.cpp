@@ -131,8 +131,8 @@ BoundaryValueCost MinimumBoundaryValueCost(const Vec2& dp, const Vec2& v0, const
   return best;
 }
 
-TrajectorySegment BoundaryValueCubic(const Vec2& p0, const Vec2& v0, const Vec2& p1,
-                                     const Vec2& v1, double T) {
+TrajectorySegment BoundaryValueCubic(const Vec2& p0, const Vec2& v0, const Vec2& p1, const Vec2& v1,
+                                     double T) {
   const Vec2 dp = p1 - p0;
   TrajectorySegment segment;
   segment.coefficients.col(0) = p0;

@@ -147,8 +147,8 @@ bool HybridAStar::IsSegmentFree(const TrajectorySegment& segment, double speed_b
       return true;
     }
   }
-  const int n = std::max(options_.min_samples,
-                         static_cast<int>(std::ceil(length_bound / sample_spacing_)));
+  const int n =
+      std::max(options_.min_samples, static_cast<int>(std::ceil(length_bound / sample_spacing_)));
   for (int k = 1; k <= n; ++k) {
     if (!IsFree(segment.Position(segment.duration * k / n))) return false;
   }
@@ -176,8 +176,8 @@ int HybridAStar::Key(int cell, const Vec2& v) const {
 
 double HybridAStar::Heuristic(const Vec2& p, const Vec2& v, double* duration) const {
   const Vec2 dp = goal_ - p;
-  const double t_min = dp.lpNorm<Eigen::Infinity>() /
-                       (options_.heuristic_speed_fraction * options_.v_max);
+  const double t_min =
+      dp.lpNorm<Eigen::Infinity>() / (options_.heuristic_speed_fraction * options_.v_max);
   const BoundaryValueCost c = MinimumBoundaryValueCost(dp, v, Vec2::Zero(), options_.rho, t_min);
   if (duration != nullptr) *duration = c.duration;
   return options_.epsilon * c.cost;
@@ -311,14 +311,13 @@ PolynomialTrajectory HybridAStar::Reconstruct(int node) const {
   for (std::size_t i = 1; i < chain.size(); ++i) {
     const Node& parent = nodes_[chain[i - 1]];
     const Node& child = nodes_[chain[i]];
-    trajectory.Append(
-        TrajectorySegment::ConstantInput(parent.p, parent.v, child.u, options_.tau));
+    trajectory.Append(TrajectorySegment::ConstantInput(parent.p, parent.v, child.u, options_.tau));
   }
   return trajectory;
 }
 
-HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocity,
-                                    const Vec2& goal, const Budget& budget) {
+HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocity, const Vec2& goal,
+                                    const Budget& budget) {
   Stopwatch watch;
   HybridAStarResult result;
   result.start_requested = result.start_used = start;
@@ -341,12 +340,12 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
                       FormatNumber(options_.v_max));
   }
   if (!map_->inflated.InBoundsWorld(start)) {
-    return finish(HybridAStarStatus::kInvalidStart, "start " + Describe(start) +
-                                                        " is outside the map");
+    return finish(HybridAStarStatus::kInvalidStart,
+                  "start " + Describe(start) + " is outside the map");
   }
   if (!map_->inflated.InBoundsWorld(goal)) {
-    return finish(HybridAStarStatus::kInvalidGoal, "goal " + Describe(goal) +
-                                                       " is outside the map");
+    return finish(HybridAStarStatus::kInvalidGoal,
+                  "goal " + Describe(goal) + " is outside the map");
   }
   std::string notes;
   if (!IsFree(start)) {
@@ -458,9 +457,9 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
         result.trajectory.Append(shot);
         result.cost = node.g + shot_cost;
         result.nodes_generated = static_cast<std::int64_t>(nodes_.size());
-        return finish(HybridAStarStatus::kExact,
-                      "reached the goal after " + std::to_string(result.expansions) +
-                          " expansions" + notes);
+        return finish(
+            HybridAStarStatus::kExact,
+            "reached the goal after " + std::to_string(result.expansions) + " expansions" + notes);
       }
     }
     const int parent_cell = node.key / num_velocity_keys_;
@@ -516,10 +515,9 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
   result.trajectory = Reconstruct(best_node);
   result.cost = nodes_[best_node].g;
   return finish(HybridAStarStatus::kApproximate,
-                std::string(pool_full ? "node pool full" : "search space exhausted") +
-                    " after " + std::to_string(result.expansions) +
-                    " expansions; trajectory ends " + FormatNumber(best_distance) +
-                    " m from the goal" + notes);
+                std::string(pool_full ? "node pool full" : "search space exhausted") + " after " +
+                    std::to_string(result.expansions) + " expansions; trajectory ends " +
+                    FormatNumber(best_distance) + " m from the goal" + notes);
 }
 
 }  // namespace stwp

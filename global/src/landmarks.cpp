@@ -132,12 +132,11 @@ std::vector<Landmark> ComputeLandmarks(const UniformBspline& trajectory, const V
   if (trajectory.empty() || trajectory.degree() < 2) {
     return Walk(0.0, goal, options, [](double, Vec2*, Vec2*, Vec2*) {});
   }
-  return Walk(trajectory.duration(), goal, options,
-              [&](double t, Vec2* p, Vec2* v, Vec2* a) {
-                *p = trajectory.Evaluate(t);
-                *v = trajectory.Velocity(t);
-                *a = trajectory.Acceleration(t);
-              });
+  return Walk(trajectory.duration(), goal, options, [&](double t, Vec2* p, Vec2* v, Vec2* a) {
+    *p = trajectory.Evaluate(t);
+    *v = trajectory.Velocity(t);
+    *a = trajectory.Acceleration(t);
+  });
 }
 
 std::vector<Landmark> ComputeLandmarks(const PolynomialTrajectory& trajectory, const Vec2& goal,

@@ -67,8 +67,11 @@ int Roots(const double* c_in, int degree, double* roots) {
   if (n == 2) {
     const double b = c[1], q = c[0];
     const double disc = b * b - 4.0 * q;
-    if (disc < -1e-14 * (b * b + std::abs(q))) return 0;
-    if (disc <= 0.0) {
+    // Rounding in the discriminant is about eps (b^2 + 4|q|): within it, a double root.
+    const double disc_tol =
+        16.0 * std::numeric_limits<double>::epsilon() * (b * b + 4.0 * std::abs(q));
+    if (disc < -disc_tol) return 0;
+    if (disc <= disc_tol) {
       roots[0] = -0.5 * b;
       return 1;
     }
@@ -99,10 +102,18 @@ int Roots(const double* c_in, int degree, double* roots) {
   points[num_points++] = bound;
 
   int count = 0;
+  // A root next to the previous one is the same (multiple) root when the polynomial is zero
+  // to rounding half-way between them too.
   auto add = [&](double r) {
-    if (count > 0 && std::abs(r - roots[count - 1]) <=
-                         1e-12 * std::max(1.0, std::abs(r))) {
-      return;
+    if (count > 0) {
+      const double previous = roots[count - 1];
+      if (std::abs(r - previous) <= 1e-12 * std::max(1.0, std::abs(r))) return;
+      double mid_scale = 0.0;
+      const double mid = Evaluate(c, n, 0.5 * (r + previous), &mid_scale);
+      if (std::abs(mid) <= 64.0 * std::numeric_limits<double>::epsilon() * mid_scale) {
+        roots[count - 1] = 0.5 * (r + previous);
+        return;
+      }
     }
     roots[count++] = r;
   };
@@ -112,8 +123,8 @@ int Roots(const double* c_in, int degree, double* roots) {
     const double x = points[k];
     const double f = Evaluate(c, n, x, &scale);
     const bool is_critical = k < num_points - 1;
-    const bool touches = is_critical && std::abs(f) <= 64.0 *
-                                                    std::numeric_limits<double>::epsilon() * scale;
+    const bool touches =
+        is_critical && std::abs(f) <= 64.0 * std::numeric_limits<double>::epsilon() * scale;
     if (!touches && f_prev != 0.0 && (f < 0.0) != (f_prev < 0.0)) {
       add(BracketedRoot(c, n, points[k - 1], x, f_prev));
     }
@@ -141,8 +152,8 @@ int RealPolynomialRoots(const double* coefficients, int degree, double* roots) {
 std::vector<double> RealPolynomialRoots(const std::vector<double>& coefficients) {
   if (coefficients.empty()) return {};
   double roots[kMaxRootFinderDegree];
-  const int n = RealPolynomialRoots(coefficients.data(),
-                                    static_cast<int>(coefficients.size()) - 1, roots);
+  const int n =
+      RealPolynomialRoots(coefficients.data(), static_cast<int>(coefficients.size()) - 1, roots);
   if (n <= 0) return {};
   return std::vector<double>(roots, roots + n);
 }

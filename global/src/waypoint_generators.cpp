@@ -53,8 +53,8 @@ bool SubsamplingWaypointsOptions::IsValid(std::string* error) const {
     return Fail(error, p + "planning_budget_s", planning_budget_s, "> 0");
   }
   if (planning_max_expansions <= 0) {
-    return Fail(error, p + "planning_max_expansions",
-                static_cast<double>(planning_max_expansions), "> 0");
+    return Fail(error, p + "planning_max_expansions", static_cast<double>(planning_max_expansions),
+                "> 0");
   }
   return true;
 }
@@ -153,8 +153,8 @@ bool SpatialHorizonWaypointsOptions::IsValid(std::string* error) const {
     return Fail(error, p + "planning_budget_s", planning_budget_s, "> 0");
   }
   if (planning_max_expansions <= 0) {
-    return Fail(error, p + "planning_max_expansions",
-                static_cast<double>(planning_max_expansions), "> 0");
+    return Fail(error, p + "planning_max_expansions", static_cast<double>(planning_max_expansions),
+                "> 0");
   }
   return true;
 }
@@ -283,8 +283,8 @@ WaypointReport SpatialHorizonWaypoints::Update(const WaypointQuery& query) {
       report.ok = plan_.ok();
       MarkChange(&report, &has_previous_, &previous_subgoal_);
       if (report.subgoal_changed) {
-        reasons.push_back("furthest path point in the horizon annulus is " +
-                          std::to_string(index) + "/" + std::to_string(plan_.path.size()));
+        reasons.push_back("furthest path point in the horizon annulus is " + std::to_string(index) +
+                          "/" + std::to_string(plan_.path.size()));
       }
     } else {
       // Nothing qualifies (and no replan allowed yet, or the replan did not help): keep the

@@ -19,13 +19,12 @@ using testing::RandomFreePoint;
 // Dense properties of a hybrid A* trajectory: collision-free against the inflated grid at a
 // step far finer than the planner's samples, |v| <= v_max, per-axis |u| <= a_max, starts at
 // the start, ends at the goal at rest.
-void ExpectFeasible(const StaticMap& map, const HybridAStarResult& r,
-                    const HybridAStarOptions& o) {
+void ExpectFeasible(const StaticMap& map, const HybridAStarResult& r, const HybridAStarOptions& o) {
   const PolynomialTrajectory& traj = r.trajectory;
   ASSERT_FALSE(traj.empty());
   const double dt = 0.002;
-  const double hit = FirstCollision(map.inflated, [&](double t) { return traj.Position(t); },
-                                    traj.duration(), dt);
+  const double hit = FirstCollision(
+      map.inflated, [&](double t) { return traj.Position(t); }, traj.duration(), dt);
   EXPECT_LT(hit, 0.0) << "collides at t = " << hit << " at (" << traj.Position(hit).transpose()
                       << ")";
   double max_speed = 0.0, max_accel = 0.0;
@@ -106,8 +105,7 @@ void RandomPairs(const std::shared_ptr<const StaticMap>& map, std::uint64_t seed
     const HybridAStarResult r = planner.Plan(a, Vec2::Zero(), b, Budget(5.0, 500000));
     ASSERT_EQ(r.status, HybridAStarStatus::kExact) << r.message;
     ExpectFeasible(*map, r, o);
-    EXPECT_LE(r.trajectory.Length(), 1.15 * reference + 0.3)
-        << "reference " << reference;
+    EXPECT_LE(r.trajectory.Length(), 1.15 * reference + 0.3) << "reference " << reference;
   }
 }
 
@@ -153,10 +151,10 @@ TEST(HybridAStar, MovingStartKeepsItsVelocity) {
 TEST(HybridAStar, SameInputsSameResult) {
   auto map = Maze(6);
   HybridAStar planner(map, HybridAStarOptions());
-  const HybridAStarResult a = planner.Plan(MazeCellCenter(0, 0), Vec2::Zero(),
-                                           MazeCellCenter(7, 5));
-  const HybridAStarResult b = planner.Plan(MazeCellCenter(0, 0), Vec2::Zero(),
-                                           MazeCellCenter(7, 5));
+  const HybridAStarResult a =
+      planner.Plan(MazeCellCenter(0, 0), Vec2::Zero(), MazeCellCenter(7, 5));
+  const HybridAStarResult b =
+      planner.Plan(MazeCellCenter(0, 0), Vec2::Zero(), MazeCellCenter(7, 5));
   ASSERT_EQ(a.status, HybridAStarStatus::kExact);
   EXPECT_EQ(a.expansions, b.expansions);
   EXPECT_EQ(a.cost, b.cost);

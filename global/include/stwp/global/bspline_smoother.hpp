@@ -50,22 +50,22 @@ struct BsplineSmootherOptions {
 
 /// Which spline was kept.
 enum class SmoothingOutcome {
-  kSmoothed,        ///< the optimised spline passed the check
-  kFitted,          ///< fallback: the unsmoothed least-squares fit passed the check
-  kDenseFallback,   ///< fallback: dense-sample control points passed the check
-  kFailed,          ///< nothing passed; the dense fallback is returned anyway
+  kSmoothed,       ///< the optimised spline passed the check
+  kFitted,         ///< fallback: the unsmoothed least-squares fit passed the check
+  kDenseFallback,  ///< fallback: dense-sample control points passed the check
+  kFailed,         ///< nothing passed; the dense fallback is returned anyway
 };
 const char* ToString(SmoothingOutcome outcome);
 
 struct SmoothingSummary {
   SmoothingOutcome outcome = SmoothingOutcome::kFailed;
   std::string message;
-  int solves = 0;             ///< Ceres solves (1 + rebounds used)
-  int iterations = 0;         ///< Ceres iterations over all solves
-  double initial_cost = 0.0;  ///< Ceres cost of the fitted spline in the first solve
-  double final_cost = 0.0;    ///< Ceres cost at the end of the last solve
-  double min_distance = 0.0;  ///< min inflated-ESDF value along the returned spline [m]
-  double retime_factor = 1.0; ///< new ts / fitted ts
+  int solves = 0;              ///< Ceres solves (1 + rebounds used)
+  int iterations = 0;          ///< Ceres iterations over all solves
+  double initial_cost = 0.0;   ///< Ceres cost of the fitted spline in the first solve
+  double final_cost = 0.0;     ///< Ceres cost at the end of the last solve
+  double min_distance = 0.0;   ///< min inflated-ESDF value along the returned spline [m]
+  double retime_factor = 1.0;  ///< new ts / fitted ts
   double time_s = 0.0;
   bool ok() const { return outcome != SmoothingOutcome::kFailed; }
 };

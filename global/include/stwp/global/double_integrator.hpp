@@ -22,8 +22,7 @@ struct TrajectorySegment {
   Vec2 Velocity(double s) const;
   Vec2 Acceleration(double s) const;
   /// The constant-input primitive from (p0, v0) with input u for duration tau.
-  static TrajectorySegment ConstantInput(const Vec2& p0, const Vec2& v0, const Vec2& u,
-                                         double tau);
+  static TrajectorySegment ConstantInput(const Vec2& p0, const Vec2& v0, const Vec2& u, double tau);
 };
 
 /// Piecewise-cubic trajectory, starting at t = 0.
@@ -68,7 +67,7 @@ BoundaryValueCost MinimumBoundaryValueCost(const Vec2& dp, const Vec2& v0, const
                                            double rho, double t_min);
 
 /// The minimum-effort (min integral |u|^2) cubic from (p0, v0) to (p1, v1) in time T > 0.
-TrajectorySegment BoundaryValueCubic(const Vec2& p0, const Vec2& v0, const Vec2& p1,
-                                     const Vec2& v1, double T);
+TrajectorySegment BoundaryValueCubic(const Vec2& p0, const Vec2& v0, const Vec2& p1, const Vec2& v1,
+                                     double T);
 
 }  // namespace stwp

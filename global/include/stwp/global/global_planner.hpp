@@ -14,9 +14,9 @@
 namespace stwp {
 
 struct GlobalPlannerOptions {
-  HybridAStarOptions search;          ///< hybrid A* (v_max, a_max also used by smoothing)
-  BsplineSmootherOptions smoothing;   ///< smoothing and re-timing
-  double path_spacing = 0.1;          ///< arc-length spacing of GlobalPlan::path [m], > 0
+  HybridAStarOptions search;         ///< hybrid A* (v_max, a_max also used by smoothing)
+  BsplineSmootherOptions smoothing;  ///< smoothing and re-timing
+  double path_spacing = 0.1;         ///< arc-length spacing of GlobalPlan::path [m], > 0
 
   bool IsValid(std::string* error) const;
 };
@@ -25,12 +25,12 @@ struct GlobalPlannerOptions {
 struct GlobalPlan {
   HybridAStarStatus status = HybridAStarStatus::kNoPath;  ///< of the search
   std::string message;
-  HybridAStarResult search;     ///< the raw search result (kinodynamic trajectory, counts)
-  SmoothingSummary smoothing;   ///< what the smoother did
-  UniformBspline trajectory;    ///< cubic, starts at search.start_used; empty without a path
-  std::vector<Vec2> path;       ///< trajectory resampled every path_spacing metres
-  double length = 0.0;          ///< arc length of `path` [m]
-  double duration = 0.0;        ///< trajectory duration after re-timing [s]
+  HybridAStarResult search;    ///< the raw search result (kinodynamic trajectory, counts)
+  SmoothingSummary smoothing;  ///< what the smoother did
+  UniformBspline trajectory;   ///< cubic, starts at search.start_used; empty without a path
+  std::vector<Vec2> path;      ///< trajectory resampled every path_spacing metres
+  double length = 0.0;         ///< arc length of `path` [m]
+  double duration = 0.0;       ///< trajectory duration after re-timing [s]
   double search_time_s = 0.0, smoothing_time_s = 0.0, total_time_s = 0.0;
 
   /// The goal was reached and the smoothed trajectory passed its clearance check.

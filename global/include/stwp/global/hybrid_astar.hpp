@@ -32,20 +32,20 @@ enum class EndpointPolicy {
 const char* ToString(EndpointPolicy policy);
 
 struct HybridAStarOptions {
-  double v_max = 1.0;          ///< speed limit on |v| [m/s], > 0
-  double a_max = 1.0;          ///< per-axis input magnitude limit [m/s^2], > 0
-  int accel_levels = 5;        ///< input values per axis, odd, >= 3 (25 primitives for 5)
-  double tau = 0.6;            ///< primitive duration [s], > 0
-  double rho = 10.0;           ///< time weight in the edge cost (|u|^2 + rho) tau, > 0
-  double epsilon = 1.5;        ///< heuristic weight, >= 1 (1 = plain A*)
+  double v_max = 1.0;    ///< speed limit on |v| [m/s], > 0
+  double a_max = 1.0;    ///< per-axis input magnitude limit [m/s^2], > 0
+  int accel_levels = 5;  ///< input values per axis, odd, >= 3 (25 primitives for 5)
+  double tau = 0.6;      ///< primitive duration [s], > 0
+  double rho = 10.0;     ///< time weight in the edge cost (|u|^2 + rho) tau, > 0
+  double epsilon = 1.5;  ///< heuristic weight, >= 1 (1 = plain A*)
   /// Lower bound of the heuristic's T: T >= |dp|_inf / (heuristic_speed_fraction v_max)
   /// (SPEC §2 uses 0.5), in (0, 1].
   double heuristic_speed_fraction = 0.5;
-  double resolution = 0.1;     ///< position hash cell [m], > 0
-  int velocity_bins = 0;       ///< velocity hash bins per axis over [-v_max, v_max]; 0 = off
-  double clearance = 0.05;     ///< required inflated-ESDF distance [m], >= 0 (>= one map cell
-                               ///< guarantees the robot centre stays in free inflated cells)
-  int min_samples = 5;         ///< collision samples per primitive, >= 1
+  double resolution = 0.1;  ///< position hash cell [m], > 0
+  int velocity_bins = 0;    ///< velocity hash bins per axis over [-v_max, v_max]; 0 = off
+  double clearance = 0.05;  ///< required inflated-ESDF distance [m], >= 0 (>= one map cell
+                            ///< guarantees the robot centre stays in free inflated cells)
+  int min_samples = 5;      ///< collision samples per primitive, >= 1
   double max_sample_spacing_cells = 0.5;  ///< max sample spacing in map cells, in (0, 1]
   /// Skip the samples of a primitive when the ESDF at its start certifies it free
   /// (distance - clearance > sqrt(2) * primitive length bound; sqrt(2) bounds the gradient
@@ -95,8 +95,8 @@ struct HybridAStarResult {
   double time_s = 0.0;
   Vec2 start_requested = Vec2::Zero(), start_used = Vec2::Zero();
   Vec2 goal_requested = Vec2::Zero(), goal_used = Vec2::Zero();
-  bool start_adjusted = false;  ///< kNearestFree moved the start
-  bool goal_adjusted = false;   ///< kNearestFree moved the goal
+  bool start_adjusted = false;                  ///< kNearestFree moved the start
+  bool goal_adjusted = false;                   ///< kNearestFree moved the goal
   std::vector<ExpansionRecord> expansions_log;  ///< when record_expansions
 
   /// EXACT, or APPROXIMATE/TIMEOUT with a non-empty partial trajectory.

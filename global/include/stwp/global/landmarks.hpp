@@ -22,16 +22,16 @@
 namespace stwp {
 
 struct LandmarkOptions {
-  double dt = 0.01;                       ///< integration step [s], > 0
+  double dt = 0.01;                                   ///< integration step [s], > 0
   double delta_theta_threshold = 0.3490658503988659;  ///< 20 deg [rad], > 0
-  double min_distance = 2.0;              ///< D_th: min spacing between landmarks [m], >= 0
-  double goal_exclusion_distance = 2.0;   ///< no landmark this close to the goal [m], >= 0
-  bool reset_on_sign_change = true;       ///< reset dtheta when omega changes sign
-  bool landmark_on_reversal = true;       ///< emit a landmark when the turn reverses
+  double min_distance = 2.0;                      ///< D_th: min spacing between landmarks [m], >= 0
+  double goal_exclusion_distance = 2.0;           ///< no landmark this close to the goal [m], >= 0
+  bool reset_on_sign_change = true;               ///< reset dtheta when omega changes sign
+  bool landmark_on_reversal = true;               ///< emit a landmark when the turn reverses
   double reversal_min_turn = 0.3490658503988659;  ///< |dtheta| before a reversal to count
-  double omega_deadband = 0.02;           ///< |omega| below this has no sign [rad/s], >= 0
-  double min_speed = 0.02;                ///< heading defined above this speed [m/s], > 0
-  bool final_goal_only = false;           ///< ablation: the goal is the only landmark
+  double omega_deadband = 0.02;                   ///< |omega| below this has no sign [rad/s], >= 0
+  double min_speed = 0.02;                        ///< heading defined above this speed [m/s], > 0
+  bool final_goal_only = false;                   ///< ablation: the goal is the only landmark
 
   bool IsValid(std::string* error) const;
 };

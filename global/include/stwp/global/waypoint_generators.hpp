@@ -26,10 +26,10 @@ GlobalPlannerOptions DefaultBaselinePlannerOptions();
 
 struct SubsamplingWaypointsOptions {
   GlobalPlannerOptions planner = DefaultBaselinePlannerOptions();
-  double spacing = 3.0;        ///< waypoint spacing along the path [m], > 0
-  double reach_radius = 1.2;   ///< advance when this close to the current waypoint [m], > 0
-  double goal_radius = 3.0;    ///< the goal becomes the subgoal within this distance [m], >= 0
-  double planning_budget_s = 1.0;          ///< wall-clock limit of one global plan [s], > 0
+  double spacing = 3.0;            ///< waypoint spacing along the path [m], > 0
+  double reach_radius = 1.2;       ///< advance when this close to the current waypoint [m], > 0
+  double goal_radius = 3.0;        ///< the goal becomes the subgoal within this distance [m], >= 0
+  double planning_budget_s = 1.0;  ///< wall-clock limit of one global plan [s], > 0
   std::int64_t planning_max_expansions = 200000;  ///< expansion limit of one plan, > 0
 
   bool IsValid(std::string* error) const;
@@ -65,9 +65,9 @@ class SubsamplingWaypoints : public WaypointGenerator {
 
 struct SpatialHorizonWaypointsOptions {
   GlobalPlannerOptions planner = DefaultBaselinePlannerOptions();
-  double horizon = 3.0;        ///< H [m], > tolerance
-  double tolerance = 1.0;      ///< the annulus is (H - tol, H + tol) [m], > 0
-  double goal_radius = 3.0;    ///< the goal becomes the subgoal within this distance [m], >= 0
+  double horizon = 3.0;      ///< H [m], > tolerance
+  double tolerance = 1.0;    ///< the annulus is (H - tol, H + tol) [m], > 0
+  double goal_radius = 3.0;  ///< the goal becomes the subgoal within this distance [m], >= 0
   double min_replan_interval = 1.0;  ///< simulated seconds between replans, >= 0
   /// Only path points after the robot's progress point (the nearest path point, searched
   /// forward from the last one) count, so the subgoal never jumps back along the path.
@@ -78,7 +78,7 @@ struct SpatialHorizonWaypointsOptions {
   /// qualify. Deviation from SPEC §5 (off there): without it the furthest point in the
   /// annulus can lie behind a wall, e.g. on the other leg of a U-turn.
   bool require_line_of_sight = true;
-  double planning_budget_s = 1.0;          ///< wall-clock limit of one global plan [s], > 0
+  double planning_budget_s = 1.0;                 ///< wall-clock limit of one global plan [s], > 0
   std::int64_t planning_max_expansions = 200000;  ///< expansion limit of one plan, > 0
 
   bool IsValid(std::string* error) const;
