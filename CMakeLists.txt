@@ -31,6 +31,7 @@ endif()
 # ---------------------------------------------------------------------------
 # Dependencies (Debian 12 packages; see install.sh)
 # ---------------------------------------------------------------------------
+find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(glog CONFIG QUIET)
 find_package(Ceres REQUIRED)

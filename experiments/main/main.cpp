@@ -1,0 +1,53 @@
+// stwp-experiment: the paper's main experiment (SUB-WP vs SH-WP vs ST-WP guiding a local
+// planner through crowds), with flags for sweeps and ablations. See docs/experiments.md.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "experiment.hpp"
+
+namespace stwp::experiments {
+std::string SummaryMarkdown(const ExperimentConfig& config, const ExperimentResult& result);
+}
+
+int main(int argc, char** argv) {
+  using stwp::experiments::ExperimentConfig;
+  ExperimentConfig config;
+  CLI::App app{"stwp-experiment: waypoint generators guiding a local planner through crowds"};
+  app.add_option("--map", config.map, "builtin:office or a map_server YAML (needs --scenario)");
+  app.add_option("--scenario", config.scenario_files,
+                 "arena-rosnav or stwp scenario files (instead of generated crowds)");
+  app.add_option("--generators", config.generators, "st-wp, sh-wp, sub-wp")->delimiter(',');
+  app.add_option("--local", config.local, "local planner: cadrl | orca | straight");
+  app.add_option("--obstacles", config.obstacles, "crowd sizes, e.g. 5,10,20")->delimiter(',');
+  app.add_option("--speeds", config.speeds, "obstacle speeds [m/s], e.g. 0.3,0.5,1.0")->delimiter(',');
+  app.add_option("--episodes", config.episodes, "episodes per (size, speed) cell");
+  app.add_option("--seed", config.seed, "master seed");
+  app.add_option("--jobs", config.jobs, "worker threads (results do not depend on it)");
+  app.add_option("--out", config.out, "output directory");
+  app.add_option("--traces", config.traces_per_cell, "episodes per cell drawn as SVG");
+  app.add_option("--time-limit", config.sim.time_limit, "episode time limit [s] (default 180)");
+  app.add_option("--goal-tolerance", config.sim.goal_tolerance, "goal tolerance [m]");
+  app.add_flag("--occlusion", config.sim.occlusion, "walls hide dynamic obstacles");
+  app.add_option("--backend", config.planners.backend, "ST-WP back-end: ceres | ipopt | none");
+  app.add_option("--ceres-solver", config.planners.ceres_solver, "Ceres solver by name");
+  app.add_flag("!--no-frontend", config.planners.use_frontend,
+               "ST-WP ablation: skip the timed-Delaunay front-end");
+  app.add_flag("--final-goal-only", config.planners.landmarks_final_goal_only,
+               "ablation: mid target is the final goal, not the next landmark");
+  app.add_option("--cadrl-weights", config.planners.cadrl_weights, "CADRL weight file");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const auto result = stwp::experiments::RunExperiment(config);
+    stwp::experiments::WriteReport(config, result);
+    std::cout << stwp::experiments::SummaryMarkdown(config, result);
+    std::printf("\n%zu episodes in %.1f s; report in %s/ (summary.md, summary.json, "
+                "episodes.jsonl, success.svg, traces/)\n",
+                result.records.size(), result.wall_seconds, config.out.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "stwp-experiment: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,57 @@
+#include "planners.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "stwp/global/waypoint_generators.hpp"
+#include "stwp/local/cadrl.hpp"
+#include "stwp/local/orca.hpp"
+
+namespace stwp::experiments {
+namespace {
+
+/// Drives straight at the subgoal (turn, then go): the no-avoidance reference policy.
+class StraightToSubgoal : public LocalPlanner {
+ public:
+  std::string name() const override { return "straight"; }
+  VelocityCommand Act(const LocalObservation& o) override {
+    const Vec2 d = o.subgoal - o.robot.position;
+    VelocityCommand c;
+    const double dist = d.norm();
+    const double speed = std::min(o.params.v_max, dist);
+    c.velocity = dist > 1e-9 ? Vec2(d / dist * speed) : Vec2::Zero();
+    const double err = dist > 1e-9 ? WrapAngle(std::atan2(d.y(), d.x()) - o.robot.yaw) : 0.0;
+    c.omega = std::clamp(2.0 * err, -o.params.omega_max, o.params.omega_max);
+    c.v = std::abs(err) < 0.5 ? speed * std::cos(err) : 0.0;
+    return c;
+  }
+};
+
+}  // namespace
+
+std::vector<std::string> GeneratorNames() { return {"st-wp", "sh-wp", "sub-wp"}; }
+std::vector<std::string> LocalPlannerNames() { return {"cadrl", "orca", "straight"}; }
+
+std::unique_ptr<WaypointGenerator> MakeGenerator(const std::string& name,
+                                                 const PlannerSettings& settings) {
+  if (name == "sub-wp") return std::make_unique<SubsamplingWaypoints>();
+  if (name == "sh-wp") return std::make_unique<SpatialHorizonWaypoints>();
+  throw InputError("<flags>", "--generators", name, "unknown generator; known: sh-wp, sub-wp");
+}
+
+std::unique_ptr<LocalPlanner> MakeLocalPlanner(const std::string& name,
+                                               const PlannerSettings& settings) {
+  if (name == "cadrl") {
+    return std::make_unique<CadrlPlanner>(
+        settings.cadrl_weights.empty() ? DefaultCadrlModelPath() : settings.cadrl_weights);
+  }
+  if (name == "orca") {
+    OrcaPlannerOptions o;
+    o.obstacles_reactive = false;  // scenario obstacles ignore the robot (paper protocol)
+    return std::make_unique<OrcaPlanner>(o);
+  }
+  if (name == "straight") return std::make_unique<StraightToSubgoal>();
+  throw InputError("<flags>", "--local", name, "unknown local planner; known: cadrl, orca, straight");
+}
+
+}  // namespace stwp::experiments

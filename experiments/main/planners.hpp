@@ -1,0 +1,29 @@
+#pragma once
+// Builds waypoint generators and local planners by name, for the experiment binaries.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "stwp/core/navigation.hpp"
+
+namespace stwp::experiments {
+
+/// Everything an ablation may change about the planners, by name.
+struct PlannerSettings {
+  std::string backend = "ceres";          ///< ST-WP back-end: ceres | ipopt | none
+  std::string ceres_solver = "";          ///< empty = the refiner's default
+  bool use_frontend = true;               ///< ST-WP: false = straight initial path
+  bool landmarks_final_goal_only = false; ///< paper Alg. 1 off: the mid target is the goal
+  std::string cadrl_weights;              ///< empty = the committed model
+};
+
+/// Known generator names: "st-wp", "sh-wp", "sub-wp". Throws InputError for others.
+std::unique_ptr<WaypointGenerator> MakeGenerator(const std::string& name,
+                                                 const PlannerSettings& settings);
+/// Known local planners: "cadrl", "orca", "straight". Throws InputError for others.
+std::unique_ptr<LocalPlanner> MakeLocalPlanner(const std::string& name,
+                                               const PlannerSettings& settings);
+std::vector<std::string> GeneratorNames();
+std::vector<std::string> LocalPlannerNames();
+
+}  // namespace stwp::experiments
