@@ -1,0 +1,201 @@
+#pragma once
+// CADRL (Chen, Liu, Everett, How, "Decentralized non-communicating multiagent collision
+// avoidance with deep reinforcement learning", ICRA 2017), SPEC §6.
+//
+// A value network V(joint state) scores the robot-centric, goal-aligned joint state of the
+// robot and ONE other agent; with several neighbours the state value is the worst case
+// (minimum) over them. The policy is a one-step look-ahead: for every action of a discrete
+// set, propagate the robot (accel-limited unicycle, as the simulator integrates it) and the
+// others (constant velocity) by lookahead_time, and pick
+//     argmax_a  R(s, a) + gamma^(lookahead_time * v_pref) * min_i V(s'_robot, s'_i).
+// The network never sees walls: actions whose look-ahead (plus braking distance) comes closer
+// to a wall than wall_clearance are rejected using the observation's StaticMap.
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "stwp/core/navigation.hpp"
+#include "stwp/core/robot.hpp"
+#include "stwp/core/types.hpp"
+#include "stwp/local/value_network.hpp"
+
+namespace stwp {
+
+/// Identifier of the joint-state layout below, stored in weight files.
+constexpr std::uint32_t kCadrlFeatureSet = 1;
+/// Number of joint-state features.
+constexpr int kCadrlFeatures = 14;
+
+/// The robot part of a joint state (world frame).
+struct CadrlSelf {
+  Vec2 position = Vec2::Zero();
+  Vec2 velocity = Vec2::Zero();
+  double yaw = 0.0;
+  double radius = 0.3;
+  double v_pref = 1.0;
+  Vec2 goal = Vec2::Zero();
+};
+
+/// Another agent (world frame).
+struct CadrlOther {
+  Vec2 position = Vec2::Zero();
+  Vec2 velocity = Vec2::Zero();
+  double radius = 0.3;
+};
+
+/// The joint state in the robot-centric frame whose x axis points from the robot to its goal:
+///  0 distance to goal, 1 v_pref, 2-3 robot velocity, 4 robot radius,
+///  5-6 cos/sin of the robot heading, 7-8 other's position relative to the robot,
+///  9-10 other's velocity, 11 other's radius, 12 combined radius, 13 centre distance.
+/// `out` receives kCadrlFeatures values.
+template <typename Scalar>
+void CadrlJointState(const CadrlSelf& self, const CadrlOther& other, Scalar* out);
+
+/// Stand-in neighbour when none is observed: stationary, far behind the robot (6 m opposite
+/// its goal direction), so the network scores free-space motion. Training uses it too.
+CadrlOther CadrlDummyAgent(const CadrlSelf& self);
+
+/// A command target: forward speed and turn rate, held for the look-ahead.
+struct CadrlAction {
+  double v = 0.0;
+  double omega = 0.0;
+};
+
+/// Differential-drive state for propagation.
+struct UnicycleState {
+  Vec2 position = Vec2::Zero();
+  double yaw = 0.0;
+  double v = 0.0;      ///< signed forward speed
+  double omega = 0.0;  ///< turn rate
+};
+
+/// Propagates like the simulator: per step the speed and turn rate move toward the targets
+/// by at most a_max*step and alpha_max*step, then the arc is integrated exactly. `samples`
+/// (may be null) receives the position after every step. duration is rounded to steps.
+UnicycleState PropagateUnicycle(const UnicycleState& start, const CadrlAction& action,
+                                const RobotParams& params, double duration, double step,
+                                std::vector<Vec2>* samples);
+
+/// Reward and value-target constants (SPEC §6, from the CADRL paper).
+struct CadrlRewardOptions {
+  double gamma = 0.9;               ///< discount per metre at v_pref: gamma^(t * v_pref)
+  double goal_reward = 1.0;         ///< reaching the (sub)goal
+  double collision_reward = -0.25;  ///< surface gap below the collision margin
+  double discomfort_distance = 0.2; ///< gaps below this are penalised [m]
+  double discomfort_offset = -0.1;  ///< reward -0.1 - gap/2 inside the discomfort band
+  double discomfort_slope = -0.5;
+  /// Gaps are measured beyond this margin [m]: the simulator counts a collision when the
+  /// centre-to-surface distance is < radius + 0.05, so a "collision" here is gap < 0.05.
+  double collision_margin = 0.05;
+  bool IsValid(std::string* error) const;
+};
+
+/// Reward of one transition whose smallest surface gap (minus the margin) was `gap` [m].
+double CadrlReward(double gap, bool reached_goal, const CadrlRewardOptions& options);
+/// Discount over `seconds` at speed v_pref.
+double CadrlDiscount(double seconds, double v_pref, const CadrlRewardOptions& options);
+
+struct CadrlOptions {
+  /// One-step look-ahead horizon [s] (CrowdNav: 0.25 s).
+  double lookahead_time = 0.25;
+  /// Propagation step [s]; equal to the simulator's physics step.
+  double propagation_step = 0.05;
+  /// Speed targets: current speed + f * a_max * lookahead_time for each f, within
+  /// [0, v_pref]; duplicates after clamping are dropped.
+  std::vector<double> speed_change_fractions = {-1.0, -0.5, 0.0, 0.5, 1.0};
+  /// Turn-rate targets: f * omega_max for each f.
+  std::vector<double> omega_fractions = {-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0};
+  CadrlRewardOptions reward;
+  /// The look-ahead counts as reaching the subgoal within this distance [m].
+  double goal_tolerance = 0.5;
+  /// Only the nearest this many neighbours (by surface gap) enter the minimum.
+  int max_neighbors = 10;
+  /// Reject actions whose look-ahead or braking path has less wall clearance [m].
+  double wall_clearance = 0.05;
+  /// Act() reuses the previous decision until this much simulated time passed [s]; 0 =
+  /// decide at every call.
+  double decision_period = 0.0;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// What one decision did.
+struct CadrlDecision {
+  CadrlAction action;
+  double q_value = 0.0;         ///< R + discount * V of the chosen action
+  int num_actions = 0;          ///< candidate actions
+  int num_wall_rejected = 0;    ///< rejected by the static-map check
+  int num_neighbors_used = 0;   ///< neighbours in the minimum (0 = the dummy agent)
+  bool explored = false;        ///< chosen at random (epsilon-greedy)
+  bool wall_escape = false;     ///< every action was rejected: the one keeping the most
+                                ///< clearance was taken
+  UnicycleState predicted;      ///< robot state after the look-ahead
+};
+
+/// The look-ahead policy around a value network (shared, read-only).
+class CadrlPolicy {
+ public:
+  /// Throws InputError when the options are invalid or the network does not take
+  /// kCadrlFeatures inputs of feature set kCadrlFeatureSet.
+  CadrlPolicy(std::shared_ptr<const ValueNetwork> network, CadrlOptions options);
+
+  /// Candidate actions from the current state.
+  std::vector<CadrlAction> Actions(const UnicycleState& state, const RobotParams& params) const;
+
+  /// One decision for `observation`. With probability epsilon (using *rng) a random
+  /// admissible action is taken instead of the best one.
+  CadrlDecision Decide(const LocalObservation& observation, double epsilon = 0.0,
+                       std::mt19937_64* rng = nullptr) const;
+
+  /// min_i V over the nearest neighbours (or the dummy), and the index of the minimiser in
+  /// `others` (-1 for the dummy). Used by trainers for value targets.
+  double StateValue(const CadrlSelf& self, const std::vector<CadrlOther>& others,
+                    int* argmin = nullptr) const;
+
+  /// Indices of the neighbours that enter the minimum (nearest max_neighbors by gap).
+  std::vector<int> SelectNeighbors(const CadrlSelf& self,
+                                   const std::vector<CadrlOther>& others) const;
+
+  const CadrlOptions& options() const { return options_; }
+  const ValueNetwork& network() const { return *network_; }
+
+ private:
+  std::shared_ptr<const ValueNetwork> network_;
+  CadrlOptions options_;
+};
+
+/// The robot part of the joint state from an observation.
+CadrlSelf CadrlSelfFromObservation(const LocalObservation& observation);
+/// Observed obstacles as CADRL agents.
+std::vector<CadrlOther> CadrlOthersFromObservation(const LocalObservation& observation);
+/// The unicycle state of the observed robot (signed speed from the velocity and heading).
+UnicycleState UnicycleFromObservation(const LocalObservation& observation);
+
+/// The committed, trained weights in the source tree (local/models/cadrl.bin).
+std::string DefaultCadrlModelPath();
+
+/// CADRL as a local planner.
+class CadrlPlanner : public LocalPlanner {
+ public:
+  /// Loads the weight file (InputError naming the file and the problem on failure).
+  explicit CadrlPlanner(const std::string& weights_path = DefaultCadrlModelPath(),
+                        CadrlOptions options = {});
+  CadrlPlanner(std::shared_ptr<const ValueNetwork> network, CadrlOptions options);
+  std::string name() const override { return "cadrl"; }
+  void Reset(std::uint64_t seed) override;
+  VelocityCommand Act(const LocalObservation& observation) override;
+  const CadrlDecision& last_decision() const { return last_; }
+  const CadrlPolicy& policy() const { return policy_; }
+
+ private:
+  CadrlPolicy policy_;
+  CadrlDecision last_;
+  double last_time_ = -1e300;
+  bool have_last_ = false;
+};
+
+}  // namespace stwp

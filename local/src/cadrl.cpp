@@ -1,0 +1,415 @@
+#include "stwp/local/cadrl.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "stwp/core/random.hpp"
+#include "stwp/core/static_map.hpp"
+
+#ifndef STWP_LOCAL_MODELS_DIR
+#define STWP_LOCAL_MODELS_DIR "local/models"
+#endif
+
+namespace stwp {
+
+namespace {
+
+constexpr double kStraightOmega = 1e-9;
+constexpr double kDummyDistance = 6.0;
+
+bool Fail(std::string* error, const std::string& field, double value, const char* bound) {
+  if (error) *error = field + " = " + FormatNumber(value) + ". Violated constraint: " + bound;
+  return false;
+}
+
+bool PositiveFinite(double x) { return std::isfinite(x) && x > 0.0; }
+
+}  // namespace
+
+template <typename Scalar>
+void CadrlJointState(const CadrlSelf& self, const CadrlOther& other, Scalar* out) {
+  const Vec2 to_goal = self.goal - self.position;
+  const double dg = to_goal.norm();
+  // Goal-aligned frame: x toward the goal (the heading when already on the goal).
+  const double phi = dg > 1e-9 ? std::atan2(to_goal.y(), to_goal.x()) : self.yaw;
+  const double c = std::cos(phi), s = std::sin(phi);
+  const auto rotate = [c, s](const Vec2& v) { return Vec2(c * v.x() + s * v.y(), -s * v.x() + c * v.y()); };
+  const Vec2 v = rotate(self.velocity);
+  const Vec2 rel = rotate(other.position - self.position);
+  const Vec2 ov = rotate(other.velocity);
+  const double heading = self.yaw - phi;
+  out[0] = static_cast<Scalar>(dg);
+  out[1] = static_cast<Scalar>(self.v_pref);
+  out[2] = static_cast<Scalar>(v.x());
+  out[3] = static_cast<Scalar>(v.y());
+  out[4] = static_cast<Scalar>(self.radius);
+  out[5] = static_cast<Scalar>(std::cos(heading));
+  out[6] = static_cast<Scalar>(std::sin(heading));
+  out[7] = static_cast<Scalar>(rel.x());
+  out[8] = static_cast<Scalar>(rel.y());
+  out[9] = static_cast<Scalar>(ov.x());
+  out[10] = static_cast<Scalar>(ov.y());
+  out[11] = static_cast<Scalar>(other.radius);
+  out[12] = static_cast<Scalar>(self.radius + other.radius);
+  out[13] = static_cast<Scalar>(rel.norm());
+}
+
+template void CadrlJointState<float>(const CadrlSelf&, const CadrlOther&, float*);
+template void CadrlJointState<double>(const CadrlSelf&, const CadrlOther&, double*);
+
+CadrlOther CadrlDummyAgent(const CadrlSelf& self) {
+  const Vec2 to_goal = self.goal - self.position;
+  const double dg = to_goal.norm();
+  const Vec2 dir = dg > 1e-9 ? Vec2(to_goal / dg) : Vec2(std::cos(self.yaw), std::sin(self.yaw));
+  CadrlOther o;
+  o.position = self.position - kDummyDistance * dir;
+  o.velocity = Vec2::Zero();
+  o.radius = 0.3;
+  return o;
+}
+
+UnicycleState PropagateUnicycle(const UnicycleState& start, const CadrlAction& action,
+                                const RobotParams& params, double duration, double step,
+                                std::vector<Vec2>* samples) {
+  UnicycleState s = start;
+  const int steps = std::max(1, static_cast<int>(std::lround(duration / step)));
+  const double v_target = std::clamp(action.v, -params.v_max, params.v_max);
+  const double w_target = std::clamp(action.omega, -params.omega_max, params.omega_max);
+  const double dv = params.a_max * step, dw = params.alpha_max * step;
+  if (samples) samples->clear();
+  for (int k = 0; k < steps; ++k) {
+    const double v = s.v + std::clamp(v_target - s.v, -dv, dv);
+    const double w = s.omega + std::clamp(w_target - s.omega, -dw, dw);
+    const double th0 = s.yaw, th1 = th0 + w * step;
+    if (std::abs(w) > kStraightOmega) {
+      s.position.x() += v / w * (std::sin(th1) - std::sin(th0));
+      s.position.y() -= v / w * (std::cos(th1) - std::cos(th0));
+    } else {
+      const double thm = th0 + 0.5 * w * step;
+      s.position += v * step * Vec2(std::cos(thm), std::sin(thm));
+    }
+    s.yaw = WrapAngle(th1);
+    s.v = v;
+    s.omega = w;
+    if (samples) samples->push_back(s.position);
+  }
+  return s;
+}
+
+bool CadrlRewardOptions::IsValid(std::string* error) const {
+  if (!(gamma > 0.0 && gamma <= 1.0)) return Fail(error, "CadrlRewardOptions::gamma", gamma, "in (0, 1]");
+  if (!std::isfinite(goal_reward)) return Fail(error, "CadrlRewardOptions::goal_reward", goal_reward, "finite");
+  if (!std::isfinite(collision_reward)) {
+    return Fail(error, "CadrlRewardOptions::collision_reward", collision_reward, "finite");
+  }
+  if (!(std::isfinite(discomfort_distance) && discomfort_distance >= 0.0)) {
+    return Fail(error, "CadrlRewardOptions::discomfort_distance", discomfort_distance, ">= 0");
+  }
+  if (!std::isfinite(discomfort_offset) || !std::isfinite(discomfort_slope)) {
+    return Fail(error, "CadrlRewardOptions::discomfort_offset", discomfort_offset, "finite");
+  }
+  if (!(std::isfinite(collision_margin) && collision_margin >= 0.0)) {
+    return Fail(error, "CadrlRewardOptions::collision_margin", collision_margin, ">= 0");
+  }
+  return true;
+}
+
+double CadrlReward(double gap, bool reached_goal, const CadrlRewardOptions& o) {
+  if (gap < 0.0) return o.collision_reward;
+  if (reached_goal) return o.goal_reward;
+  if (gap < o.discomfort_distance) return o.discomfort_offset + o.discomfort_slope * gap;
+  return 0.0;
+}
+
+double CadrlDiscount(double seconds, double v_pref, const CadrlRewardOptions& o) {
+  return std::pow(o.gamma, seconds * v_pref);
+}
+
+bool CadrlOptions::IsValid(std::string* error) const {
+  if (!PositiveFinite(lookahead_time)) {
+    return Fail(error, "CadrlOptions::lookahead_time", lookahead_time, "finite and > 0");
+  }
+  if (!PositiveFinite(propagation_step) || propagation_step > lookahead_time) {
+    return Fail(error, "CadrlOptions::propagation_step", propagation_step,
+                "in (0, lookahead_time]");
+  }
+  if (speed_change_fractions.empty()) {
+    return Fail(error, "CadrlOptions::speed_change_fractions.size", 0, ">= 1");
+  }
+  for (double f : speed_change_fractions) {
+    if (!std::isfinite(f)) return Fail(error, "CadrlOptions::speed_change_fractions[]", f, "finite");
+  }
+  if (omega_fractions.empty()) return Fail(error, "CadrlOptions::omega_fractions.size", 0, ">= 1");
+  for (double f : omega_fractions) {
+    if (!(std::isfinite(f) && std::abs(f) <= 1.0)) {
+      return Fail(error, "CadrlOptions::omega_fractions[]", f, "in [-1, 1]");
+    }
+  }
+  if (!reward.IsValid(error)) return false;
+  if (!PositiveFinite(goal_tolerance)) {
+    return Fail(error, "CadrlOptions::goal_tolerance", goal_tolerance, "finite and > 0");
+  }
+  if (max_neighbors < 1) return Fail(error, "CadrlOptions::max_neighbors", max_neighbors, ">= 1");
+  if (!std::isfinite(wall_clearance)) {
+    return Fail(error, "CadrlOptions::wall_clearance", wall_clearance, "finite");
+  }
+  if (!(std::isfinite(decision_period) && decision_period >= 0.0)) {
+    return Fail(error, "CadrlOptions::decision_period", decision_period, "finite and >= 0");
+  }
+  return true;
+}
+
+CadrlPolicy::CadrlPolicy(std::shared_ptr<const ValueNetwork> network, CadrlOptions options)
+    : network_(std::move(network)), options_(std::move(options)) {
+  std::string error;
+  if (!options_.IsValid(&error)) throw InputError("<options>", "CadrlOptions", "", error);
+  if (!network_ || network_->empty()) {
+    throw InputError("<network>", "network", "", "CADRL needs a value network");
+  }
+  if (network_->input_size() != kCadrlFeatures || network_->feature_set() != kCadrlFeatureSet) {
+    throw InputError("<network>", "sizes[0]", std::to_string(network_->input_size()),
+                     "CADRL needs a network over " + std::to_string(kCadrlFeatures) +
+                         " joint-state features of feature set " +
+                         std::to_string(kCadrlFeatureSet));
+  }
+}
+
+std::vector<CadrlAction> CadrlPolicy::Actions(const UnicycleState& state,
+                                              const RobotParams& params) const {
+  std::vector<double> speeds;
+  const double v_pref = params.v_max;
+  for (double f : options_.speed_change_fractions) {
+    const double v = std::clamp(state.v + f * params.a_max * options_.lookahead_time, 0.0, v_pref);
+    bool duplicate = false;
+    for (double u : speeds) duplicate = duplicate || std::abs(u - v) < 1e-9;
+    if (!duplicate) speeds.push_back(v);
+  }
+  std::vector<CadrlAction> actions;
+  actions.reserve(speeds.size() * options_.omega_fractions.size());
+  for (double v : speeds) {
+    for (double f : options_.omega_fractions) actions.push_back({v, f * params.omega_max});
+  }
+  return actions;
+}
+
+std::vector<int> CadrlPolicy::SelectNeighbors(const CadrlSelf& self,
+                                              const std::vector<CadrlOther>& others) const {
+  std::vector<std::pair<double, int>> order;
+  order.reserve(others.size());
+  for (std::size_t i = 0; i < others.size(); ++i) {
+    const double gap = (others[i].position - self.position).norm() - others[i].radius;
+    order.emplace_back(gap, static_cast<int>(i));
+  }
+  std::sort(order.begin(), order.end());
+  if (static_cast<int>(order.size()) > options_.max_neighbors) {
+    order.resize(static_cast<std::size_t>(options_.max_neighbors));
+  }
+  std::vector<int> out;
+  out.reserve(order.size());
+  for (const auto& [gap, i] : order) {
+    (void)gap;
+    out.push_back(i);
+  }
+  return out;
+}
+
+double CadrlPolicy::StateValue(const CadrlSelf& self, const std::vector<CadrlOther>& others,
+                               int* argmin) const {
+  const std::vector<int> idx = SelectNeighbors(self, others);
+  const int cols = std::max<int>(1, static_cast<int>(idx.size()));
+  Eigen::MatrixXd x(kCadrlFeatures, cols);
+  if (idx.empty()) {
+    CadrlJointState(self, CadrlDummyAgent(self), x.col(0).data());
+  } else {
+    for (int j = 0; j < cols; ++j) CadrlJointState(self, others[idx[j]], x.col(j).data());
+  }
+  const Eigen::RowVectorXd v = network_->Evaluate(x);
+  Eigen::Index best = 0;
+  const double value = v.minCoeff(&best);
+  if (argmin) *argmin = idx.empty() ? -1 : idx[static_cast<std::size_t>(best)];
+  return value;
+}
+
+CadrlSelf CadrlSelfFromObservation(const LocalObservation& obs) {
+  CadrlSelf self;
+  self.position = obs.robot.position;
+  self.velocity = obs.robot.velocity;
+  self.yaw = obs.robot.yaw;
+  self.radius = obs.params.radius;
+  self.v_pref = obs.params.v_max;
+  self.goal = obs.subgoal;
+  return self;
+}
+
+std::vector<CadrlOther> CadrlOthersFromObservation(const LocalObservation& obs) {
+  std::vector<CadrlOther> out;
+  out.reserve(obs.obstacles.size());
+  for (const ObservedObstacle& o : obs.obstacles) out.push_back({o.position, o.velocity, o.radius});
+  return out;
+}
+
+UnicycleState UnicycleFromObservation(const LocalObservation& obs) {
+  UnicycleState s;
+  s.position = obs.robot.position;
+  s.yaw = obs.robot.yaw;
+  s.v = obs.robot.velocity.dot(Vec2(std::cos(obs.robot.yaw), std::sin(obs.robot.yaw)));
+  s.omega = obs.robot.omega;
+  return s;
+}
+
+CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon,
+                                  std::mt19937_64* rng) const {
+  const RobotParams& params = obs.params;
+  const CadrlSelf self = CadrlSelfFromObservation(obs);
+  const std::vector<CadrlOther> all_others = CadrlOthersFromObservation(obs);
+  const std::vector<int> idx = SelectNeighbors(self, all_others);
+  const UnicycleState start = UnicycleFromObservation(obs);
+  const std::vector<CadrlAction> actions = Actions(start, params);
+  const int num_actions = static_cast<int>(actions.size());
+  const int per_action = std::max<int>(1, static_cast<int>(idx.size()));
+  const double T = options_.lookahead_time;
+  const double step = options_.propagation_step;
+  const double discount = CadrlDiscount(T, self.v_pref, options_.reward);
+  const double margin = options_.reward.collision_margin;
+  const bool check_walls = obs.map != nullptr && !obs.map->esdf.empty();
+
+  std::vector<UnicycleState> ends(static_cast<std::size_t>(num_actions));
+  std::vector<double> reward(static_cast<std::size_t>(num_actions), 0.0);
+  std::vector<char> terminal(static_cast<std::size_t>(num_actions), 0);
+  std::vector<char> admissible(static_cast<std::size_t>(num_actions), 1);
+  std::vector<double> wall_margin(static_cast<std::size_t>(num_actions),
+                                  std::numeric_limits<double>::infinity());
+  Eigen::MatrixXf features(kCadrlFeatures, num_actions * per_action);
+  std::vector<Vec2> samples;
+  int rejected = 0;
+  for (int a = 0; a < num_actions; ++a) {
+    const UnicycleState end = PropagateUnicycle(start, actions[a], params, T, step, &samples);
+    ends[a] = end;
+    if (check_walls) {
+      double clearance = std::numeric_limits<double>::infinity();
+      for (const Vec2& p : samples) {
+        clearance = std::min(clearance, obs.map->esdf.Distance(p) - params.radius);
+      }
+      // Braking distance along the final heading at the final speed.
+      const double brake = end.v > 0.0 ? end.v * end.v / (2.0 * params.a_max) : 0.0;
+      const Vec2 heading(std::cos(end.yaw), std::sin(end.yaw));
+      const int brake_samples = static_cast<int>(std::ceil(brake / 0.1));
+      for (int k = 1; k <= brake_samples; ++k) {
+        const Vec2 p = end.position + (brake * k / brake_samples) * heading;
+        clearance = std::min(clearance, obs.map->esdf.Distance(p) - params.radius);
+      }
+      wall_margin[a] = clearance;
+      if (clearance < options_.wall_clearance) {
+        admissible[a] = 0;
+        ++rejected;
+      }
+    }
+    bool reached = false;
+    for (const Vec2& p : samples) reached = reached || (p - self.goal).norm() < options_.goal_tolerance;
+    double gap = std::numeric_limits<double>::infinity();
+    for (int j : idx) {
+      const CadrlOther& o = all_others[static_cast<std::size_t>(j)];
+      for (std::size_t k = 0; k < samples.size(); ++k) {
+        const double t = step * static_cast<double>(k + 1);
+        const double d = (samples[k] - (o.position + t * o.velocity)).norm() - o.radius -
+                         params.radius - margin;
+        gap = std::min(gap, d);
+      }
+    }
+    reward[a] = CadrlReward(gap, reached, options_.reward);
+    terminal[a] = (reached || gap < 0.0) ? 1 : 0;
+    CadrlSelf next = self;
+    next.position = end.position;
+    next.yaw = end.yaw;
+    next.velocity = end.v * Vec2(std::cos(end.yaw), std::sin(end.yaw));
+    if (idx.empty()) {
+      CadrlJointState(next, CadrlDummyAgent(next), features.col(a * per_action).data());
+    } else {
+      for (int j = 0; j < per_action; ++j) {
+        CadrlOther o = all_others[static_cast<std::size_t>(idx[j])];
+        o.position += T * o.velocity;
+        CadrlJointState(next, o, features.col(a * per_action + j).data());
+      }
+    }
+  }
+  const Eigen::RowVectorXf values = network_->EvaluateFast(features);
+
+  CadrlDecision d;
+  d.num_actions = num_actions;
+  d.num_wall_rejected = rejected;
+  d.num_neighbors_used = static_cast<int>(idx.size());
+  std::vector<double> q(static_cast<std::size_t>(num_actions));
+  for (int a = 0; a < num_actions; ++a) {
+    const double v = values.segment(a * per_action, per_action).minCoeff();
+    q[a] = terminal[a] ? reward[a] : reward[a] + discount * v;
+  }
+  int chosen = -1;
+  if (rejected == num_actions) {
+    // Every action comes too close to a wall: take the one that keeps the most clearance.
+    d.wall_escape = true;
+    chosen = static_cast<int>(std::max_element(wall_margin.begin(), wall_margin.end()) -
+                              wall_margin.begin());
+  } else {
+    if (rng != nullptr && epsilon > 0.0 && UniformReal(*rng, 0.0, 1.0) < epsilon) {
+      std::vector<int> candidates;
+      for (int a = 0; a < num_actions; ++a) {
+        if (admissible[a]) candidates.push_back(a);
+      }
+      chosen = candidates[UniformIndex(*rng, candidates.size())];
+      d.explored = true;
+    } else {
+      double best = -std::numeric_limits<double>::infinity();
+      for (int a = 0; a < num_actions; ++a) {
+        if (admissible[a] && q[a] > best) {
+          best = q[a];
+          chosen = a;
+        }
+      }
+    }
+  }
+  d.action = actions[static_cast<std::size_t>(chosen)];
+  d.q_value = q[static_cast<std::size_t>(chosen)];
+  d.predicted = ends[static_cast<std::size_t>(chosen)];
+  return d;
+}
+
+std::string DefaultCadrlModelPath() { return std::string(STWP_LOCAL_MODELS_DIR) + "/cadrl.bin"; }
+
+namespace {
+std::shared_ptr<const ValueNetwork> LoadCadrlNetwork(const std::string& path) {
+  return std::make_shared<const ValueNetwork>(
+      ValueNetwork::Load(path, kCadrlFeatures, kCadrlFeatureSet));
+}
+}  // namespace
+
+CadrlPlanner::CadrlPlanner(const std::string& weights_path, CadrlOptions options)
+    : policy_(LoadCadrlNetwork(weights_path), std::move(options)) {}
+
+CadrlPlanner::CadrlPlanner(std::shared_ptr<const ValueNetwork> network, CadrlOptions options)
+    : policy_(std::move(network), std::move(options)) {}
+
+void CadrlPlanner::Reset(std::uint64_t seed) {
+  (void)seed;  // the greedy policy is deterministic
+  have_last_ = false;
+  last_time_ = -1e300;
+}
+
+VelocityCommand CadrlPlanner::Act(const LocalObservation& obs) {
+  const double period = policy_.options().decision_period;
+  if (!have_last_ || period <= 0.0 || obs.time - last_time_ >= period - 1e-9 ||
+      obs.time < last_time_) {
+    last_ = policy_.Decide(obs);
+    last_time_ = obs.time;
+    have_last_ = true;
+  }
+  VelocityCommand cmd;
+  cmd.v = last_.action.v;
+  cmd.omega = last_.action.omega;
+  const double yaw = last_.predicted.yaw;
+  cmd.velocity = last_.predicted.v * Vec2(std::cos(yaw), std::sin(yaw));
+  return cmd;
+}
+
+}  // namespace stwp

@@ -1,0 +1,311 @@
+#include "stwp/local/crossing.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "stwp/core/budget.hpp"
+#include "stwp/core/random.hpp"
+#include "stwp/core/scenario.hpp"
+
+namespace stwp {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kSpawnTries = 1000;
+
+bool Fail(std::string* error, const std::string& field, double value, const char* bound) {
+  if (error) *error = field + " = " + FormatNumber(value) + ". Violated constraint: " + bound;
+  return false;
+}
+
+bool PositiveFinite(double x) { return std::isfinite(x) && x > 0.0; }
+
+// Places agents on a circle (CrowdNav's rejection sampling): a start is redrawn while it lies
+// within the radii + gap of any placed start or goal (the robot's included).
+void PlaceAgents(const Vec2& robot_start, const Vec2& robot_goal, double robot_radius,
+                 double circle_radius, const std::vector<double>& speeds,
+                 const std::vector<double>& radii, double noise, double gap,
+                 std::mt19937_64* rng, std::vector<CrowdAgent>* out) {
+  struct Placed {
+    Vec2 start, goal;
+    double radius;
+  };
+  std::vector<Placed> placed = {{robot_start, robot_goal, robot_radius}};
+  for (std::size_t i = 0; i < speeds.size(); ++i) {
+    const double speed = speeds[i], agent_radius = radii[i];
+    Vec2 start = Vec2::Zero();
+    for (int attempt = 0; attempt < kSpawnTries; ++attempt) {
+      const double a = UniformReal(*rng, 0.0, 2.0 * kPi);
+      start = circle_radius * Vec2(std::cos(a), std::sin(a)) +
+              Vec2(UniformReal(*rng, -noise, noise), UniformReal(*rng, -noise, noise));
+      bool clear = true;
+      for (const Placed& p : placed) {
+        const double min_dist = agent_radius + p.radius + gap;
+        clear = clear && (start - p.start).norm() >= min_dist &&
+                (start - p.goal).norm() >= min_dist;
+      }
+      if (clear) break;
+    }
+    CrowdAgent agent;
+    agent.position = start;
+    agent.goal = -start;
+    agent.radius = agent_radius;
+    agent.preferred_speed = speed;
+    agent.max_speed = speed;
+    out->push_back(agent);
+    placed.push_back({start, -start, agent_radius});
+  }
+}
+
+}  // namespace
+
+bool CircleCrossingOptions::IsValid(std::string* error) const {
+  if (num_agents < 0) return Fail(error, "CircleCrossingOptions::num_agents", num_agents, ">= 0");
+  if (!PositiveFinite(circle_radius)) {
+    return Fail(error, "CircleCrossingOptions::circle_radius", circle_radius, "finite and > 0");
+  }
+  if (!PositiveFinite(agent_radius)) {
+    return Fail(error, "CircleCrossingOptions::agent_radius", agent_radius, "finite and > 0");
+  }
+  if (!PositiveFinite(agent_speed)) {
+    return Fail(error, "CircleCrossingOptions::agent_speed", agent_speed, "finite and > 0");
+  }
+  if (!(std::isfinite(position_noise) && position_noise >= 0.0)) {
+    return Fail(error, "CircleCrossingOptions::position_noise", position_noise, ">= 0");
+  }
+  if (!(std::isfinite(spawn_gap) && spawn_gap >= 0.0)) {
+    return Fail(error, "CircleCrossingOptions::spawn_gap", spawn_gap, ">= 0");
+  }
+  if (!robot_start.allFinite() || !robot_goal.allFinite()) {
+    return Fail(error, "CircleCrossingOptions::robot_start", robot_start.x(), "finite");
+  }
+  if (!PositiveFinite(time_limit)) {
+    return Fail(error, "CircleCrossingOptions::time_limit", time_limit, "finite and > 0");
+  }
+  if (!PositiveFinite(goal_tolerance)) {
+    return Fail(error, "CircleCrossingOptions::goal_tolerance", goal_tolerance, "finite and > 0");
+  }
+  return true;
+}
+
+CrossingScene MakeCircleCrossing(const CircleCrossingOptions& options, std::mt19937_64* rng) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("<options>", "CircleCrossingOptions", "", error);
+  CrossingScene scene;
+  scene.start = options.robot_start;
+  scene.goal = options.robot_goal;
+  const Vec2 d = scene.goal - scene.start;
+  scene.start_yaw = std::atan2(d.y(), d.x());
+  scene.agents_avoid_each_other = options.agents_avoid_each_other;
+  scene.time_limit = options.time_limit;
+  scene.goal_tolerance = options.goal_tolerance;
+  const std::vector<double> speeds(static_cast<std::size_t>(options.num_agents),
+                                   options.agent_speed);
+  const std::vector<double> radii(speeds.size(), options.agent_radius);
+  PlaceAgents(scene.start, scene.goal, RobotParams().radius, options.circle_radius, speeds,
+              radii, options.position_noise, options.spawn_gap, rng, &scene.agents);
+  return scene;
+}
+
+bool RandomCrossingOptions::IsValid(std::string* error) const {
+  if (min_agents < 0) return Fail(error, "RandomCrossingOptions::min_agents", min_agents, ">= 0");
+  if (max_agents < min_agents) {
+    return Fail(error, "RandomCrossingOptions::max_agents", max_agents, ">= min_agents");
+  }
+  if (!(PositiveFinite(min_radius) && max_radius >= min_radius && std::isfinite(max_radius))) {
+    return Fail(error, "RandomCrossingOptions::max_radius", max_radius, ">= min_radius > 0");
+  }
+  if (!(PositiveFinite(min_agent_speed) && max_agent_speed >= min_agent_speed &&
+        std::isfinite(max_agent_speed))) {
+    return Fail(error, "RandomCrossingOptions::max_agent_speed", max_agent_speed,
+                ">= min_agent_speed > 0");
+  }
+  if (!(PositiveFinite(min_agent_radius) && max_agent_radius >= min_agent_radius &&
+        std::isfinite(max_agent_radius))) {
+    return Fail(error, "RandomCrossingOptions::max_agent_radius", max_agent_radius,
+                ">= min_agent_radius > 0");
+  }
+  if (!(std::isfinite(position_noise) && position_noise >= 0.0)) {
+    return Fail(error, "RandomCrossingOptions::position_noise", position_noise, ">= 0");
+  }
+  if (!PositiveFinite(time_limit)) {
+    return Fail(error, "RandomCrossingOptions::time_limit", time_limit, "finite and > 0");
+  }
+  if (!PositiveFinite(goal_tolerance)) {
+    return Fail(error, "RandomCrossingOptions::goal_tolerance", goal_tolerance, "finite and > 0");
+  }
+  return true;
+}
+
+CrossingScene MakeRandomCrossing(const RandomCrossingOptions& options, std::mt19937_64* rng) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("<options>", "RandomCrossingOptions", "", error);
+  CrossingScene scene;
+  const double radius = UniformReal(*rng, options.min_radius, options.max_radius);
+  const double a = UniformReal(*rng, 0.0, 2.0 * kPi);
+  scene.start = radius * Vec2(std::cos(a), std::sin(a));
+  scene.goal = -scene.start;
+  scene.start_yaw = WrapAngle(a + kPi);
+  scene.agents_avoid_each_other = true;
+  scene.time_limit = options.time_limit;
+  scene.goal_tolerance = options.goal_tolerance;
+  const int n = options.min_agents + static_cast<int>(UniformIndex(
+                                         *rng, static_cast<std::uint64_t>(
+                                                   options.max_agents - options.min_agents + 1)));
+  std::vector<double> speeds, radii;
+  for (int i = 0; i < n; ++i) {
+    speeds.push_back(UniformReal(*rng, options.min_agent_speed, options.max_agent_speed));
+    radii.push_back(UniformReal(*rng, options.min_agent_radius, options.max_agent_radius));
+  }
+  PlaceAgents(scene.start, scene.goal, RobotParams().radius, radius, speeds, radii,
+              options.position_noise, 0.2, rng, &scene.agents);
+  return scene;
+}
+
+SimOptions CrossingWorldOptions::DefaultSim() {
+  SimOptions sim;
+  sim.stop_after_collisions = 1;
+  return sim;
+}
+
+CrossingWorld::CrossingWorld(CrossingWorldOptions options)
+    : options_(std::move(options)), sim_(options_.sim) {
+  const double h = options_.map_half_size;
+  const double res = 0.1;
+  const int cells = static_cast<int>(std::ceil(2.0 * h / res));
+  OccupancyGrid grid(cells, cells, res, Vec2(-h, -h), Cell::kFree);
+  map_ = StaticMap::Build(std::move(grid), options_.robot.radius);
+}
+
+void CrossingWorld::Reset(const CrossingScene& scene, std::uint64_t seed) {
+  scene_ = scene;
+  Scenario s;
+  s.name = "circle-crossing";
+  s.start = scene.start;
+  s.start_yaw = scene.start_yaw;
+  s.goal = scene.goal;
+  s.robot = options_.robot;
+  s.time_limit = scene.time_limit;
+  s.goal_tolerance = scene.goal_tolerance;
+  s.seed = seed;
+  sim_.Reset(s, map_, seed);
+  crowd_ = scene.agents;
+  for (const CrowdAgent& a : crowd_) sim_.AddAgent(a.position, a.velocity, a.radius);
+}
+
+void CrossingWorld::StepCrowd() {
+  for (std::size_t i = 0; i < crowd_.size(); ++i) {
+    crowd_[i].position = sim_.agent(static_cast<int>(i)).position;
+    crowd_[i].velocity = sim_.agent(static_cast<int>(i)).velocity;
+  }
+  const double dt = options_.sim.physics_dt;
+  std::vector<Vec2> next;
+  if (scene_.agents_avoid_each_other) {
+    next = OrcaCrowdVelocities(crowd_, {}, nullptr, options_.crowd, dt);
+  } else {
+    for (const CrowdAgent& a : crowd_) {
+      const Vec2 to_goal = a.goal - a.position;
+      const double dist = to_goal.norm();
+      next.push_back(dist > options_.crowd.goal_tolerance
+                         ? Vec2(to_goal / dist * std::min(a.preferred_speed, dist / dt))
+                         : Vec2::Zero());
+    }
+  }
+  for (std::size_t i = 0; i < crowd_.size(); ++i) {
+    sim_.SetAgentVelocity(static_cast<int>(i), next[i]);
+  }
+}
+
+double CrossingWorld::CurrentGap() const {
+  const double r = sim_.robot_params().radius;
+  const double margin = sim_.options().collision_distance - r;
+  double gap = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < sim_.num_agents(); ++i) {
+    const ObservedObstacle& a = sim_.agent(i);
+    gap = std::min(gap, (a.position - sim_.robot().position).norm() - a.radius - r - margin);
+  }
+  return gap;
+}
+
+double CrossingWorld::Advance(const VelocityCommand& command, double duration) {
+  const int steps =
+      std::max(1, static_cast<int>(std::lround(duration / options_.sim.physics_dt)));
+  double gap = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < steps && !sim_.done(); ++k) {
+    StepCrowd();
+    sim_.StepPhysics(command);
+    gap = std::min(gap, CurrentGap());
+  }
+  return gap;
+}
+
+CrossingEvalSummary EvaluateCircleCrossing(LocalPlanner* planner,
+                                           const CircleCrossingOptions& scene_options,
+                                           const CrossingWorldOptions& world_options,
+                                           int episodes, std::uint64_t seed) {
+  if (planner == nullptr) throw InputError("<eval>", "planner", "null", "a planner is required");
+  if (episodes < 1) {
+    throw InputError("<eval>", "episodes", std::to_string(episodes), "must be >= 1");
+  }
+  Stopwatch total;
+  CrossingWorld world(world_options);
+  CrossingEvalSummary summary;
+  summary.episodes = episodes;
+  double act_seconds = 0.0;
+  std::int64_t act_calls = 0;
+  int successes = 0, collisions = 0, timeouts = 0;
+  double sum_time = 0.0, sum_path = 0.0, sum_gap = 0.0;
+  const double period = world_options.sim.local_period;
+  const double margin = world_options.sim.collision_distance - world_options.robot.radius;
+  for (int e = 0; e < episodes; ++e) {
+    std::mt19937_64 rng = MakeRng(seed, static_cast<std::uint64_t>(e), "circle-crossing");
+    const CrossingScene scene = MakeCircleCrossing(scene_options, &rng);
+    world.Reset(scene, DeriveSeed(seed, static_cast<std::uint64_t>(e), "episode"));
+    planner->Reset(DeriveSeed(seed, static_cast<std::uint64_t>(e), "planner"));
+    double min_gap = world.CurrentGap();
+    while (!world.done()) {
+      Stopwatch watch;
+      const VelocityCommand cmd = planner->Act(world.Observe());
+      act_seconds += watch.Seconds();
+      ++act_calls;
+      if (!std::isfinite(cmd.v) || !std::isfinite(cmd.omega) || !cmd.velocity.allFinite()) {
+        break;  // counted as neither success nor collision: a timeout-like failure
+      }
+      min_gap = std::min(min_gap, world.Advance(cmd, period));
+    }
+    const EpisodeResult& r = world.result();
+    CrossingEpisodeOutcome o;
+    o.episode = e;
+    o.status = r.status;
+    o.collision = r.collisions > 0;
+    o.success = r.success && !o.collision;
+    o.timeout = !o.success && !o.collision;
+    o.time = r.time;
+    o.time_to_goal = r.time_to_goal ? *r.time_to_goal : 0.0;
+    o.path_length = r.path_length;
+    o.min_gap = min_gap + margin;
+    successes += o.success;
+    collisions += o.collision;
+    timeouts += o.timeout;
+    if (o.success) {
+      sum_time += o.time_to_goal;
+      sum_path += o.path_length;
+    }
+    sum_gap += o.min_gap;
+    summary.outcomes.push_back(o);
+  }
+  summary.success_rate = static_cast<double>(successes) / episodes;
+  summary.collision_rate = static_cast<double>(collisions) / episodes;
+  summary.timeout_rate = static_cast<double>(timeouts) / episodes;
+  summary.mean_time_to_goal = successes > 0 ? sum_time / successes : 0.0;
+  summary.mean_path_length = successes > 0 ? sum_path / successes : 0.0;
+  summary.mean_min_gap = sum_gap / episodes;
+  summary.wall_seconds = total.Seconds();
+  summary.mean_act_seconds = act_calls > 0 ? act_seconds / static_cast<double>(act_calls) : 0.0;
+  return summary;
+}
+
+}  // namespace stwp
