@@ -1,5 +1,7 @@
 #include "stwp/core/esdf.hpp"
 
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,174 +10,189 @@ namespace stwp {
 
 namespace {
 
-// Vertical distance sentinel: no target in this column. Larger than any real grid height,
-// small enough that adding 1 cannot overflow.
+// First-pass sentinel: no cell of the other kind in this column. Larger than any real grid
+// height, small enough that adding 1 cannot overflow.
 constexpr std::int32_t kColumnInf = 1 << 29;
 
-inline bool IsTarget(Cell c, bool to_blocked) { return (c != Cell::kFree) == to_blocked; }
-
 // First pass (Felzenszwalb-Huttenlocher, the 1-D transform along y): for columns x0..x1,
-// g(x, y) = vertical distance in cells to the nearest target in column x. For blocked
-// targets the rows -1 and height (just outside the grid) are targets too. Both sweeps run
-// row by row over a contiguous x range, so memory is read and written sequentially.
+// g(x, y) = distance in cells to the nearest cell of the other kind in column x (rows -1 and
+// height, just outside the grid, are blocked). Both sweeps run row by row over a contiguous
+// x range, so memory is read and written sequentially and the loops vectorise.
 // g is written at g[y * g_stride + (x - x0)].
-void VerticalPass(const OccupancyGrid& grid, int x0, int x1, bool to_blocked, std::int32_t* g,
-                  int g_stride) {
+void VerticalPass(const OccupancyGrid& grid, int x0, int x1, std::int32_t* g, int g_stride) {
   const int width = grid.width();
   const int height = grid.height();
   const int n = x1 - x0 + 1;
-  const Cell* cells = grid.cells().data();
-  const std::int32_t edge = to_blocked ? 1 : kColumnInf;
+  const auto* cells = reinterpret_cast<const std::uint8_t*>(grid.cells().data());
+  static_assert(sizeof(Cell) == 1 && static_cast<int>(Cell::kFree) == 0, "Cell layout");
   {
-    const Cell* row = cells + x0;
-    std::int32_t* out = g;
-    for (int i = 0; i < n; ++i) out[i] = IsTarget(row[i], to_blocked) ? 0 : edge;
+    const std::uint8_t* row = cells + x0;
+    for (int i = 0; i < n; ++i) g[i] = row[i] != 0 ? kColumnInf : 1;
   }
   for (int y = 1; y < height; ++y) {
-    const Cell* row = cells + static_cast<std::size_t>(y) * width + x0;
+    const std::uint8_t* row = cells + static_cast<std::size_t>(y) * width + x0;
+    const std::uint8_t* above = row - width;
     const std::int32_t* prev = g + static_cast<std::size_t>(y - 1) * g_stride;
     std::int32_t* out = g + static_cast<std::size_t>(y) * g_stride;
+    // Branch-free so the loop vectorises: same kind as above -> prev + 1 (saturating),
+    // else 1.
     for (int i = 0; i < n; ++i) {
-      out[i] = IsTarget(row[i], to_blocked) ? 0 : std::min(prev[i] + 1, kColumnInf);
+      const std::int32_t same = -static_cast<std::int32_t>((row[i] != 0) == (above[i] != 0));
+      out[i] = 1 + (std::min(prev[i], kColumnInf - 1) & same);
     }
   }
   {
+    const std::uint8_t* row = cells + static_cast<std::size_t>(height - 1) * width + x0;
     std::int32_t* out = g + static_cast<std::size_t>(height - 1) * g_stride;
-    for (int i = 0; i < n; ++i) out[i] = std::min(out[i], edge);
+    for (int i = 0; i < n; ++i) out[i] = row[i] != 0 ? out[i] : std::min(out[i], 1);
   }
   for (int y = height - 2; y >= 0; --y) {
+    const std::uint8_t* row = cells + static_cast<std::size_t>(y) * width + x0;
+    const std::uint8_t* below = row + width;
     const std::int32_t* next = g + static_cast<std::size_t>(y + 1) * g_stride;
     std::int32_t* out = g + static_cast<std::size_t>(y) * g_stride;
-    for (int i = 0; i < n; ++i) out[i] = std::min(out[i], next[i] + 1);
+    for (int i = 0; i < n; ++i) {
+      const std::int32_t same = -static_cast<std::int32_t>((row[i] != 0) == (below[i] != 0));
+      out[i] = std::min(out[i], 1 + (next[i] & same));
+    }
   }
 }
 
-}  // namespace
-
-// Buffers of the second pass, allocated once per Recompute / UpdateWindow.
-struct Esdf::RowScratch {
-  explicit RowScratch(int width)
-      : site(width + 2), f(width + 2), z_num(width + 2), z_den(width + 2), to_blocked(width),
-        to_free(width) {}
-  std::vector<std::int32_t> site;  // envelope parabola apexes (cell index; -1 / width = ring)
-  std::vector<std::int64_t> f;     // their heights g²
-  std::vector<std::int64_t> z_num, z_den;  // left end of each parabola's interval, num / den
-  std::vector<std::int32_t> to_blocked, to_free;  // squared distances of the current row
+// One parabola of the lower envelope: apex v, height f, h = v² + f, and the left end of the
+// interval where it is the lowest, the rational z = num / den (den > 0).
+struct Parabola {
+  std::int64_t h;
+  std::int64_t z_num, z_den;
+  std::int64_t f;
+  std::int32_t v;
 };
 
-namespace {
+// Buffers of the second pass, sized for one row.
+struct EnvelopeScratch {
+  explicit EnvelopeScratch(int width) : envelope(width + 2), d2(width), sign(width) {}
+  std::vector<Parabola> envelope;
+  std::vector<std::int32_t> d2;  // squared distances of the current row
+  std::vector<double> sign;      // +1 free, -1 blocked
+};
 
-// Second pass (the 1-D transform along x): out[q] = min over sites s of (q - s)² + g[s]²,
-// sites being the cells with g < kColumnInf plus, when `ring`, the outside cells -1 and
-// width with g = 0. The lower envelope of the parabolas is built with exact integer
-// arithmetic: the intersection of two parabolas is the rational num/den (den > 0) and
-// comparisons are done by cross-multiplication, so the result is exact.
-template <typename Scratch>
-void EnvelopeRow(const std::int32_t* g, int width, bool ring, Scratch* s, std::int32_t* out) {
-  std::int32_t* site = s->site.data();
-  std::int64_t* f = s->f.data();
-  std::int64_t* zn = s->z_num.data();
-  std::int64_t* zd = s->z_den.data();
+// Second pass on one run [a, b] of same-kind cells of a row: out[q] = min over sites s of
+// (q - s)² + g[s]², the sites being the run's cells with g < kColumnInf plus, when present,
+// the other-kind cells a - 1 and b + 1 (g = 0). The lower envelope of the parabolas is built
+// with exact integer arithmetic: the intersection of two parabolas is the rational num/den
+// (den > 0) and comparisons are done by cross-multiplication. Returns false when there is no
+// site at all (out is then kNoTargetSquaredDistance).
+bool EnvelopeRun(const std::int32_t* g, int a, int b, bool left, bool right,
+                 EnvelopeScratch* s, std::int32_t* out) {
+  Parabola* env = s->envelope.data();
   int k = -1;
   auto add = [&](std::int32_t q, std::int64_t fq) {
-    if (k < 0) {
-      k = 0;
-      site[0] = q;
-      f[0] = fq;
-      return;
-    }
-    const std::int64_t q2 = static_cast<std::int64_t>(q) * q + fq;
-    while (true) {
-      const std::int64_t v = site[k];
-      const std::int64_t num = q2 - (v * v + f[k]);
-      const std::int64_t den = 2 * (q - v);
+    const std::int64_t hq = static_cast<std::int64_t>(q) * q + fq;
+    std::int64_t num = 0, den = 1;
+    while (k >= 0) {
+      num = hq - env[k].h;
+      den = 2 * (static_cast<std::int64_t>(q) - env[k].v);
       // Pop parabola k when the new one already wins at its left end (z[0] = -inf).
-      if (k > 0 && num * zd[k] <= zn[k] * den) {
+      if (k > 0 && num * env[k].z_den <= env[k].z_num * den) {
         --k;
         continue;
       }
-      ++k;
-      site[k] = q;
-      f[k] = fq;
-      zn[k] = num;
-      zd[k] = den;
-      return;
+      break;
     }
+    ++k;
+    env[k] = {hq, num, den, fq, q};
   };
-  if (ring) add(-1, 0);
-  for (int q = 0; q < width; ++q) {
+  if (left) add(a - 1, 0);
+  for (int q = a; q <= b; ++q) {
     const std::int32_t gq = g[q];
     if (gq < kColumnInf) add(q, static_cast<std::int64_t>(gq) * gq);
   }
-  if (ring) add(width, 0);
+  if (right) add(b + 1, 0);
   if (k < 0) {
-    std::fill(out, out + width, kNoTargetSquaredDistance);
-    return;
+    std::fill(out + a, out + b + 1, kNoTargetSquaredDistance);
+    return false;
   }
+  // Evaluate segment by segment: parabola j is the lowest for the integers q with
+  // z_j < q <= z_{j+1}, i.e. up to floor(z_{j+1}). The double quotient floors exactly: a
+  // non-integer num/den lies at least 1/den from an integer, far above the rounding error.
   const int last = k;
-  k = 0;
   constexpr std::int64_t kMax = kNoTargetSquaredDistance - 1;
-  for (int q = 0; q < width; ++q) {
-    while (k < last && zn[k + 1] < static_cast<std::int64_t>(q) * zd[k + 1]) ++k;
-    const std::int64_t d = q - site[k];
-    out[q] = static_cast<std::int32_t>(std::min(d * d + f[k], kMax));
+  int q = a;
+  for (int j = 0; j <= last && q <= b; ++j) {
+    int end = b;
+    if (j < last) {
+      const double z = std::floor(static_cast<double>(env[j + 1].z_num) /
+                                  static_cast<double>(env[j + 1].z_den));
+      end = static_cast<int>(std::clamp(z, static_cast<double>(a) - 1.0, static_cast<double>(b)));
+    }
+    const std::int64_t v = env[j].v;
+    const std::int64_t f = env[j].f;
+    for (; q <= end; ++q) {
+      const std::int64_t d = q - v;
+      out[q] = static_cast<std::int32_t>(std::min(d * d + f, kMax));
+    }
   }
+  return true;
+}
+
+// Second pass over a whole row, run by run. Returns false when some run had no site (only
+// possible when the grid has no free cell at all).
+bool RowPass(const Cell* cells, const std::int32_t* g, int width, EnvelopeScratch* s,
+             std::int32_t* out) {
+  bool complete = true;
+  int x = 0;
+  while (x < width) {
+    const bool blocked = cells[x] != Cell::kFree;
+    const int a = x;
+    while (x < width && (cells[x] != Cell::kFree) == blocked) ++x;
+    const int b = x - 1;
+    // A free run is bounded by blocked cells or the outside ring on both sides; a blocked
+    // run by free cells unless it touches the grid edge.
+    const bool left = !blocked || a > 0;
+    const bool right = !blocked || b < width - 1;
+    complete &= EnvelopeRun(g, a, b, left, right, s, out);
+  }
+  return complete;
 }
 
 }  // namespace
 
-std::vector<std::int32_t> SquaredDistanceTransform(const OccupancyGrid& grid, bool to_blocked) {
+std::vector<std::int32_t> SquaredDistanceTransform(const OccupancyGrid& grid) {
   const int width = grid.width();
   const int height = grid.height();
   std::vector<std::int32_t> out;
   if (grid.empty()) return out;
   std::vector<std::int32_t> g(static_cast<std::size_t>(width) * height);
-  VerticalPass(grid, 0, width - 1, to_blocked, g.data(), width);
+  VerticalPass(grid, 0, width - 1, g.data(), width);
   out.resize(g.size());
-  struct Scratch {
-    explicit Scratch(int w) : site(w + 2), f(w + 2), z_num(w + 2), z_den(w + 2) {}
-    std::vector<std::int32_t> site;
-    std::vector<std::int64_t> f, z_num, z_den;
-  } scratch(width);
+  EnvelopeScratch scratch(width);
   for (int y = 0; y < height; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * width;
-    EnvelopeRow(g.data() + row, width, to_blocked, &scratch, out.data() + row);
+    RowPass(grid.cells().data() + row, g.data() + row, width, &scratch, out.data() + row);
   }
   return out;
 }
 
+struct Esdf::RowScratch : EnvelopeScratch {
+  using EnvelopeScratch::EnvelopeScratch;
+};
+
 void Esdf::ComputeRow(const OccupancyGrid& grid, int iy, RowScratch* scratch) {
   const std::size_t row = static_cast<std::size_t>(iy) * width_;
   const Cell* cells = grid.cells().data() + row;
-  bool has_free = false, has_blocked = false;
-  for (int x = 0; x < width_; ++x) {
-    if (cells[x] == Cell::kFree) {
-      has_free = true;
-    } else {
-      has_blocked = true;
-    }
-  }
-  // Each transform is only needed where its cells exist.
-  if (has_free) {
-    EnvelopeRow(column_to_blocked_.data() + row, width_, true, scratch,
-                scratch->to_blocked.data());
-  }
-  if (has_blocked) {
-    EnvelopeRow(column_to_free_.data() + row, width_, false, scratch, scratch->to_free.data());
-  }
+  const bool complete = RowPass(cells, column_.data() + row, width_, scratch, scratch->d2.data());
   const double res = resolution_;
   const double half = 0.5 * res;
-  const double no_free = -std::hypot(static_cast<double>(width_), height_) * res;
-  const std::int32_t* to_blocked = scratch->to_blocked.data();
-  const std::int32_t* to_free = scratch->to_free.data();
-  double* out = dist_.data() + row;
-  for (int x = 0; x < width_; ++x) {
-    if (cells[x] == Cell::kFree) {
-      out[x] = std::sqrt(static_cast<double>(to_blocked[x])) * res - half;
-    } else if (to_free[x] == kNoTargetSquaredDistance) {
-      out[x] = no_free;
-    } else {
-      out[x] = half - std::sqrt(static_cast<double>(to_free[x])) * res;
+  double* sign = scratch->sign.data();
+  for (int x = 0; x < width_; ++x) sign[x] = cells[x] == Cell::kFree ? 1.0 : -1.0;
+  // Vectorised sqrt (Eigen's packet sqrt does not go through errno-checking libm calls).
+  Eigen::Map<const Eigen::ArrayXi> d2(scratch->d2.data(), width_);
+  Eigen::Map<const Eigen::ArrayXd> sg(sign, width_);
+  Eigen::Map<Eigen::ArrayXd> out(dist_.data() + row, width_);
+  out = (d2.cast<double>().sqrt() * res - half) * sg;
+  if (!complete) {
+    const double no_free = -std::hypot(static_cast<double>(width_), height_) * res;
+    for (int x = 0; x < width_; ++x) {
+      if (scratch->d2[x] == kNoTargetSquaredDistance) out[x] = no_free;
     }
   }
 }
@@ -188,15 +205,12 @@ void Esdf::Recompute(const OccupancyGrid& grid) {
   const std::size_t n = static_cast<std::size_t>(width_) * height_;
   if (grid.empty()) {
     dist_.clear();
-    column_to_blocked_.clear();
-    column_to_free_.clear();
+    column_.clear();
     return;
   }
   dist_.resize(n);
-  column_to_blocked_.resize(n);
-  column_to_free_.resize(n);
-  VerticalPass(grid, 0, width_ - 1, true, column_to_blocked_.data(), width_);
-  VerticalPass(grid, 0, width_ - 1, false, column_to_free_.data(), width_);
+  column_.resize(n);
+  VerticalPass(grid, 0, width_ - 1, column_.data(), width_);
   RowScratch scratch(width_);
   for (int y = 0; y < height_; ++y) ComputeRow(grid, y, &scratch);
 }
@@ -214,19 +228,15 @@ void Esdf::UpdateWindow(const OccupancyGrid& grid, int x0, int y0, int x1, int y
   if (x0 > x1 || y0 > y1) return;
   const int n = x1 - x0 + 1;
   std::vector<char> dirty(height_, 0);
-  for (int y = y0; y <= y1; ++y) dirty[y] = 1;  // cell states may have flipped here
+  for (int y = y0; y <= y1; ++y) dirty[y] = 1;  // cell kinds may have flipped here
   std::vector<std::int32_t> g(static_cast<std::size_t>(n) * height_);
-  for (int pass = 0; pass < 2; ++pass) {
-    const bool to_blocked = pass == 0;
-    std::vector<std::int32_t>& stored = to_blocked ? column_to_blocked_ : column_to_free_;
-    VerticalPass(grid, x0, x1, to_blocked, g.data(), n);
-    for (int y = 0; y < height_; ++y) {
-      const std::int32_t* fresh = g.data() + static_cast<std::size_t>(y) * n;
-      std::int32_t* old = stored.data() + static_cast<std::size_t>(y) * width_ + x0;
-      if (!std::equal(fresh, fresh + n, old)) {
-        dirty[y] = 1;
-        std::copy(fresh, fresh + n, old);
-      }
+  VerticalPass(grid, x0, x1, g.data(), n);
+  for (int y = 0; y < height_; ++y) {
+    const std::int32_t* fresh = g.data() + static_cast<std::size_t>(y) * n;
+    std::int32_t* old = column_.data() + static_cast<std::size_t>(y) * width_ + x0;
+    if (!std::equal(fresh, fresh + n, old)) {
+      dirty[y] = 1;
+      std::copy(fresh, fresh + n, old);
     }
   }
   RowScratch scratch(width_);

@@ -63,16 +63,15 @@ void ExpectMatchesBruteForce(const OccupancyGrid& g) {
   const Esdf esdf(g);
   ASSERT_EQ(esdf.width(), g.width());
   ASSERT_EQ(esdf.height(), g.height());
-  const std::vector<std::int32_t> d2b = SquaredDistanceTransform(g, true);
-  const std::vector<std::int32_t> d2f = SquaredDistanceTransform(g, false);
+  const std::vector<std::int32_t> d2 = SquaredDistanceTransform(g);
+  ASSERT_EQ(d2.size(), g.cells().size());
   for (int iy = 0; iy < g.height(); ++iy) {
     for (int ix = 0; ix < g.width(); ++ix) {
       const std::size_t i = g.Index(ix, iy);
-      ASSERT_EQ(d2b[i], BruteSquared(g, ix, iy, true)) << ix << "," << iy;
-      const std::int64_t f = BruteSquared(g, ix, iy, false);
-      ASSERT_EQ(d2f[i], f == std::numeric_limits<std::int64_t>::max()
-                            ? kNoTargetSquaredDistance
-                            : static_cast<std::int32_t>(f))
+      const std::int64_t brute = BruteSquared(g, ix, iy, !g.IsBlocked(ix, iy));
+      ASSERT_EQ(d2[i], brute == std::numeric_limits<std::int64_t>::max()
+                           ? kNoTargetSquaredDistance
+                           : static_cast<std::int32_t>(brute))
           << ix << "," << iy;
       ASSERT_NEAR(esdf.CellDistance(ix, iy), BruteSigned(g, ix, iy), 1e-12) << ix << "," << iy;
     }

@@ -7,6 +7,11 @@
 // two-pass 1-D lower envelope of parabolas (Felzenszwalb-Huttenlocher) in exact integer
 // arithmetic on squared cell distances; the only rounding is the final sqrt.
 //
+// Both signs come from ONE transform: the nearest blocked cell of a free cell is always
+// reached before leaving the free cell's run (in a column for the first pass, in a row for
+// the second), bounded by the blocked cells at the run's ends; likewise for blocked cells.
+// So each pass works run by run on a single array, and every cell is a parabola site once.
+//
 // The outside of the grid counts as blocked (as OccupancyGrid::IsBlocked says), so a free
 // cell's distance is also bounded by its distance to the grid edge and every free cell has a
 // finite value. A grid with no free cell at all gets -hypot(width, height) * resolution in
@@ -18,14 +23,14 @@
 
 namespace stwp {
 
-/// Sentinel of SquaredDistanceTransform for "no target cell anywhere".
+/// Sentinel of SquaredDistanceTransform for "no cell of the other kind anywhere".
 constexpr std::int32_t kNoTargetSquaredDistance = INT32_MAX;
 
-/// Squared Euclidean distance, in cells², from each cell centre to the nearest centre of a
-/// target cell: the blocked cells (and the ring of cells just outside the grid) when
-/// `to_blocked`, else the free cells (kNoTargetSquaredDistance when there is none).
-/// Row-major iy * width + ix. Exact integers.
-std::vector<std::int32_t> SquaredDistanceTransform(const OccupancyGrid& grid, bool to_blocked);
+/// Per cell, the squared Euclidean distance in cells² from its centre to the nearest centre
+/// of a cell of the other kind: for a free cell the nearest blocked cell (the ring of cells
+/// just outside the grid counts as blocked), for a blocked cell the nearest free cell
+/// (kNoTargetSquaredDistance when the grid has none). Row-major iy * width + ix, exact.
+std::vector<std::int32_t> SquaredDistanceTransform(const OccupancyGrid& grid);
 
 class Esdf {
  public:
@@ -37,10 +42,11 @@ class Esdf {
   /// Incremental update after the cells in the window [x0, x1] x [y0, y1] (inclusive, clipped
   /// to the grid) of `grid` changed (inserted or removed obstacles); the result is bitwise
   /// equal to Recompute(grid). Method: the first (vertical) pass is separable per column, so
-  /// only the columns x0..x1 are redone; every row in which a vertical distance or a cell
+  /// only the columns x0..x1 are redone; every row in which a first-pass distance or a cell
   /// state changed is then redone by the second (horizontal) pass, and no other row can
-  /// change. Cost O(height * window width + changed rows * width). A grid of a different
-  /// size, resolution or origin falls back to Recompute.
+  /// change because a row's result depends only on its cells and first-pass distances.
+  /// Cost O(height * window width + changed rows * width). A grid of a different size,
+  /// resolution or origin falls back to Recompute.
   void UpdateWindow(const OccupancyGrid& grid, int x0, int y0, int x1, int y1);
 
   int width() const { return width_; }
@@ -66,7 +72,7 @@ class Esdf {
 
  private:
   struct RowScratch;
-  // Second pass for row iy from the stored vertical distances, writing dist_ of that row.
+  // Second pass for row iy from the stored first-pass distances, writing dist_ of that row.
   void ComputeRow(const OccupancyGrid& grid, int iy, RowScratch* scratch);
   double Interpolate(const Vec2& p, Vec2* gradient) const;
 
@@ -74,10 +80,9 @@ class Esdf {
   double resolution_ = 0.05;
   Vec2 origin_ = Vec2::Zero();
   std::vector<double> dist_;
-  // First-pass results kept for UpdateWindow: per cell the vertical distance (cells) to the
-  // nearest blocked cell (or the grid edge ring) and to the nearest free cell in its column.
-  std::vector<std::int32_t> column_to_blocked_;
-  std::vector<std::int32_t> column_to_free_;
+  // First-pass result kept for UpdateWindow: per cell the distance in cells to the nearest
+  // cell of the other kind in its column (the rows just outside the grid are blocked).
+  std::vector<std::int32_t> column_;
 };
 
 }  // namespace stwp
