@@ -7,126 +7,10 @@
 #include <limits>
 #include <vector>
 
+#include "stwp/global/smoothing_terms.hpp"
+
 namespace stwp {
 namespace {
-
-// Uniform cubic B-spline basis at local parameter u in [0, 1].
-void CubicBasis(double u, double b[4]) {
-  const double u2 = u * u, u3 = u2 * u, w = 1.0 - u;
-  b[0] = w * w * w / 6.0;
-  b[1] = (3.0 * u3 - 6.0 * u2 + 4.0) / 6.0;
-  b[2] = (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) / 6.0;
-  b[3] = u3 / 6.0;
-}
-
-// sqrt(w) (Q3 - 3 Q2 + 3 Q1 - Q0).
-class JerkResidual : public ceres::SizedCostFunction<2, 2, 2, 2, 2> {
- public:
-  explicit JerkResidual(double weight) : w_(std::sqrt(weight)) {}
-  bool Evaluate(double const* const* q, double* r, double** jacobians) const override {
-    static constexpr double kC[4] = {-1.0, 3.0, -3.0, 1.0};
-    for (int d = 0; d < 2; ++d) {
-      r[d] = w_ * (kC[0] * q[0][d] + kC[1] * q[1][d] + kC[2] * q[2][d] + kC[3] * q[3][d]);
-    }
-    if (jacobians != nullptr) {
-      for (int k = 0; k < 4; ++k) {
-        if (jacobians[k] == nullptr) continue;
-        double* j = jacobians[k];  // 2 x 2 row-major
-        j[0] = w_ * kC[k];
-        j[1] = 0.0;
-        j[2] = 0.0;
-        j[3] = w_ * kC[k];
-      }
-    }
-    return true;
-  }
-
- private:
-  double w_;
-};
-
-// sqrt(w) max(0, safe - d(p)), p = sum_k b_k Q_k.
-class ClearanceResidual : public ceres::SizedCostFunction<1, 2, 2, 2, 2> {
- public:
-  ClearanceResidual(const Esdf* esdf, double u, double safe, double weight)
-      : esdf_(esdf), safe_(safe), w_(std::sqrt(weight)) {
-    CubicBasis(u, b_);
-  }
-  bool Evaluate(double const* const* q, double* r, double** jacobians) const override {
-    Vec2 p = Vec2::Zero();
-    for (int k = 0; k < 4; ++k) p += b_[k] * Vec2(q[k][0], q[k][1]);
-    Vec2 gradient = Vec2::Zero();
-    const double d = esdf_->DistanceWithGradient(p, &gradient);
-    if (!std::isfinite(d)) return false;
-    const bool active = d < safe_;
-    r[0] = active ? w_ * (safe_ - d) : 0.0;
-    if (jacobians != nullptr) {
-      for (int k = 0; k < 4; ++k) {
-        if (jacobians[k] == nullptr) continue;
-        jacobians[k][0] = active ? -w_ * b_[k] * gradient.x() : 0.0;
-        jacobians[k][1] = active ? -w_ * b_[k] * gradient.y() : 0.0;
-      }
-    }
-    return true;
-  }
-
- private:
-  const Esdf* esdf_;
-  double b_[4];
-  double safe_, w_;
-};
-
-// sqrt(w) max(0, |sum_k c_k Q_k| - limit): velocity (c = (-1, 1)/ts) or acceleration
-// (c = (1, -2, 1)/ts^2) control point over its limit.
-template <int N>
-class LimitResidual;
-
-template <>
-class LimitResidual<2> : public ceres::SizedCostFunction<1, 2, 2> {
- public:
-  LimitResidual(double ts, double limit, double weight)
-      : c_{-1.0 / ts, 1.0 / ts}, limit_(limit), w_(std::sqrt(weight)) {}
-  bool Evaluate(double const* const* q, double* r, double** jacobians) const override {
-    return EvaluateLimit(q, 2, c_, limit_, w_, r, jacobians);
-  }
-  static bool EvaluateLimit(double const* const* q, int n, const double* c, double limit, double w,
-                            double* r, double** jacobians) {
-    Vec2 x = Vec2::Zero();
-    for (int k = 0; k < n; ++k) x += c[k] * Vec2(q[k][0], q[k][1]);
-    const double norm = x.norm();
-    const bool active = norm > limit && norm > 0.0;
-    r[0] = active ? w * (norm - limit) : 0.0;
-    if (jacobians != nullptr) {
-      const Vec2 unit = active ? Vec2(x / norm) : Vec2::Zero();
-      for (int k = 0; k < n; ++k) {
-        if (jacobians[k] == nullptr) continue;
-        jacobians[k][0] = w * c[k] * unit.x();
-        jacobians[k][1] = w * c[k] * unit.y();
-      }
-    }
-    return true;
-  }
-
- private:
-  double c_[2];
-  double limit_, w_;
-};
-
-template <>
-class LimitResidual<3> : public ceres::SizedCostFunction<1, 2, 2, 2> {
- public:
-  LimitResidual(double ts, double limit, double weight)
-      : c_{1.0 / (ts * ts), -2.0 / (ts * ts), 1.0 / (ts * ts)},
-        limit_(limit),
-        w_(std::sqrt(weight)) {}
-  bool Evaluate(double const* const* q, double* r, double** jacobians) const override {
-    return LimitResidual<2>::EvaluateLimit(q, 3, c_, limit_, w_, r, jacobians);
-  }
-
- private:
-  double c_[3];
-  double limit_, w_;
-};
 
 // The three control points that give position p, velocity v and acceleration a at an end of
 // a cubic uniform B-spline with knot span ts (for the start, in order Q0, Q1, Q2; for the end,
@@ -154,8 +38,10 @@ void FixEnds(const Vec2& p0, const Vec2& v0, const Vec2& p1, const Vec2& v1, dou
 
 const char* ToString(SmootherLinearSolver solver) {
   switch (solver) {
-    case SmootherLinearSolver::kSparseNormalCholesky:
-      return "sparse_normal_cholesky";
+    case SmootherLinearSolver::kEigenSparseCholesky:
+      return "eigen_sparse_cholesky";
+    case SmootherLinearSolver::kSuiteSparseCholesky:
+      return "suitesparse_cholesky";
     case SmootherLinearSolver::kDenseQr:
       return "dense_qr";
   }
@@ -202,6 +88,9 @@ bool BsplineSmootherOptions::IsValid(std::string* error) const {
   }
   if (samples_per_span < 1) return fail("samples_per_span", samples_per_span, ">= 1");
   if (max_iterations < 1) return fail("max_iterations", max_iterations, ">= 1");
+  if (!positive(function_tolerance)) {
+    return fail("function_tolerance", function_tolerance, "> 0");
+  }
   if (max_rebounds < 0) return fail("max_rebounds", max_rebounds, ">= 0");
   return true;
 }
@@ -307,22 +196,33 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
         for (int i = 0; i + 1 < n; ++i) {
           if (!any_free(i, 2)) continue;
           problem.AddResidualBlock(
-              new LimitResidual<2>(ts, options_.v_max, options_.lambda_feasibility), nullptr,
+              new VelocityLimitResidual(ts, options_.v_max, options_.lambda_feasibility), nullptr,
               block[i], block[i + 1]);
         }
         for (int i = 0; i + 2 < n; ++i) {
           if (!any_free(i, 3)) continue;
           problem.AddResidualBlock(
-              new LimitResidual<3>(ts, options_.a_max, options_.lambda_feasibility), nullptr,
-              block[i], block[i + 1], block[i + 2]);
+              new AccelerationLimitResidual(ts, options_.a_max, options_.lambda_feasibility),
+              nullptr, block[i], block[i + 1], block[i + 2]);
         }
       }
       ceres::Solver::Options solver_options;
       solver_options.minimizer_type = ceres::TRUST_REGION;
-      solver_options.linear_solver_type = options_.linear_solver == SmootherLinearSolver::kDenseQr
-                                              ? ceres::DENSE_QR
-                                              : ceres::SPARSE_NORMAL_CHOLESKY;
+      switch (options_.linear_solver) {
+        case SmootherLinearSolver::kEigenSparseCholesky:
+          solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+          solver_options.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+          break;
+        case SmootherLinearSolver::kSuiteSparseCholesky:
+          solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+          solver_options.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+          break;
+        case SmootherLinearSolver::kDenseQr:
+          solver_options.linear_solver_type = ceres::DENSE_QR;
+          break;
+      }
       solver_options.max_num_iterations = options_.max_iterations;
+      solver_options.function_tolerance = options_.function_tolerance;
       solver_options.num_threads = 1;
       solver_options.logging_type = ceres::SILENT;
       solver_options.minimizer_progress_to_stdout = false;

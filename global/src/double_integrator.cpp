@@ -110,7 +110,16 @@ BoundaryValueCost MinimumBoundaryValueCost(const Vec2& dp, const Vec2& v0, const
     best.cost = cost(t_min);
     best.duration = t_min;
   }
-  // rho T^4 + 0 T^3 - 4 vv T^2 + 24 vd T - 36 dd = 0, ascending coefficients.
+  // Stationary points: f(T) = rho T^4 - 4 vv T^2 + 24 vd T - 36 dd = 0 (c'(T) = f(T) / T^4).
+  // Fast exact path: for T >= sqrt(4 vv / (6 rho)) f is convex, so f(t_min) >= 0 and
+  // f'(t_min) >= 0 there mean f > 0, c increasing on (t_min, inf): the minimum is at t_min.
+  if (t_min > 0.0 && 6.0 * rho * t_min * t_min >= 4.0 * vv) {
+    const double t2 = t_min * t_min;
+    const double f = ((rho * t2 - 4.0 * vv) * t_min + 24.0 * vd) * t_min - 36.0 * dd;
+    const double df = (4.0 * rho * t2 - 8.0 * vv) * t_min + 24.0 * vd;
+    if (f >= 0.0 && df >= 0.0) return best;
+  }
+  // Ascending coefficients of f.
   const double coefficients[5] = {-36.0 * dd, 24.0 * vd, -4.0 * vv, 0.0, rho};
   double roots[4];
   const int n = RealPolynomialRoots(coefficients, 4, roots);

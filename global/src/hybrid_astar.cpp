@@ -115,6 +115,8 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
   }
   const Esdf& esdf = map_->esdf_inflated;
   sample_spacing_ = options_.max_sample_spacing_cells * esdf.resolution();
+  map_min_ = map_->inflated.min_corner();
+  map_max_ = map_->inflated.max_corner();
   hash_origin_ = map_->inflated.min_corner();
   const Vec2 extent = map_->inflated.max_corner() - hash_origin_;
   hash_width_ = std::max(1, static_cast<int>(std::ceil(extent.x() / options_.resolution)));
@@ -130,27 +132,36 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
 }
 
 bool HybridAStar::IsFree(const Vec2& p) const {
-  if (!map_->inflated.InBoundsWorld(p)) return false;
+  if (!InMap(p)) return false;
   return map_->esdf_inflated.Distance(p) >= options_.clearance;
 }
 
 bool HybridAStar::IsSegmentFree(const TrajectorySegment& segment, double speed_bound) const {
+  // Samples at s_k = k T / n, k = 1..n, at most sample_spacing_ apart along the curve (the
+  // arc between two samples is at most speed_bound T / n). The bilinear field's gradient norm
+  // is at most sqrt(2) (neighbouring cell-centre values differ by at most one cell), so a
+  // sample with value d certifies every point within (d - clearance) / sqrt(2) of it: those
+  // samples are skipped, not looked up, with the same answer. The field counts the outside of
+  // the map as blocked, so certified points are inside the map.
   const double length_bound = speed_bound * segment.duration;
-  const Vec2 p0 = segment.Position(0.0);
-  if (options_.distance_certificate && map_->inflated.InBoundsWorld(p0)) {
-    // The bilinear field's gradient norm is at most sqrt(2); the curve stays within
-    // length_bound of p0. Being inside the map is checked separately at the end points and
-    // is implied for the curve when the map border itself is blocked by inflation.
-    const double d = map_->esdf_inflated.Distance(p0);
-    if (d - options_.clearance > std::sqrt(2.0) * length_bound &&
-        map_->inflated.InBoundsWorld(segment.Position(segment.duration))) {
-      return true;
-    }
-  }
   const int n =
       std::max(options_.min_samples, static_cast<int>(std::ceil(length_bound / sample_spacing_)));
-  for (int k = 1; k <= n; ++k) {
-    if (!IsFree(segment.Position(segment.duration * k / n))) return false;
+  const double step = length_bound / n;  // arc-length bound between consecutive samples
+  const double clearance = options_.clearance;
+  constexpr double kInvSqrt2 = 0.70710678118654752;
+  int k = options_.distance_certificate ? 0 : 1;  // k = 0: the start, for its certificate
+  while (k <= n) {
+    const Vec2 p = segment.Position(segment.duration * k / n);
+    if (!InMap(p)) return false;
+    const double d = map_->esdf_inflated.Distance(p);
+    if (d < clearance) return false;
+    if (!options_.distance_certificate || step <= 0.0) {
+      ++k;
+      continue;
+    }
+    const double reach = (d - clearance) * kInvSqrt2;  // certified arc length from p
+    if (reach >= (n - k) * step) return true;
+    k += 1 + static_cast<int>(reach / step);
   }
   return true;
 }
@@ -339,11 +350,11 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
                   "start speed " + FormatNumber(start_velocity.norm()) + " exceeds v_max " +
                       FormatNumber(options_.v_max));
   }
-  if (!map_->inflated.InBoundsWorld(start)) {
+  if (!InMap(start)) {
     return finish(HybridAStarStatus::kInvalidStart,
                   "start " + Describe(start) + " is outside the map");
   }
-  if (!map_->inflated.InBoundsWorld(goal)) {
+  if (!InMap(goal)) {
     return finish(HybridAStarStatus::kInvalidGoal,
                   "goal " + Describe(goal) + " is outside the map");
   }

@@ -25,11 +25,7 @@ std::vector<Vec2> ResamplePolyline(const std::vector<Vec2>& points, double spaci
     }
     covered += len;
   }
-  if ((out.back() - points.back()).norm() > 1e-9 * spacing) {
-    // Replace a last point that would sit closer than a tenth of the spacing to the end.
-    if (out.size() > 1 && (out.back() - points.back()).norm() < 0.1 * spacing) out.pop_back();
-    out.push_back(points.back());
-  }
+  if ((out.back() - points.back()).norm() > 1e-9 * spacing) out.push_back(points.back());
   return out;
 }
 

@@ -27,7 +27,13 @@
 
 namespace stwp {
 
-enum class SmootherLinearSolver { kSparseNormalCholesky, kDenseQr };
+/// Linear solver of the Ceres trust-region steps. The normal equations are banded; for the
+/// few hundred unknowns of a global path Eigen's sparse Cholesky has the least overhead.
+enum class SmootherLinearSolver {
+  kEigenSparseCholesky,  ///< SPARSE_NORMAL_CHOLESKY with EIGEN_SPARSE
+  kSuiteSparseCholesky,  ///< SPARSE_NORMAL_CHOLESKY with SUITE_SPARSE (CHOLMOD)
+  kDenseQr,              ///< DENSE_QR (small problems, reference)
+};
 const char* ToString(SmootherLinearSolver solver);
 
 struct BsplineSmootherOptions {
@@ -37,13 +43,14 @@ struct BsplineSmootherOptions {
   double lambda_smooth = 1.0;          ///< jerk weight, >= 0
   double lambda_clearance = 20.0;      ///< clearance weight, > 0
   double lambda_feasibility = 1.0;     ///< velocity / acceleration limit weight, >= 0
-  double safe_distance = 0.3;          ///< clearance term active below this ESDF value [m]
+  double safe_distance = 0.2;          ///< clearance term active below this ESDF value [m]
   double min_clearance = 0.05;         ///< accepted inflated-ESDF distance [m], >= 0
   int samples_per_span = 3;            ///< clearance samples per knot span, >= 1
-  int max_iterations = 50;             ///< Ceres iterations per solve, >= 1
+  int max_iterations = 20;             ///< Ceres iterations per solve, >= 1
+  double function_tolerance = 1e-4;    ///< Ceres relative cost-change tolerance, > 0
   int max_rebounds = 3;                ///< extra solves with doubled lambda_clearance, >= 0
   bool optimize = true;                ///< false: fit and re-time only
-  SmootherLinearSolver linear_solver = SmootherLinearSolver::kSparseNormalCholesky;
+  SmootherLinearSolver linear_solver = SmootherLinearSolver::kEigenSparseCholesky;
 
   bool IsValid(std::string* error) const;
 };

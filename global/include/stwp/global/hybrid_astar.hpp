@@ -47,9 +47,9 @@ struct HybridAStarOptions {
                             ///< guarantees the robot centre stays in free inflated cells)
   int min_samples = 5;      ///< collision samples per primitive, >= 1
   double max_sample_spacing_cells = 0.5;  ///< max sample spacing in map cells, in (0, 1]
-  /// Skip the samples of a primitive when the ESDF at its start certifies it free
-  /// (distance - clearance > sqrt(2) * primitive length bound; sqrt(2) bounds the gradient
-  /// norm of the bilinear field). Changes no result, only saves work.
+  /// Skip the samples that an earlier lookup certifies free: a point with field value d
+  /// certifies the disc of radius (d - clearance) / sqrt(2) around it (sqrt(2) bounds the
+  /// gradient norm of the bilinear field). Same answers as looking up every sample.
   bool distance_certificate = true;
   double shot_distance = 1.0;  ///< try the analytic shot within this distance of the goal [m]
   /// Durations tried for the shot, as multiples of the heuristic's optimal T (all > 0).
@@ -134,6 +134,10 @@ class HybridAStar {
     int node;
   };
 
+  bool InMap(const Vec2& p) const {
+    return p.x() >= map_min_.x() && p.y() >= map_min_.y() && p.x() < map_max_.x() &&
+           p.y() < map_max_.y();
+  }
   int PositionCell(const Vec2& p) const;  // -1 outside the hash grid
   int Key(int cell, const Vec2& v) const;
   double Heuristic(const Vec2& p, const Vec2& v, double* duration) const;
@@ -149,6 +153,7 @@ class HybridAStar {
   std::vector<double> input_costs_;
   Vec2 goal_ = Vec2::Zero();
   double sample_spacing_ = 0.025;
+  Vec2 map_min_ = Vec2::Zero(), map_max_ = Vec2::Zero();
   // Hash grid.
   Vec2 hash_origin_ = Vec2::Zero();
   int hash_width_ = 0, hash_height_ = 0;

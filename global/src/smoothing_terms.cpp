@@ -1,0 +1,97 @@
+#include "stwp/global/smoothing_terms.hpp"
+
+#include <cmath>
+
+namespace stwp {
+namespace {
+
+// sqrt-weighted hinge on the norm of sum_k c_k Q_k over `limit`.
+bool NormLimit(double const* const* q, int n, const double* c, double limit, double w, double* r,
+               double** jacobians) {
+  Vec2 x = Vec2::Zero();
+  for (int k = 0; k < n; ++k) x += c[k] * Vec2(q[k][0], q[k][1]);
+  const double norm = x.norm();
+  const bool active = norm > limit && norm > 0.0;
+  r[0] = active ? w * (norm - limit) : 0.0;
+  if (jacobians != nullptr) {
+    const Vec2 unit = active ? Vec2(x / norm) : Vec2::Zero();
+    for (int k = 0; k < n; ++k) {
+      if (jacobians[k] == nullptr) continue;
+      jacobians[k][0] = w * c[k] * unit.x();
+      jacobians[k][1] = w * c[k] * unit.y();
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+void CubicBasis(double u, double b[4]) {
+  const double u2 = u * u, u3 = u2 * u, w = 1.0 - u;
+  b[0] = w * w * w / 6.0;
+  b[1] = (3.0 * u3 - 6.0 * u2 + 4.0) / 6.0;
+  b[2] = (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) / 6.0;
+  b[3] = u3 / 6.0;
+}
+
+JerkResidual::JerkResidual(double weight) : w_(std::sqrt(weight)) {}
+
+bool JerkResidual::Evaluate(double const* const* q, double* r, double** jacobians) const {
+  static constexpr double kC[4] = {-1.0, 3.0, -3.0, 1.0};
+  for (int d = 0; d < 2; ++d) {
+    r[d] = w_ * (kC[0] * q[0][d] + kC[1] * q[1][d] + kC[2] * q[2][d] + kC[3] * q[3][d]);
+  }
+  if (jacobians != nullptr) {
+    for (int k = 0; k < 4; ++k) {
+      if (jacobians[k] == nullptr) continue;
+      double* j = jacobians[k];  // 2 x 2, row-major
+      j[0] = w_ * kC[k];
+      j[1] = 0.0;
+      j[2] = 0.0;
+      j[3] = w_ * kC[k];
+    }
+  }
+  return true;
+}
+
+ClearanceResidual::ClearanceResidual(const Esdf* esdf, double u, double safe, double weight)
+    : esdf_(esdf), safe_(safe), w_(std::sqrt(weight)) {
+  CubicBasis(u, b_);
+}
+
+bool ClearanceResidual::Evaluate(double const* const* q, double* r, double** jacobians) const {
+  Vec2 p = Vec2::Zero();
+  for (int k = 0; k < 4; ++k) p += b_[k] * Vec2(q[k][0], q[k][1]);
+  Vec2 gradient = Vec2::Zero();
+  const double d = esdf_->DistanceWithGradient(p, &gradient);
+  if (!std::isfinite(d)) return false;
+  const bool active = d < safe_;
+  r[0] = active ? w_ * (safe_ - d) : 0.0;
+  if (jacobians != nullptr) {
+    for (int k = 0; k < 4; ++k) {
+      if (jacobians[k] == nullptr) continue;
+      jacobians[k][0] = active ? -w_ * b_[k] * gradient.x() : 0.0;
+      jacobians[k][1] = active ? -w_ * b_[k] * gradient.y() : 0.0;
+    }
+  }
+  return true;
+}
+
+VelocityLimitResidual::VelocityLimitResidual(double ts, double limit, double weight)
+    : c_{-1.0 / ts, 1.0 / ts}, limit_(limit), w_(std::sqrt(weight)) {}
+
+bool VelocityLimitResidual::Evaluate(double const* const* q, double* r, double** jacobians) const {
+  return NormLimit(q, 2, c_, limit_, w_, r, jacobians);
+}
+
+AccelerationLimitResidual::AccelerationLimitResidual(double ts, double limit, double weight)
+    : c_{1.0 / (ts * ts), -2.0 / (ts * ts), 1.0 / (ts * ts)},
+      limit_(limit),
+      w_(std::sqrt(weight)) {}
+
+bool AccelerationLimitResidual::Evaluate(double const* const* q, double* r,
+                                         double** jacobians) const {
+  return NormLimit(q, 3, c_, limit_, w_, r, jacobians);
+}
+
+}  // namespace stwp

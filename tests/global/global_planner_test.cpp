@@ -1,0 +1,147 @@
+#include "stwp/global/global_planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "test_worlds.hpp"
+
+namespace stwp {
+namespace {
+
+using testing::FirstCollision;
+using testing::GridShortestPath;
+using testing::LoadMap1;
+using testing::MakeMaze;
+using testing::MazeCellCenter;
+using testing::RandomFreePoint;
+
+// The final plan, checked densely: collision-free against the inflated grid, speed and
+// acceleration norms within the limits, starts at the start at the given velocity (up to the
+// re-timing factor) and ends at the goal at rest; the dense path matches the spline.
+void ExpectGoodPlan(const StaticMap& map, const GlobalPlan& plan, const Vec2& start,
+                    const Vec2& goal, const GlobalPlannerOptions& o) {
+  ASSERT_TRUE(plan.ok()) << plan.message;
+  const UniformBspline& s = plan.trajectory;
+  const double dt = 0.002;
+  const double hit = FirstCollision(
+      map.inflated, [&](double t) { return s.Evaluate(t); }, s.duration(), dt);
+  EXPECT_LT(hit, 0.0) << "collides at t = " << hit << " (" << s.Evaluate(hit).transpose() << "); "
+                      << plan.message;
+  double max_v = 0.0, max_a = 0.0;
+  for (double t = 0.0; t <= s.duration(); t += dt) {
+    max_v = std::max(max_v, s.Velocity(t).norm());
+    max_a = std::max(max_a, s.Acceleration(t).norm());
+  }
+  EXPECT_LE(max_v, o.search.v_max + 1e-9);
+  EXPECT_LE(max_a, o.search.a_max + 1e-9);
+  EXPECT_LT((s.Evaluate(0.0) - start).norm(), 1e-9);
+  EXPECT_LT((s.Evaluate(s.duration()) - goal).norm(), 1e-9);
+  EXPECT_LT(s.Velocity(s.duration()).norm(), 1e-9);
+  ASSERT_GE(plan.path.size(), 2u);
+  EXPECT_LT((plan.path.front() - start).norm(), 1e-9);
+  EXPECT_LT((plan.path.back() - goal).norm(), 1e-9);
+  for (std::size_t i = 1; i < plan.path.size(); ++i) {
+    EXPECT_LE((plan.path[i] - plan.path[i - 1]).norm(), o.path_spacing + 1e-9);
+  }
+  EXPECT_NEAR(plan.duration, s.duration(), 1e-12);
+}
+
+TEST(GlobalPlannerOptions, Validation) {
+  GlobalPlannerOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  o.path_spacing = 0.0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("path_spacing"), std::string::npos);
+  o = GlobalPlannerOptions();
+  o.smoothing.samples_per_span = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("samples_per_span"), std::string::npos);
+  auto map = StaticMap::Build(MakeMaze(1, 3, 3), 0.3);
+  EXPECT_THROW(GlobalPlanner(map, o), InputError);
+}
+
+TEST(GlobalPlanner, Map1AcrossTheMap) {
+  auto map = LoadMap1();
+  if (map == nullptr) GTEST_SKIP() << "shared data absent at " << testing::Map1Path();
+  GlobalPlannerOptions o;
+  GlobalPlanner planner(map, o);
+  const Vec2 start(-3.0, 12.0), goal(23.0, 1.0);
+  const GlobalPlan plan = planner.Plan(start, goal);
+  ExpectGoodPlan(*map, plan, start, goal, o);
+  EXPECT_EQ(plan.smoothing.outcome, SmoothingOutcome::kSmoothed) << plan.message;
+  EXPECT_LE(plan.length, 1.15 * GridShortestPath(map->inflated, start, goal));
+}
+
+void RandomPairs(const std::shared_ptr<const StaticMap>& map, std::uint64_t seed, int pairs) {
+  GlobalPlannerOptions o;
+  GlobalPlanner planner(map, o);
+  std::mt19937_64 rng = MakeRng(seed, 0, "planner pairs");
+  int done = 0;
+  while (done < pairs) {
+    const Vec2 a = RandomFreePoint(*map, rng, 0.1), b = RandomFreePoint(*map, rng, 0.1);
+    if ((a - b).norm() < 3.0) continue;
+    const double reference = GridShortestPath(map->inflated, a, b);
+    if (!std::isfinite(reference)) continue;
+    ++done;
+    SCOPED_TRACE("pair " + std::to_string(done));
+    const GlobalPlan plan = planner.Plan(a, b, Vec2::Zero(), Budget(5.0, 500000));
+    ExpectGoodPlan(*map, plan, a, b, o);
+    EXPECT_LE(plan.length, 1.15 * reference + 0.3) << "reference " << reference;
+  }
+}
+
+TEST(GlobalPlanner, Map1RandomPairs) {
+  auto map = LoadMap1();
+  if (map == nullptr) GTEST_SKIP() << "shared data absent at " << testing::Map1Path();
+  RandomPairs(map, 11, 8);
+}
+
+TEST(GlobalPlanner, MazeRandomPairs) {
+  for (std::uint64_t seed : {21, 22}) {
+    SCOPED_TRACE("maze seed " + std::to_string(seed));
+    RandomPairs(StaticMap::Build(MakeMaze(seed, 8, 6), 0.3), seed, 4);
+  }
+}
+
+TEST(GlobalPlanner, MovingStartAndFailuresPropagate) {
+  auto map = StaticMap::Build(MakeMaze(23, 6, 4), 0.3);
+  GlobalPlannerOptions o;
+  GlobalPlanner planner(map, o);
+  const Vec2 a = MazeCellCenter(0, 0), b = MazeCellCenter(5, 3);
+  const GlobalPlan moving = planner.Plan(a, b, Vec2(0.4, 0.0));
+  ASSERT_TRUE(moving.ok()) << moving.message;
+  // Re-timing only slows down: the start velocity keeps its direction.
+  const Vec2 v0 = moving.trajectory.Velocity(0.0);
+  EXPECT_NEAR(v0.y(), 0.0, 1e-9);
+  EXPECT_GT(v0.x(), 0.0);
+  EXPECT_LE(v0.x(), 0.4 + 1e-9);
+  const GlobalPlan bad = planner.Plan(a, Vec2(-10.0, 0.0));
+  EXPECT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status, HybridAStarStatus::kInvalidGoal);
+  EXPECT_FALSE(bad.HasPath());
+}
+
+TEST(GlobalPlanner, SmoothingOffStillFeasible) {
+  auto map = StaticMap::Build(MakeMaze(24, 6, 4), 0.3);
+  GlobalPlannerOptions o;
+  o.smoothing.optimize = false;
+  GlobalPlanner planner(map, o);
+  const Vec2 a = MazeCellCenter(0, 0), b = MazeCellCenter(5, 3);
+  const GlobalPlan plan = planner.Plan(a, b);
+  ExpectGoodPlan(*map, plan, a, b, o);
+}
+
+TEST(GlobalPlanner, SameInputsSameOutput) {
+  auto map = StaticMap::Build(MakeMaze(25, 6, 4), 0.3);
+  GlobalPlanner planner(map);
+  const Vec2 a = MazeCellCenter(0, 0), b = MazeCellCenter(5, 3);
+  const GlobalPlan p1 = planner.Plan(a, b), p2 = planner.Plan(a, b);
+  ASSERT_TRUE(p1.ok());
+  EXPECT_EQ(p1.trajectory.control_points(), p2.trajectory.control_points());
+  EXPECT_EQ(p1.trajectory.ts(), p2.trajectory.ts());
+}
+
+}  // namespace
+}  // namespace stwp
