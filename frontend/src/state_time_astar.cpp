@@ -20,6 +20,7 @@ constexpr double kBilinearLipschitz = 1.4142135623730951;
 struct Node {
   Vec2 p = Vec2::Zero();
   double yaw = 0.0;
+  Vec2 heading = Vec2(1.0, 0.0);  ///< (cos yaw, sin yaw)
   double t = 0.0;
   int slice = 0;
   double g = 0.0;
@@ -32,8 +33,24 @@ struct Node {
   double drive = 0.0;
   bool shortened = false;
   // Search bookkeeping.
-  int hint = -1;              ///< graph vertex near p, a locate hint
-  double ttc_still = kInf;    ///< time to collision standing still from t
+  int hint = -1;            ///< graph vertex near p, a locate hint
+  double ttc_still = kInf;  ///< time to collision standing still from t
+};
+
+/// A child whose drive has not been checked yet.
+struct Candidate {
+  Vec2 q = Vec2::Zero();         ///< planned end point
+  Vec2 dir = Vec2(1.0, 0.0);     ///< unit drive direction (heading after the turn)
+  double yaw = 0.0;              ///< heading after the turn
+  double omega = 0.0, turn = 0.0, v = 0.0, drive = 0.0;
+  double f = 0.0;                ///< optimistic: g + h without the time-to-avoid term
+  int parent = -1;
+};
+
+/// The unchecked children of one expansion, sorted by f; the open list holds only a cursor
+/// to the cheapest one not taken yet (partial expansion), which keeps the heap small.
+struct Batch {
+  int next = 0, end = 0;
 };
 
 /// An obstacle as the collision checks see it.
@@ -45,10 +62,9 @@ struct MovingDisc {
 struct OpenEntry {
   double f;
   std::int64_t order;
-  int node;
-  bool operator>(const OpenEntry& o) const {
-    return f != o.f ? f > o.f : order > o.order;
-  }
+  int index;    ///< into nodes_ or batches_
+  bool batch;
+  bool operator>(const OpenEntry& o) const { return f != o.f ? f > o.f : order > o.order; }
 };
 
 /// Time of the first contact of a disc pair at p_rel moving at v_rel with `dist`, from now.
@@ -63,6 +79,19 @@ double FirstContact(const Vec2& r, const Vec2& w, double dist) {
   return c / (-b + std::sqrt(disc));  // the smaller root, cancellation-free
 }
 
+/// atan2 for y >= 0 to ~1e-5 rad: only the heuristic uses it.
+double FastAtan2NonNegative(double y, double x) {
+  if (y == 0.0 && x >= 0.0) return 0.0;
+  const double ax = std::abs(x);
+  const bool swap = y > ax;
+  const double z = swap ? ax / y : y / ax;
+  const double z2 = z * z;
+  double a = z * (0.99997726 + z2 * (-0.33262347 + z2 * (0.19354346 + z2 * (-0.11643287 +
+                 z2 * (0.05265332 + z2 * -0.01172120)))));
+  if (swap) a = 1.5707963267948966 - a;
+  return x < 0.0 ? 3.141592653589793 - a : a;
+}
+
 std::uint64_t CellKey(const Vec2& p, double t, double xy_res, double t_res) {
   const auto ix = static_cast<std::int64_t>(std::floor(p.x() / xy_res));
   const auto iy = static_cast<std::int64_t>(std::floor(p.y() / xy_res));
@@ -73,6 +102,12 @@ std::uint64_t CellKey(const Vec2& p, double t, double xy_res, double t_res) {
   return k;
 }
 
+// The search. Collision checks are lazy: an expansion turns every sample into candidate
+// children after checking only the turn (against the parent's standing-still TTC); a
+// candidate's drive is checked against the obstacles and the walls, and shortened if needed,
+// when it first comes off the open list. With the greedy heuristic most candidates never
+// do, which is where the time would go otherwise. The order in which nodes are expanded is
+// the same as with eager checks up to the time-to-avoid term, which only a checked node has.
 class Search {
  public:
   Search(const StateTimeAStarOptions& options, const RobotParams& robot,
@@ -105,33 +140,59 @@ class Search {
     }
     return best;
   }
-  // Distance along p0 -> p0 + dir * length where the wall clearance first drops below the
-  // required one (sphere tracing on the ESDF); +inf when it never does.
+  // A distance along p0 -> p0 + dir * length up to which the wall clearance provably stays
+  // at or above the required one; +inf when it does over the whole segment. Sphere tracing
+  // on the ESDF (Lipschitz bound L): a sample with clearance c clears the next c / L metres.
+  // Where c / L is below the minimum step, two samples h apart clear the interval between
+  // them when their mean is at least L h / 2; otherwise the segment is cut there
+  // (conservative by at most about a centimetre).
   double WallHit(const Vec2& p0, const Vec2& dir, double length) const {
     if (map_ == nullptr) return kInf;
-    double s = 0.0;
-    for (;;) {
-      const double c = map_->esdf.Distance(p0 + dir * s) - wall_required_;
-      if (c < 0.0) return s;
-      if (s >= length) return kInf;
-      s = std::min(length, s + std::max(c / kBilinearLipschitz, wall_min_step_));
+    auto clearance = [&](double s) { return map_->esdf.Distance(p0 + dir * s) - wall_required_; };
+    double s = 0.0, c = clearance(0.0);
+    if (!(c >= 0.0)) return 0.0;
+    while (s < length) {
+      const double reach = c / kBilinearLipschitz;
+      if (reach >= wall_min_step_) {
+        const double next = std::min(length, s + reach);
+        const double c_next = clearance(next);
+        if (!(c_next >= 0.0)) return s + reach;
+        s = next;
+        c = c_next;
+      } else {
+        const double next = std::min(length, s + wall_min_step_);
+        const double c_next = clearance(next);
+        if (!(c_next >= 0.0) || 0.5 * (c + c_next) < 0.5 * kBilinearLipschitz * (next - s)) {
+          return s;
+        }
+        s = next;
+        c = c_next;
+      }
     }
+    return kInf;
   }
-  double Heuristic(const Vec2& p, double yaw, double ttc_still) const {
+  // h = distance / v_h + |heading error| / omega_max + time-to-avoid term (SPEC §3).
+  double Heuristic(const Vec2& p, const Vec2& heading, double ttc_still) const {
     const Vec2 d = target_ - p;
     const double dist = d.norm();
     double h = dist / opt_.heuristic_speed;
     if (dist > opt_.goal_tolerance) {
-      h += std::abs(WrapAngle(std::atan2(d.y(), d.x()) - yaw)) / robot_.omega_max;
+      h += FastAtan2NonNegative(std::abs(Cross(heading, d)), heading.dot(d)) / robot_.omega_max;
     }
     if (ttc_still < opt_.t_safe) h += opt_.avoid_weight * (opt_.t_safe - ttc_still);
     return h;
   }
+  std::uint64_t Key(const Vec2& p, double t) const {
+    return CellKey(p, t, opt_.xy_resolution, opt_.time_resolution);
+  }
+  void Push(double f, int index, bool batch) { open_.push({f, order_++, index, batch}); }
   void Expand(int index, bool first);
-  // Tries to drive from node `from` to `q`; returns true when a child reached q unshortened.
-  bool TryMove(int from, const Vec2& q);
-  void TryWait(int from, double duration);
-  void AddChild(Node child);
+  // Adds candidate children driving from node `from` to q, one per speed.
+  void AddMoves(const Node& from, int from_index, const Vec2& q);
+  void AddWait(const Node& from, int from_index, double duration);
+  // Checks a candidate's drive; shortens or rejects it; a valid one becomes a node.
+  void Validate(const Candidate& c);
+  void AddNode(Node n);
   void CollectSamples(const Node& n, bool first);
 
   const StateTimeAStarOptions& opt_;
@@ -145,8 +206,10 @@ class Search {
   double wall_min_step_ = 0.01;
 
   std::vector<Node> nodes_;
+  std::vector<Candidate> candidates_;
+  std::vector<Batch> batches_;
   std::priority_queue<OpenEntry, std::vector<OpenEntry>, std::greater<OpenEntry>> open_;
-  std::unordered_set<std::uint64_t> seen_;
+  std::unordered_set<std::uint64_t> seen_;  ///< cells of nodes
   std::int64_t order_ = 0;
   int best_ = 0;
   double best_dist_ = kInf;
@@ -156,104 +219,114 @@ class Search {
   FrontendResult res_;
 };
 
-void Search::AddChild(Node child) {
-  if (child.t > opt_.max_node_time) return;
-  const std::uint64_t key = CellKey(child.p, child.t, opt_.xy_resolution, opt_.time_resolution);
-  if (!seen_.insert(key).second) {
-    ++res_.duplicates;
-    return;
-  }
-  if (static_cast<int>(nodes_.size()) >= opt_.max_nodes) {
-    pool_full_ = true;
-    return;
-  }
-  child.slice = graph_.SliceAt(child.t);
-  child.ttc_still = MinContact(child.p, child.t, Vec2::Zero());
-  child.h = Heuristic(child.p, child.yaw, child.ttc_still);
+void Search::AddNode(Node n) {
+  n.slice = graph_.SliceAt(n.t);
+  n.heading = Vec2(std::cos(n.yaw), std::sin(n.yaw));
+  n.ttc_still = MinContact(n.p, n.t, Vec2::Zero());
+  n.h = Heuristic(n.p, n.heading, n.ttc_still);
   const int index = static_cast<int>(nodes_.size());
-  const double dist = (child.p - target_).norm();
-  nodes_.push_back(child);
+  const double dist = (n.p - target_).norm();
   if (dist < best_dist_ - 1e-12) {
     best_dist_ = dist;
     best_ = index;
   }
-  open_.push({child.g + child.h, order_++, index});
+  nodes_.push_back(n);
+  Push(n.g + n.h, index, false);
 }
 
-bool Search::TryMove(int from, const Vec2& q) {
-  const Node n = nodes_[static_cast<std::size_t>(from)];
-  const Vec2 delta = q - n.p;
-  const double length = delta.norm();
-  if (length < opt_.xy_resolution) return false;
-  const Vec2 dir = delta / length;
-  const double heading = std::atan2(dir.y(), dir.x());
-  const double dyaw = WrapAngle(heading - n.yaw);
-  const double turn = std::abs(dyaw) / robot_.omega_max;
-  ++res_.samples;
-  // Turning in place: reject when an obstacle reaches the standing robot first.
-  if (turn > n.ttc_still) {
-    ++res_.rejected_turn;
-    return false;
+void Search::Validate(const Candidate& c) {
+  const Node& n = nodes_[static_cast<std::size_t>(c.parent)];
+  const double ts = n.t + c.turn;
+  Node child;
+  child.parent = c.parent;
+  child.yaw = c.yaw;
+  child.omega = c.omega;
+  child.turn = c.turn;
+  child.v = c.v;
+  child.drive = c.drive;
+  child.hint = n.hint;
+  child.p = c.q;
+  child.t = ts + c.drive;
+  if (seen_.count(Key(child.p, child.t)) != 0) {
+    ++res_.duplicates;
+    return;
   }
-  const double wall = WallHit(n.p, dir, length);
-  bool reached = false;
-  for (double v : opt_.drive_speeds) {
-    const double ts = n.t + turn;
-    double drive = length / v;
-    bool shortened = false;
-    const double wall_time = wall / v;
-    const double contact = std::min(MinContact(n.p, ts, dir * v), wall_time);
-    if (contact <= drive) {
+  if (c.v > 0.0) {
+    const double length = c.v * c.drive;
+    const double wall_time = WallHit(n.p, c.dir, length) / c.v;
+    const double contact = std::min(MinContact(n.p, ts, c.dir * c.v), wall_time);
+    if (contact <= c.drive) {
       // Collision during the drive: shorten it to end t_safe before the contact if that
       // still leaves a useful move (SPEC §3 safe-sample re-computation).
-      if (contact < opt_.t_safe || v * (contact - opt_.t_safe) < opt_.min_shortened_length) {
+      if (contact < opt_.t_safe || c.v * (contact - opt_.t_safe) < opt_.min_shortened_length) {
         if (wall_time <= contact) {
           ++res_.rejected_wall;
         } else {
           ++res_.rejected_drive;
         }
-        continue;
+        return;
       }
-      drive = contact - opt_.t_safe;
-      shortened = true;
+      child.drive = contact - opt_.t_safe;
+      child.p = n.p + c.dir * (c.v * child.drive);
+      child.t = ts + child.drive;
+      child.shortened = true;
       ++res_.shortened;
+      if (seen_.count(Key(child.p, child.t)) != 0) {
+        ++res_.duplicates;
+        return;
+      }
     }
-    Node c;
-    c.p = n.p + dir * (v * drive);
-    c.yaw = turn > 0.0 ? heading : n.yaw;
-    c.t = ts + drive;
-    c.g = n.g + turn + drive;
-    c.parent = from;
-    c.omega = dyaw >= 0.0 ? robot_.omega_max : -robot_.omega_max;
-    if (turn == 0.0) c.omega = 0.0;
-    c.turn = turn;
-    c.v = v;
-    c.drive = drive;
-    c.shortened = shortened;
-    c.hint = n.hint;
-    reached = reached || !shortened;
-    AddChild(c);
   }
-  return reached;
+  child.g = n.g + child.turn + child.drive;  // g is the elapsed time
+  seen_.insert(Key(child.p, child.t));
+  AddNode(child);
 }
 
-void Search::TryWait(int from, double duration) {
-  const Node n = nodes_[static_cast<std::size_t>(from)];
+void Search::AddMoves(const Node& n, int from_index, const Vec2& q) {
+  const Vec2 delta = q - n.p;
+  const double length = delta.norm();
+  if (length < opt_.xy_resolution) return;
+  ++res_.samples;
+  const double dyaw = std::atan2(Cross(n.heading, delta), n.heading.dot(delta));
+  const double turn = std::abs(dyaw) / robot_.omega_max;
+  // Turning in place: reject when an obstacle reaches the standing robot first.
+  if (turn > n.ttc_still) {
+    ++res_.rejected_turn;
+    return;
+  }
+  Candidate c;
+  c.q = q;
+  c.dir = delta / length;
+  c.yaw = WrapAngle(n.yaw + dyaw);
+  c.omega = turn > 0.0 ? (dyaw > 0.0 ? robot_.omega_max : -robot_.omega_max) : 0.0;
+  c.turn = turn;
+  c.parent = from_index;
+  const double h = Heuristic(q, c.dir, kInf);
+  for (double v : opt_.drive_speeds) {
+    c.v = v;
+    c.drive = length / v;
+    if (n.t + turn + c.drive > opt_.max_node_time) continue;
+    c.f = n.g + turn + c.drive + h;
+    candidates_.push_back(c);
+  }
+}
+
+void Search::AddWait(const Node& n, int from_index, double duration) {
   ++res_.samples;
   if (duration > n.ttc_still) {
     ++res_.rejected_turn;
     return;
   }
-  Node c = n;
-  c.t = n.t + duration;
-  c.g = n.g + duration;
-  c.parent = from;
-  c.omega = 0.0;
-  c.turn = 0.0;
+  if (n.t + duration > opt_.max_node_time) return;
+  Candidate c;
+  c.q = n.p;
+  c.dir = n.heading;
+  c.yaw = n.yaw;
   c.v = 0.0;
   c.drive = duration;
-  c.shortened = false;
-  AddChild(c);
+  c.parent = from_index;
+  c.f = n.g + duration + n.h;
+  candidates_.push_back(c);
 }
 
 void Search::CollectSamples(const Node& n, bool first) {
@@ -268,8 +341,8 @@ void Search::CollectSamples(const Node& n, bool first) {
     const double denom = Cross(to_target, ab);
     if (std::abs(denom) > 1e-12) {
       const Vec2 ap = e.pa - n.p;
-      const double s = Cross(ap, ab) / denom;          // along node -> target
-      const double u = Cross(ap, to_target) / denom;   // along the edge
+      const double s = Cross(ap, ab) / denom;         // along node -> target
+      const double u = Cross(ap, to_target) / denom;  // along the edge
       if (s > 0.0 && s <= 1.0 && u > 0.0 && u < 1.0) samples_.push_back(e.pa + ab * u);
     }
     for (int j = 1; j <= k; ++j) samples_.push_back(e.pa + ab * (static_cast<double>(j) / (k + 1)));
@@ -277,23 +350,36 @@ void Search::CollectSamples(const Node& n, bool first) {
 }
 
 void Search::Expand(int index, bool first) {
-  Node& node = nodes_[static_cast<std::size_t>(index)];
   edges_.clear();
-  const GraphLocation loc = graph_.Locate(node.slice, node.p, node.hint, &edges_);
-  node.hint = loc.hint;
-  const Node n = node;  // nodes_ may reallocate below
-
-  const double to_target = (target_ - n.p).norm();
-  const bool target_near = loc.target_is_corner || to_target < edge_min_length_;
-  bool target_done = false;
-  if (opt_.always_try_target || target_near) target_done = TryMove(index, target_);
-  // The SPEC samples only the target when it is near; we also sample the edges whenever the
-  // direct move failed or had to be shortened.
-  if (!(target_near && target_done)) {
-    CollectSamples(n, first);
-    for (const Vec2& q : samples_) TryMove(index, q);
+  GraphLocation loc;
+  {
+    Node& node = nodes_[static_cast<std::size_t>(index)];
+    loc = graph_.Locate(node.slice, node.p, node.hint, &edges_);
+    node.hint = loc.hint;
   }
-  for (double w : opt_.wait_durations) TryWait(index, w);
+  const Node& n = nodes_[static_cast<std::size_t>(index)];  // nodes_ does not grow here
+  const int begin = static_cast<int>(candidates_.size());
+  // SPEC: the target alone when it is a corner of the node's triangle or nearer than the
+  // safe distance, the edge samples otherwise. We try the target from every node
+  // (always_try_target), and sample the edges as well, because the direct move may turn out
+  // to collide only when it is checked.
+  const bool target_near = loc.target_is_corner || (target_ - n.p).norm() < edge_min_length_;
+  if (opt_.always_try_target || target_near) AddMoves(n, index, target_);
+  CollectSamples(n, first);
+  for (const Vec2& q : samples_) AddMoves(n, index, q);
+  for (double w : opt_.wait_durations) AddWait(n, index, w);
+  int end = static_cast<int>(candidates_.size());
+  if (end > opt_.max_nodes) {  // bounded pool: keep what fits
+    end = std::max(begin, opt_.max_nodes);
+    candidates_.resize(static_cast<std::size_t>(end));
+    pool_full_ = true;
+  }
+  if (end == begin) return;
+  std::stable_sort(candidates_.begin() + begin, candidates_.begin() + end,
+                   [](const Candidate& a, const Candidate& b) { return a.f < b.f; });
+  batches_.push_back({begin, end});
+  Push(candidates_[static_cast<std::size_t>(begin)].f, static_cast<int>(batches_.size()) - 1,
+       true);
 }
 
 FrontendResult Search::Run(const RobotState& robot, const Budget& budget) {
@@ -320,35 +406,53 @@ FrontendResult Search::Run(const RobotState& robot, const Budget& budget) {
     }
   }
 
-  nodes_.reserve(static_cast<std::size_t>(std::min(opt_.max_nodes, 4096)));
+  const auto expected = static_cast<std::size_t>(std::min(opt_.max_nodes, 1 << 14));
+  candidates_.reserve(expected);
+  nodes_.reserve(expected / 8);
   Node root;
   root.p = robot.position;
   root.yaw = WrapAngle(robot.yaw);
   root.hint = TimedDelaunayGraph::kRobotVertex;
-  seen_.insert(CellKey(root.p, 0.0, opt_.xy_resolution, opt_.time_resolution));
-  root.ttc_still = MinContact(root.p, 0.0, Vec2::Zero());
-  root.h = Heuristic(root.p, root.yaw, root.ttc_still);
-  nodes_.push_back(root);
+  seen_.insert(Key(root.p, 0.0));
   best_dist_ = (root.p - target_).norm();
-  open_.push({root.h, order_++, 0});
+  AddNode(root);
 
   int goal = -1;
-  bool timeout = false;
+  bool timeout = false, expansion_limit = false;
+  std::int64_t pops = 0;
   while (!open_.empty()) {
-    if (budget.Exhausted(res_.expansions)) {
+    // The clock is read once per expansion and every 64 checks, not on every pop.
+    if ((++pops & 63) == 0 && budget.Exhausted(res_.expansions)) {
       timeout = true;
       break;
     }
     const OpenEntry top = open_.top();
     open_.pop();
-    if ((nodes_[static_cast<std::size_t>(top.node)].p - target_).norm() <= opt_.goal_tolerance) {
-      goal = top.node;
+    if (top.batch) {
+      Batch& b = batches_[static_cast<std::size_t>(top.index)];
+      const Candidate c = candidates_[static_cast<std::size_t>(b.next++)];
+      if (b.next < b.end) Push(candidates_[static_cast<std::size_t>(b.next)].f, top.index, true);
+      Validate(c);  // a valid candidate enters the open list with its true cost
+      continue;
+    }
+    if ((nodes_[static_cast<std::size_t>(top.index)].p - target_).norm() <= opt_.goal_tolerance) {
+      goal = top.index;
       break;
     }
-    Expand(top.node, res_.expansions == 0);
+    if (res_.expansions >= opt_.max_expansions) {
+      expansion_limit = true;
+      break;
+    }
+    if (budget.Exhausted(res_.expansions)) {
+      timeout = true;
+      break;
+    }
+    Expand(top.index, res_.expansions == 0);
     ++res_.expansions;
     if (pool_full_) break;
   }
+  res_.candidates = static_cast<int>(candidates_.size());
+  res_.nodes = static_cast<int>(nodes_.size());
 
   const int last = goal >= 0 ? goal : best_;
   if (goal >= 0) {
@@ -362,8 +466,9 @@ FrontendResult Search::Run(const RobotState& robot, const Budget& budget) {
     res_.message = "no safe action leaves the start";
   } else {
     res_.status = FrontendStatus::kApproximate;
-    res_.message = pool_full_ ? "node pool exhausted; path to the node nearest the target"
-                              : "search space exhausted; path to the node nearest the target";
+    res_.message = pool_full_         ? "node pool exhausted; path to the node nearest the target"
+                   : expansion_limit ? "expansion limit reached; path to the node nearest the target"
+                                     : "search space exhausted; path to the node nearest the target";
   }
   if (res_.start_in_collision) res_.message += " (start closer than the safe distance: escape mode)";
 
@@ -409,7 +514,6 @@ FrontendResult Search::Run(const RobotState& robot, const Budget& budget) {
   res_.path.back().p = end.p;  // exact end
   res_.path_duration = res_.path.back().t;
   res_.distance_to_target = (end.p - target_).norm();
-  res_.nodes = static_cast<int>(nodes_.size());
   return res_;
 }
 
@@ -457,6 +561,7 @@ bool StateTimeAStarOptions::IsValid(std::string* error) const {
   if (!positive(goal_tolerance)) return fail("goal_tolerance", goal_tolerance, "> 0");
   if (!positive(max_node_time)) return fail("max_node_time", max_node_time, "> 0");
   if (max_nodes < 2) return fail("max_nodes", max_nodes, ">= 2");
+  if (max_expansions < 1) return fail("max_expansions", max_expansions, ">= 1");
   if (!std::isfinite(wall_clearance)) return fail("wall_clearance", wall_clearance, "finite");
   if (!non_negative(escape_allowance)) return fail("escape_allowance", escape_allowance, ">= 0");
   if (!positive(output_dt)) return fail("output_dt", output_dt, "> 0");
@@ -484,7 +589,7 @@ bool FrontendResult::IsUsable() const {
 std::string FrontendResult::BriefReport() const {
   std::ostringstream os;
   os << ToString(status) << ": " << message << "; expansions " << expansions << ", nodes "
-     << nodes << ", samples " << samples << " (turn-rejected " << rejected_turn
+     << nodes << " of " << candidates << " candidates, samples " << samples << " (turn-rejected " << rejected_turn
      << ", drive-rejected " << rejected_drive << ", wall-rejected " << rejected_wall
      << ", shortened " << shortened << ", duplicates " << duplicates << "), "
      << graph_obstacles << " obstacles in graph, path " << path.size() << " points / "

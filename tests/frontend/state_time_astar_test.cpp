@@ -363,7 +363,7 @@ TEST(PlanFrontend, RandomScenesAreSafeAndHonourTheBudget) {
     ASSERT_NE(r.status, FrontendStatus::kInvalidInput);
     ASSERT_NE(r.status, FrontendStatus::kInvalidStart);
     EXPECT_LE(r.expansions, max_expansions);
-    EXPECT_LE(r.nodes, opt.search.max_nodes);
+    EXPECT_LE(r.candidates, opt.search.max_nodes);
     ExpectConsistent(r, q, opt);
     if (r.status == FrontendStatus::kReached) {
       ++reached;
@@ -390,7 +390,8 @@ TEST(PlanFrontend, NodePoolBoundIsHonoured) {
   }
   const FrontendQuery q = Query(Vec2(0.0, 3.4), obs);
   const FrontendResult r = PlanFrontend(q, opt);
-  EXPECT_LE(r.nodes, 50);
+  EXPECT_LE(r.candidates, 50);
+  EXPECT_LE(r.nodes, r.candidates);
   ExpectConsistent(r, q, opt);
 }
 

@@ -53,8 +53,13 @@ struct StateTimeAStarOptions {
   /// Nodes whose time exceeds this are not generated [s], > 0. Obstacles keep moving at
   /// constant velocity beyond the graph horizon for the collision checks.
   double max_node_time = 10.0;
-  /// Bounded node pool: the search stops (best so far) when this many nodes exist, >= 2.
-  int max_nodes = 20000;
+  /// Bounded node pool: the search stops (best so far) when this many candidate children
+  /// (checked or not) have been created, >= 2.
+  int max_nodes = 50000;
+  /// The search stops (best so far, kApproximate) after this many expansions, >= 1. Most
+  /// targets that can be reached at all are reached within a few dozen expansions; the rest
+  /// would otherwise explore the whole state-time space up to max_node_time.
+  int max_expansions = 300;
   /// Required clearance between the robot disc and the walls, from the static ESDF [m].
   double wall_clearance = 0.0;
   /// Escape mode: an obstacle (wall) closer than SAFE_DIST (the wall clearance) at the start
@@ -68,7 +73,8 @@ struct StateTimeAStarOptions {
 
 enum class FrontendStatus {
   kReached,       ///< a node within goal_tolerance of the target was expanded
-  kApproximate,   ///< search space or node pool exhausted: path to the node nearest target
+  kApproximate,   ///< search space, node pool or expansion limit exhausted: path to the node
+                  ///< nearest the target
   kTimeout,       ///< budget exhausted: path to the node nearest the target so far
   kNoPath,        ///< no safe action from the start: the path is the start alone
   kInvalidStart,  ///< non-finite robot state or start outside the static map
@@ -110,7 +116,8 @@ struct FrontendResult {
   bool start_in_collision = false;///< start closer than SAFE_DIST / wall clearance: escape mode
   // Counters.
   int expansions = 0;
-  int nodes = 0;                  ///< nodes created (pool usage)
+  int nodes = 0;                  ///< validated nodes
+  int candidates = 0;             ///< pool usage: candidates created (validated or not)
   int samples = 0;                ///< candidate actions tried
   int rejected_turn = 0, rejected_drive = 0, rejected_wall = 0, shortened = 0;
   int duplicates = 0;
