@@ -1,5 +1,6 @@
 #include "stwp/global/landmarks.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace stwp {
@@ -27,7 +28,7 @@ std::vector<Landmark> Walk(double duration, const Vec2& goal, const LandmarkOpti
   double dtheta = 0.0;
   int previous_sign = 0;
   bool have_heading = false, in_gap = false;
-  double last_heading = 0.0;
+  Vec2 last_direction = Vec2::UnitX();  // velocity before a low-speed gap
   const double d_min = o.min_distance;
   auto far_enough = [&](const Vec2& x) {
     return (x - previous_landmark).norm() > d_min && (x - goal).norm() > o.goal_exclusion_distance;
@@ -52,16 +53,15 @@ std::vector<Landmark> Walk(double duration, const Vec2& goal, const LandmarkOpti
       in_gap = have_heading;
       continue;
     }
-    const double heading = std::atan2(v.y(), v.x());
     double increment = 0.0;
     if (in_gap) {
       // Heading jump across a stop: counts as a turn of that size.
-      increment = WrapAngle(heading - last_heading);
+      increment = std::atan2(Cross(last_direction, v), last_direction.dot(v));
       in_gap = false;
     }
     const double omega = Cross(v, a) / (speed * speed);
     increment += omega * step;
-    last_heading = heading;
+    last_direction = v;
     have_heading = true;
     const double rate = step > 0.0 ? increment / step : omega;
     const int sign = rate > o.omega_deadband ? 1 : (rate < -o.omega_deadband ? -1 : 0);
@@ -132,10 +132,28 @@ std::vector<Landmark> ComputeLandmarks(const UniformBspline& trajectory, const V
   if (trajectory.empty() || trajectory.degree() < 2) {
     return Walk(0.0, goal, options, [](double, Vec2*, Vec2*, Vec2*) {});
   }
+  if (trajectory.degree() != 3) {
+    return Walk(trajectory.duration(), goal, options, [&](double t, Vec2* p, Vec2* v, Vec2* a) {
+      *p = trajectory.Evaluate(t);
+      *v = trajectory.Velocity(t);
+      *a = trajectory.Acceleration(t);
+    });
+  }
+  // Cubic: the uniform basis and its derivatives in closed form, per span.
+  const Eigen::Matrix2Xd& q = trajectory.control_points();
+  const double ts = trajectory.ts();
+  const int spans = trajectory.num_control_points() - 3;
   return Walk(trajectory.duration(), goal, options, [&](double t, Vec2* p, Vec2* v, Vec2* a) {
-    *p = trajectory.Evaluate(t);
-    *v = trajectory.Velocity(t);
-    *a = trajectory.Acceleration(t);
+    const double x = std::clamp(t / ts, 0.0, static_cast<double>(spans));
+    const int k = std::min(static_cast<int>(x), spans - 1);
+    const double u = x - k, u2 = u * u, u3 = u2 * u, w = 1.0 - u;
+    const Vec2 q0 = q.col(k), q1 = q.col(k + 1), q2 = q.col(k + 2), q3 = q.col(k + 3);
+    *p = (w * w * w * q0 + (3.0 * u3 - 6.0 * u2 + 4.0) * q1 +
+          (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) * q2 + u3 * q3) /
+         6.0;
+    *v = (-w * w * q0 + (3.0 * u2 - 4.0 * u) * q1 + (-3.0 * u2 + 2.0 * u + 1.0) * q2 + u2 * q3) /
+         (2.0 * ts);
+    *a = (w * q0 + (3.0 * u - 2.0) * q1 + (1.0 - 3.0 * u) * q2 + u * q3) / (ts * ts);
   });
 }
 
