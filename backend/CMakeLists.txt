@@ -6,7 +6,7 @@ file(GLOB STWP_BACKEND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src
 # only core. Until those modules exist the generator is left out of the build.
 set(STWP_BACKEND_DEPS stwp::core Ceres::ceres PkgConfig::IPOPT)
 set(STWP_BACKEND_HAS_STWP OFF)
-if(TARGET stwp_global AND TARGET stwp_frontend)
+if(TARGET stwp_global AND TARGET stwp_frontend AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/st_wp.cpp)
   list(APPEND STWP_BACKEND_DEPS stwp::global stwp::frontend)
   set(STWP_BACKEND_HAS_STWP ON)
 else()

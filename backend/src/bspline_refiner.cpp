@@ -176,6 +176,7 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
   res.iterations = static_cast<int>(iterations_used);
   res.num_pairs = static_cast<int>(active.pairs.size());
   res.num_dynamic_links = static_cast<int>(active.dynamic.size());
+  res.constraints = active;
   res.refined = UniformBspline(q, 3, ts);
   res.final_cost = EvaluateTermCosts(BuildTermList(problem, opt, opt.weights, active, false), q);
   res.violation = MeasureViolation(problem, opt, active, q);

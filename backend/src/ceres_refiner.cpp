@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "stwp/backend/ceres_cost_functions.hpp"
 #include "validation.hpp"
 
 namespace stwp::backend {
@@ -48,24 +49,6 @@ CeresRefiner::CeresRefiner(const Options& options)
     : BsplineRefiner(options.refine), options_(options) {}
 
 namespace {
-
-/// A shared term as a Ceres cost function: N parameter blocks of size 2 (the control
-/// points), analytic Jacobians from Term::Evaluate.
-template <class Term>
-class TermCostFunction final : public ceres::CostFunction {
- public:
-  explicit TermCostFunction(const Term& term) : term_(term) {
-    set_num_residuals(Term::kNumResiduals);
-    for (int k = 0; k < Term::kNumPoints; ++k) mutable_parameter_block_sizes()->push_back(2);
-  }
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    return term_.Evaluate(parameters, residuals, jacobians);
-  }
-
- private:
-  Term term_;
-};
 
 /// The whole objective as one function of the free control points, for L-BFGS.
 class RefineFirstOrderFunction final : public ceres::FirstOrderFunction {

@@ -169,13 +169,22 @@ int CollisionPairBuilder::AddPairs(const Eigen::Matrix2Xd& q, const ControlLayou
         lo = lo.cwiseMin(Vec2(q.col(j)));
         hi = hi.cwiseMax(Vec2(q.col(j)));
       }
-      const Vec2 margin = Vec2::Constant(options_.window_margin);
-      const GridAStar::Result r = astar_.Search(grid, run.entry, run.exit,
-                                                grid.WorldToCell(lo - margin),
-                                                grid.WorldToCell(hi + margin),
-                                                options_.max_expansions);
-      st.astar_expansions += r.expansions;
-      if (r.status == GridAStarStatus::kFound) path = r.path;
+      // A window too small for the detour (a long wall) is grown until it covers the map.
+      double margin = options_.window_margin;
+      for (int growth = 0; growth <= options_.window_growths; ++growth, margin *= 2.0) {
+        const Vec2i cell_lo = grid.WorldToCell(lo - Vec2::Constant(margin));
+        const Vec2i cell_hi = grid.WorldToCell(hi + Vec2::Constant(margin));
+        const GridAStar::Result r =
+            astar_.Search(grid, run.entry, run.exit, cell_lo, cell_hi, options_.max_expansions);
+        st.astar_expansions += r.expansions;
+        if (r.status == GridAStarStatus::kFound) {
+          path = r.path;
+          break;
+        }
+        const bool whole_map = cell_lo.x() <= 0 && cell_lo.y() <= 0 &&
+                               cell_hi.x() >= grid.width() - 1 && cell_hi.y() >= grid.height() - 1;
+        if (r.status != GridAStarStatus::kNoPath || whole_map) break;
+      }
     }
     if (path.empty()) ++st.astar_failures;
 

@@ -44,6 +44,7 @@ bool CollisionPairOptions::IsValid(std::string* error) const {
     return Fail(error, "CollisionPairOptions::walk_step", Str(walk_step), "in (0, 1]");
   }
   return Positive(window_margin, "CollisionPairOptions::window_margin", error) &&
+         AtLeast(window_growths, 0, "CollisionPairOptions::window_growths", error) &&
          AtLeast(max_expansions, 1, "CollisionPairOptions::max_expansions", error) &&
          Positive(max_surface_search, "CollisionPairOptions::max_surface_search", error);
 }

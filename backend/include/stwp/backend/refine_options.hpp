@@ -33,7 +33,8 @@ struct CostWeights {
 struct CollisionPairOptions {
   double walk_step = 0.5;        ///< polygon walk step in cells of the inflated grid; (0, 1]
   double window_margin = 2.0;    ///< A* window margin around a run [m]; > 0
-  int max_expansions = 20000;    ///< A* expansion budget per run; >= 1
+  int window_growths = 3;        ///< no detour: double the margin and retry this often; >= 0
+  int max_expansions = 50000;    ///< A* expansion budget per search; >= 1
   double max_surface_search = 3.0;  ///< longest walk from a point to the obstacle surface [m]
 
   bool IsValid(std::string* error) const;

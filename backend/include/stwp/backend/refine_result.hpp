@@ -61,6 +61,7 @@ struct RefineResult {
   ConstraintViolation violation;  ///< at the refined control points
   bool retimed = false;         ///< the returned spline was slowed down
   double retime_factor = 1.0;   ///< new ts / old ts
+  ActiveConstraints constraints;  ///< the {p, v} pairs and dynamic links at the end
   TrajectoryCheck check;        ///< dense check of the returned spline (always filled)
   UniformBspline refined;       ///< the optimiser's spline before any fallback
   UniformBspline spline;        ///< the returned trajectory (see usable())

@@ -1,0 +1,231 @@
+// stwp-refine: refines one B-spline problem (or a directory of them) with the Ceres or the
+// Ipopt back-end and prints one JSON object per problem; a directory ends with a summary
+// line. `--generate DIR` writes problems of the EGO-Planner benchmark's kind instead.
+//   stwp-refine --problem FILE.json --backend ceres|ipopt [--repeat N] [--solver NAME]
+//   stwp-refine --generate DIR --count 200 --seed S --map map1/map.yaml
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "generate.hpp"
+#include "picture.hpp"
+#include "stwp/backend/ceres_refiner.hpp"
+#include "stwp/backend/ipopt_refiner.hpp"
+#include "stwp/backend/problem_io.hpp"
+#include "stwp/core/stats.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace stwp;
+using namespace stwp::backend;
+
+json Costs(const TermCosts& c) {
+  return {{"smoothness", c.smoothness},       {"static_collision", c.static_collision},
+          {"esdf_clearance", c.esdf_clearance}, {"dynamic_clearance", c.dynamic_clearance},
+          {"velocity", c.velocity},           {"acceleration", c.acceleration},
+          {"fitness", c.fitness},             {"total", c.total()}};
+}
+
+struct RunSettings {
+  std::string backend = "ceres";
+  std::string solver;
+  int repeat = 1;
+  std::string static_model = "pairs";
+  bool print_points = true;
+  std::string picture;  ///< PNG of a single problem's result
+};
+
+std::unique_ptr<BsplineRefiner> MakeRefiner(const RunSettings& s) {
+  RefineOptions refine;
+  if (!StaticCollisionModelFromString(s.static_model, &refine.static_model)) {
+    throw InputError("<flags>", "--static-model", s.static_model, "expected pairs | esdf");
+  }
+  if (s.backend == "ceres") {
+    CeresRefiner::Options o;
+    o.refine = refine;
+    if (!s.solver.empty() && !CeresMethodFromString(s.solver, &o.method)) {
+      throw InputError("<flags>", "--solver", s.solver,
+                       "expected dense_qr | dense_normal_cholesky | sparse_normal_cholesky | "
+                       "lbfgs | gradient_lbfgs");
+    }
+    return std::make_unique<CeresRefiner>(o);
+  }
+  if (s.backend == "ipopt") {
+    IpoptRefiner::Options o;
+    o.refine = refine;
+    if (s.solver == "limited-memory" || s.solver == "lbfgs") {
+      o.exact_hessian = false;
+    } else if (!s.solver.empty() && s.solver != "exact") {
+      throw InputError("<flags>", "--solver", s.solver, "expected exact | limited-memory");
+    }
+    return std::make_unique<IpoptRefiner>(o);
+  }
+  throw InputError("<flags>", "--backend", s.backend, "expected ceres | ipopt");
+}
+
+struct Outcome {
+  bool usable = false;
+  bool collision_free = false;
+  bool refined_collision_free = false;
+  double time_ms = 0.0;
+  double solver_time_ms = 0.0;
+  int iterations = 0;
+  double smoothness = 0.0;
+};
+
+json RunOne(const std::string& path, BsplineRefiner* refiner, const RunSettings& s,
+            StaticMapCache* cache, Outcome* outcome) {
+  const LoadedProblem loaded = LoadRefineProblem(path, cache);
+  std::vector<double> total_ms, solver_ms;
+  RefineResult result;
+  for (int r = 0; r < s.repeat; ++r) {
+    result = refiner->Refine(loaded.problem);
+    total_ms.push_back(1e3 * result.total_time_s);
+    solver_ms.push_back(1e3 * result.solve_time_s);
+  }
+  if (!s.picture.empty()) refine::WriteRefinePicture(loaded.problem, result, s.picture);
+  const TrajectoryCheck refined_check =
+      CheckTrajectory(result.refined, loaded.problem, refiner->refine_options().check);
+  json out;
+  out["problem"] = path;
+  out["backend"] = result.backend;
+  out["solver"] = result.solver;
+  out["status"] = ToString(result.status);
+  out["solver_status"] = ToString(result.solver_status);
+  out["message"] = result.message;
+  out["repeats"] = s.repeat;
+  out["time_ms"] = Percentile(total_ms, 0.5);
+  out["solver_time_ms"] = Percentile(solver_ms, 0.5);
+  out["iterations"] = result.iterations;
+  out["solves"] = result.solves;
+  out["rebounds"] = result.rebounds;
+  out["weight_doublings"] = result.weight_doublings;
+  out["pairs"] = result.num_pairs;
+  out["initial_cost"] = Costs(result.initial_cost);
+  out["final_cost"] = Costs(result.final_cost);
+  out["worst_violation"] = result.violation.worst();
+  out["violation"] = {{"pair_m", result.violation.pair},
+                      {"dynamic_m", result.violation.dynamic},
+                      {"velocity_mps", result.violation.velocity},
+                      {"acceleration_mps2", result.violation.acceleration}};
+  out["collision_free"] = result.check.collision_free();
+  out["within_limits"] = result.check.within_limits();
+  out["refined_collision_free"] = refined_check.collision_free();
+  out["min_wall_clearance"] = result.check.min_wall_clearance;
+  out["retimed"] = result.retimed;
+  out["ts"] = result.spline.ts();
+  if (s.print_points) {
+    json cps = json::array();
+    const Eigen::Matrix2Xd& q = result.spline.control_points();
+    for (int j = 0; j < q.cols(); ++j) cps.push_back({q(0, j), q(1, j)});
+    out["control_points"] = cps;
+  }
+  outcome->usable = result.usable();
+  outcome->collision_free = result.check.collision_free();
+  outcome->refined_collision_free = refined_check.collision_free();
+  outcome->time_ms = Percentile(total_ms, 0.5);
+  outcome->solver_time_ms = Percentile(solver_ms, 0.5);
+  outcome->iterations = result.iterations;
+  outcome->smoothness = result.final_cost.smoothness;
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"stwp-refine: B-spline refinement (Ceres | Ipopt) of JSON problems"};
+  std::string problem;
+  RunSettings s;
+  std::string generate_dir;
+  refine::GeneratorOptions gen;
+  bool no_points = false;
+  app.add_option("--problem", problem, "problem JSON file, or a directory of them");
+  app.add_option("--backend", s.backend, "ceres | ipopt")->capture_default_str();
+  app.add_option("--solver", s.solver,
+                 "ceres: dense_qr | dense_normal_cholesky | sparse_normal_cholesky | lbfgs | "
+                 "gradient_lbfgs; ipopt: exact | limited-memory");
+  app.add_option("--repeat", s.repeat, "solves per problem (time = median)")->capture_default_str();
+  app.add_option("--static-model", s.static_model, "pairs | esdf")->capture_default_str();
+  app.add_option("--picture", s.picture, "write a PNG of the (single) problem's result");
+  app.add_flag("--no-points", no_points, "leave the control points out of the output");
+  app.add_option("--generate", generate_dir, "write generated problems into this directory");
+  app.add_option("--count", gen.count, "generated problems")->capture_default_str();
+  app.add_option("--seed", gen.seed, "generator seed")->capture_default_str();
+  app.add_option("--map", gen.map, "map_server YAML for --generate");
+  app.add_option("--obstacles", gen.obstacles, "moving obstacles per generated problem")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  s.print_points = !no_points;
+
+  try {
+    if (!generate_dir.empty()) {
+      const auto files = refine::GenerateProblems(gen, generate_dir);
+      std::cout << json{{"generated", files.size()}, {"dir", generate_dir}}.dump() << "\n";
+      return 0;
+    }
+    if (problem.empty()) {
+      std::fprintf(stderr, "stwp-refine: give --problem FILE|DIR or --generate DIR\n");
+      return 2;
+    }
+    if (s.repeat < 1) throw InputError("<flags>", "--repeat", std::to_string(s.repeat), ">= 1");
+    auto refiner = MakeRefiner(s);
+    StaticMapCache cache;
+    if (!fs::is_directory(problem)) {
+      Outcome o;
+      std::cout << RunOne(problem, refiner.get(), s, &cache, &o).dump() << "\n";
+      return 0;
+    }
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(problem)) {
+      if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path().string());
+    }
+    std::sort(files.begin(), files.end());
+    std::vector<double> times, solver_times, iterations;
+    int usable = 0, collision_free = 0, refined_free = 0, errors = 0;
+    for (const std::string& f : files) {
+      try {
+        Outcome o;
+        std::cout << RunOne(f, refiner.get(), s, &cache, &o).dump() << "\n";
+        times.push_back(o.time_ms);
+        solver_times.push_back(o.solver_time_ms);
+        iterations.push_back(o.iterations);
+        usable += o.usable;
+        collision_free += o.collision_free;
+        refined_free += o.refined_collision_free;
+      } catch (const InputError& e) {
+        ++errors;
+        std::cout << json{{"problem", f}, {"error", e.what()}}.dump() << "\n";
+      }
+    }
+    const int n = static_cast<int>(times.size());
+    auto rate = [&](int k) { return n > 0 ? static_cast<double>(k) / n : 0.0; };
+    std::cout << json{{"summary",
+                       {{"dir", problem},
+                        {"backend", refiner->name()},
+                        {"solver", refiner->solver_name()},
+                        {"problems", n},
+                        {"errors", errors},
+                        {"usable_rate", rate(usable)},
+                        {"collision_free_rate", rate(collision_free)},
+                        {"refined_collision_free_rate", rate(refined_free)},
+                        {"time_ms_median", Percentile(times, 0.5)},
+                        {"time_ms_p95", Percentile(times, 0.95)},
+                        {"solver_time_ms_median", Percentile(solver_times, 0.5)},
+                        {"iterations_median", Percentile(iterations, 0.5)}}}}
+                     .dump()
+              << "\n";
+    return errors > 0 ? 1 : 0;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "stwp-refine: %s\n", e.what());
+    return 2;
+  }
+}
