@@ -4,10 +4,9 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <utility>
-
-#include <nlohmann/json.hpp>
 
 #include "stwp/core/budget.hpp"
 #include "stwp/core/random.hpp"
@@ -30,8 +29,8 @@ int StepsPerPeriod(double period, double dt) {
 
 bool Fail(std::string* error, const std::string& field, double value, const std::string& bound) {
   if (error) {
-    *error = "SimOptions::" + field + " = " + FormatNumber(value) + ". Violated constraint: " +
-             bound;
+    *error =
+        "SimOptions::" + field + " = " + FormatNumber(value) + ". Violated constraint: " + bound;
   }
   return false;
 }
@@ -48,14 +47,22 @@ Vec2 ClampNorm(const Vec2& v, double limit) {
 
 const char* ToString(EpisodeStatus s) {
   switch (s) {
-    case EpisodeStatus::kRunning: return "running";
-    case EpisodeStatus::kSuccess: return "success";
-    case EpisodeStatus::kTooManyCollisions: return "too_many_collisions";
-    case EpisodeStatus::kTimeout: return "timeout";
-    case EpisodeStatus::kStoppedOnCollision: return "stopped_on_collision";
-    case EpisodeStatus::kInvalidScenario: return "invalid_scenario";
-    case EpisodeStatus::kInvalidCommand: return "invalid_command";
-    case EpisodeStatus::kPlannerError: return "planner_error";
+    case EpisodeStatus::kRunning:
+      return "running";
+    case EpisodeStatus::kSuccess:
+      return "success";
+    case EpisodeStatus::kTooManyCollisions:
+      return "too_many_collisions";
+    case EpisodeStatus::kTimeout:
+      return "timeout";
+    case EpisodeStatus::kStoppedOnCollision:
+      return "stopped_on_collision";
+    case EpisodeStatus::kInvalidScenario:
+      return "invalid_scenario";
+    case EpisodeStatus::kInvalidCommand:
+      return "invalid_command";
+    case EpisodeStatus::kPlannerError:
+      return "planner_error";
   }
   return "unknown";
 }
@@ -112,7 +119,8 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
                       std::uint64_t seed) {
   const std::string source = scenario.source.empty() ? "<scenario>" : scenario.source;
   if (!map || map->raw.empty() || map->esdf.empty()) {
-    throw InputError(source, "map", map ? "empty" : "null", "the simulator needs a built StaticMap");
+    throw InputError(source, "map", map ? "empty" : "null",
+                     "the simulator needs a built StaticMap");
   }
   params_ = scenario.robot;
   if (options_.sensing_range) params_.sensing_range = *options_.sensing_range;
@@ -198,8 +206,7 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
       tr.watcher_pos.push_back(w.pos);
       tr.watcher_range.push_back(w.range);
     }
-    const std::size_t frames =
-        expected(time_limit_ / (options_.physics_dt * options_.trace_every));
+    const std::size_t frames = expected(time_limit_ / (options_.physics_dt * options_.trace_every));
     tr.time.reserve(frames);
     tr.robot_xy.reserve(frames);
     tr.robot_yaw.reserve(frames);
@@ -303,7 +310,8 @@ void Simulator::UpdateObstacles() {
     o.position = clock_->Position(i, t);
     o.velocity = clock_->Velocity(i, t);
   }
-  for (int k = 0; k < num_agents(); ++k) all_obstacles_[static_cast<std::size_t>(n + k)] = agents_[k];
+  for (int k = 0; k < num_agents(); ++k)
+    all_obstacles_[static_cast<std::size_t>(n + k)] = agents_[k];
 }
 
 double Simulator::WallDistance() const { return map_->esdf.Distance(robot_.position); }
@@ -506,15 +514,13 @@ void Simulator::StepPhysics(const VelocityCommand& command) {
       return;
     }
   }
-  const bool finite = params_.holonomic
-                          ? AllFinite(command.velocity)
-                          : std::isfinite(command.v) && std::isfinite(command.omega);
+  const bool finite = params_.holonomic ? AllFinite(command.velocity)
+                                        : std::isfinite(command.v) && std::isfinite(command.omega);
   if (!finite) {
     Abort(EpisodeStatus::kInvalidCommand,
-          "non-finite command (v = " + FormatNumber(command.v) +
-              ", omega = " + FormatNumber(command.omega) + ", velocity = (" +
-              FormatNumber(command.velocity.x()) + ", " + FormatNumber(command.velocity.y()) +
-              "))");
+          "non-finite command (v = " + FormatNumber(command.v) + ", omega = " +
+              FormatNumber(command.omega) + ", velocity = (" + FormatNumber(command.velocity.x()) +
+              ", " + FormatNumber(command.velocity.y()) + "))");
     return;
   }
   const Vec2 before = robot_.position;

@@ -27,11 +27,20 @@ std::string Escape(const std::string& s) {
   out.reserve(s.size());
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -56,8 +65,7 @@ SvgWriter::SvgWriter(const Vec2& world_min, const Vec2& world_max, double width_
   if (!AllFinite(size) || size.x() <= 0.0 || size.y() <= 0.0) {
     throw std::invalid_argument("SvgWriter: empty or non-finite world box");
   }
-  if (!std::isfinite(width_px) || width_px <= 0.0 || !std::isfinite(margin_px) ||
-      margin_px < 0.0) {
+  if (!std::isfinite(width_px) || width_px <= 0.0 || !std::isfinite(margin_px) || margin_px < 0.0) {
     throw std::invalid_argument("SvgWriter: width_px must be > 0 and margin_px >= 0");
   }
   scale_ = width_px / size.x();
@@ -85,9 +93,8 @@ void SvgWriter::Rect(const Vec2& a, const Vec2& b, const SvgStyle& style) {
 }
 
 void SvgWriter::RectPx(const Vec2& top_left_px, const Vec2& size_px, const SvgStyle& style) {
-  body_ += "<rect x=\"" + Num(top_left_px.x()) + "\" y=\"" + Num(top_left_px.y()) +
-           "\" width=\"" + Num(size_px.x()) + "\" height=\"" + Num(size_px.y()) + "\"" +
-           Style(style) + "/>\n";
+  body_ += "<rect x=\"" + Num(top_left_px.x()) + "\" y=\"" + Num(top_left_px.y()) + "\" width=\"" +
+           Num(size_px.x()) + "\" height=\"" + Num(size_px.y()) + "\"" + Style(style) + "/>\n";
 }
 
 void SvgWriter::Circle(const Vec2& center, double radius_m, const SvgStyle& style) {
@@ -127,8 +134,8 @@ void SvgWriter::Text(const Vec2& at, const std::string& text, double size_px,
 void SvgWriter::TextPx(const Vec2& at_px, const std::string& text, double size_px,
                        const std::string& fill, const std::string& anchor) {
   body_ += "<text x=\"" + Num(at_px.x()) + "\" y=\"" + Num(at_px.y()) + "\" font-size=\"" +
-           Num(size_px) + "\" font-family=\"sans-serif\" fill=\"" + fill +
-           "\" text-anchor=\"" + anchor + "\">" + Escape(text) + "</text>\n";
+           Num(size_px) + "\" font-family=\"sans-serif\" fill=\"" + fill + "\" text-anchor=\"" +
+           anchor + "\">" + Escape(text) + "</text>\n";
 }
 
 void SvgWriter::Map(const OccupancyGrid& grid, double cell_size_m, const std::string& occupied,
@@ -192,8 +199,7 @@ void SvgWriter::Map(const OccupancyGrid& grid, double cell_size_m, const std::st
     std::size_t i = 0;
     for (Run& r : next) {
       while (i < open.size() && open[i].x0 < r.x0) emit(open[i++], by);
-      if (i < open.size() && open[i].x0 == r.x0 && open[i].x1 == r.x1 &&
-          open[i].value == r.value) {
+      if (i < open.size() && open[i].x0 == r.x0 && open[i].x1 == r.x1 && open[i].value == r.value) {
         r.y0 = open[i++].y0;
       }
     }
@@ -211,8 +217,8 @@ void SvgWriter::Legend(const std::vector<SvgLegendEntry>& entries, double size_p
   const double w = 34.0 + 0.6 * size_px * static_cast<double>(longest);
   const double h = row * static_cast<double>(entries.size()) + size_px * 0.5;
   const double x0 = margin_px_ + 6.0, y0 = margin_px_ + 6.0;
-  body_ += "<rect x=\"" + Num(x0) + "\" y=\"" + Num(y0) + "\" width=\"" + Num(w) +
-           "\" height=\"" + Num(h) +
+  body_ += "<rect x=\"" + Num(x0) + "\" y=\"" + Num(y0) + "\" width=\"" + Num(w) + "\" height=\"" +
+           Num(h) +
            "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#808080\" stroke-width=\"0.5\"/>\n";
   for (std::size_t i = 0; i < entries.size(); ++i) {
     const SvgLegendEntry& e = entries[i];
@@ -341,7 +347,8 @@ std::string RenderEpisodeSvg(const EpisodeTrace& tr, const OccupancyGrid& map,
     s.stroke = "black";
     s.fill = "#c8c8c8";
     s.opacity = 0.8;
-    for (int i = 0; i < nobs; ++i) svg.Circle(tr.ObstacleAt(frames - 1, i), tr.obstacle_radius[i], s);
+    for (int i = 0; i < nobs; ++i)
+      svg.Circle(tr.ObstacleAt(frames - 1, i), tr.obstacle_radius[i], s);
   }
 
   SvgStyle plan_style;
@@ -351,8 +358,8 @@ std::string RenderEpisodeSvg(const EpisodeTrace& tr, const OccupancyGrid& map,
     const std::size_t n = tr.plans.size();
     const std::size_t first = n > static_cast<std::size_t>(opt.max_plans) ? n - opt.max_plans : 0;
     for (std::size_t i = first; i < n; ++i) {
-      plan_style.opacity = 0.3 + 0.7 * static_cast<double>(i + 1 - first) /
-                                     static_cast<double>(n - first);
+      plan_style.opacity =
+          0.3 + 0.7 * static_cast<double>(i + 1 - first) / static_cast<double>(n - first);
       svg.Polyline(tr.plans[i].path, plan_style);
     }
     plan_style.opacity = 1.0;

@@ -2,9 +2,8 @@
 
 #include <cmath>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 namespace stwp {
 namespace {
@@ -68,9 +67,12 @@ class Reader {
 
 const char* ToString(CollisionSource s) {
   switch (s) {
-    case CollisionSource::kWall: return "wall";
-    case CollisionSource::kObstacle: return "obstacle";
-    case CollisionSource::kAgent: return "agent";
+    case CollisionSource::kWall:
+      return "wall";
+    case CollisionSource::kObstacle:
+      return "obstacle";
+    case CollisionSource::kAgent:
+      return "agent";
   }
   return "unknown";
 }
@@ -95,12 +97,13 @@ std::string TraceToJson(const EpisodeTrace& tr) {
   j["obstacle_xy"] = Points(tr.obstacle_xy);
   Json subgoals = Json::array();
   for (const SubgoalChange& s : tr.subgoals) {
-    subgoals.push_back(Json{{"time", s.time}, {"xy", {s.subgoal.x(), s.subgoal.y()}},
-                            {"is_goal", s.is_goal}});
+    subgoals.push_back(
+        Json{{"time", s.time}, {"xy", {s.subgoal.x(), s.subgoal.y()}}, {"is_goal", s.is_goal}});
   }
   j["subgoals"] = subgoals;
   Json plans = Json::array();
-  for (const PlanSnapshot& p : tr.plans) plans.push_back(Json{{"time", p.time}, {"path", Points(p.path)}});
+  for (const PlanSnapshot& p : tr.plans)
+    plans.push_back(Json{{"time", p.time}, {"path", Points(p.path)}});
   j["plans"] = plans;
   Json collisions = Json::array();
   for (const CollisionEvent& e : tr.collisions) {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <functional>
-#include <new>
 #include <memory>
+#include <new>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -143,7 +143,8 @@ double DriveToX(Simulator* sim, double target, double centre) {
     sim->StepPhysics(TowardsX(*sim, target));
     const double d = std::abs(sim->robot().position.x() - centre);
     extreme = approaching ? std::min(extreme, d) : std::max(extreme, d);
-    if (std::abs(sim->robot().position.x() - target) < 0.01 && sim->robot().velocity.norm() < 0.02) {
+    if (std::abs(sim->robot().position.x() - target) < 0.01 &&
+        sim->robot().velocity.norm() < 0.02) {
       break;
     }
   }
@@ -391,7 +392,8 @@ TEST(Simulator, YoyoObstacleReversesAtItsEnds) {
     if (last_vx != 0.0 && ob.velocity.x() != 0.0 && (ob.velocity.x() > 0) != (last_vx > 0)) {
       ++reversals;
       // A reversal happens at one of the two ends.
-      const double end_dist = std::min(std::abs(ob.position.x() - 2.0), std::abs(ob.position.x() - 6.0));
+      const double end_dist =
+          std::min(std::abs(ob.position.x() - 2.0), std::abs(ob.position.x() - 6.0));
       EXPECT_LT(end_dist, 1.0 * opt.physics_dt + 1e-9);
     }
     if (ob.velocity.x() != 0.0) last_vx = ob.velocity.x();
@@ -670,8 +672,8 @@ TEST(Simulator, StepAndObserveDoNotAllocate) {
   const long allocations = g_allocations.load() - before;
   EXPECT_FALSE(sim.done());
   EXPECT_GT(sensed, 0u);
-  EXPECT_EQ(allocations, 0) << "allocations in the hot path ("
-                            << sim.result().collisions << " collision events)";
+  EXPECT_EQ(allocations, 0) << "allocations in the hot path (" << sim.result().collisions
+                            << " collision events)";
 }
 
 Scenario CrossingScenario() {

@@ -25,19 +25,19 @@
 namespace stwp {
 
 struct SimOptions {
-  double physics_dt = 0.05;        ///< physics step [s]; > 0 and <= 0.05
-  double waypoint_period = 0.1;    ///< waypoint generator period [s]; a multiple of physics_dt
-  double local_period = 0.1;       ///< local planner period [s]; a multiple of physics_dt
+  double physics_dt = 0.05;          ///< physics step [s]; > 0 and <= 0.05
+  double waypoint_period = 0.1;      ///< waypoint generator period [s]; a multiple of physics_dt
+  double local_period = 0.1;         ///< local planner period [s]; a multiple of physics_dt
   double collision_distance = 0.35;  ///< centre-to-surface distance below which a collision
                                      ///< event fires [m]; > 0
-  double rearm_distance = 0.5;     ///< a source re-arms once the distance exceeds this [m];
-                                   ///< >= collision_distance
-  bool occlusion = false;          ///< walls hide dynamic obstacles (ray march on the raw grid)
-  bool allow_reverse = false;      ///< differential drive: allow v < 0 (down to -v_max)
-  int stop_after_collisions = 0;   ///< end the episode at this many collisions; 0 = never
-                                   ///< (SPEC §6 runs to goal or time limit); >= 0
-  bool record_trace = false;       ///< fill EpisodeResult::trace
-  int trace_every = 1;             ///< physics steps per trace frame; >= 1
+  double rearm_distance = 0.5;       ///< a source re-arms once the distance exceeds this [m];
+                                     ///< >= collision_distance
+  bool occlusion = false;            ///< walls hide dynamic obstacles (ray march on the raw grid)
+  bool allow_reverse = false;        ///< differential drive: allow v < 0 (down to -v_max)
+  int stop_after_collisions = 0;     ///< end the episode at this many collisions; 0 = never
+                                     ///< (SPEC §6 runs to goal or time limit); >= 0
+  bool record_trace = false;         ///< fill EpisodeResult::trace
+  int trace_every = 1;               ///< physics steps per trace frame; >= 1
   bool catch_planner_exceptions = true;  ///< a throwing planner ends the episode with
                                          ///< kPlannerError instead of propagating
   // Overrides of the scenario's values; unset = take them from the Scenario.
@@ -64,14 +64,14 @@ const char* ToString(EpisodeStatus s);
 
 /// Wall-clock timings [s] of the planning stages, one sample per call (not deterministic).
 struct StageTimings {
-  Summary global;     ///< WaypointReport::global_time_s over generator calls
-  Summary frontend;   ///< WaypointReport::frontend_time_s
-  Summary backend;    ///< WaypointReport::backend_time_s
-  Summary generator;  ///< WaypointReport::planning_time_s (whole generator call)
-  Summary local;      ///< LocalPlanner::Act
+  Summary global;                  ///< WaypointReport::global_time_s over generator calls
+  Summary frontend;                ///< WaypointReport::frontend_time_s
+  Summary backend;                 ///< WaypointReport::backend_time_s
+  Summary generator;               ///< WaypointReport::planning_time_s (whole generator call)
+  Summary local;                   ///< LocalPlanner::Act
   double generator_reset_s = 0.0;  ///< WaypointGenerator::Reset (the initial global plan)
-  double episode_wall_s = 0.0;  ///< whole episode, simulator included
-  double simulator_wall_s = 0.0;  ///< physics + sensing + bookkeeping only
+  double episode_wall_s = 0.0;     ///< whole episode, simulator included
+  double simulator_wall_s = 0.0;   ///< physics + sensing + bookkeeping only
 };
 
 struct EpisodeResult {
@@ -86,19 +86,19 @@ struct EpisodeResult {
   bool reached_goal = false;  ///< within goal tolerance before the limit (any collisions)
   int collisions = 0;         ///< collision events (all sources)
   int wall_collisions = 0;
-  int obstacle_collisions = 0;  ///< scenario obstacles and agents
-  double time = 0.0;            ///< simulated time at the end [s]
+  int obstacle_collisions = 0;         ///< scenario obstacles and agents
+  double time = 0.0;                   ///< simulated time at the end [s]
   std::optional<double> time_to_goal;  ///< [s], when reached_goal
-  double path_length = 0.0;     ///< robot centre path [m]
-  double min_clearance = 0.0;   ///< min surface-to-surface gap to walls and obstacles [m]
-                                ///< (centre-to-surface distance - robot radius)
+  double path_length = 0.0;            ///< robot centre path [m]
+  double min_clearance = 0.0;          ///< min surface-to-surface gap to walls and obstacles [m]
+                                       ///< (centre-to-surface distance - robot radius)
   double min_wall_clearance = 0.0;
   double min_obstacle_clearance = 0.0;  ///< +inf without obstacles
   double final_distance_to_goal = 0.0;  ///< [m]
-  int subgoal_count = 0;        ///< times the subgoal position changed (the first counts)
-  int global_replans = 0;       ///< reports with global_replanned
-  int mid_replans = 0;          ///< reports with mid_replanned
-  int generator_failures = 0;   ///< reports with ok == false
+  int subgoal_count = 0;                ///< times the subgoal position changed (the first counts)
+  int global_replans = 0;               ///< reports with global_replanned
+  int mid_replans = 0;                  ///< reports with mid_replanned
+  int generator_failures = 0;           ///< reports with ok == false
   int generator_calls = 0;
   int local_calls = 0;
   int physics_steps = 0;

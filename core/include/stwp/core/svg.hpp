@@ -77,18 +77,18 @@ class SvgWriter {
 };
 
 struct EpisodeSvgOptions {
-  double width_px = 1000.0;    ///< drawing width [px]; > 0
-  double map_cell_m = 0.1;     ///< coarse cell size of the map picture [m]; > 0
-  bool crop_to_episode = true; ///< show only the box around the episode (plus margin)
-  double crop_margin_m = 2.0;  ///< margin around the episode box [m]; >= 0
+  double width_px = 1000.0;     ///< drawing width [px]; > 0
+  double map_cell_m = 0.1;      ///< coarse cell size of the map picture [m]; > 0
+  bool crop_to_episode = true;  ///< show only the box around the episode (plus margin)
+  double crop_margin_m = 2.0;   ///< margin around the episode box [m]; >= 0
   bool draw_obstacle_paths = true;
   bool draw_obstacle_discs = true;  ///< obstacle discs at their last traced position
   bool draw_subgoals = true;
-  bool draw_plans = true;      ///< planned paths (the last `max_plans` snapshots)
-  int max_plans = 5;           ///< >= 0
+  bool draw_plans = true;  ///< planned paths (the last `max_plans` snapshots)
+  int max_plans = 5;       ///< >= 0
   bool draw_global_path = true;
   bool draw_watchers = true;
-  std::string title;           ///< drawn at the top when not empty
+  std::string title;  ///< drawn at the top when not empty
 };
 
 /// Renders an episode trace over its map. Throws std::invalid_argument for bad options or a

@@ -17,11 +17,11 @@ const char* ToString(CollisionSource s);
 
 /// One collision event (SPEC §6: counted once, re-armed past the re-arm distance).
 struct CollisionEvent {
-  double time = 0.0;                            ///< simulated time [s]
-  Vec2 position = Vec2::Zero();                 ///< robot centre at the event
+  double time = 0.0;             ///< simulated time [s]
+  Vec2 position = Vec2::Zero();  ///< robot centre at the event
   CollisionSource source = CollisionSource::kWall;
-  int index = -1;            ///< obstacle / agent index; -1 for walls
-  double distance = 0.0;     ///< centre-to-surface distance at the event [m]
+  int index = -1;         ///< obstacle / agent index; -1 for walls
+  double distance = 0.0;  ///< centre-to-surface distance at the event [m]
 };
 
 /// A snapshot of the generator's planned path, recorded when it changes.
@@ -39,7 +39,7 @@ struct SubgoalChange {
 
 struct EpisodeTrace {
   // Static description of the episode.
-  std::string scenario;                 ///< scenario name
+  std::string scenario;  ///< scenario name
   Vec2 start = Vec2::Zero(), goal = Vec2::Zero();
   double robot_radius = 0.3;
   double goal_tolerance = 0.5;
@@ -49,12 +49,12 @@ struct EpisodeTrace {
   std::vector<double> watcher_range;
 
   // Per frame.
-  std::vector<double> time;      ///< [s]
-  std::vector<Vec2> robot_xy;    ///< robot centre
+  std::vector<double> time;    ///< [s]
+  std::vector<Vec2> robot_xy;  ///< robot centre
   std::vector<double> robot_yaw;
   std::vector<double> robot_speed;  ///< |velocity| [m/s]
-  std::vector<Vec2> subgoal;     ///< current subgoal (the goal when there is none yet)
-  std::vector<Vec2> obstacle_xy; ///< num_obstacles() per frame
+  std::vector<Vec2> subgoal;        ///< current subgoal (the goal when there is none yet)
+  std::vector<Vec2> obstacle_xy;    ///< num_obstacles() per frame
 
   // Events.
   std::vector<SubgoalChange> subgoals;
