@@ -146,6 +146,9 @@ bool SpatialHorizonWaypointsOptions::IsValid(std::string* error) const {
   if (!NonNegative(min_replan_interval)) {
     return Fail(error, p + "min_replan_interval", min_replan_interval, ">= 0");
   }
+  if (!NonNegative(line_of_sight_clearance)) {
+    return Fail(error, p + "line_of_sight_clearance", line_of_sight_clearance, ">= 0");
+  }
   if (!Positive(progress_window)) {
     return Fail(error, p + "progress_window", progress_window, "> 0");
   }
@@ -192,20 +195,20 @@ void SpatialHorizonWaypoints::Reset(std::shared_ptr<const StaticMap> map, const 
   has_previous_ = false;
 }
 
-bool SpatialHorizonWaypoints::LineOfSight(const Vec2& a, const Vec2& b) const {
-  // The robot centre may travel along a -> b without its disc touching the raw map.
+bool SpatialHorizonWaypoints::LineOfSight(const Vec2& a, const Vec2& b, double clearance) const {
   const double step = 0.5 * map_->esdf.resolution();
   const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-  for (int k = 0; k <= n; ++k) {
+  for (int k = 1; k <= n; ++k) {
     const Vec2 p = a + (b - a) * (static_cast<double>(k) / n);
-    if (map_->esdf.Distance(p) < map_->robot_radius) return false;
+    if (map_->esdf.Distance(p) < clearance) return false;
   }
   return true;
 }
 
-int SpatialHorizonWaypoints::FindSubgoal(const Vec2& robot) {
+SpatialHorizonWaypoints::Pick SpatialHorizonWaypoints::FindSubgoal(const Vec2& robot, int* index) {
+  *index = -1;
   const std::vector<Vec2>& path = plan_.path;
-  if (path.empty()) return -1;
+  if (path.empty()) return Pick::kNone;
   const int n = static_cast<int>(path.size());
   int first = 0;
   if (options_.forward_only) {
@@ -227,13 +230,39 @@ int SpatialHorizonWaypoints::FindSubgoal(const Vec2& robot) {
   }
   const double lo = options_.horizon - options_.tolerance;
   const double hi = options_.horizon + options_.tolerance;
-  for (int i = n - 1; i >= first; --i) {
+  auto in_annulus = [&](int i) {
     const double d = (path[i] - robot).norm();
-    if (d <= lo || d >= hi) continue;
-    if (options_.require_line_of_sight && !LineOfSight(robot, path[i])) continue;
-    return i;
+    return d > lo && d < hi;
+  };
+  // SPEC rule: the furthest path point (ahead) in the annulus.
+  int furthest = -1;
+  for (int i = n - 1; i >= first; --i) {
+    if (in_annulus(i)) {
+      furthest = i;
+      break;
+    }
   }
-  return -1;
+  if (furthest < 0) return Pick::kNone;
+  if (!options_.require_line_of_sight) {
+    *index = furthest;
+    return Pick::kAnnulus;
+  }
+  // The visible prefix of the path ahead, up to the SPEC pick.
+  const double clearance =
+      std::max(0.0, std::min(options_.line_of_sight_clearance, map_->esdf.Distance(robot)));
+  int best = -1, last_visible = -1;
+  for (int i = first; i <= furthest; ++i) {
+    if (!LineOfSight(robot, path[i], clearance)) break;
+    last_visible = i;
+    if (in_annulus(i)) best = i;
+  }
+  if (best >= 0) {
+    *index = best;
+    return Pick::kAnnulus;
+  }
+  // At a corner, or not even the progress point is visible: stay on the path.
+  *index = last_visible >= 0 ? last_visible : first;
+  return Pick::kVisibleFallback;
 }
 
 WaypointReport SpatialHorizonWaypoints::Update(const WaypointQuery& query) {
@@ -265,8 +294,9 @@ WaypointReport SpatialHorizonWaypoints::Update(const WaypointQuery& query) {
     MarkChange(&report, &has_previous_, &previous_subgoal_);
     if (report.subgoal_changed) reasons.push_back("within goal_radius of the goal");
   } else {
-    int index = FindSubgoal(robot);
-    if (index < 0 && query.time - last_replan_time_ >= options_.min_replan_interval) {
+    int index = -1;
+    Pick pick = FindSubgoal(robot, &index);
+    if (pick == Pick::kNone && query.time - last_replan_time_ >= options_.min_replan_interval) {
       reasons.push_back("no path point in (" + FormatNumber(options_.horizon - options_.tolerance) +
                         ", " + FormatNumber(options_.horizon + options_.tolerance) +
                         ") m of the robot: replanned from " + PointText(robot));
@@ -274,17 +304,20 @@ WaypointReport SpatialHorizonWaypoints::Update(const WaypointQuery& query) {
       report.global_replanned = true;
       report.global_time_s += plan_.total_time_s;
       if (!plan_.ok()) reasons.push_back("replan failed: " + plan_.message);
-      index = FindSubgoal(robot);
+      pick = FindSubgoal(robot, &index);
     }
-    if (index >= 0) {
+    if (pick != Pick::kNone) {
       report.subgoal = plan_.path[index];
       report.subgoal_is_goal = index == static_cast<int>(plan_.path.size()) - 1 &&
                                (plan_.path.back() - goal_).norm() < 1e-6;
       report.ok = plan_.ok();
       MarkChange(&report, &has_previous_, &previous_subgoal_);
       if (report.subgoal_changed) {
-        reasons.push_back("furthest path point in the horizon annulus is " + std::to_string(index) +
-                          "/" + std::to_string(plan_.path.size()));
+        reasons.push_back(std::string(pick == Pick::kAnnulus
+                                          ? "furthest visible path point in the horizon annulus: "
+                                          : "no visible path point in the annulus (corner); "
+                                            "last visible point ahead: ") +
+                          std::to_string(index) + "/" + std::to_string(plan_.path.size()));
       }
     } else {
       // Nothing qualifies (and no replan allowed yet, or the replan did not help): keep the

@@ -74,10 +74,16 @@ struct SpatialHorizonWaypointsOptions {
   bool forward_only = true;
   /// Arc-length window [m] in which the progress point may move forward per call, > 0.
   double progress_window = 6.0;
-  /// Only path points in line of sight of the robot (the segment is free on the raw map)
-  /// qualify. Deviation from SPEC §5 (off there): without it the furthest point in the
-  /// annulus can lie behind a wall, e.g. on the other leg of a U-turn.
+  /// Deviation from SPEC §5 (false there): the subgoal is taken from the part of the path
+  /// ahead that the robot can see (the visible prefix: up to the first path point hidden by
+  /// the raw map). Without it the furthest annulus point can lie behind a wall, e.g. on the
+  /// other leg of a U-turn. When the visible prefix has no annulus point (at a corner) the
+  /// subgoal is its last point. Replanning still follows the SPEC rule: only when no path
+  /// point ahead lies in the annulus at all.
   bool require_line_of_sight = true;
+  /// A segment is in line of sight when it keeps this distance from the raw map [m], >= 0
+  /// (or the robot's own distance, when smaller).
+  double line_of_sight_clearance = 0.1;
   double planning_budget_s = 1.0;                 ///< wall-clock limit of one global plan [s], > 0
   std::int64_t planning_max_expansions = 200000;  ///< expansion limit of one plan, > 0
 
@@ -98,9 +104,10 @@ class SpatialHorizonWaypoints : public WaypointGenerator {
   int replans() const { return replans_; }
 
  private:
-  // Index of the furthest qualifying path point, -1 when none.
-  int FindSubgoal(const Vec2& robot);
-  bool LineOfSight(const Vec2& a, const Vec2& b) const;
+  enum class Pick { kNone, kAnnulus, kVisibleFallback };
+  // The subgoal's path index and how it was chosen (index -1 with kNone).
+  Pick FindSubgoal(const Vec2& robot, int* index);
+  bool LineOfSight(const Vec2& a, const Vec2& b, double clearance) const;
   void Replan(const Vec2& from, const Vec2& velocity, double time);
 
   SpatialHorizonWaypointsOptions options_;
