@@ -586,6 +586,19 @@ bool FrontendResult::IsUsable() const {
          path.size() >= 2;
 }
 
+Vec2 FrontendResult::PositionAt(double t) const {
+  if (actions.empty()) return path.empty() ? Vec2::Zero() : path.front().p;
+  if (t <= actions.front().start_time) return actions.front().start;
+  for (const FrontendAction& a : actions) {
+    if (t > a.end_time()) continue;
+    const double moving = t - a.start_time - a.turn_duration;
+    if (moving <= 0.0 || a.v == 0.0) return a.start;
+    if (moving >= a.drive_duration) return a.end;
+    return a.start + (a.end - a.start).normalized() * (a.v * moving);
+  }
+  return actions.back().end;
+}
+
 std::string FrontendResult::BriefReport() const {
   std::ostringstream os;
   os << ToString(status) << ": " << message << "; expansions " << expansions << ", nodes "

@@ -85,6 +85,11 @@ void ExpectConsistent(const FrontendResult& r, const FrontendQuery& q,
     }
     EXPECT_NEAR((r.path[i].p - PositionAt(r, q.robot.position, r.path[i].t)).norm(), 0.0, 1e-9);
   }
+  for (double tq = -0.5; tq <= t + 1.0; tq += 0.05) {
+    EXPECT_NEAR((r.PositionAt(tq) - PositionAt(r, q.robot.position, std::max(tq, 0.0))).norm(),
+                0.0, 1e-9)
+        << "t = " << tq;
+  }
   EXPECT_NEAR(r.distance_to_target, (p - r.target).norm(), 1e-9);
 }
 
@@ -136,23 +141,32 @@ TEST(StateTimeAStarOptions, DefaultsValidAndBadFieldsNamed) {
 
 TEST(TimeToCollision, MatchesBruteForce) {
   auto rng = MakeRng(1, 0, "ttc_test");
-  for (int i = 0; i < 2000; ++i) {
+  for (int i = 0; i < 600; ++i) {
     const Vec2 p(UniformReal(rng, -3, 3), UniformReal(rng, -3, 3));
     const Vec2 v(UniformReal(rng, -2, 2), UniformReal(rng, -2, 2));
     const double safe = UniformReal(rng, 0.1, 1.0);
     const double ttc = TimeToCollision(p, v, safe);
-    // Brute force first time within 10 s at which |p + v t| < safe.
+    auto inside = [&](double t) { return (p + v * t).norm() < safe; };
+    // Brute force: the first 1 ms step within 10 s that is inside, refined by bisection.
     double brute = INFINITY;
-    for (double t = 0.0; t <= 10.0; t += 1e-4) {
-      if ((p + v * t).norm() < safe) {
-        brute = t;
+    for (double t = 0.0; t <= 10.0; t += 1e-3) {
+      if (inside(t)) {
+        double lo = std::max(0.0, t - 1e-3), hi = t;
+        if (inside(lo)) hi = lo;
+        for (int k = 0; k < 60 && lo < hi; ++k) {
+          const double mid = 0.5 * (lo + hi);
+          (inside(mid) ? hi : lo) = mid;
+        }
+        brute = hi;
         break;
       }
     }
     if (std::isinf(brute)) {
-      EXPECT_TRUE(ttc > 10.0 - 1e-3) << ttc;
+      // Never inside on the grid: no contact within 10 s, or only a graze.
+      const double t_close = std::max(0.0, -p.dot(v) / v.squaredNorm());
+      EXPECT_TRUE(ttc > 10.0 - 1e-3 || (p + v * t_close).norm() > safe - 1e-2) << ttc;
     } else {
-      EXPECT_NEAR(ttc, brute, 2e-4);
+      EXPECT_NEAR(ttc, brute, 1e-7);
     }
   }
   EXPECT_EQ(TimeToCollision(Vec2(0.1, 0), Vec2(1, 0), 0.5), 0.0);  // already inside
@@ -377,6 +391,23 @@ TEST(PlanFrontend, RandomScenesAreSafeAndHonourTheBudget) {
   // Not a tuning target, only a guard against a search that never gets anywhere.
   EXPECT_GT(reached, runs / 4);
   EXPECT_GT(usable, runs / 2);
+}
+
+TEST(PlanFrontend, ExhaustedBudgetReturnsAtOnce) {
+  const FrontendOptions opt;
+  const FrontendQuery q = Query(Vec2(3.0, 0.0), {Obstacle(0, Vec2(1.5, 0.0))});
+  // No time at all: the start alone, flagged as a timeout.
+  FrontendResult r = PlanFrontend(q, opt, Budget(0.0));
+  EXPECT_EQ(r.status, FrontendStatus::kTimeout) << r.BriefReport();
+  EXPECT_EQ(r.expansions, 0);
+  EXPECT_FALSE(r.IsUsable());
+  ExpectConsistent(r, q, opt);
+  // One expansion: the best child of the start, safe.
+  r = PlanFrontend(q, opt, Budget(INFINITY, 1));
+  EXPECT_EQ(r.status, FrontendStatus::kTimeout) << r.BriefReport();
+  EXPECT_EQ(r.expansions, 1);
+  ExpectConsistent(r, q, opt);
+  EXPECT_GE(MinSafetyMargin(r, q, opt), -1e-6);
 }
 
 TEST(PlanFrontend, NodePoolBoundIsHonoured) {

@@ -127,6 +127,9 @@ struct FrontendResult {
 
   /// True when the path moves the robot and ends reasonably: reached, approximate or timeout.
   bool IsUsable() const;
+  /// Robot position at time t [s] along the actions (exact, not interpolated from `path`):
+  /// the start before t = 0 or without actions, the end of the path after it.
+  Vec2 PositionAt(double t) const;
   /// One line: status, message, counters, timings.
   std::string BriefReport() const;
 };
