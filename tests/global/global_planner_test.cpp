@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "stwp/core/office_map.hpp"
+#include "stwp/global/polyline.hpp"
 #include "test_worlds.hpp"
 
 namespace stwp {
@@ -45,6 +47,8 @@ void ExpectGoodPlan(const StaticMap& map, const GlobalPlan& plan, const Vec2& st
     EXPECT_LE((plan.path[i] - plan.path[i - 1]).norm(), o.path_spacing + 1e-9);
   }
   EXPECT_NEAR(plan.duration, s.duration(), 1e-12);
+  EXPECT_NEAR(plan.length, PolylineLength(plan.path), 1e-9);
+  EXPECT_GE(plan.length, (goal - start).norm() - 1e-9);
 }
 
 TEST(GlobalPlannerOptions, Validation) {
@@ -74,6 +78,15 @@ TEST(GlobalPlanner, Map1AcrossTheMap) {
   EXPECT_LE(plan.length, 1.15 * GridShortestPath(map->inflated, start, goal));
 }
 
+TEST(GlobalPlanner, OfficeRoute) {
+  auto map = StaticMap::Build(MakeOfficeMap(), 0.3);
+  GlobalPlannerOptions o;
+  GlobalPlanner planner(map, o);
+  const GlobalPlan plan = planner.Plan(OfficeStart(), OfficeGoal());
+  ExpectGoodPlan(*map, plan, OfficeStart(), OfficeGoal(), o);
+  EXPECT_LE(plan.length, 1.15 * GridShortestPath(map->inflated, OfficeStart(), OfficeGoal()));
+}
+
 void RandomPairs(const std::shared_ptr<const StaticMap>& map, std::uint64_t seed, int pairs) {
   GlobalPlannerOptions o;
   GlobalPlanner planner(map, o);
@@ -96,6 +109,10 @@ TEST(GlobalPlanner, Map1RandomPairs) {
   auto map = LoadMap1();
   if (map == nullptr) GTEST_SKIP() << "shared data absent at " << testing::Map1Path();
   RandomPairs(map, 11, 8);
+}
+
+TEST(GlobalPlanner, OfficeRandomPairs) {
+  RandomPairs(StaticMap::Build(MakeOfficeMap(), 0.3), 12, 5);
 }
 
 TEST(GlobalPlanner, MazeRandomPairs) {

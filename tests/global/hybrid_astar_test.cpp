@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "stwp/core/office_map.hpp"
 #include "test_worlds.hpp"
 
 namespace stwp {
@@ -35,6 +36,8 @@ void ExpectFeasible(const StaticMap& map, const HybridAStarResult& r, const Hybr
   EXPECT_LE(max_speed, o.v_max + 1e-6);
   EXPECT_LE(max_accel, o.a_max + 1e-6);
   EXPECT_LT((traj.Position(0.0) - r.start_used).norm(), 1e-9);
+  const Vec2 end = traj.Position(traj.duration());
+  EXPECT_GE(traj.Length(), (end - r.start_used).norm() - 1e-9);
   if (r.status == HybridAStarStatus::kExact) {
     EXPECT_LT((traj.Position(traj.duration()) - r.goal_used).norm(), 1e-9);
     EXPECT_LT(traj.Velocity(traj.duration()).norm(), 1e-9);
@@ -113,6 +116,18 @@ TEST(HybridAStar, Map1RandomPairsSucceed) {
   auto map = LoadMap1();
   if (map == nullptr) GTEST_SKIP() << "shared data absent at " << testing::Map1Path();
   RandomPairs(map, 7, 12, 5.0);
+}
+
+TEST(HybridAStar, OfficeRouteAndRandomPairs) {
+  auto map = StaticMap::Build(MakeOfficeMap(), 0.3);
+  HybridAStarOptions o;
+  HybridAStar planner(map, o);
+  const HybridAStarResult r = planner.Plan(OfficeStart(), Vec2::Zero(), OfficeGoal());
+  ASSERT_EQ(r.status, HybridAStarStatus::kExact) << r.message;
+  ExpectFeasible(*map, r, o);
+  EXPECT_LE(r.trajectory.Length(),
+            1.15 * GridShortestPath(map->inflated, OfficeStart(), OfficeGoal()));
+  RandomPairs(map, 5, 8, 5.0);
 }
 
 TEST(HybridAStar, MazeRandomPairsSucceed) {

@@ -37,10 +37,12 @@ struct HybridAStarOptions {
   int accel_levels = 5;  ///< input values per axis, odd, >= 3 (25 primitives for 5)
   double tau = 0.6;      ///< primitive duration [s], > 0
   double rho = 10.0;     ///< time weight in the edge cost (|u|^2 + rho) tau, > 0
-  double epsilon = 1.5;  ///< heuristic weight, >= 1 (1 = plain A*)
-  /// Lower bound of the heuristic's T: T >= |dp|_inf / (heuristic_speed_fraction v_max)
-  /// (SPEC §2 uses 0.5), in (0, 1].
-  double heuristic_speed_fraction = 0.5;
+  double epsilon = 2.0;  ///< heuristic weight, >= 1 (1 = plain A*)
+  /// Lower bound of the heuristic's T: T >= |dp|_inf / (heuristic_speed_fraction v_max), in
+  /// (0, 1]. 1 is the true minimum time (admissible); SPEC §2 writes 0.5, which doubles the
+  /// bound and so inflates only the time term. We keep the bound exact and put all the
+  /// weighting into epsilon (measured in docs/global.md: shorter paths, fewer expansions).
+  double heuristic_speed_fraction = 1.0;
   double resolution = 0.1;  ///< position hash cell [m], > 0
   int velocity_bins = 0;    ///< velocity hash bins per axis over [-v_max, v_max]; 0 = off
   double clearance = 0.05;  ///< required inflated-ESDF distance [m], >= 0 (>= one map cell
