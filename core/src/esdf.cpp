@@ -76,12 +76,12 @@ struct EnvelopeScratch {
 };
 
 // Second pass on one run [a, b] of same-kind cells of a row: out[q] = min over sites s of
-// (q - s)² + g[s]², the sites being the run's cells with g < kColumnInf plus, when present,
-// the other-kind cells a - 1 and b + 1 (g = 0). The lower envelope of the parabolas is built
+// (q - s)² + g[s]², the sites being the run's cells with g <= cap (< kColumnInf) plus, when
+// present, the other-kind cells a - 1 and b + 1 (g = 0). The lower envelope of the parabolas is built
 // with exact integer arithmetic: the intersection of two parabolas is the rational num/den
 // (den > 0) and comparisons are done by cross-multiplication. Returns false when there is no
 // site at all (out is then kNoTargetSquaredDistance).
-bool EnvelopeRun(const std::int32_t* g, int a, int b, bool left, bool right,
+bool EnvelopeRun(const std::int32_t* g, int a, int b, bool left, bool right, std::int32_t cap,
                  EnvelopeScratch* s, std::int32_t* out) {
   Parabola* env = s->envelope.data();
   int k = -1;
@@ -104,7 +104,7 @@ bool EnvelopeRun(const std::int32_t* g, int a, int b, bool left, bool right,
   if (left) add(a - 1, 0);
   for (int q = a; q <= b; ++q) {
     const std::int32_t gq = g[q];
-    if (gq < kColumnInf) add(q, static_cast<std::int64_t>(gq) * gq);
+    if (gq <= cap) add(q, static_cast<std::int64_t>(gq) * gq);
   }
   if (right) add(b + 1, 0);
   if (k < 0) {
@@ -136,8 +136,8 @@ bool EnvelopeRun(const std::int32_t* g, int a, int b, bool left, bool right,
 
 // Second pass over a whole row, run by run. Returns false when some run had no site (only
 // possible when the grid has no free cell at all).
-bool RowPass(const Cell* cells, const std::int32_t* g, int width, EnvelopeScratch* s,
-             std::int32_t* out) {
+bool RowPass(const Cell* cells, const std::int32_t* g, int width, std::int32_t cap,
+             EnvelopeScratch* s, std::int32_t* out) {
   bool complete = true;
   int x = 0;
   while (x < width) {
@@ -149,14 +149,18 @@ bool RowPass(const Cell* cells, const std::int32_t* g, int width, EnvelopeScratc
     // run by free cells unless it touches the grid edge.
     const bool left = !blocked || a > 0;
     const bool right = !blocked || b < width - 1;
-    complete &= EnvelopeRun(g, a, b, left, right, s, out);
+    complete &= EnvelopeRun(g, a, b, left, right, cap, s, out);
   }
   return complete;
 }
 
 }  // namespace
 
-std::vector<std::int32_t> SquaredDistanceTransform(const OccupancyGrid& grid) {
+std::vector<std::int32_t> SquaredDistanceTransform(const OccupancyGrid& grid,
+                                                   std::int32_t max_distance) {
+  // Sites higher than the cap cannot bring a result down to cap² or below, so they are
+  // skipped; in open space that leaves only the run ends and the envelope is nearly free.
+  const std::int32_t cap = std::clamp(max_distance, 0, kColumnInf - 1);
   const int width = grid.width();
   const int height = grid.height();
   std::vector<std::int32_t> out;
@@ -167,7 +171,7 @@ std::vector<std::int32_t> SquaredDistanceTransform(const OccupancyGrid& grid) {
   EnvelopeScratch scratch(width);
   for (int y = 0; y < height; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * width;
-    RowPass(grid.cells().data() + row, g.data() + row, width, &scratch, out.data() + row);
+    RowPass(grid.cells().data() + row, g.data() + row, width, cap, &scratch, out.data() + row);
   }
   return out;
 }
@@ -179,7 +183,8 @@ struct Esdf::RowScratch : EnvelopeScratch {
 void Esdf::ComputeRow(const OccupancyGrid& grid, int iy, RowScratch* scratch) {
   const std::size_t row = static_cast<std::size_t>(iy) * width_;
   const Cell* cells = grid.cells().data() + row;
-  const bool complete = RowPass(cells, column_.data() + row, width_, scratch, scratch->d2.data());
+  const bool complete =
+      RowPass(cells, column_.data() + row, width_, kColumnInf - 1, scratch, scratch->d2.data());
   const double res = resolution_;
   const double half = 0.5 * res;
   double* sign = scratch->sign.data();

@@ -151,7 +151,9 @@ OccupancyGrid OccupancyGrid::Inflated(double radius) const {
   // despite rounding in the division (0.3 / 0.05 = 6.000000000000001).
   const double r_cells = radius / resolution_;
   const double limit = std::floor(r_cells * r_cells * (1.0 + 1e-12) + 1e-9);
-  const std::vector<std::int32_t> d2 = SquaredDistanceTransform(*this);
+  const double bound = std::min(std::ceil(r_cells) + 1.0, 1e9);
+  const std::vector<std::int32_t> d2 =
+      SquaredDistanceTransform(*this, static_cast<std::int32_t>(bound));
   const std::int64_t r2 = static_cast<std::int64_t>(std::min(limit, 4.0e18));
   for (std::size_t i = 0; i < cells_.size(); ++i) {
     if (cells_[i] == Cell::kFree && d2[i] <= r2) out.cells_[i] = Cell::kOccupied;

@@ -104,6 +104,23 @@ TEST(EsdfTest, EqualsBruteForceOnRectangleMaps) {
   }
 }
 
+TEST(EsdfTest, BoundedTransformIsExactUpToTheBound) {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const OccupancyGrid g = RandomGrid(45, 38, 0.01 * seed, seed);
+    const std::vector<std::int32_t> exact = SquaredDistanceTransform(g);
+    for (std::int32_t bound : {0, 1, 3, 7}) {
+      const std::vector<std::int32_t> capped = SquaredDistanceTransform(g, bound);
+      for (std::size_t i = 0; i < exact.size(); ++i) {
+        if (exact[i] <= bound * bound) {
+          ASSERT_EQ(capped[i], exact[i]) << i;
+        } else {
+          ASSERT_GT(capped[i], bound * bound) << i;
+        }
+      }
+    }
+  }
+}
+
 TEST(EsdfTest, SignsAndZeroLevel) {
   OccupancyGrid g(20, 10, 0.1, Vec2(0.0, 0.0));
   for (int iy = 0; iy < 10; ++iy) {

@@ -29,8 +29,11 @@ constexpr std::int32_t kNoTargetSquaredDistance = INT32_MAX;
 /// Per cell, the squared Euclidean distance in cells² from its centre to the nearest centre
 /// of a cell of the other kind: for a free cell the nearest blocked cell (the ring of cells
 /// just outside the grid counts as blocked), for a blocked cell the nearest free cell
-/// (kNoTargetSquaredDistance when the grid has none). Row-major iy * width + ix, exact.
-std::vector<std::int32_t> SquaredDistanceTransform(const OccupancyGrid& grid);
+/// (kNoTargetSquaredDistance when the grid has none). Row-major iy * width + ix. Values up to
+/// max_distance² are exact; larger ones are only guaranteed to exceed max_distance² (a bound
+/// makes the transform much cheaper where obstacles are far apart, e.g. for inflation).
+std::vector<std::int32_t> SquaredDistanceTransform(const OccupancyGrid& grid,
+                                                   std::int32_t max_distance = INT32_MAX);
 
 class Esdf {
  public:
