@@ -279,10 +279,20 @@ double Esdf::Interpolate(const Vec2& p, Vec2* gradient) const {
   if (j >= height_) j = height_ - 1;
   const double tx = uc - i;
   const double ty = vc - j;
-  const double c00 = CellDistance(i, j);
-  const double c10 = CellDistance(i + 1, j);
-  const double c01 = CellDistance(i, j + 1);
-  const double c11 = CellDistance(i + 1, j + 1);
+  double c00, c10, c01, c11;
+  if (i >= 0 && j >= 0 && i + 1 < width_ && j + 1 < height_) {
+    // Common case: all four centres inside the grid.
+    const double* d = dist_.data() + static_cast<std::size_t>(j) * width_ + i;
+    c00 = d[0];
+    c10 = d[1];
+    c01 = d[width_];
+    c11 = d[width_ + 1];
+  } else {
+    c00 = CellDistance(i, j);
+    c10 = CellDistance(i + 1, j);
+    c01 = CellDistance(i, j + 1);
+    c11 = CellDistance(i + 1, j + 1);
+  }
   double value = (1.0 - ty) * ((1.0 - tx) * c00 + tx * c10) + ty * ((1.0 - tx) * c01 + tx * c11);
   const double du = u - uc;
   const double dv = v - vc;
