@@ -18,7 +18,9 @@
 #include <cmath>
 #include <vector>
 
+#include "stwp/core/office_map.hpp"
 #include "stwp/core/random.hpp"
+#include "stwp/core/static_map.hpp"
 #include "stwp/core/stats.hpp"
 #include "stwp/frontend/frontend.hpp"
 
@@ -99,6 +101,82 @@ void BM_PlanFrontend(benchmark::State& state) {
   Report(state, wall, cpu, reached, expansions, i);
 }
 BENCHMARK(BM_PlanFrontend)->Arg(5)->Arg(10)->Arg(20)->Arg(50)->Unit(benchmark::kMillisecond)
+    ->Iterations(2000);
+
+// The office map: robot at random free poses (clear of walls), target 2-6 m away in free
+// space and in line of sight (as a landmark of the global path usually is), obstacles
+// uniform over the free part of the sensing disc. Walls are checked against the ESDF on
+// every drive.
+struct OfficeScenes {
+  std::shared_ptr<const StaticMap> map;
+  std::vector<FrontendQuery> queries;
+};
+
+OfficeScenes MakeOfficeScenes(int num_obstacles) {
+  const FrontendOptions opt;
+  OfficeScenes out;
+  out.map = StaticMap::Build(MakeOfficeMap(), opt.robot.radius);
+  const StaticMap& map = *out.map;
+  const Vec2 lo = map.raw.min_corner(), hi = map.raw.max_corner();
+  for (int s = 0; s < kScenes; ++s) {
+    auto rng = MakeRng(4321, static_cast<std::uint64_t>(s * 1000 + num_obstacles), "office");
+    FrontendQuery q;
+    do {
+      q.robot.position = Vec2(UniformReal(rng, lo.x(), hi.x()), UniformReal(rng, lo.y(), hi.y()));
+    } while (!map.IsFree(q.robot.position, 0.2));
+    q.robot.yaw = UniformReal(rng, -kPi, kPi);
+    auto visible = [&](const Vec2& a, const Vec2& b) {
+      const int n = static_cast<int>(std::ceil((b - a).norm() / 0.02));
+      for (int k = 0; k <= n; ++k) {
+        if (!map.IsFree(a + (b - a) * (static_cast<double>(k) / n), 0.0)) return false;
+      }
+      return true;
+    };
+    do {
+      const double a = UniformReal(rng, -kPi, kPi), d = UniformReal(rng, 2.0, 6.0);
+      q.target = q.robot.position + d * Vec2(std::cos(a), std::sin(a));
+    } while (!map.IsFree(q.target, 0.1) || !visible(q.robot.position, q.target));
+    int guard = 0;
+    while (static_cast<int>(q.obstacles.size()) < num_obstacles && ++guard < 100000) {
+      const double r = opt.robot.sensing_range * std::sqrt(UniformReal(rng, 0.0, 1.0));
+      const double a = UniformReal(rng, -kPi, kPi);
+      const Vec2 p = q.robot.position + r * Vec2(std::cos(a), std::sin(a));
+      if (r < 0.9 || map.esdf.Distance(p) < 0.3) continue;
+      static const double kSpeeds[] = {0.0, 0.3, 0.5, 1.0, 0.3};
+      const double speed = kSpeeds[UniformIndex(rng, 5)];
+      const double h = UniformReal(rng, -kPi, kPi);
+      ObservedObstacle o;
+      o.id = static_cast<int>(q.obstacles.size());
+      o.position = p;
+      o.velocity = speed * Vec2(std::cos(h), std::sin(h));
+      q.obstacles.push_back(o);
+    }
+    q.map = out.map.get();
+    out.queries.push_back(q);
+  }
+  return out;
+}
+
+void BM_PlanFrontendOffice(benchmark::State& state) {
+  const OfficeScenes scenes = MakeOfficeScenes(static_cast<int>(state.range(0)));
+  const FrontendOptions opt;
+  std::vector<double> wall, cpu;
+  int i = 0, reached = 0;
+  double expansions = 0;
+  for (auto _ : state) {
+    const FrontendQuery& q = scenes.queries[static_cast<std::size_t>(i++ % kScenes)];
+    Stopwatch watch;
+    const double cpu0 = ThreadSeconds();
+    const FrontendResult r = PlanFrontend(q, opt);
+    cpu.push_back(ThreadSeconds() - cpu0);
+    wall.push_back(watch.Seconds());
+    reached += r.status == FrontendStatus::kReached;
+    expansions += r.expansions;
+    benchmark::DoNotOptimize(r.path.data());
+  }
+  Report(state, wall, cpu, reached, expansions, i);
+}
+BENCHMARK(BM_PlanFrontendOffice)->Arg(0)->Arg(10)->Arg(20)->Unit(benchmark::kMillisecond)
     ->Iterations(2000);
 
 void BM_GraphBuild(benchmark::State& state) {

@@ -42,9 +42,33 @@ FrontendResult PlanFrontend(const FrontendQuery& query, const FrontendOptions& o
     bad.message = "target is not finite";
     return bad;
   }
+  // Clip the target to the sensing window here (the graph would do the same) so that a
+  // clipped target that lands in a wall can be pulled back along the line to free space.
+  Vec2 target = query.target;
+  bool clipped = false, pulled_back = false;
+  const Vec2 offset = target - query.robot.position;
+  const double range = options.robot.sensing_range;
+  if (offset.norm() > range) {
+    target = query.robot.position + offset * (range / offset.norm());
+    clipped = true;
+    const StaticMap* map = query.map;
+    if (map != nullptr && !map->esdf.empty() &&
+        !map->IsFree(target, options.search.wall_clearance)) {
+      const double step = 0.5 * map->esdf.resolution();
+      const Vec2 dir = -offset.normalized();
+      for (double s = step; s < range; s += step) {
+        const Vec2 p = target + dir * s;
+        if (map->IsFree(p, options.search.wall_clearance)) {
+          target = p;
+          pulled_back = true;
+          break;
+        }
+      }
+    }
+  }
   TimedDelaunayGraph graph;
   try {
-    graph.Build(query.robot, query.target, query.obstacles, options.robot, options.graph);
+    graph.Build(query.robot, target, query.obstacles, options.robot, options.graph);
   } catch (const InputError& e) {
     bad.status = FrontendStatus::kInvalidInput;
     bad.message = e.what();
@@ -53,6 +77,8 @@ FrontendResult PlanFrontend(const FrontendQuery& query, const FrontendOptions& o
   const double graph_seconds = total.Seconds();
   const StateTimeAStar search(options.search, options.robot);
   FrontendResult res = search.Search(graph, query.robot, query.obstacles, query.map, budget);
+  res.target_clipped = res.target_clipped || clipped;
+  if (pulled_back) res.message += " (clipped target was in a wall: pulled back towards the robot)";
   res.graph_seconds = graph_seconds;
   res.total_seconds = total.Seconds();
   return res;

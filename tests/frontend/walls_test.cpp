@@ -109,6 +109,24 @@ TEST(PlanFrontendWalls, ClosedWallIsNeverCrossed) {
   for (const TimedPoint& p : r.path) EXPECT_LT(p.p.x(), 1.4 - 0.3 + 1e-9);
 }
 
+TEST(PlanFrontendWalls, ClippedTargetInAWallIsPulledBack) {
+  OccupancyGrid grid = EmptyGrid();
+  AddBox(&grid, 3.3, -4.0, 3.8, 4.0);  // the target clipped to 3.5 m lands in this wall
+  const auto map = StaticMap::Build(grid, 0.3);
+  FrontendQuery q;
+  q.target = Vec2(7.0, 0.0);
+  q.map = map.get();
+  const FrontendOptions opt;
+  const FrontendResult r = PlanFrontend(q, opt);
+  ASSERT_EQ(r.status, FrontendStatus::kReached) << r.BriefReport();
+  EXPECT_TRUE(r.target_clipped);
+  EXPECT_TRUE(map->IsFree(r.target));
+  EXPECT_NEAR(r.target.y(), 0.0, 1e-9);  // still on the line to the real target
+  EXPECT_LT(r.target.x(), 3.3 - 0.3 + 1e-9);
+  EXPECT_GT(r.target.x(), 3.3 - 0.3 - 0.1);
+  EXPECT_GE(MinWallClearance(r, *map), -1e-9);
+}
+
 TEST(PlanFrontendWalls, StartOutsideTheMapIsInvalid) {
   const auto map = StaticMap::Build(EmptyGrid(), 0.3);
   FrontendQuery q;

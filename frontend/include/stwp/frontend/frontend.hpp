@@ -23,7 +23,9 @@ namespace stwp {
 /// Everything PlanFrontend needs for one planning cycle.
 struct FrontendQuery {
   RobotState robot;                         ///< start pose (velocity is not used)
-  Vec2 target = Vec2::Zero();               ///< mid target; clipped to the sensing window
+  /// Mid target. Clipped to the sensing window along the line from the robot; with a map, a
+  /// clipped target that falls into a wall is pulled back along that line to free space.
+  Vec2 target = Vec2::Zero();
   std::vector<ObservedObstacle> obstacles;  ///< observed at t = 0, constant velocity
   const StaticMap* map = nullptr;           ///< walls; null = no static map
 };
