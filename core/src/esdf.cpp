@@ -1,7 +1,6 @@
 #include "stwp/core/esdf.hpp"
 
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -77,8 +76,8 @@ struct EnvelopeScratch {
 
 // Second pass on one run [a, b] of same-kind cells of a row: out[q] = min over sites s of
 // (q - s)² + g[s]², the sites being the run's cells with g <= cap (< kColumnInf) plus, when
-// present, the other-kind cells a - 1 and b + 1 (g = 0). The lower envelope of the parabolas is built
-// with exact integer arithmetic: the intersection of two parabolas is the rational num/den
+// present, the other-kind cells a - 1 and b + 1 (g = 0). The lower envelope of the parabolas is
+// built with exact integer arithmetic: the intersection of two parabolas is the rational num/den
 // (den > 0) and comparisons are done by cross-multiplication. Returns false when there is no
 // site at all (out is then kNoTargetSquaredDistance).
 bool EnvelopeRun(const std::int32_t* g, int a, int b, bool left, bool right, std::int32_t cap,
@@ -120,8 +119,8 @@ bool EnvelopeRun(const std::int32_t* g, int a, int b, bool left, bool right, std
   for (int j = 0; j <= last && q <= b; ++j) {
     int end = b;
     if (j < last) {
-      const double z = std::floor(static_cast<double>(env[j + 1].z_num) /
-                                  static_cast<double>(env[j + 1].z_den));
+      const double z =
+          std::floor(static_cast<double>(env[j + 1].z_num) / static_cast<double>(env[j + 1].z_den));
       end = static_cast<int>(std::clamp(z, static_cast<double>(a) - 1.0, static_cast<double>(b)));
     }
     const std::int64_t v = env[j].v;
@@ -221,8 +220,8 @@ void Esdf::Recompute(const OccupancyGrid& grid) {
 }
 
 void Esdf::UpdateWindow(const OccupancyGrid& grid, int x0, int y0, int x1, int y1) {
-  if (grid.width() != width_ || grid.height() != height_ ||
-      grid.resolution() != resolution_ || grid.origin() != origin_ || dist_.empty()) {
+  if (grid.width() != width_ || grid.height() != height_ || grid.resolution() != resolution_ ||
+      grid.origin() != origin_ || dist_.empty()) {
     Recompute(grid);
     return;
   }

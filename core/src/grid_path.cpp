@@ -37,9 +37,7 @@ struct QueueEntry {
   double f;
   std::int64_t order;  // insertion counter: deterministic tie-break
   int index;
-  bool operator>(const QueueEntry& o) const {
-    return f > o.f || (f == o.f && order > o.order);
-  }
+  bool operator>(const QueueEntry& o) const { return f > o.f || (f == o.f && order > o.order); }
 };
 
 }  // namespace
@@ -87,8 +85,8 @@ GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const 
     }
     if (budget.Exhausted(result.expansions)) {
       result.status = GridPathStatus::kTimeout;
-      result.message = "budget exhausted after " + std::to_string(result.expansions) +
-                       " expansions";
+      result.message =
+          "budget exhausted after " + std::to_string(result.expansions) + " expansions";
       result.seconds = watch.Seconds();
       return result;
     }

@@ -198,7 +198,7 @@ bool ReadPngRows(std::FILE* file, PngRead* out, PngStage* stage, std::vector<png
 
 GrayImage ReadPng(const std::string& path) {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
-                                                        &std::fclose);
+                                                       &std::fclose);
   if (!file) throw InputError(path, "image", "", "cannot open file");
   PngRead read;
   PngStage stage;
@@ -253,7 +253,7 @@ void WritePngBytes(const std::string& path, int width, int height, int channels,
                      "empty image or pixel buffer of the wrong size");
   }
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "wb"),
-                                                        &std::fclose);
+                                                       &std::fclose);
   if (!file) throw InputError(path, "image", "", "cannot open file for writing");
   std::vector<png_bytep> rows(height);
   for (int y = 0; y < height; ++y) {
@@ -261,9 +261,9 @@ void WritePngBytes(const std::string& path, int width, int height, int channels,
   }
   PngRead status;
   PngStage stage;
-  const bool ok = WritePngRows(file.get(), width, height,
-                               channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, rows,
-                               &status, &stage);
+  const bool ok =
+      WritePngRows(file.get(), width, height,
+                   channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, rows, &status, &stage);
   png_destroy_write_struct(stage.png ? &stage.png : nullptr, stage.info ? &stage.info : nullptr);
   if (!ok || std::fflush(file.get()) != 0) {
     throw InputError(path, "image", "", std::string("cannot write PNG: ") + status.error);

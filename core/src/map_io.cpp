@@ -50,8 +50,7 @@ double ReadNumber(const YAML::Node& node, const std::string& file, const std::st
   return value;
 }
 
-std::string ReadString(const YAML::Node& node, const std::string& file,
-                       const std::string& field) {
+std::string ReadString(const YAML::Node& node, const std::string& file, const std::string& field) {
   if (!node.IsScalar() || node.Scalar().empty()) {
     throw InputError(file, field, Describe(node), "mistyped: expected a non-empty string");
   }
@@ -99,9 +98,8 @@ OccupancyGrid LoadRosMap(const std::string& yaml_path, RosMapMetadata* metadata)
   if (!root.IsMap()) {
     throw InputError(file, "yaml", Describe(root), "expected a mapping of map_server fields");
   }
-  static const std::set<std::string> kKnown = {"image",  "resolution",      "origin",
-                                               "negate", "occupied_thresh", "free_thresh",
-                                               "mode"};
+  static const std::set<std::string> kKnown = {"image",           "resolution",  "origin", "negate",
+                                               "occupied_thresh", "free_thresh", "mode"};
   for (const auto& kv : root) {
     const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : Describe(kv.first);
     if (!kKnown.count(key)) {
@@ -121,8 +119,8 @@ OccupancyGrid LoadRosMap(const std::string& yaml_path, RosMapMetadata* metadata)
   if (!origin.IsSequence() || origin.size() != 3) {
     throw InputError(file, "origin", Describe(origin), "mistyped: expected [x, y, yaw]");
   }
-  meta.origin = Vec2(ReadNumber(origin[0], file, "origin[0]"),
-                     ReadNumber(origin[1], file, "origin[1]"));
+  meta.origin =
+      Vec2(ReadNumber(origin[0], file, "origin[0]"), ReadNumber(origin[1], file, "origin[1]"));
   meta.origin_yaw = ReadNumber(origin[2], file, "origin[2]");
   if (meta.origin_yaw != 0.0) {
     throw InputError(file, "origin[2]", FormatNumber(meta.origin_yaw),
@@ -214,8 +212,9 @@ void SaveRosMap(const OccupancyGrid& grid, const std::string& yaml_path) {
     for (int ix = 0; ix < image.width; ++ix) {
       // map_saver's trinary values: free 254, occupied 0, unknown 205.
       const Cell c = grid.at(ix, iy);
-      image.pixels[static_cast<std::size_t>(r) * image.width + ix] =
-          c == Cell::kFree ? 254 : c == Cell::kOccupied ? 0 : 205;
+      image.pixels[static_cast<std::size_t>(r) * image.width + ix] = c == Cell::kFree       ? 254
+                                                                     : c == Cell::kOccupied ? 0
+                                                                                            : 205;
     }
   }
   WritePgm(image, pgm.string());
@@ -259,8 +258,7 @@ int ParseHeaderInt(const std::string& line, const std::string& key, const std::s
                      "expected '" + key + " <positive integer>'");
   }
   if (v <= 0 || v > (1 << 16)) {
-    throw InputError(file, LineField(line_no, key), std::to_string(v),
-                     "must be in [1, 65536]");
+    throw InputError(file, LineField(line_no, key), std::to_string(v), "must be in [1, 65536]");
   }
   return static_cast<int>(v);
 }
@@ -302,8 +300,9 @@ OccupancyGrid LoadMovingAiMap(const std::string& path, double resolution, const 
                        "truncated: expected " + std::to_string(height) + " rows");
     }
     if (static_cast<int>(line.size()) != width) {
-      throw InputError(path, LineField(line_no, "map row"), std::to_string(line.size()) +
-                       " characters", "expected width = " + std::to_string(width));
+      throw InputError(path, LineField(line_no, "map row"),
+                       std::to_string(line.size()) + " characters",
+                       "expected width = " + std::to_string(width));
     }
     const int iy = height - 1 - r;  // file row 0 is the top
     for (int ix = 0; ix < width; ++ix) {
@@ -344,8 +343,8 @@ std::vector<MovingAiScenEntry> LoadMovingAiScen(const std::string& path) {
     std::istringstream is(line);
     MovingAiScenEntry e;
     std::string opt, rest;
-    if (!(is >> e.bucket >> e.map >> e.width >> e.height >> e.start_x >> e.start_y >>
-          e.goal_x >> e.goal_y >> opt) ||
+    if (!(is >> e.bucket >> e.map >> e.width >> e.height >> e.start_x >> e.start_y >> e.goal_x >>
+          e.goal_y >> opt) ||
         (is >> rest)) {
       throw InputError(path, LineField(line_no, "entry"), "'" + line + "'",
                        "expected 9 fields: bucket map width height sx sy gx gy length");
@@ -362,8 +361,7 @@ std::vector<MovingAiScenEntry> LoadMovingAiScen(const std::string& path) {
     }
     if (e.width <= 0 || e.height <= 0) {
       throw InputError(path, LineField(line_no, "width/height"),
-                       std::to_string(e.width) + "x" + std::to_string(e.height),
-                       "must be > 0");
+                       std::to_string(e.width) + "x" + std::to_string(e.height), "must be > 0");
     }
     const auto check = [&](int v, int limit, const char* field) {
       if (v < 0 || v >= limit) {

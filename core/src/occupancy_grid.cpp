@@ -36,13 +36,11 @@ OccupancyGrid::OccupancyGrid(int width, int height, double resolution, const Vec
                      "must be < 2^31 cells");
   }
   if (!std::isfinite(resolution) || resolution <= 0.0) {
-    throw InputError(kGridSource, "resolution", FormatNumber(resolution),
-                     "must be finite and > 0");
+    throw InputError(kGridSource, "resolution", FormatNumber(resolution), "must be finite and > 0");
   }
   if (!origin.allFinite()) {
     throw InputError(kGridSource, "origin",
-                     FormatNumber(origin.x()) + ", " + FormatNumber(origin.y()),
-                     "must be finite");
+                     FormatNumber(origin.x()) + ", " + FormatNumber(origin.y()), "must be finite");
   }
   width_ = width;
   height_ = height;
@@ -73,12 +71,10 @@ Vec2 OccupancyGrid::CellToWorld(int ix, int iy) const {
 void OccupancyGrid::FillCircle(const Vec2& center, double radius, Cell value) {
   if (!center.allFinite()) {
     throw InputError(kGridSource, "circle.center",
-                     FormatNumber(center.x()) + ", " + FormatNumber(center.y()),
-                     "must be finite");
+                     FormatNumber(center.x()) + ", " + FormatNumber(center.y()), "must be finite");
   }
   if (!std::isfinite(radius) || radius < 0.0) {
-    throw InputError(kGridSource, "circle.radius", FormatNumber(radius),
-                     "must be finite and >= 0");
+    throw InputError(kGridSource, "circle.radius", FormatNumber(radius), "must be finite and >= 0");
   }
   if (empty()) return;
   const Vec2i lo = WorldToCell(center - Vec2::Constant(radius));
@@ -132,7 +128,7 @@ void OccupancyGrid::FillPolygon(const std::vector<Vec2>& vertices, Cell value) {
       // Centres cx = origin + (ix + 0.5) res with xs[k] <= cx < xs[k+1].
       const double a = (xs[k] - origin_.x()) / resolution_ - 0.5;
       const double b = (xs[k + 1] - origin_.x()) / resolution_ - 0.5;
-      const int ix0 = std::max(-SaturatedFloor(-a), 0);  // ceil(a)
+      const int ix0 = std::max(-SaturatedFloor(-a), 0);               // ceil(a)
       const int ix1 = std::min(-SaturatedFloor(-b) - 1, width_ - 1);  // ceil(b) - 1
       for (int ix = ix0; ix <= ix1; ++ix) set(ix, iy, value);
     }

@@ -20,10 +20,10 @@ constexpr double kHeight = 20.0;
 constexpr double kResolution = 0.05;
 constexpr double kOuter = 0.2;
 constexpr double kInner = 0.15;
-constexpr double kCorridorLow = 8.5;    // corridor free space y in [8.5, 11.5]
+constexpr double kCorridorLow = 8.5;  // corridor free space y in [8.5, 11.5]
 constexpr double kCorridorHigh = 11.5;
-constexpr double kDoor = 1.4;           // corridor doors
-constexpr double kSideDoor = 1.0;       // doors between neighbouring rooms
+constexpr double kDoor = 1.4;      // corridor doors
+constexpr double kSideDoor = 1.0;  // doors between neighbouring rooms
 
 // Room partitions (x of the wall's left face) and corridor door left edges.
 constexpr double kBottomWalls[] = {7.5, 15.0, 22.5};
@@ -154,8 +154,8 @@ std::vector<OfficeDoor> OfficeDoors() {
   const char* top_names[] = {"T1", "T2", "T3", "T4", "T5"};
   for (int i = 0; i < 5; ++i) {
     doors.push_back({std::string(top_names[i]) + "-corridor",
-                     Vec2(kTopDoors[i] + 0.5 * kDoor, kCorridorHigh + 0.5 * kInner),
-                     Vec2::UnitY(), kDoor});
+                     Vec2(kTopDoors[i] + 0.5 * kDoor, kCorridorHigh + 0.5 * kInner), Vec2::UnitY(),
+                     kDoor});
   }
   doors.push_back({"B1-B2", Vec2(kBottomWalls[0] + 0.5 * kInner, kSideDoorB1B2Y + 0.5 * kSideDoor),
                    Vec2::UnitX(), kSideDoor});
@@ -240,14 +240,14 @@ Scenario MakeCrowdScenario(const OccupancyGrid& map, const Vec2& start, const Ve
   if (map.empty()) throw InputError(source, "map", "", "empty map");
   const OccupancyGrid inflated = map.Inflated(options.robot_radius);
   if (!start.allFinite() || inflated.IsBlockedWorld(start)) {
-    throw InputError(source, "start", Point(start),
-                     "outside the map or blocked for a robot of radius " +
-                         FormatNumber(options.robot_radius));
+    throw InputError(
+        source, "start", Point(start),
+        "outside the map or blocked for a robot of radius " + FormatNumber(options.robot_radius));
   }
   if (!goal.allFinite() || inflated.IsBlockedWorld(goal)) {
-    throw InputError(source, "goal", Point(goal),
-                     "outside the map or blocked for a robot of radius " +
-                         FormatNumber(options.robot_radius));
+    throw InputError(
+        source, "goal", Point(goal),
+        "outside the map or blocked for a robot of radius " + FormatNumber(options.robot_radius));
   }
   const GridPathResult route = FindGridPath(inflated, start, goal);
   if (!route.found()) {

@@ -1,9 +1,8 @@
 // stwp-demo-esdf: computes the exact signed ESDF of the built-in office map (or --map YAML)
 // and writes it as a PNG: free space coloured by clearance, obstacles in grey shades by
-// depth, the zero level (obstacle boundaries) in black, the robot-radius level in white, and
-// for the office the route from OfficeStart() to OfficeGoal().
+// depth, the zero level (obstacle boundaries) in white, the robot-radius level in orange,
+// and for the office the route from OfficeStart() to OfficeGoal() in red.
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -30,7 +29,8 @@ std::array<std::uint8_t, 3> Ramp(double t) {
   const double f = t - i;
   std::array<std::uint8_t, 3> c{};
   for (int k = 0; k < 3; ++k) {
-    c[k] = static_cast<std::uint8_t>(std::lround(kStops[i][k] + f * (kStops[i + 1][k] - kStops[i][k])));
+    c[k] = static_cast<std::uint8_t>(
+        std::lround(kStops[i][k] + f * (kStops[i + 1][k] - kStops[i][k])));
   }
   return c;
 }
@@ -48,10 +48,12 @@ int main(int argc, char** argv) {
   std::string write_map;
   app.add_option("--map", map_path, "map_server YAML (default: the built-in office map)");
   app.add_option("--out", out, "output PNG")->capture_default_str();
-  app.add_option("--scale", scale, "pixels per cell side")->check(CLI::Range(1, 16))
+  app.add_option("--scale", scale, "pixels per cell side")
+      ->check(CLI::Range(1, 16))
       ->capture_default_str();
-  app.add_option("--robot-radius", robot_radius, "draw this clearance level in white (0: off)")
-      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  app.add_option("--robot-radius", robot_radius, "draw this clearance level in orange (0: off)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   app.add_option("--max-distance", max_distance,
                  "clearance [m] at the top of the colour ramp (0: the map's maximum)")
       ->check(CLI::Range(0.0, 1e6));
@@ -86,22 +88,25 @@ int main(int argc, char** argv) {
       }
     }
     stwp::RgbImage image(w, h);
-    auto crosses = [&](double a, double b, double level) { return (a - level) * (b - level) <= 0.0 && a != b; };
+    auto crosses = [&](double a, double b, double level) {
+      return (a - level) * (b - level) <= 0.0 && a != b;
+    };
     for (int r = 0; r < h; ++r) {
       for (int c = 0; c < w; ++c) {
         const double v = d[static_cast<std::size_t>(r) * w + c];
         const double right = c + 1 < w ? d[static_cast<std::size_t>(r) * w + c + 1] : v;
         const double down = r + 1 < h ? d[static_cast<std::size_t>(r + 1) * w + c] : v;
         if (crosses(v, right, 0.0) || crosses(v, down, 0.0)) {
-          image.Set(c, r, 0, 0, 0);
+          image.Set(c, r, 255, 255, 255);
         } else if (robot_radius > 0.0 &&
                    (crosses(v, right, robot_radius) || crosses(v, down, robot_radius))) {
-          image.Set(c, r, 255, 255, 255);
+          image.Set(c, r, 255, 150, 0);
         } else if (v > 0.0) {
           const auto col = Ramp(v / top);
           image.Set(c, r, col[0], col[1], col[2]);
         } else {
-          const auto g = static_cast<std::uint8_t>(std::lround(110.0 - 80.0 * std::min(v / bottom, 1.0)));
+          const auto g =
+              static_cast<std::uint8_t>(std::lround(110.0 - 80.0 * std::min(v / bottom, 1.0)));
           image.Set(c, r, g, g, g);
         }
       }
@@ -124,7 +129,8 @@ int main(int argc, char** argv) {
         const auto q = to_pixel(p);
         for (int dy = -3 * scale; dy <= 3 * scale; ++dy) {
           for (int dx = -3 * scale; dx <= 3 * scale; ++dx) {
-            if (dx * dx + dy * dy <= 9 * scale * scale) image.Set(q[0] + dx, q[1] + dy, 230, 30, 30);
+            if (dx * dx + dy * dy <= 9 * scale * scale)
+              image.Set(q[0] + dx, q[1] + dy, 230, 30, 30);
           }
         }
       }

@@ -38,8 +38,7 @@ void Chunk(Bytes* png, const char* type, const Bytes& data) {
 }
 // rows: packed scanlines (without the filter byte), top row first.
 Bytes EncodePng(int width, int height, int bit_depth, int color_type,
-                const std::vector<Bytes>& rows, const Bytes& palette = {},
-                const Bytes& trns = {}) {
+                const std::vector<Bytes>& rows, const Bytes& palette = {}, const Bytes& trns = {}) {
   Bytes png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   Bytes ihdr;
   Put32(&ihdr, width);
@@ -74,7 +73,9 @@ Bytes EncodePng(int width, int height, int bit_depth, int color_type,
   return png;
 }
 
-int Lum(int r, int g, int b) { return static_cast<int>(std::lround(0.299 * r + 0.587 * g + 0.114 * b)); }
+int Lum(int r, int g, int b) {
+  return static_cast<int>(std::lround(0.299 * r + 0.587 * g + 0.114 * b));
+}
 
 class ImageTest : public ::testing::Test {
  protected:
@@ -89,7 +90,8 @@ class ImageTest : public ::testing::Test {
   std::string Write(const std::string& name, const Bytes& bytes) const {
     const std::string path = (dir_ / name).string();
     std::ofstream(path, std::ios::binary)
-        .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+        .write(reinterpret_cast<const char*>(bytes.data()),
+               static_cast<std::streamsize>(bytes.size()));
     return path;
   }
   std::string Write(const std::string& name, const std::string& text) const {
@@ -127,21 +129,20 @@ TEST_F(ImageTest, PngLowBitGrayIsScaled) {
 }
 
 TEST_F(ImageTest, PngGrayAlpha) {
-  const GrayImage im =
-      ReadImage(Write("ga.png", EncodePng(2, 1, 8, 4, {{10, 255, 200, 0}})));
+  const GrayImage im = ReadImage(Write("ga.png", EncodePng(2, 1, 8, 4, {{10, 255, 200, 0}})));
   EXPECT_EQ(im.pixels, (Bytes{10, 200}));
   EXPECT_EQ(im.alpha, (Bytes{255, 0}));
 }
 
 TEST_F(ImageTest, PngRgbRgbaAndPaletteToLuminance) {
-  GrayImage im = ReadImage(
-      Write("rgb.png", EncodePng(2, 1, 8, 2, {{255, 0, 0, 10, 200, 30}})));
+  GrayImage im = ReadImage(Write("rgb.png", EncodePng(2, 1, 8, 2, {{255, 0, 0, 10, 200, 30}})));
   EXPECT_EQ(im.pixels, (Bytes{static_cast<std::uint8_t>(Lum(255, 0, 0)),
                               static_cast<std::uint8_t>(Lum(10, 200, 30))}));
   im = ReadImage(Write("rgba.png", EncodePng(1, 2, 8, 6, {{0, 0, 255, 128}, {9, 9, 9, 255}})));
   EXPECT_EQ(im.pixels, (Bytes{static_cast<std::uint8_t>(Lum(0, 0, 255)), 9}));
   EXPECT_EQ(im.alpha, (Bytes{128, 255}));
-  im = ReadImage(Write("rgb16.png", EncodePng(1, 1, 16, 2, {{0x40, 0x40, 0x80, 0x80, 0xff, 0xff}})));
+  im =
+      ReadImage(Write("rgb16.png", EncodePng(1, 1, 16, 2, {{0x40, 0x40, 0x80, 0x80, 0xff, 0xff}})));
   EXPECT_EQ(im.pixels, (Bytes{static_cast<std::uint8_t>(Lum(0x40, 0x80, 0xff))}));
   // Palette with a transparent entry.
   im = ReadImage(Write("pal.png", EncodePng(3, 1, 8, 3, {{0, 1, 2}},
@@ -151,7 +152,8 @@ TEST_F(ImageTest, PngRgbRgbaAndPaletteToLuminance) {
 }
 
 TEST_F(ImageTest, PgmVariants) {
-  GrayImage im = ReadImage(Write("a.pgm", std::string("P2 # c\n3 1 # size\n# m\n1000\n0 500 1000\n")));
+  GrayImage im =
+      ReadImage(Write("a.pgm", std::string("P2 # c\n3 1 # size\n# m\n1000\n0 500 1000\n")));
   EXPECT_EQ(im.pixels, (Bytes{0, 128, 255}));
   std::string p5 = "P5\n2 1\n#x\n65535\n";
   p5 += std::string("\x00\x00\xff\xff", 4);
@@ -168,8 +170,9 @@ TEST_F(ImageTest, BadFiles) {
   const Bytes good = EncodePng(4, 4, 8, 0, std::vector<Bytes>(4, Bytes(4, 7)));
   ASSERT_EQ(ReadImage(Write("good.png", good)).pixels.size(), 16u);
   for (std::size_t cut : {std::size_t{12}, std::size_t{40}, good.size() - 20}) {
-    ExpectError(Write("cut" + std::to_string(cut) + ".png", Bytes(good.begin(), good.begin() + cut)),
-                "PNG");
+    ExpectError(
+        Write("cut" + std::to_string(cut) + ".png", Bytes(good.begin(), good.begin() + cut)),
+        "PNG");
   }
   Bytes bad_crc = good;
   bad_crc[30] ^= 0xff;  // inside IHDR

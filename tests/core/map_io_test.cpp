@@ -18,8 +18,8 @@ class MapIoTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("stwp_map_io_" + std::string(info->name()) + "_" +
-                                        std::to_string(::getpid()));
+    dir_ = fs::temp_directory_path() /
+           ("stwp_map_io_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -43,8 +43,7 @@ class MapIoTest : public ::testing::Test {
            extra_or_override;
   }
   // Expects LoadRosMap to throw an InputError whose message names `field` and `value`.
-  void ExpectBad(const std::string& yaml_text, const std::string& field,
-                 const std::string& value) {
+  void ExpectBad(const std::string& yaml_text, const std::string& field, const std::string& value) {
     const std::string path = Write("bad.yaml", yaml_text);
     try {
       LoadRosMap(path);
@@ -179,7 +178,7 @@ TEST_F(MapIoTest, BadYamlFields) {
   ExpectBad(with("occupied_thresh", "-0.1"), "occupied_thresh", "-0.1");
   ExpectBad(with("free_thresh", "-0.2"), "free_thresh", "-0.2");
   ExpectBad(with("free_thresh", "1.2"), "free_thresh", "1.2");
-  ExpectBad(with("free_thresh", "0.7"), "free_thresh", "0.7");   // free >= occupied
+  ExpectBad(with("free_thresh", "0.7"), "free_thresh", "0.7");    // free >= occupied
   ExpectBad(with("free_thresh", "0.65"), "free_thresh", "0.65");  // equal
   ExpectBad(with("free_thresh", "high"), "free_thresh", "high");
   ExpectBad(with("mode", "fancy"), "mode", "fancy");
@@ -242,8 +241,8 @@ TEST(MapIoRealMapTest, LoadsArenaMap1) {
   EXPECT_EQ(g.at(665, 520), Cell::kOccupied);
   EXPECT_TRUE(g.IsBlockedWorld(Vec2(-5.9, -5.9)));
   EXPECT_TRUE(g.IsBlockedWorld(Vec2(27.2, 20.0)));
-  EXPECT_TRUE(g.IsBlockedWorld(Vec2(-5.0, 0.0)));   // left wall band
-  EXPECT_TRUE(g.IsBlockedWorld(Vec2(26.0, 5.0)));   // right wall band
+  EXPECT_TRUE(g.IsBlockedWorld(Vec2(-5.0, 0.0)));  // left wall band
+  EXPECT_TRUE(g.IsBlockedWorld(Vec2(26.0, 5.0)));  // right wall band
   // A box in the upper left; its mirror image about the map's middle row is free, which
   // catches a loader that forgets to flip rows.
   EXPECT_TRUE(g.IsBlockedWorld(Vec2(5.0, 15.0)));
@@ -253,8 +252,8 @@ TEST(MapIoRealMapTest, LoadsArenaMap1) {
     EXPECT_FALSE(g.IsBlockedWorld(p)) << p.transpose();
   }
   // Every pixel classified per SPEC: p = (255 - v) / 255 against the thresholds.
-  const GrayImage image = ReadImage(std::string(STWP_SHARED_DATA_DIR) + "/arena/map1/" +
-                                    meta.image);
+  const GrayImage image =
+      ReadImage(std::string(STWP_SHARED_DATA_DIR) + "/arena/map1/" + meta.image);
   for (int r = 0; r < image.height; ++r) {
     for (int c = 0; c < image.width; ++c) {
       const double p = (255 - image.pixels[r * image.width + c]) / 255.0;
@@ -285,7 +284,7 @@ TEST_F(MapIoTest, MovingAiMap) {
   EXPECT_EQ(g.at(0, 1), Cell::kFree);      // G
   EXPECT_EQ(g.at(2, 1), Cell::kOccupied);
   EXPECT_EQ(g.at(3, 1), Cell::kOccupied);
-  EXPECT_EQ(g.at(0, 0), Cell::kFree);      // S
+  EXPECT_EQ(g.at(0, 0), Cell::kFree);  // S
   EXPECT_EQ(g.CountBlocked(), 4);
   EXPECT_TRUE(g.IsBlockedWorld(Vec2(2.25, 2.25)));
 }

@@ -84,9 +84,10 @@ bool InsideByWinding(const std::vector<Vec2>& poly, const Vec2& p) {
 
 TEST(OccupancyGridTest, FillPolygonMatchesWindingNumber) {
   const std::vector<std::vector<Vec2>> polygons = {
-      {Vec2(0.33, 0.41), Vec2(2.71, 0.52), Vec2(1.49, 3.07)},                     // CCW
-      {Vec2(0.5, 0.5), Vec2(0.52, 3.3), Vec2(3.1, 3.2), Vec2(3.3, 0.47)},          // CW
-      {Vec2(0.2, 0.2), Vec2(3.7, 0.3), Vec2(3.6, 3.6), Vec2(2.0, 1.33), Vec2(0.31, 3.53)},  // concave
+      {Vec2(0.33, 0.41), Vec2(2.71, 0.52), Vec2(1.49, 3.07)},              // CCW
+      {Vec2(0.5, 0.5), Vec2(0.52, 3.3), Vec2(3.1, 3.2), Vec2(3.3, 0.47)},  // CW
+      {Vec2(0.2, 0.2), Vec2(3.7, 0.3), Vec2(3.6, 3.6), Vec2(2.0, 1.33),
+       Vec2(0.31, 3.53)},                                     // concave
       {Vec2(-1.0, -1.0), Vec2(2.02, -0.5), Vec2(1.57, 5.0)},  // partly outside
   };
   for (const auto& poly : polygons) {
@@ -158,7 +159,7 @@ TEST(OccupancyGridTest, InflationIsADiscNotASquare) {
   EXPECT_FALSE(inf.IsBlocked(27, 20));
   EXPECT_FALSE(inf.IsBlocked(25, 25));  // a square would block the corner
   EXPECT_TRUE(inf.IsBlocked(24, 24));   // 4*sqrt(2) = 5.66 cells
-  int near = 0;  // away from the edge band, which is blocked too
+  int near = 0;                         // away from the edge band, which is blocked too
   for (int iy = 10; iy <= 30; ++iy) {
     for (int ix = 10; ix <= 30; ++ix) near += inf.IsBlocked(ix, iy);
   }

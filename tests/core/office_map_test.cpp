@@ -242,8 +242,8 @@ TEST(OfficeMapTest, CrowdScenarioRejectsBadInput) {
   // Zero obstacles is a valid empty crowd.
   o = options;
   o.num_obstacles = 0;
-  EXPECT_TRUE(MakeCrowdScenario(Office(), OfficeStart(), OfficeGoal(), o)
-                  .dynamic_obstacles.empty());
+  EXPECT_TRUE(
+      MakeCrowdScenario(Office(), OfficeStart(), OfficeGoal(), o).dynamic_obstacles.empty());
 }
 
 TEST(GridPathTest, ShortestPathOnSmallGrids) {
@@ -270,10 +270,8 @@ TEST(GridPathTest, ShortestPathOnSmallGrids) {
   d.set(1, 0, Cell::kOccupied);
   d.set(0, 1, Cell::kOccupied);
   EXPECT_EQ(FindGridPath(d, Vec2(0.5, 0.5), Vec2(1.5, 1.5)).status, GridPathStatus::kNoPath);
-  EXPECT_EQ(FindGridPath(g, Vec2(5.5, 0.5), Vec2(9.5, 0.5)).status,
-            GridPathStatus::kInvalidStart);
-  EXPECT_EQ(FindGridPath(g, Vec2(0.5, 0.5), Vec2(-1.0, 0.5)).status,
-            GridPathStatus::kInvalidGoal);
+  EXPECT_EQ(FindGridPath(g, Vec2(5.5, 0.5), Vec2(9.5, 0.5)).status, GridPathStatus::kInvalidStart);
+  EXPECT_EQ(FindGridPath(g, Vec2(0.5, 0.5), Vec2(-1.0, 0.5)).status, GridPathStatus::kInvalidGoal);
   EXPECT_EQ(FindGridPath(g, Vec2(0.5, 0.5), Vec2(9.5, 0.5), Budget(1e9, 3)).status,
             GridPathStatus::kTimeout);
 }

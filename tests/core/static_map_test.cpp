@@ -12,8 +12,7 @@ namespace {
 TEST(StaticMapTest, BuildsInflatedGridAndBothFields) {
   OccupancyGrid raw(80, 60, 0.05, Vec2(-1.0, -1.0));
   raw.FillCircle(Vec2(0.5, 0.4), 0.4);
-  raw.FillPolygon({Vec2(2.0, 0.0), Vec2(2.5, 0.0), Vec2(2.5, 1.5), Vec2(2.0, 1.5)},
-                  Cell::kUnknown);
+  raw.FillPolygon({Vec2(2.0, 0.0), Vec2(2.5, 0.0), Vec2(2.5, 1.5), Vec2(2.0, 1.5)}, Cell::kUnknown);
   const auto map = StaticMap::Build(raw, 0.3);
   EXPECT_EQ(map->robot_radius, 0.3);
   EXPECT_EQ(map->raw.cells(), raw.cells());

@@ -16,9 +16,9 @@ const char* ToString(GridPathStatus s);
 struct GridPathResult {
   GridPathStatus status = GridPathStatus::kNoPath;
   std::string message;
-  std::vector<Vec2i> cells;   ///< start cell ... goal cell
-  std::vector<Vec2> points;   ///< world points: start, the cell centres between, goal
-  double length = 0.0;        ///< [m] polyline length of `points`
+  std::vector<Vec2i> cells;  ///< start cell ... goal cell
+  std::vector<Vec2> points;  ///< world points: start, the cell centres between, goal
+  double length = 0.0;       ///< [m] polyline length of `points`
   std::int64_t expansions = 0;
   double seconds = 0.0;
   bool found() const { return status == GridPathStatus::kFound; }

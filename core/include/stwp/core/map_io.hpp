@@ -8,14 +8,14 @@
 namespace stwp {
 
 struct RosMapMetadata {
-  std::string image;               ///< image path as written in the YAML
-  double resolution = 0.05;        ///< metres per cell, > 0
-  Vec2 origin = Vec2::Zero();      ///< pose of the BOTTOM-LEFT pixel
-  double origin_yaw = 0.0;         ///< must be 0 (rotated maps are rejected)
+  std::string image;           ///< image path as written in the YAML
+  double resolution = 0.05;    ///< metres per cell, > 0
+  Vec2 origin = Vec2::Zero();  ///< pose of the BOTTOM-LEFT pixel
+  double origin_yaw = 0.0;     ///< must be 0 (rotated maps are rejected)
   bool negate = false;
-  double occupied_thresh = 0.65;   ///< in [0, 1], > free_thresh
-  double free_thresh = 0.196;      ///< in [0, 1]
-  std::string mode = "trinary";    ///< trinary | scale | raw
+  double occupied_thresh = 0.65;  ///< in [0, 1], > free_thresh
+  double free_thresh = 0.196;     ///< in [0, 1]
+  std::string mode = "trinary";   ///< trinary | scale | raw
 };
 
 /// Loads a map_server YAML and its image (path relative to the YAML). p = (255 - v)/255

@@ -25,22 +25,22 @@ Vec2 OfficeGoal();
 /// A door gap of the office map.
 struct OfficeDoor {
   std::string name;
-  Vec2 center = Vec2::Zero();     ///< middle of the gap, on the wall's centre line
-  Vec2 across = Vec2::UnitY();    ///< unit vector through the door (wall normal)
-  double width = 1.0;             ///< [m] clear width of the gap
+  Vec2 center = Vec2::Zero();   ///< middle of the gap, on the wall's centre line
+  Vec2 across = Vec2::UnitY();  ///< unit vector through the door (wall normal)
+  double width = 1.0;           ///< [m] clear width of the gap
 };
 /// Every door of MakeOfficeMap().
 std::vector<OfficeDoor> OfficeDoors();
 
 struct CrowdOptions {
-  int num_obstacles = 20;      ///< >= 0
-  double speed = 0.5;          ///< [m/s] > 0
-  double radius = 0.3;         ///< [m] obstacle disc, > 0
-  double min_travel = 2.0;     ///< yoyo leg length range [m], 0 < min <= max
+  int num_obstacles = 20;   ///< >= 0
+  double speed = 0.5;       ///< [m/s] > 0
+  double radius = 0.3;      ///< [m] obstacle disc, > 0
+  double min_travel = 2.0;  ///< yoyo leg length range [m], 0 < min <= max
   double max_travel = 6.0;
-  double clear_of_start = 2.0; ///< [m] no leg comes within this of the robot start/goal, >= 0
-  double robot_radius = 0.3;   ///< [m] inflation for the route search, >= 0
-  int max_attempts = 400;      ///< leg samples per obstacle before giving up, >= 1
+  double clear_of_start = 2.0;  ///< [m] no leg comes within this of the robot start/goal, >= 0
+  double robot_radius = 0.3;    ///< [m] inflation for the route search, >= 0
+  int max_attempts = 400;       ///< leg samples per obstacle before giving up, >= 1
   std::uint64_t seed = 1;
 
   /// Returns false and names the first bad field and its bound in *error.

@@ -9,10 +9,10 @@
 namespace stwp {
 
 struct StaticMap {
-  OccupancyGrid raw;        ///< map + scenario static obstacles
-  OccupancyGrid inflated;   ///< raw dilated by the robot radius (disc)
-  Esdf esdf;                ///< ESDF of raw: clearance of the robot centre = esdf - radius
-  Esdf esdf_inflated;       ///< ESDF of inflated: >= 0 means the robot disc is collision-free
+  OccupancyGrid raw;       ///< map + scenario static obstacles
+  OccupancyGrid inflated;  ///< raw dilated by the robot radius (disc)
+  Esdf esdf;               ///< ESDF of raw: clearance of the robot centre = esdf - radius
+  Esdf esdf_inflated;      ///< ESDF of inflated: >= 0 means the robot disc is collision-free
   double robot_radius = 0.3;
 
   static std::shared_ptr<const StaticMap> Build(OccupancyGrid raw, double robot_radius);
