@@ -105,7 +105,9 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
 
   ActiveConstraints active;
   CollisionPairBuilder builder(problem.map.get(), opt.pairs);
+  Stopwatch pair_watch;
   if (use_pairs) builder.AddPairs(q, layout, &active.pairs);
+  res.pairs_time_s += pair_watch.Seconds();
   AddDynamicLinks(problem, opt, q, opt.dynamic_activation, &active.dynamic);
   res.initial_cost = EvaluateTermCosts(BuildTermList(problem, opt, opt.weights, active, false), q);
 
@@ -113,6 +115,8 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
   RefineOptions solve_options = opt;
   SolveReport last;
   std::int64_t iterations_used = 0;
+  bool have_check = false;  // `check_of_q` describes the current q
+  TrajectoryCheck check_of_q;
   bool stop = false;  // budget out or solver failure: no more solves
   if (layout.num_free() > 0) {
     for (int attempt = 0; !stop; ++attempt) {
@@ -137,6 +141,7 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
         Stopwatch sw;
         last = Solve(input, &q);
         res.solve_time_s += sw.Seconds();
+        have_check = false;
         ++res.solves;
         iterations_used += last.iterations;
         if (IsFailure(last.status) || last.status == SolverStatus::kTimeLimit ||
@@ -145,14 +150,20 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
           break;
         }
         int added = 0;
+        pair_watch.Restart();
         if (use_pairs) added += builder.AddPairs(q, layout, &active.pairs);
+        res.pairs_time_s += pair_watch.Seconds();
         added += AddDynamicLinks(problem, opt, q, opt.dynamic_activation, &active.dynamic);
         if (added == 0 || rebound >= opt.max_rebounds) break;
         ++res.rebounds;
       }
       if (stop || attempt >= opt.max_weight_doublings) break;
       const UniformBspline current(q, 3, ts);
+      Stopwatch check_watch;
       const TrajectoryCheck check = CheckTrajectory(current, problem, opt.check);
+      res.check_time_s += check_watch.Seconds();
+      have_check = true;
+      check_of_q = check;
       if (check.collision_free()) break;
       // The curve (not the polygon) still collides: pairs from the curve, heavier weights.
       int added = 0;
@@ -182,8 +193,9 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
   res.violation = MeasureViolation(problem, opt, active, q);
 
   // Dense check, re-timing, fallbacks: nothing leaves unchecked.
-  auto finalize = [&](UniformBspline spline, RefineResult* out) {
-    out->check = CheckTrajectory(spline, problem, opt.check);
+  auto finalize = [&](UniformBspline spline, RefineResult* out, const TrajectoryCheck* known) {
+    Stopwatch check_watch;
+    out->check = known != nullptr ? *known : CheckTrajectory(spline, problem, opt.check);
     out->retimed = false;
     out->retime_factor = 1.0;
     if (out->check.collision_free() && !out->check.within_limits() && opt.retime) {
@@ -191,6 +203,7 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
       out->retimed = out->retime_factor > 1.0;
       out->check = CheckTrajectory(spline, problem, opt.check);
     }
+    res.check_time_s += check_watch.Seconds();
     out->spline = std::move(spline);
     return out->check.ok();
   };
@@ -199,7 +212,7 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
   if (!last.message.empty()) msg << " (" << last.message << ")";
   msg << ", " << res.iterations << " iterations, " << res.solves << " solves, " << res.rebounds
       << " rebounds, " << res.weight_doublings << " weight doublings";
-  if (finalize(res.refined, &res)) {
+  if (finalize(res.refined, &res, have_check ? &check_of_q : nullptr)) {
     res.status = RefineStatus::kSuccess;
   } else {
     const TrajectoryCheck refined_check = res.check;
@@ -212,7 +225,7 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
       res.fallback_reason += std::string(" (solver ") + ToString(last.status) + ")";
     }
     bool done = false;
-    if (opt.fallback_to_initial && finalize(problem.initial, &res)) {
+    if (opt.fallback_to_initial && finalize(problem.initial, &res, nullptr)) {
       res.status = RefineStatus::kFallbackInitial;
       done = true;
     }
@@ -223,7 +236,7 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
       } catch (const InputError&) {
         quintic = UniformBspline();
       }
-      if (!quintic.empty() && finalize(quintic, &res)) {
+      if (!quintic.empty() && finalize(quintic, &res, nullptr)) {
         res.status = RefineStatus::kFallbackQuintic;
         done = true;
       }

@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 
+#include <cctype>
 #include <memory>
 #include <vector>
 
@@ -12,6 +13,13 @@ namespace stwp::backend {
 
 using internal::AtLeast;
 using internal::Positive;
+
+namespace {
+std::string UpperCase(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+}  // namespace
 
 const char* ToString(CeresMethod method) {
   switch (method) {
@@ -37,6 +45,12 @@ bool CeresMethodFromString(const std::string& name, CeresMethod* method) {
 }
 
 bool CeresRefinerOptions::IsValid(std::string* error) const {
+  ceres::SparseLinearAlgebraLibraryType lib;
+  if (!ceres::StringToSparseLinearAlgebraLibraryType(UpperCase(sparse_library), &lib) ||
+      !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(lib)) {
+    return internal::Fail(error, "CeresRefiner::Options::sparse_library", sparse_library,
+                          "suite_sparse | cx_sparse | eigen_sparse, compiled into Ceres");
+  }
   return refine.IsValid(error) &&
          AtLeast(max_iterations, 1, "CeresRefiner::Options::max_iterations", error) &&
          Positive(function_tolerance, "CeresRefiner::Options::function_tolerance", error) &&
@@ -47,6 +61,15 @@ bool CeresRefinerOptions::IsValid(std::string* error) const {
 
 CeresRefiner::CeresRefiner(const Options& options)
     : BsplineRefiner(options.refine), options_(options) {}
+
+std::string CeresRefiner::solver_name() const {
+  std::string name = ToString(options_.method);
+  if (options_.method == CeresMethod::kSparseNormalCholesky &&
+      options_.sparse_library != "suite_sparse") {
+    name += "/" + options_.sparse_library;
+  }
+  return name;
+}
 
 namespace {
 
@@ -115,17 +138,36 @@ SolveReport CeresRefiner::Solve(const SolveInput& input, Eigen::Matrix2Xd* q) {
 SolveReport CeresRefiner::SolveLeastSquares(const SolveInput& input, Eigen::Matrix2Xd* q) {
   ceres::Problem::Options problem_options;
   problem_options.enable_fast_removal = false;
+  // Every block is built here from finite, correctly sized terms.
+  problem_options.disable_all_safety_checks = true;
   ceres::Problem problem(problem_options);
   double* base = q->data();
   const TermList& terms = *input.terms;
   std::vector<char> present(q->cols(), 0);
-  AddBlocks(terms.smoothness, base, input.layout, &problem, &present);
+  if (options_.fuse_windows) {
+    const int n = static_cast<int>(q->cols());
+    std::vector<std::unique_ptr<WindowCostFunction>> windows;
+    for (int w = 0; w + 3 < n; ++w) windows.push_back(std::make_unique<WindowCostFunction>(w));
+    auto window_of = [&](int first) { return std::min(first, n - 4); };
+    for (const auto& t : terms.smoothness) windows[window_of(t.index[0])]->Add(t);
+    for (const auto& t : terms.velocity) windows[window_of(t.index[0])]->Add(t);
+    for (const auto& t : terms.acceleration) windows[window_of(t.index[0])]->Add(t);
+    for (const auto& t : terms.fitness) windows[window_of(t.index[0])]->Add(t);
+    for (int w = 0; w < static_cast<int>(windows.size()); ++w) {
+      if (windows[w]->empty()) continue;
+      for (int k = 0; k < 4; ++k) present[w + k] = 1;
+      problem.AddResidualBlock(windows[w].release(), nullptr, base + 2 * w, base + 2 * (w + 1),
+                               base + 2 * (w + 2), base + 2 * (w + 3));
+    }
+  } else {
+    AddBlocks(terms.smoothness, base, input.layout, &problem, &present);
+    AddBlocks(terms.velocity, base, input.layout, &problem, &present);
+    AddBlocks(terms.acceleration, base, input.layout, &problem, &present);
+    AddBlocks(terms.fitness, base, input.layout, &problem, &present);
+  }
   AddBlocks(terms.static_collision, base, input.layout, &problem, &present);
   AddBlocks(terms.esdf_clearance, base, input.layout, &problem, &present);
   AddBlocks(terms.dynamic_clearance, base, input.layout, &problem, &present);
-  AddBlocks(terms.velocity, base, input.layout, &problem, &present);
-  AddBlocks(terms.acceleration, base, input.layout, &problem, &present);
-  AddBlocks(terms.fitness, base, input.layout, &problem, &present);
   for (int j = 0; j < q->cols(); ++j) {
     if (present[j] && !input.layout.IsFree(j)) problem.SetParameterBlockConstant(base + 2 * j);
   }
@@ -148,7 +190,8 @@ SolveReport CeresRefiner::SolveLeastSquares(const SolveInput& input, Eigen::Matr
       break;
     case CeresMethod::kSparseNormalCholesky:
       so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-      so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+      ceres::StringToSparseLinearAlgebraLibraryType(UpperCase(options_.sparse_library),
+                                                    &so.sparse_linear_algebra_library_type);
       break;
     case CeresMethod::kLineSearchLbfgs:
       so.minimizer_type = ceres::LINE_SEARCH;

@@ -65,7 +65,8 @@ std::vector<PolygonRun> CollisionPairBuilder::FindRuns(const Eigen::Matrix2Xd& q
 }
 
 bool CollisionPairBuilder::DirectionFromPath(const Vec2& q, const Vec2& tangent,
-                                             const std::vector<Vec2>& path, Vec2* v) const {
+                                             const std::vector<Vec2>& path, Vec2* v,
+                                             double* distance) const {
   if (path.size() < 2 || tangent.squaredNorm() < 1e-18) return false;
   const Vec2 t = tangent.normalized();
   double prev = (path[0] - q).dot(t);
@@ -77,6 +78,7 @@ bool CollisionPairBuilder::DirectionFromPath(const Vec2& q, const Vec2& tangent,
       const Vec2 d = cross - q;
       if (d.norm() < 1e-6) return false;
       *v = d.normalized();
+      *distance = d.norm();
       return true;
     }
     prev = cur;
@@ -92,13 +94,14 @@ bool CollisionPairBuilder::GradientDirection(const Vec2& q, Vec2* v) const {
   return true;
 }
 
-bool CollisionPairBuilder::SurfacePoint(const Vec2& q, const Vec2& v, Vec2* p) const {
+bool CollisionPairBuilder::SurfacePoint(const Vec2& q, const Vec2& v, double max_distance,
+                                        Vec2* p) const {
   const double step = 0.5 * map_->inflated.resolution();
   if (!InCollision(q)) {
     *p = q;
     return true;
   }
-  for (double s = step; s <= options_.max_surface_search + 1e-12; s += step) {
+  for (double s = step; s <= max_distance + step; s += step) {
     if (InCollision(q + s * v)) continue;
     double lo = s - step, hi = s;  // blocked at lo, free at hi
     for (int it = 0; it < 6; ++it) {
@@ -175,7 +178,8 @@ int CollisionPairBuilder::AddPairs(const Eigen::Matrix2Xd& q, const ControlLayou
         const Vec2i cell_lo = grid.WorldToCell(lo - Vec2::Constant(margin));
         const Vec2i cell_hi = grid.WorldToCell(hi + Vec2::Constant(margin));
         const GridAStar::Result r =
-            astar_.Search(grid, run.entry, run.exit, cell_lo, cell_hi, options_.max_expansions);
+            astar_.Search(grid, run.entry, run.exit, cell_lo, cell_hi,
+                          options_.max_expansions, options_.heuristic_weight);
         st.astar_expansions += r.expansions;
         if (r.status == GridAStarStatus::kFound) {
           path = r.path;
@@ -189,10 +193,13 @@ int CollisionPairBuilder::AddPairs(const Eigen::Matrix2Xd& q, const ControlLayou
     if (path.empty()) ++st.astar_failures;
 
     auto make_pair = [&](const Vec2& point, const Vec2& tangent, Vec2* v, Vec2* p) {
-      if (!DirectionFromPath(point, tangent, path, v) && !GradientDirection(point, v)) {
-        return false;
+      double reach = 0.0;
+      if (DirectionFromPath(point, tangent, path, v, &reach) &&
+          SurfacePoint(point, *v, reach, p)) {
+        return true;
       }
-      return SurfacePoint(point, *v, p);
+      return GradientDirection(point, v) &&
+             SurfacePoint(point, *v, options_.max_surface_search, p);
     };
     if (!interior_free.empty()) {
       for (int j : fresh) {
@@ -254,7 +261,8 @@ int CollisionPairBuilder::AddPairsFromCurve(const UniformBspline& spline,
   for (int seg = 0; seg < static_cast<int>(worst.size()); ++seg) {
     if (!std::isfinite(worst[seg])) continue;
     Vec2 v, p;
-    if (!GradientDirection(worst_point[seg], &v) || !SurfacePoint(worst_point[seg], v, &p)) {
+    if (!GradientDirection(worst_point[seg], &v) ||
+        !SurfacePoint(worst_point[seg], v, options_.max_surface_search, &p)) {
       continue;
     }
     for (int j = seg; j < seg + 4; ++j) {

@@ -30,8 +30,9 @@ float Octile(int dx, int dy) {
 }  // namespace
 
 GridAStar::Result GridAStar::Search(const OccupancyGrid& grid, const Vec2& start,
-                                    const Vec2& goal, Vec2i lo, Vec2i hi,
-                                    int max_expansions) {
+                                    const Vec2& goal, Vec2i lo, Vec2i hi, int max_expansions,
+                                    double heuristic_weight) {
+  const float hw = static_cast<float>(std::max(1.0, heuristic_weight));
   Result result;
   lo = lo.cwiseMax(Vec2i(0, 0));
   hi = hi.cwiseMin(Vec2i(grid.width() - 1, grid.height() - 1));
@@ -77,7 +78,7 @@ GridAStar::Result GridAStar::Search(const OccupancyGrid& grid, const Vec2& start
   const int goal_idx = local(g.x(), g.y());
   touch(start_idx);
   g_[start_idx] = 0.0f;
-  heap_.push_back({Octile(g.x() - s.x(), g.y() - s.y()), start_idx});
+  heap_.push_back({hw * Octile(g.x() - s.x(), g.y() - s.y()), start_idx});
 
   static const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static const int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
@@ -117,7 +118,7 @@ GridAStar::Result GridAStar::Search(const OccupancyGrid& grid, const Vec2& start
       if (ng >= g_[nidx]) continue;
       g_[nidx] = ng;
       parent_[nidx] = idx;
-      heap_.push_back({ng + Octile(g.x() - nx, g.y() - ny), nidx});
+      heap_.push_back({ng + hw * Octile(g.x() - nx, g.y() - ny), nidx});
       std::push_heap(heap_.begin(), heap_.end(), cmp);
     }
   }

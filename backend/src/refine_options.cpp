@@ -46,6 +46,10 @@ bool CollisionPairOptions::IsValid(std::string* error) const {
   return Positive(window_margin, "CollisionPairOptions::window_margin", error) &&
          AtLeast(window_growths, 0, "CollisionPairOptions::window_growths", error) &&
          AtLeast(max_expansions, 1, "CollisionPairOptions::max_expansions", error) &&
+         (std::isfinite(heuristic_weight) && heuristic_weight >= 1.0
+              ? true
+              : Fail(error, "CollisionPairOptions::heuristic_weight", Str(heuristic_weight),
+                     "finite and >= 1")) &&
          Positive(max_surface_search, "CollisionPairOptions::max_surface_search", error);
 }
 

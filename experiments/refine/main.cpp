@@ -6,6 +6,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <time.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -42,6 +44,14 @@ struct RunSettings {
   std::string static_model = "pairs";
   bool print_points = true;
   std::string picture;  ///< PNG of a single problem's result
+  // Overrides of the defaults (unset: < 0).
+  int max_iterations = -1;
+  double function_tolerance = -1, gradient_tolerance = -1;
+  int lbfgs_rank = -1;
+  std::string sparse_library;
+  bool unfused = false;
+  double astar_weight = -1;
+  double w_smoothness = -1, w_collision = -1, w_feasibility = -1, w_dynamic = -1;
 };
 
 std::unique_ptr<BsplineRefiner> MakeRefiner(const RunSettings& s) {
@@ -49,6 +59,17 @@ std::unique_ptr<BsplineRefiner> MakeRefiner(const RunSettings& s) {
   if (!StaticCollisionModelFromString(s.static_model, &refine.static_model)) {
     throw InputError("<flags>", "--static-model", s.static_model, "expected pairs | esdf");
   }
+  if (s.astar_weight >= 0) refine.pairs.heuristic_weight = s.astar_weight;
+  if (s.w_smoothness >= 0) refine.weights.smoothness = s.w_smoothness;
+  if (s.w_collision >= 0) {
+    refine.weights.static_collision = s.w_collision;
+    refine.weights.esdf_clearance = s.w_collision;
+  }
+  if (s.w_feasibility >= 0) {
+    refine.weights.velocity = s.w_feasibility;
+    refine.weights.acceleration = s.w_feasibility;
+  }
+  if (s.w_dynamic >= 0) refine.weights.dynamic_clearance = s.w_dynamic;
   if (s.backend == "ceres") {
     CeresRefiner::Options o;
     o.refine = refine;
@@ -57,6 +78,14 @@ std::unique_ptr<BsplineRefiner> MakeRefiner(const RunSettings& s) {
                        "expected dense_qr | dense_normal_cholesky | sparse_normal_cholesky | "
                        "lbfgs | gradient_lbfgs");
     }
+    if (s.max_iterations >= 0) o.max_iterations = s.max_iterations;
+    if (s.function_tolerance >= 0) o.function_tolerance = s.function_tolerance;
+    if (s.gradient_tolerance >= 0) o.gradient_tolerance = s.gradient_tolerance;
+    if (s.lbfgs_rank >= 0) o.lbfgs_rank = s.lbfgs_rank;
+    if (!s.sparse_library.empty()) o.sparse_library = s.sparse_library;
+    if (s.unfused) o.fuse_windows = false;
+    std::string error;
+    if (!o.IsValid(&error)) throw InputError("<flags>", "options", "", error);
     return std::make_unique<CeresRefiner>(o);
   }
   if (s.backend == "ipopt") {
@@ -67,9 +96,19 @@ std::unique_ptr<BsplineRefiner> MakeRefiner(const RunSettings& s) {
     } else if (!s.solver.empty() && s.solver != "exact") {
       throw InputError("<flags>", "--solver", s.solver, "expected exact | limited-memory");
     }
+    if (s.max_iterations >= 0) o.max_iterations = s.max_iterations;
+    std::string error;
+    if (!o.IsValid(&error)) throw InputError("<flags>", "options", "", error);
     return std::make_unique<IpoptRefiner>(o);
   }
   throw InputError("<flags>", "--backend", s.backend, "expected ceres | ipopt");
+}
+
+// CPU time of this thread: less disturbed than the wall clock on a shared machine.
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 struct Outcome {
@@ -77,6 +116,7 @@ struct Outcome {
   bool collision_free = false;
   bool refined_collision_free = false;
   double time_ms = 0.0;
+  double cpu_time_ms = 0.0;
   double solver_time_ms = 0.0;
   int iterations = 0;
   double smoothness = 0.0;
@@ -85,12 +125,16 @@ struct Outcome {
 json RunOne(const std::string& path, BsplineRefiner* refiner, const RunSettings& s,
             StaticMapCache* cache, Outcome* outcome) {
   const LoadedProblem loaded = LoadRefineProblem(path, cache);
-  std::vector<double> total_ms, solver_ms;
+  std::vector<double> total_ms, solver_ms, pairs_ms, check_ms, cpu_ms;
   RefineResult result;
   for (int r = 0; r < s.repeat; ++r) {
+    const double cpu0 = ThreadCpuSeconds();
     result = refiner->Refine(loaded.problem);
+    cpu_ms.push_back(1e3 * (ThreadCpuSeconds() - cpu0));
     total_ms.push_back(1e3 * result.total_time_s);
     solver_ms.push_back(1e3 * result.solve_time_s);
+    pairs_ms.push_back(1e3 * result.pairs_time_s);
+    check_ms.push_back(1e3 * result.check_time_s);
   }
   if (!s.picture.empty()) refine::WriteRefinePicture(loaded.problem, result, s.picture);
   const TrajectoryCheck refined_check =
@@ -104,7 +148,10 @@ json RunOne(const std::string& path, BsplineRefiner* refiner, const RunSettings&
   out["message"] = result.message;
   out["repeats"] = s.repeat;
   out["time_ms"] = Percentile(total_ms, 0.5);
+  out["cpu_time_ms"] = Percentile(cpu_ms, 0.5);
   out["solver_time_ms"] = Percentile(solver_ms, 0.5);
+  out["pairs_time_ms"] = Percentile(pairs_ms, 0.5);
+  out["check_time_ms"] = Percentile(check_ms, 0.5);
   out["iterations"] = result.iterations;
   out["solves"] = result.solves;
   out["rebounds"] = result.rebounds;
@@ -133,6 +180,7 @@ json RunOne(const std::string& path, BsplineRefiner* refiner, const RunSettings&
   outcome->collision_free = result.check.collision_free();
   outcome->refined_collision_free = refined_check.collision_free();
   outcome->time_ms = Percentile(total_ms, 0.5);
+  outcome->cpu_time_ms = Percentile(cpu_ms, 0.5);
   outcome->solver_time_ms = Percentile(solver_ms, 0.5);
   outcome->iterations = result.iterations;
   outcome->smoothness = result.final_cost.smoothness;
@@ -155,6 +203,18 @@ int main(int argc, char** argv) {
                  "gradient_lbfgs; ipopt: exact | limited-memory");
   app.add_option("--repeat", s.repeat, "solves per problem (time = median)")->capture_default_str();
   app.add_option("--static-model", s.static_model, "pairs | esdf")->capture_default_str();
+  app.add_option("--max-iterations", s.max_iterations, "per solve (default: the refiner's)");
+  app.add_option("--function-tolerance", s.function_tolerance, "Ceres function tolerance");
+  app.add_option("--gradient-tolerance", s.gradient_tolerance, "Ceres gradient tolerance");
+  app.add_option("--lbfgs-rank", s.lbfgs_rank, "Ceres L-BFGS memory");
+  app.add_option("--sparse-library", s.sparse_library,
+                 "Ceres sparse library: suite_sparse | cx_sparse | eigen_sparse");
+  app.add_flag("--unfused", s.unfused, "Ceres: one residual block per term and window");
+  app.add_option("--astar-weight", s.astar_weight, "heuristic weight of the pair A*");
+  app.add_option("--w-smoothness", s.w_smoothness, "smoothness weight");
+  app.add_option("--w-collision", s.w_collision, "static collision weight (pairs and ESDF)");
+  app.add_option("--w-feasibility", s.w_feasibility, "velocity and acceleration weight");
+  app.add_option("--w-dynamic", s.w_dynamic, "dynamic clearance weight");
   app.add_option("--picture", s.picture, "write a PNG of the (single) problem's result");
   app.add_flag("--no-points", no_points, "leave the control points out of the output");
   app.add_option("--generate", generate_dir, "write generated problems into this directory");
@@ -189,13 +249,14 @@ int main(int argc, char** argv) {
       if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path().string());
     }
     std::sort(files.begin(), files.end());
-    std::vector<double> times, solver_times, iterations;
+    std::vector<double> times, cpu_times, solver_times, iterations;
     int usable = 0, collision_free = 0, refined_free = 0, errors = 0;
     for (const std::string& f : files) {
       try {
         Outcome o;
         std::cout << RunOne(f, refiner.get(), s, &cache, &o).dump() << "\n";
         times.push_back(o.time_ms);
+        cpu_times.push_back(o.cpu_time_ms);
         solver_times.push_back(o.solver_time_ms);
         iterations.push_back(o.iterations);
         usable += o.usable;
@@ -219,6 +280,8 @@ int main(int argc, char** argv) {
                         {"refined_collision_free_rate", rate(refined_free)},
                         {"time_ms_median", Percentile(times, 0.5)},
                         {"time_ms_p95", Percentile(times, 0.95)},
+                        {"cpu_time_ms_median", Percentile(cpu_times, 0.5)},
+                        {"cpu_time_ms_p95", Percentile(cpu_times, 0.95)},
                         {"solver_time_ms_median", Percentile(solver_times, 0.5)},
                         {"iterations_median", Percentile(iterations, 0.5)}}}}
                      .dump()

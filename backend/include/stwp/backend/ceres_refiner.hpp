@@ -29,6 +29,13 @@ struct CeresRefinerOptions {
   double gradient_tolerance = 1e-8;         ///< max-norm of the projected gradient; > 0
   double parameter_tolerance = 1e-8;        ///< relative step size to stop; > 0
   int lbfgs_rank = 16;                      ///< L-BFGS memory (EGO-Planner: 16); >= 1
+  /// Library behind SPARSE_NORMAL_CHOLESKY: "suite_sparse" | "cx_sparse" | "eigen_sparse"
+  /// (must be compiled into Ceres).
+  std::string sparse_library = "suite_sparse";
+  /// Least-squares methods: stack the jerk, velocity, acceleration and fitness residuals of
+  /// each window of four control points into one block (WindowCostFunction) instead of one
+  /// block per term and window. Same objective, a third of the blocks, about twice as fast.
+  bool fuse_windows = true;
 
   bool IsValid(std::string* error) const;
 };
@@ -39,7 +46,8 @@ class CeresRefiner : public BsplineRefiner {
 
   explicit CeresRefiner(const Options& options = Options());
   std::string name() const override { return "ceres"; }
-  std::string solver_name() const override { return ToString(options_.method); }
+  /// The method, plus the sparse library when it is not SuiteSparse.
+  std::string solver_name() const override;
   const Options& options() const { return options_; }
 
  protected:

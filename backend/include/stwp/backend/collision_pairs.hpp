@@ -62,12 +62,12 @@ class CollisionPairBuilder {
 
  private:
   // Direction out of an obstacle for the point q with tangent t, from the A* path (may be
-  // empty); false when no direction was found.
+  // empty), and the distance to the path's crossing; false when no direction was found.
   bool DirectionFromPath(const Vec2& q, const Vec2& tangent, const std::vector<Vec2>& path,
-                         Vec2* v) const;
+                         Vec2* v, double* distance) const;
   // Surface point from q (inside) along v: the first inflated-free point, refined by
-  // bisection. False when none within max_surface_search.
-  bool SurfacePoint(const Vec2& q, const Vec2& v, Vec2* p) const;
+  // bisection. False when none within max_distance.
+  bool SurfacePoint(const Vec2& q, const Vec2& v, double max_distance, Vec2* p) const;
   // Fallback direction: the ESDF gradient (points out of obstacles).
   bool GradientDirection(const Vec2& q, Vec2* v) const;
   // Whether some pair of control point j has a direction within ~25 degrees of v.

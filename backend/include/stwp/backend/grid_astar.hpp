@@ -27,10 +27,11 @@ class GridAStar {
 
   /// Searches from the cell of `start` to the cell of `goal` over free cells of `grid`,
   /// restricted to the cell window [lo, hi] (inclusive, clipped to the grid). Costs are
-  /// Euclidean (1 and sqrt 2 per step), the heuristic is the octile distance; diagonal moves
-  /// may not cut a blocked corner.
+  /// Euclidean (1 and sqrt 2 per step), the heuristic is the octile distance times
+  /// heuristic_weight (>= 1; > 1 is a weighted A*: a detour within that factor of the
+  /// shortest, found with far fewer expansions); diagonal moves may not cut a blocked corner.
   Result Search(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal, Vec2i lo,
-                Vec2i hi, int max_expansions);
+                Vec2i hi, int max_expansions, double heuristic_weight = 1.0);
 
  private:
   std::vector<float> g_;

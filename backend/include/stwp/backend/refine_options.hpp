@@ -35,7 +35,12 @@ struct CollisionPairOptions {
   double window_margin = 2.0;    ///< A* window margin around a run [m]; > 0
   int window_growths = 3;        ///< no detour: double the margin and retry this often; >= 0
   int max_expansions = 50000;    ///< A* expansion budget per search; >= 1
-  double max_surface_search = 3.0;  ///< longest walk from a point to the obstacle surface [m]
+  /// Weight of the A* heuristic; >= 1. The detour only gives the pairs their direction, so
+  /// a weighted search (a path within this factor of the shortest) is enough.
+  double heuristic_weight = 2.0;
+  /// Longest walk from a point to the obstacle surface along the ESDF gradient [m] (along an
+  /// A* direction the walk reaches as far as the A* path); > 0.
+  double max_surface_search = 3.0;
 
   bool IsValid(std::string* error) const;
 };

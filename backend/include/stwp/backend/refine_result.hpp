@@ -55,6 +55,8 @@ struct RefineResult {
   int num_pairs = 0;            ///< {p, v} pairs at the end
   int num_dynamic_links = 0;    ///< control-point / obstacle links at the end
   double solve_time_s = 0.0;    ///< wall time inside the numerical solver(s)
+  double pairs_time_s = 0.0;    ///< wall time building {p, v} pairs (polygon walk + A*)
+  double check_time_s = 0.0;    ///< wall time of the dense checks
   double total_time_s = 0.0;    ///< wall time of Refine(), checks and fallbacks included
   TermCosts initial_cost;       ///< per term, at the initial control points (base weights)
   TermCosts final_cost;         ///< per term, at the refined control points (base weights)
