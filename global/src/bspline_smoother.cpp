@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <vector>
 
@@ -83,6 +84,12 @@ bool BsplineSmootherOptions::IsValid(std::string* error) const {
     return fail("lambda_feasibility", lambda_feasibility, ">= 0");
   }
   if (!non_negative(min_clearance)) return fail("min_clearance", min_clearance, ">= 0");
+  if (!(std::isfinite(shortcut_clearance) && shortcut_clearance >= min_clearance)) {
+    return fail("shortcut_clearance", shortcut_clearance, ">= min_clearance");
+  }
+  if (!positive(shortcut_max_length)) {
+    return fail("shortcut_max_length", shortcut_max_length, "> 0");
+  }
   if (!(std::isfinite(safe_distance) && safe_distance >= min_clearance)) {
     return fail("safe_distance", safe_distance, ">= min_clearance");
   }
@@ -93,6 +100,88 @@ bool BsplineSmootherOptions::IsValid(std::string* error) const {
   }
   if (max_rebounds < 0) return fail("max_rebounds", max_rebounds, ">= 0");
   return true;
+}
+
+bool BsplineSmoother::SegmentClear(const Vec2& a, const Vec2& b, double clearance) const {
+  // Samples at most half a cell apart; a value d certifies (d - clearance) / sqrt(2) of the
+  // segment around it (gradient bound of the bilinear field), so those are skipped.
+  const Esdf& esdf = map_->esdf_inflated;
+  const double length = (b - a).norm();
+  const double step = 0.5 * esdf.resolution();
+  const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
+  const double ds = length / n;
+  int k = 0;
+  while (k <= n) {
+    const Vec2 p = a + (b - a) * (static_cast<double>(k) / n);
+    if (!map_->inflated.InBoundsWorld(p)) return false;
+    const double d = esdf.Distance(p);
+    if (d < clearance) return false;
+    k += 1 + (ds > 0.0 ? static_cast<int>((d - clearance) * 0.70710678118654752 / ds) : 0);
+  }
+  return true;
+}
+
+int BsplineSmoother::ShortcutSamples(const PolynomialTrajectory& trajectory,
+                                     std::vector<Vec2>* points) const {
+  // Raw path by arc length (fine time samples).
+  const double duration = trajectory.duration();
+  const int fine = std::max(2, static_cast<int>(std::ceil(duration / 0.02)));
+  std::vector<Vec2> raw(fine + 1);
+  std::vector<double> raw_arc(fine + 1, 0.0);
+  for (int k = 0; k <= fine; ++k) {
+    raw[k] = trajectory.Position(duration * k / fine);
+    if (k > 0) raw_arc[k] = raw_arc[k - 1] + (raw[k] - raw[k - 1]).norm();
+  }
+  const double raw_length = raw_arc.back();
+  if (raw_length < 1e-9) return 0;
+  // Greedy string pulling over points ~0.1 m apart: from each anchor, the furthest point
+  // (within shortcut_max_length of path) reachable by a straight segment that keeps
+  // shortcut_clearance; where the path itself runs closer to the walls, its own next point.
+  std::vector<int> candidates = {0};
+  for (int k = 1; k < fine; ++k) {
+    if (raw_arc[k] - raw_arc[candidates.back()] >= 0.1) candidates.push_back(k);
+  }
+  candidates.push_back(fine);
+  const int m = static_cast<int>(candidates.size());
+  std::vector<Vec2> polyline = {raw[0]};
+  int anchor = 0;
+  while (anchor < m - 1) {
+    int best = anchor + 1;
+    for (int j = anchor + 2; j < m; ++j) {
+      if (raw_arc[candidates[j]] - raw_arc[candidates[anchor]] > options_.shortcut_max_length) {
+        break;
+      }
+      if (SegmentClear(raw[candidates[anchor]], raw[candidates[j]], options_.shortcut_clearance)) {
+        best = j;
+      }
+    }
+    polyline.push_back(raw[candidates[best]]);
+    anchor = best;
+  }
+  // Keep the timing: the sample at raw arc fraction f moves to arc fraction f of the polyline.
+  std::vector<double> arc(polyline.size(), 0.0);
+  for (std::size_t i = 1; i < polyline.size(); ++i) {
+    arc[i] = arc[i - 1] + (polyline[i] - polyline[i - 1]).norm();
+  }
+  const int samples = static_cast<int>(points->size()) - 1;
+  std::size_t r = 0, seg = 1;
+  for (int k = 0; k <= samples; ++k) {
+    const double t = duration * k / samples;
+    const double target_raw = t >= duration ? raw_length : 0.0;
+    double raw_s = target_raw;
+    if (t < duration) {
+      // Arc length of the raw path at time t (fine samples are uniform in time).
+      const double x = t / duration * fine;
+      r = std::min<std::size_t>(static_cast<std::size_t>(x), fine - 1);
+      raw_s = raw_arc[r] + (x - r) * (raw_arc[r + 1] - raw_arc[r]);
+    }
+    const double s_poly = raw_s / raw_length * arc.back();
+    while (seg + 1 < arc.size() && arc[seg] < s_poly) ++seg;
+    const double len = arc[seg] - arc[seg - 1];
+    const double f = len > 0.0 ? std::clamp((s_poly - arc[seg - 1]) / len, 0.0, 1.0) : 0.0;
+    (*points)[k] = polyline[seg - 1] + f * (polyline[seg] - polyline[seg - 1]);
+  }
+  return static_cast<int>(polyline.size());
 }
 
 double MinSplineDistance(const StaticMap& map, const UniformBspline& spline) {
@@ -144,6 +233,10 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
   const double ts = std::max(duration, 1e-6) / segments;
   std::vector<Vec2> points(segments + 1);
   for (int k = 0; k <= segments; ++k) points[k] = trajectory.Position(duration * k / segments);
+  if (options_.shortcut) {
+    const int vertices = ShortcutSamples(trajectory, &points);
+    s.shortcut_vertices = vertices;
+  }
   UniformBspline fitted = UniformBspline::FitCubic(points, ts, v0, v1, Vec2::Zero(), Vec2::Zero());
   Eigen::Matrix2Xd q = fitted.control_points();
   FixEnds(p0, v0, p1, v1, ts, &q);

@@ -1,5 +1,6 @@
 #include "stwp/global/global_planner.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "stwp/global/polyline.hpp"
@@ -11,9 +12,10 @@ GlobalPlannerOptions Harmonised(GlobalPlannerOptions o) {
   o.smoothing.v_max = o.search.v_max;
   o.smoothing.a_max = o.search.a_max;
   o.smoothing.min_clearance = o.search.clearance;
-  if (o.smoothing.safe_distance < o.smoothing.min_clearance) {
-    o.smoothing.safe_distance = o.smoothing.min_clearance;
-  }
+  // Clearances below the search's would make the smoother undo what the search guaranteed.
+  o.smoothing.safe_distance = std::max(o.smoothing.safe_distance, o.smoothing.min_clearance);
+  o.smoothing.shortcut_clearance =
+      std::max(o.smoothing.shortcut_clearance, o.smoothing.min_clearance);
   return o;
 }
 

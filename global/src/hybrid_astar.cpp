@@ -70,6 +70,9 @@ bool HybridAStarOptions::IsValid(std::string* error) const {
   if (!(positive(heuristic_speed_fraction) && heuristic_speed_fraction <= 1.0)) {
     return fail("heuristic_speed_fraction", heuristic_speed_fraction, "in (0, 1]");
   }
+  if (!positive(obstacle_heuristic_resolution)) {
+    return fail("obstacle_heuristic_resolution", obstacle_heuristic_resolution, "> 0");
+  }
   if (!positive(resolution)) return fail("resolution", resolution, "> 0");
   if (velocity_bins < 0) return fail("velocity_bins", velocity_bins, ">= 0");
   if (!(std::isfinite(clearance) && clearance >= 0.0)) {
@@ -129,6 +132,81 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
   key_node_.assign(keys, -1);
   key_closed_.assign(keys, 0);
   if (options_.connectivity_check) LabelComponents();
+  if (options_.obstacle_heuristic) BuildCoarseGrid();
+}
+
+void HybridAStar::BuildCoarseGrid() {
+  const Esdf& esdf = map_->esdf_inflated;
+  const double res = options_.obstacle_heuristic_resolution;
+  const Vec2 extent = map_max_ - map_min_;
+  coarse_width_ = std::max(1, static_cast<int>(std::ceil(extent.x() / res)));
+  coarse_height_ = std::max(1, static_cast<int>(std::ceil(extent.y() / res)));
+  coarse_free_.assign(static_cast<std::size_t>(coarse_width_) * coarse_height_, 0);
+  coarse_distance_.assign(coarse_free_.size(), std::numeric_limits<float>::infinity());
+  // A coarse cell is free when the centre of any ESDF cell inside it is free.
+  for (int iy = 0; iy < esdf.height(); ++iy) {
+    for (int ix = 0; ix < esdf.width(); ++ix) {
+      if (esdf.data()[static_cast<std::size_t>(iy) * esdf.width() + ix] < options_.clearance) {
+        continue;
+      }
+      const Vec2 c = esdf.origin() + esdf.resolution() * Vec2(ix + 0.5, iy + 0.5);
+      const int cx = std::min(coarse_width_ - 1, static_cast<int>((c.x() - map_min_.x()) / res));
+      const int cy = std::min(coarse_height_ - 1, static_cast<int>((c.y() - map_min_.y()) / res));
+      if (cx >= 0 && cy >= 0) coarse_free_[static_cast<std::size_t>(cy) * coarse_width_ + cx] = 1;
+    }
+  }
+}
+
+void HybridAStar::ComputeGoalDistances() {
+  const double res = options_.obstacle_heuristic_resolution;
+  std::fill(coarse_distance_.begin(), coarse_distance_.end(),
+            std::numeric_limits<float>::infinity());
+  const int gx =
+      std::clamp(static_cast<int>((goal_.x() - map_min_.x()) / res), 0, coarse_width_ - 1);
+  const int gy =
+      std::clamp(static_cast<int>((goal_.y() - map_min_.y()) / res), 0, coarse_height_ - 1);
+  using Item = std::pair<float, int>;
+  std::vector<Item> heap;
+  auto greater = [](const Item& a, const Item& b) { return a.first > b.first; };
+  const int start = gy * coarse_width_ + gx;
+  coarse_distance_[start] = 0.0f;
+  heap.push_back({0.0f, start});
+  const float straight = static_cast<float>(res),
+              diagonal = static_cast<float>(res * std::sqrt(2.0));
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), greater);
+    const auto [d, c] = heap.back();
+    heap.pop_back();
+    if (d > coarse_distance_[c]) continue;
+    const int x = c % coarse_width_, y = c / coarse_width_;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0) continue;
+        const int nx = x + dx, ny = y + dy;
+        if (nx < 0 || ny < 0 || nx >= coarse_width_ || ny >= coarse_height_) continue;
+        const int n = ny * coarse_width_ + nx;
+        if (!coarse_free_[n]) continue;
+        const float nd = d + ((dx != 0 && dy != 0) ? diagonal : straight);
+        if (nd < coarse_distance_[n]) {
+          coarse_distance_[n] = nd;
+          heap.push_back({nd, n});
+          std::push_heap(heap.begin(), heap.end(), greater);
+        }
+      }
+    }
+  }
+}
+
+double HybridAStar::GoalDistanceBound(const Vec2& p) const {
+  const double res = options_.obstacle_heuristic_resolution;
+  const int cx = static_cast<int>((p.x() - map_min_.x()) / res);
+  const int cy = static_cast<int>((p.y() - map_min_.y()) / res);
+  if (cx < 0 || cy < 0 || cx >= coarse_width_ || cy >= coarse_height_) {
+    return std::numeric_limits<double>::infinity();
+  }
+  const double d = coarse_distance_[static_cast<std::size_t>(cy) * coarse_width_ + cx];
+  constexpr double kOctileExcess = 1.0823922002923940;  // 1 / cos(22.5 deg)
+  return std::max(0.0, d / kOctileExcess - std::sqrt(2.0) * res);
 }
 
 bool HybridAStar::IsFree(const Vec2& p) const {
@@ -191,7 +269,12 @@ double HybridAStar::Heuristic(const Vec2& p, const Vec2& v, double* duration) co
       dp.lpNorm<Eigen::Infinity>() / (options_.heuristic_speed_fraction * options_.v_max);
   const BoundaryValueCost c = MinimumBoundaryValueCost(dp, v, Vec2::Zero(), options_.rho, t_min);
   if (duration != nullptr) *duration = c.duration;
-  return options_.epsilon * c.cost;
+  double cost = c.cost;
+  if (options_.obstacle_heuristic) {
+    // Both are lower bounds of the cost-to-go, so is their maximum.
+    cost = std::max(cost, options_.rho * GoalDistanceBound(p) / options_.v_max);
+  }
+  return options_.epsilon * cost;
 }
 
 bool HybridAStar::TryShot(const Node& node, TrajectorySegment* shot, double* shot_cost) const {
@@ -396,6 +479,7 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
 
   // --- Search.
   goal_ = result.goal_used;
+  if (options_.obstacle_heuristic) ComputeGoalDistances();
   if (++generation_ == 0) {  // wrapped: clear the stamps once
     std::fill(stamp_.begin(), stamp_.end(), 0);
     generation_ = 1;
@@ -488,6 +572,8 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
       const bool seen = stamp_[key] == generation_;
       if (seen && key_closed_[key]) continue;
       const double g = node.g + input_costs_[i];
+      // (A child cut off from the goal on the coarse grid gets an infinite heuristic below and
+      // is never expanded before a finite one.)
       if (seen && key_node_[key] >= 0 && nodes_[key_node_[key]].g <= g) continue;
       // Speed along a constant-input primitive is the norm of a linear function of time:
       // its maximum is at an end.

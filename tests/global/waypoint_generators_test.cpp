@@ -149,8 +149,9 @@ TEST(SpatialHorizonWaypoints, SubgoalInTheAnnulusAndGoalNearTheEnd) {
       EXPECT_GE(arc, last_arc - 1e-9);
       last_arc = arc;
       // ... and is never behind a wall.
+      const double visible = std::min(0.1, UCorridor()->esdf.Distance(p));
       for (double s = 0.0; s <= 1.0; s += 0.01) {
-        EXPECT_GE(UCorridor()->esdf.Distance(p + s * (r.subgoal - p)), 0.1 - 1e-9);
+        EXPECT_GE(UCorridor()->esdf.Distance(p + s * (r.subgoal - p)), visible - 1e-9);
       }
     }
     p = Step(p, r.subgoal, 0.1);

@@ -19,6 +19,7 @@
 //    control points, and hence the curve, satisfy v_max and a_max.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "stwp/core/bspline.hpp"
 #include "stwp/core/budget.hpp"
@@ -49,7 +50,15 @@ struct BsplineSmootherOptions {
   int max_iterations = 20;             ///< Ceres iterations per solve, >= 1
   double function_tolerance = 1e-4;    ///< Ceres relative cost-change tolerance, > 0
   int max_rebounds = 3;                ///< extra solves with doubled lambda_clearance, >= 0
-  bool optimize = true;                ///< false: fit and re-time only
+  /// Before fitting, straighten the path: greedy string pulling over the raw path with
+  /// segments that keep shortcut_clearance (raw points kept where the path runs closer), each
+  /// fit sample moved to the same arc-length fraction of the straightened path, so the
+  /// search's speed profile (slow in turns) is kept. Removes the weave that the velocity
+  /// lattice of the search leaves on straights.
+  bool shortcut = true;
+  double shortcut_clearance = 0.1;    ///< inflated-ESDF value kept by shortcuts [m]
+  double shortcut_max_length = 10.0;  ///< longest shortcut segment [m], > 0
+  bool optimize = true;               ///< false: fit and re-time only
   SmootherLinearSolver linear_solver = SmootherLinearSolver::kEigenSparseCholesky;
 
   bool IsValid(std::string* error) const;
@@ -67,6 +76,7 @@ const char* ToString(SmoothingOutcome outcome);
 struct SmoothingSummary {
   SmoothingOutcome outcome = SmoothingOutcome::kFailed;
   std::string message;
+  int shortcut_vertices = 0;   ///< vertices of the straightened path (0 without shortcut)
   int solves = 0;              ///< Ceres solves (1 + rebounds used)
   int iterations = 0;          ///< Ceres iterations over all solves
   double initial_cost = 0.0;   ///< Ceres cost of the fitted spline in the first solve
@@ -94,6 +104,12 @@ class BsplineSmoother {
   const BsplineSmootherOptions& options() const { return options_; }
 
  private:
+  // Inflated-ESDF value >= clearance along the segment (and inside the map).
+  bool SegmentClear(const Vec2& a, const Vec2& b, double clearance) const;
+  // Replaces the uniform-time samples by their images on the straightened path; returns the
+  // number of its vertices.
+  int ShortcutSamples(const PolynomialTrajectory& trajectory, std::vector<Vec2>* points) const;
+
   std::shared_ptr<const StaticMap> map_;
   BsplineSmootherOptions options_;
 };

@@ -37,13 +37,20 @@ struct HybridAStarOptions {
   int accel_levels = 5;  ///< input values per axis, odd, >= 3 (25 primitives for 5)
   double tau = 0.6;      ///< primitive duration [s], > 0
   double rho = 10.0;     ///< time weight in the edge cost (|u|^2 + rho) tau, > 0
-  double epsilon = 2.0;  ///< heuristic weight, >= 1 (1 = plain A*)
+  double epsilon = 1.5;  ///< heuristic weight, >= 1 (1 = plain A*)
   /// Lower bound of the heuristic's T: T >= |dp|_inf / (heuristic_speed_fraction v_max), in
   /// (0, 1]. 1 is the true minimum time (admissible); SPEC §2 writes 0.5, which doubles the
   /// bound and so inflates only the time term. We keep the bound exact and put all the
   /// weighting into epsilon (measured in docs/global.md: shorter paths, fewer expansions).
   double heuristic_speed_fraction = 1.0;
-  double resolution = 0.1;  ///< position hash cell [m], > 0
+  /// Also bound the cost-to-go from below by rho * d / v_max, where d is the free-space
+  /// distance to the goal from one Dijkstra per plan over a coarse grid (8-connected; a coarse
+  /// cell is free when any map cell inside it is free; d is the octile distance divided by
+  /// 1.0824, its largest excess over the Euclidean, minus a cell diagonal). In rooms and
+  /// mazes the straight-line heuristic leads into dead ends; this one does not.
+  bool obstacle_heuristic = true;
+  double obstacle_heuristic_resolution = 0.2;  ///< coarse cell size [m], > 0
+  double resolution = 0.1;                     ///< position hash cell [m], > 0
   int velocity_bins = 0;    ///< velocity hash bins per axis over [-v_max, v_max]; 0 = off
   double clearance = 0.05;  ///< required inflated-ESDF distance [m], >= 0 (>= one map cell
                             ///< guarantees the robot centre stays in free inflated cells)
@@ -169,6 +176,13 @@ class HybridAStar {
   std::vector<HeapEntry> heap_;
   // Connected-component label per ESDF cell (-1 blocked).
   std::vector<int> component_;
+  // Obstacle heuristic: coarse free mask and the current plan's distance-to-goal field.
+  void BuildCoarseGrid();
+  void ComputeGoalDistances();
+  double GoalDistanceBound(const Vec2& p) const;  // metres; +inf when cut off
+  int coarse_width_ = 0, coarse_height_ = 0;
+  std::vector<std::uint8_t> coarse_free_;
+  std::vector<float> coarse_distance_;
 };
 
 }  // namespace stwp
