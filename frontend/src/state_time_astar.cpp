@@ -156,7 +156,7 @@ class Search {
       if (reach >= wall_min_step_) {
         const double next = std::min(length, s + reach);
         const double c_next = clearance(next);
-        if (!(c_next >= 0.0)) return s + reach;
+        if (!(c_next >= 0.0)) return s;  // cannot happen for an exact Lipschitz bound
         s = next;
         c = c_next;
       } else {
