@@ -12,7 +12,6 @@
 //
 //   build/bin/stwp-bench-frontend --benchmark_filter=PlanFrontend
 #include <benchmark/benchmark.h>
-
 #include <time.h>
 
 #include <cmath>
@@ -100,7 +99,12 @@ void BM_PlanFrontend(benchmark::State& state) {
   }
   Report(state, wall, cpu, reached, expansions, i);
 }
-BENCHMARK(BM_PlanFrontend)->Arg(5)->Arg(10)->Arg(20)->Arg(50)->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_PlanFrontend)
+    ->Arg(5)
+    ->Arg(10)
+    ->Arg(20)
+    ->Arg(50)
+    ->Unit(benchmark::kMillisecond)
     ->Iterations(2000);
 
 // The office map: robot at random free poses (clear of walls), target 2-6 m away in free
@@ -176,7 +180,11 @@ void BM_PlanFrontendOffice(benchmark::State& state) {
   }
   Report(state, wall, cpu, reached, expansions, i);
 }
-BENCHMARK(BM_PlanFrontendOffice)->Arg(0)->Arg(10)->Arg(20)->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_PlanFrontendOffice)
+    ->Arg(0)
+    ->Arg(10)
+    ->Arg(20)
+    ->Unit(benchmark::kMillisecond)
     ->Iterations(2000);
 
 void BM_GraphBuild(benchmark::State& state) {
@@ -196,7 +204,12 @@ void BM_GraphBuild(benchmark::State& state) {
   }
   Report(state, wall, cpu, 0, 0, i);
 }
-BENCHMARK(BM_GraphBuild)->Arg(5)->Arg(10)->Arg(20)->Arg(50)->Unit(benchmark::kMicrosecond)
+BENCHMARK(BM_GraphBuild)
+    ->Arg(5)
+    ->Arg(10)
+    ->Arg(20)
+    ->Arg(50)
+    ->Unit(benchmark::kMicrosecond)
     ->Iterations(2000);
 
 }  // namespace

@@ -39,11 +39,11 @@ struct Node {
 
 /// A child whose drive has not been checked yet.
 struct Candidate {
-  Vec2 q = Vec2::Zero();         ///< planned end point
-  Vec2 dir = Vec2(1.0, 0.0);     ///< unit drive direction (heading after the turn)
-  double yaw = 0.0;              ///< heading after the turn
+  Vec2 q = Vec2::Zero();      ///< planned end point
+  Vec2 dir = Vec2(1.0, 0.0);  ///< unit drive direction (heading after the turn)
+  double yaw = 0.0;           ///< heading after the turn
   double omega = 0.0, turn = 0.0, v = 0.0, drive = 0.0;
-  double f = 0.0;                ///< optimistic: g + h without the time-to-avoid term
+  double f = 0.0;  ///< optimistic: g + h without the time-to-avoid term
   int parent = -1;
 };
 
@@ -62,7 +62,7 @@ struct MovingDisc {
 struct OpenEntry {
   double f;
   std::int64_t order;
-  int index;    ///< into nodes_ or batches_
+  int index;  ///< into nodes_ or batches_
   bool batch;
   bool operator>(const OpenEntry& o) const { return f != o.f ? f > o.f : order > o.order; }
 };
@@ -75,7 +75,7 @@ double FirstContact(const Vec2& r, const Vec2& w, double dist) {
   if (b >= 0.0) return kInf;  // not approaching
   const double a = w.squaredNorm();
   const double disc = b * b - a * c;
-  if (disc <= 0.0) return kInf;  // passes by farther than dist
+  if (disc <= 0.0) return kInf;       // passes by farther than dist
   return c / (-b + std::sqrt(disc));  // the smaller root, cancellation-free
 }
 
@@ -86,8 +86,10 @@ double FastAtan2NonNegative(double y, double x) {
   const bool swap = y > ax;
   const double z = swap ? ax / y : y / ax;
   const double z2 = z * z;
-  double a = z * (0.99997726 + z2 * (-0.33262347 + z2 * (0.19354346 + z2 * (-0.11643287 +
-                 z2 * (0.05265332 + z2 * -0.01172120)))));
+  double a =
+      z * (0.99997726 +
+           z2 * (-0.33262347 +
+                 z2 * (0.19354346 + z2 * (-0.11643287 + z2 * (0.05265332 + z2 * -0.01172120)))));
   if (swap) a = 1.5707963267948966 - a;
   return x < 0.0 ? 3.141592653589793 - a : a;
 }
@@ -378,8 +380,7 @@ void Search::Expand(int index, bool first) {
   std::stable_sort(candidates_.begin() + begin, candidates_.begin() + end,
                    [](const Candidate& a, const Candidate& b) { return a.f < b.f; });
   batches_.push_back({begin, end});
-  Push(candidates_[static_cast<std::size_t>(begin)].f, static_cast<int>(batches_.size()) - 1,
-       true);
+  Push(candidates_[static_cast<std::size_t>(begin)].f, static_cast<int>(batches_.size()) - 1, true);
 }
 
 FrontendResult Search::Run(const RobotState& robot, const Budget& budget) {
@@ -466,11 +467,13 @@ FrontendResult Search::Run(const RobotState& robot, const Budget& budget) {
     res_.message = "no safe action leaves the start";
   } else {
     res_.status = FrontendStatus::kApproximate;
-    res_.message = pool_full_         ? "node pool exhausted; path to the node nearest the target"
-                   : expansion_limit ? "expansion limit reached; path to the node nearest the target"
-                                     : "search space exhausted; path to the node nearest the target";
+    res_.message = pool_full_ ? "node pool exhausted; path to the node nearest the target"
+                   : expansion_limit
+                       ? "expansion limit reached; path to the node nearest the target"
+                       : "search space exhausted; path to the node nearest the target";
   }
-  if (res_.start_in_collision) res_.message += " (start closer than the safe distance: escape mode)";
+  if (res_.start_in_collision)
+    res_.message += " (start closer than the safe distance: escape mode)";
 
   // Actions from the root to the last node.
   std::vector<int> chain;
@@ -570,12 +573,18 @@ bool StateTimeAStarOptions::IsValid(std::string* error) const {
 
 const char* ToString(FrontendStatus status) {
   switch (status) {
-    case FrontendStatus::kReached: return "REACHED";
-    case FrontendStatus::kApproximate: return "APPROXIMATE";
-    case FrontendStatus::kTimeout: return "TIMEOUT";
-    case FrontendStatus::kNoPath: return "NO_PATH";
-    case FrontendStatus::kInvalidStart: return "INVALID_START";
-    case FrontendStatus::kInvalidInput: return "INVALID_INPUT";
+    case FrontendStatus::kReached:
+      return "REACHED";
+    case FrontendStatus::kApproximate:
+      return "APPROXIMATE";
+    case FrontendStatus::kTimeout:
+      return "TIMEOUT";
+    case FrontendStatus::kNoPath:
+      return "NO_PATH";
+    case FrontendStatus::kInvalidStart:
+      return "INVALID_START";
+    case FrontendStatus::kInvalidInput:
+      return "INVALID_INPUT";
   }
   return "?";
 }
@@ -601,10 +610,10 @@ Vec2 FrontendResult::PositionAt(double t) const {
 
 std::string FrontendResult::BriefReport() const {
   std::ostringstream os;
-  os << ToString(status) << ": " << message << "; expansions " << expansions << ", nodes "
-     << nodes << " of " << candidates << " candidates, samples " << samples << " (turn-rejected " << rejected_turn
-     << ", drive-rejected " << rejected_drive << ", wall-rejected " << rejected_wall
-     << ", shortened " << shortened << ", duplicates " << duplicates << "), "
+  os << ToString(status) << ": " << message << "; expansions " << expansions << ", nodes " << nodes
+     << " of " << candidates << " candidates, samples " << samples << " (turn-rejected "
+     << rejected_turn << ", drive-rejected " << rejected_drive << ", wall-rejected "
+     << rejected_wall << ", shortened " << shortened << ", duplicates " << duplicates << "), "
      << graph_obstacles << " obstacles in graph, path " << path.size() << " points / "
      << path_duration << " s, " << distance_to_target << " m short of target; graph "
      << graph_seconds * 1e3 << " ms, search " << search_seconds * 1e3 << " ms, total "
@@ -634,8 +643,7 @@ FrontendResult StateTimeAStar::Search(const TimedDelaunayGraph& graph, const Rob
     if (v > robot_.v_max) {
       bad.status = FrontendStatus::kInvalidInput;
       bad.message = "StateTimeAStarOptions::drive_speeds entry = " + FormatNumber(v) +
-                    ". Violated constraint: <= RobotParams::v_max = " +
-                    FormatNumber(robot_.v_max);
+                    ". Violated constraint: <= RobotParams::v_max = " + FormatNumber(robot_.v_max);
       return bad;
     }
   }

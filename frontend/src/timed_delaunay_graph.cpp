@@ -96,21 +96,30 @@ bool TimedDelaunayGraphOptions::IsValid(std::string* error) const {
 
 const char* ToString(GraphVertexRole role) {
   switch (role) {
-    case GraphVertexRole::kRobot: return "robot";
-    case GraphVertexRole::kTarget: return "target";
-    case GraphVertexRole::kFramePoint: return "frame_point";
-    case GraphVertexRole::kObstacle: return "obstacle";
+    case GraphVertexRole::kRobot:
+      return "robot";
+    case GraphVertexRole::kTarget:
+      return "target";
+    case GraphVertexRole::kFramePoint:
+      return "frame_point";
+    case GraphVertexRole::kObstacle:
+      return "obstacle";
   }
   return "?";
 }
 
 const char* ToString(GraphLocateKind kind) {
   switch (kind) {
-    case GraphLocateKind::kFace: return "face";
-    case GraphLocateKind::kEdge: return "edge";
-    case GraphLocateKind::kVertex: return "vertex";
-    case GraphLocateKind::kOutsideConvexHull: return "outside_convex_hull";
-    case GraphLocateKind::kOutsideAffineHull: return "outside_affine_hull";
+    case GraphLocateKind::kFace:
+      return "face";
+    case GraphLocateKind::kEdge:
+      return "edge";
+    case GraphLocateKind::kVertex:
+      return "vertex";
+    case GraphLocateKind::kOutsideConvexHull:
+      return "outside_convex_hull";
+    case GraphLocateKind::kOutsideAffineHull:
+      return "outside_affine_hull";
   }
   return "?";
 }
@@ -197,9 +206,9 @@ void TimedDelaunayGraph::Build(const RobotState& robot, const Vec2& target,
         h->info().input = static_cast<int>(i);
         h->info().role = verts[i].role;
         h->info().obstacle_id =
-            verts[i].obstacle_index >= 0 ? obstacles[static_cast<std::size_t>(
-                                               verts[i].obstacle_index)].id
-                                         : -1;
+            verts[i].obstacle_index >= 0
+                ? obstacles[static_cast<std::size_t>(verts[i].obstacle_index)].id
+                : -1;
       }
       slice.handle_of_input[i] = h;
       hint = h->face();
@@ -262,8 +271,8 @@ std::vector<std::array<int, 3>> TimedDelaunayGraph::Triangles(int slice) const {
   std::vector<std::array<int, 3>> out;
   if (dt.dimension() < 2) return out;
   for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
-    out.push_back({f->vertex(0)->info().input, f->vertex(1)->info().input,
-                   f->vertex(2)->info().input});
+    out.push_back(
+        {f->vertex(0)->info().input, f->vertex(1)->info().input, f->vertex(2)->info().input});
   }
   return out;
 }
@@ -288,9 +297,7 @@ GraphLocation TimedDelaunayGraph::Locate(int slice, const Vec2& p, int hint_vert
     e.pb = Vec2(b->point().x(), b->point().y());
     edges->push_back(e);
   };
-  auto has_target = [&](const FaceHandle& f) {
-    return f->has_vertex(target_handle);
-  };
+  auto has_target = [&](const FaceHandle& f) { return f->has_vertex(target_handle); };
 
   if (!p.allFinite() || dt.dimension() < 2) {
     out.kind = GraphLocateKind::kOutsideAffineHull;

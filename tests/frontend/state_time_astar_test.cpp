@@ -1,13 +1,12 @@
 // State-time A* / PlanFrontend: every returned path is kinematically consistent and keeps
 // SAFE_DIST from every constant-velocity obstacle at every time (checked by simulating both
 // densely), crafted scenes behave as they must, and random scenes never crash or hang.
-#include "stwp/frontend/frontend.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "stwp/core/random.hpp"
+#include "stwp/frontend/frontend.hpp"
 
 namespace stwp {
 namespace {
@@ -51,8 +50,7 @@ Vec2 PositionAt(const FrontendResult& r, const Vec2& start, double t) {
 }
 
 // Kinematic consistency of actions and timed path; returns the path end time.
-void ExpectConsistent(const FrontendResult& r, const FrontendQuery& q,
-                      const FrontendOptions& opt) {
+void ExpectConsistent(const FrontendResult& r, const FrontendQuery& q, const FrontendOptions& opt) {
   ASSERT_FALSE(r.path.empty());
   EXPECT_NEAR((r.path.front().p - q.robot.position).norm(), 0.0, 1e-9);
   EXPECT_EQ(r.path.front().t, 0.0);
@@ -86,8 +84,8 @@ void ExpectConsistent(const FrontendResult& r, const FrontendQuery& q,
     EXPECT_NEAR((r.path[i].p - PositionAt(r, q.robot.position, r.path[i].t)).norm(), 0.0, 1e-9);
   }
   for (double tq = -0.5; tq <= t + 1.0; tq += 0.05) {
-    EXPECT_NEAR((r.PositionAt(tq) - PositionAt(r, q.robot.position, std::max(tq, 0.0))).norm(),
-                0.0, 1e-9)
+    EXPECT_NEAR((r.PositionAt(tq) - PositionAt(r, q.robot.position, std::max(tq, 0.0))).norm(), 0.0,
+                1e-9)
         << "t = " << tq;
   }
   EXPECT_NEAR(r.distance_to_target, (p - r.target).norm(), 1e-9);
@@ -169,7 +167,7 @@ TEST(TimeToCollision, MatchesBruteForce) {
       EXPECT_NEAR(ttc, brute, 1e-7);
     }
   }
-  EXPECT_EQ(TimeToCollision(Vec2(0.1, 0), Vec2(1, 0), 0.5), 0.0);  // already inside
+  EXPECT_EQ(TimeToCollision(Vec2(0.1, 0), Vec2(1, 0), 0.5), 0.0);         // already inside
   EXPECT_TRUE(std::isinf(TimeToCollision(Vec2(1, 0), Vec2(1, 0), 0.5)));  // moving apart
   EXPECT_TRUE(std::isinf(TimeToCollision(Vec2(1, 0), Vec2(0, 0), 0.5)));  // both still
 }

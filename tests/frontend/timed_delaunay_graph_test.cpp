@@ -34,8 +34,7 @@ double Orient(const Vec2& a, const Vec2& b, const Vec2& c) { return Cross(b - a,
 // True when p lies in the closed triangle (a, b, c), with a tolerance.
 bool InTriangle(const Vec2& p, const Vec2& a, const Vec2& b, const Vec2& c, double eps = 1e-9) {
   const double o = Orient(a, b, c) > 0 ? 1.0 : -1.0;
-  return o * Orient(a, b, p) >= -eps && o * Orient(b, c, p) >= -eps &&
-         o * Orient(c, a, p) >= -eps;
+  return o * Orient(a, b, p) >= -eps && o * Orient(b, c, p) >= -eps && o * Orient(c, a, p) >= -eps;
 }
 
 // Checks the empty-circumcircle property of every finite triangle of slice k by brute force.
@@ -116,9 +115,8 @@ TEST(TimedDelaunayGraph, FramePointsFollowRobotHeading) {
 
 TEST(TimedDelaunayGraph, TargetClippedToSensingWindowAndFarObstaclesLeftOut) {
   TimedDelaunayGraph g;
-  const std::vector<ObservedObstacle> obs = {Obstacle(0, Vec2(1.0, 1.0)),
-                                             Obstacle(1, Vec2(10.0, 0.0)),
-                                             Obstacle(2, Vec2(0.0, -3.4))};
+  const std::vector<ObservedObstacle> obs = {
+      Obstacle(0, Vec2(1.0, 1.0)), Obstacle(1, Vec2(10.0, 0.0)), Obstacle(2, Vec2(0.0, -3.4))};
   g.Build(Robot(), Vec2(10.0, 0.0), obs, RobotParams());
   EXPECT_TRUE(g.target_clipped());
   EXPECT_NEAR((g.target() - Vec2(3.5, 0.0)).norm(), 0.0, 1e-12);
@@ -249,8 +247,8 @@ TEST(TimedDelaunayGraph, LocateAgreesWithBruteForceOnHundredsOfObstacles) {
         ASSERT_EQ(loc.kind, GraphLocateKind::kOutsideConvexHull);
         // No finite triangle contains p.
         for (const auto& t : g.Triangles(k)) {
-          EXPECT_FALSE(InTriangle(p, g.Position(t[0], k), g.Position(t[1], k),
-                                  g.Position(t[2], k), -1e-9));
+          EXPECT_FALSE(
+              InTriangle(p, g.Position(t[0], k), g.Position(t[1], k), g.Position(t[2], k), -1e-9));
         }
         EXPECT_GE(edges.size(), 1u);
         int infinite = 0;

@@ -22,7 +22,7 @@ namespace stwp {
 
 /// Everything PlanFrontend needs for one planning cycle.
 struct FrontendQuery {
-  RobotState robot;                         ///< start pose (velocity is not used)
+  RobotState robot;  ///< start pose (velocity is not used)
   /// Mid target. Clipped to the sensing window along the line from the robot; with a map, a
   /// clipped target that falls into a wall is pulled back along that line to free space.
   Vec2 target = Vec2::Zero();
@@ -32,7 +32,7 @@ struct FrontendQuery {
 
 /// Options of the whole front-end: the robot, the graph and the search.
 struct FrontendOptions {
-  RobotParams robot;               ///< radius, v_max, omega_max, sensing_range are used
+  RobotParams robot;                ///< radius, v_max, omega_max, sensing_range are used
   TimedDelaunayGraphOptions graph;  ///< horizon, slice step, frame points
   StateTimeAStarOptions search;     ///< speeds, safety distances, sampling, pool
 

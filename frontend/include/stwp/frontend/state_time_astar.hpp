@@ -90,16 +90,16 @@ struct TimedPoint {
 
 /// One action of the chosen path: turn in place, then drive straight.
 struct FrontendAction {
-  Vec2 start = Vec2::Zero();  ///< position at the start of the action
-  double start_yaw = 0.0;     ///< heading before the turn [rad]
-  double start_time = 0.0;    ///< [s]
-  double omega = 0.0;         ///< signed turn rate [rad/s] (0 when no turn)
-  double turn_duration = 0.0; ///< [s]
-  double v = 0.0;             ///< drive speed [m/s] (0 for a wait)
-  double drive_duration = 0.0;///< [s]; for a wait, the waiting time
-  Vec2 end = Vec2::Zero();    ///< position at the end
-  double end_yaw = 0.0;       ///< heading after the action [rad]
-  bool shortened = false;     ///< the drive was cut to end t_safe before a collision
+  Vec2 start = Vec2::Zero();    ///< position at the start of the action
+  double start_yaw = 0.0;       ///< heading before the turn [rad]
+  double start_time = 0.0;      ///< [s]
+  double omega = 0.0;           ///< signed turn rate [rad/s] (0 when no turn)
+  double turn_duration = 0.0;   ///< [s]
+  double v = 0.0;               ///< drive speed [m/s] (0 for a wait)
+  double drive_duration = 0.0;  ///< [s]; for a wait, the waiting time
+  Vec2 end = Vec2::Zero();      ///< position at the end
+  double end_yaw = 0.0;         ///< heading after the action [rad]
+  bool shortened = false;       ///< the drive was cut to end t_safe before a collision
   double end_time() const { return start_time + turn_duration + drive_duration; }
 };
 
@@ -109,19 +109,19 @@ struct FrontendResult {
   /// Points every output_dt along the actions from t = 0, plus the final point.
   std::vector<TimedPoint> path;
   std::vector<FrontendAction> actions;
-  Vec2 target = Vec2::Zero();     ///< the (clipped) target the search aimed at
+  Vec2 target = Vec2::Zero();  ///< the (clipped) target the search aimed at
   bool target_clipped = false;
-  double distance_to_target = 0;  ///< from the end of the path [m]
-  double path_duration = 0.0;     ///< time of the last path point [s]
-  bool start_in_collision = false;///< start closer than SAFE_DIST / wall clearance: escape mode
+  double distance_to_target = 0;    ///< from the end of the path [m]
+  double path_duration = 0.0;       ///< time of the last path point [s]
+  bool start_in_collision = false;  ///< start closer than SAFE_DIST / wall clearance: escape mode
   // Counters.
   int expansions = 0;
-  int nodes = 0;                  ///< validated nodes
-  int candidates = 0;             ///< pool usage: candidates created (validated or not)
-  int samples = 0;                ///< candidate actions tried
+  int nodes = 0;       ///< validated nodes
+  int candidates = 0;  ///< pool usage: candidates created (validated or not)
+  int samples = 0;     ///< candidate actions tried
   int rejected_turn = 0, rejected_drive = 0, rejected_wall = 0, shortened = 0;
   int duplicates = 0;
-  int graph_obstacles = 0;        ///< obstacles in the graph (within sensing range)
+  int graph_obstacles = 0;  ///< obstacles in the graph (within sensing range)
   // Timings [s].
   double graph_seconds = 0.0, search_seconds = 0.0, total_seconds = 0.0;
 

@@ -23,8 +23,8 @@
 namespace stwp {
 
 struct TimedDelaunayGraphOptions {
-  double horizon = 3.0;    ///< planning horizon T_h [s], > 0
-  double slice_dt = 0.2;   ///< slice step [s], > 0 and <= horizon
+  double horizon = 3.0;   ///< planning horizon T_h [s], > 0
+  double slice_dt = 0.2;  ///< slice step [s], > 0 and <= horizon
   /// Frame points in the robot frame (x ahead, y left) [m] at t = 0, fixed in the world
   /// afterwards. They make the triangulation cover the free space around the robot even with
   /// no obstacle in view (SPEC §3: 1 m ahead, two 3.5 m to the sides and 1 m behind).
@@ -41,10 +41,10 @@ const char* ToString(GraphVertexRole role);
 
 struct GraphVertex {
   GraphVertexRole role = GraphVertexRole::kFramePoint;
-  int obstacle_index = -1;          ///< index into the query's obstacles (kObstacle only)
-  Vec2 position = Vec2::Zero();     ///< at t = 0
-  Vec2 velocity = Vec2::Zero();     ///< zero for robot, target and frame points
-  double radius = 0.0;              ///< obstacle radius; 0 for the others
+  int obstacle_index = -1;       ///< index into the query's obstacles (kObstacle only)
+  Vec2 position = Vec2::Zero();  ///< at t = 0
+  Vec2 velocity = Vec2::Zero();  ///< zero for robot, target and frame points
+  double radius = 0.0;           ///< obstacle radius; 0 for the others
 };
 
 /// A finite edge of a slice triangulation, by the input indices of its end vertices.
@@ -90,17 +90,17 @@ class TimedDelaunayGraph {
              const TimedDelaunayGraphOptions& options = TimedDelaunayGraphOptions());
 
   bool built() const;
-  int num_slices() const;                 ///< K + 1 (t0 and K later slices)
+  int num_slices() const;  ///< K + 1 (t0 and K later slices)
   double slice_dt() const;
-  double slice_time(int k) const;         ///< k * slice_dt
+  double slice_time(int k) const;  ///< k * slice_dt
   /// The slice nearest to time t (clamped to [0, K]; times beyond the horizon use slice K).
   int SliceAt(double t) const;
 
   const std::vector<GraphVertex>& vertices() const;  ///< by input index
   static constexpr int kRobotVertex = 0;
   static constexpr int kTargetVertex = 1;
-  const Vec2& target() const;             ///< clipped target
-  bool target_clipped() const;            ///< true when the target lay outside the window
+  const Vec2& target() const;   ///< clipped target
+  bool target_clipped() const;  ///< true when the target lay outside the window
   int num_obstacles_in_graph() const;
   /// Position of a vertex in slice k.
   Vec2 Position(int vertex, int slice) const;
