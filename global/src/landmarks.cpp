@@ -22,7 +22,7 @@ std::vector<Landmark> Walk(double duration, const Vec2& goal, const LandmarkOpti
     landmarks.push_back(goal_landmark());
     return landmarks;
   }
-  Vec2 p, v, a;
+  Vec2 p = Vec2::Zero(), v = Vec2::Zero(), a = Vec2::Zero();
   state(0.0, &p, &v, &a);
   Vec2 previous_landmark = p;
   double dtheta = 0.0;

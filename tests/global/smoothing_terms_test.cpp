@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "stwp/core/random.hpp"
@@ -12,8 +13,38 @@
 namespace stwp {
 namespace {
 
-// Checks a cost function's Jacobians against central differences at `points` (one 2-vector
-// per block).
+// Analytic vs central-difference Jacobians, as a table for failure messages.
+std::string JacobianTable(const ceres::CostFunction& f, std::vector<Vec2> points) {
+  const int m = f.num_residuals();
+  std::vector<double*> blocks;
+  for (Vec2& p : points) blocks.push_back(p.data());
+  std::vector<std::vector<double>> jac(points.size(), std::vector<double>(2 * m));
+  std::vector<double*> jac_ptr;
+  for (auto& j : jac) jac_ptr.push_back(j.data());
+  std::vector<double> r(m), rp(m), rm(m);
+  f.Evaluate(blocks.data(), r.data(), jac_ptr.data());
+  std::string out;
+  for (std::size_t b = 0; b < points.size(); ++b) {
+    for (int d = 0; d < 2; ++d) {
+      const double h = 1e-7;
+      points[b][d] += h;
+      f.Evaluate(blocks.data(), rp.data(), nullptr);
+      points[b][d] -= 2 * h;
+      f.Evaluate(blocks.data(), rm.data(), nullptr);
+      points[b][d] += h;
+      for (int i = 0; i < m; ++i) {
+        out += "block " + std::to_string(b) + " dim " + std::to_string(d) + " residual " +
+               std::to_string(i) + ": analytic " + std::to_string(jac[b][i * 2 + d]) + " numeric " +
+               std::to_string((rp[i] - rm[i]) / (2 * h)) + "\n";
+      }
+    }
+  }
+  return out;
+}
+
+// Checks a cost function's Jacobians with ceres::GradientChecker at `points` (one 2-vector
+// per block). No ProbeResults is passed back: its Eigen members are allocated inside the Ceres
+// library and freeing them here is an allocator mismatch under the sanitizers.
 void ExpectJacobiansMatch(const ceres::CostFunction& f, std::vector<Vec2> points) {
   ceres::NumericDiffOptions numeric;
   // GradientChecker differentiates with Ridders' method; its default initial step (1e-2
@@ -24,8 +55,7 @@ void ExpectJacobiansMatch(const ceres::CostFunction& f, std::vector<Vec2> points
   ceres::GradientChecker checker(&f, no_manifolds, numeric);
   std::vector<double*> blocks;
   for (Vec2& p : points) blocks.push_back(p.data());
-  ceres::GradientChecker::ProbeResults results;
-  EXPECT_TRUE(checker.Probe(blocks.data(), 1e-5, &results)) << results.error_log;
+  EXPECT_TRUE(checker.Probe(blocks.data(), 1e-5, nullptr)) << JacobianTable(f, points);
 }
 
 TEST(SmoothingTerms, CubicBasisIsAPartitionOfUnityWithKnotValues) {
