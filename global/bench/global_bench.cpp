@@ -41,14 +41,32 @@ const World* Get(benchmark::State& state, bool map1) {
   return w;
 }
 
-void BM_HybridAStar(benchmark::State& state, bool map1) {
+// variant: 0 = defaults; 1 = obstacle heuristic recomputed every plan (alternating goals, as
+// for a first plan); 2 = obstacle heuristic off.
+void BM_HybridAStar(benchmark::State& state, bool map1, int variant) {
   const World* w = Get(state, map1);
   if (w == nullptr) return;
-  HybridAStar planner(w->map, HybridAStarOptions());
+  HybridAStarOptions options;
+  options.obstacle_heuristic = variant != 2;
+  HybridAStar planner(w->map, options);
+  if (variant == 1) {
+    HybridAStarResult r;
+    bool flip = false;
+    for (auto _ : state) {
+      // Start and goal swapped every other plan: the distance field is never reused.
+      r = flip ? planner.Plan(w->goal, Vec2::Zero(), w->start)
+               : planner.Plan(w->start, Vec2::Zero(), w->goal);
+      flip = !flip;
+      benchmark::DoNotOptimize(r.expansions);
+    }
+    if (!r.Reached()) state.SkipWithError(r.message.c_str());
+    state.counters["expansions"] = static_cast<double>(r.expansions);
+    return;
+  }
   HybridAStarResult r;
   for (auto _ : state) {
     r = planner.Plan(w->start, Vec2::Zero(), w->goal);
-    benchmark::DoNotOptimize(r.cost);
+    benchmark::DoNotOptimize(r.expansions);
   }
   if (!r.Reached()) state.SkipWithError(r.message.c_str());
   state.counters["expansions"] = static_cast<double>(r.expansions);
@@ -100,8 +118,14 @@ void BM_HybridAStarSetup(benchmark::State& state, bool map1) {
   }
 }
 
-BENCHMARK_CAPTURE(BM_HybridAStar, map1, true)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_HybridAStar, office, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_HybridAStar, map1, true, 0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_HybridAStar, office, false, 0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_HybridAStar, map1_new_goal, true, 1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_HybridAStar, office_new_goal, false, 1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_HybridAStar, map1_no_obstacle_heuristic, true, 2)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_HybridAStar, office_no_obstacle_heuristic, false, 2)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_GlobalPlan, map1, true)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_GlobalPlan, office, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Landmarks, map1, true)->Unit(benchmark::kMicrosecond);

@@ -159,8 +159,6 @@ void HybridAStar::BuildCoarseGrid() {
 
 void HybridAStar::ComputeGoalDistances() {
   const double res = options_.obstacle_heuristic_resolution;
-  std::fill(coarse_distance_.begin(), coarse_distance_.end(),
-            std::numeric_limits<float>::infinity());
   const int gx =
       std::clamp(static_cast<int>((goal_.x() - map_min_.x()) / res), 0, coarse_width_ - 1);
   const int gy =
@@ -169,6 +167,10 @@ void HybridAStar::ComputeGoalDistances() {
   std::vector<Item> heap;
   auto greater = [](const Item& a, const Item& b) { return a.first > b.first; };
   const int start = gy * coarse_width_ + gx;
+  if (start == coarse_goal_cell_) return;  // same goal cell as the last plan: still valid
+  coarse_goal_cell_ = start;
+  std::fill(coarse_distance_.begin(), coarse_distance_.end(),
+            std::numeric_limits<float>::infinity());
   coarse_distance_[start] = 0.0f;
   heap.push_back({0.0f, start});
   const float straight = static_cast<float>(res),

@@ -183,6 +183,7 @@ class HybridAStar {
   int coarse_width_ = 0, coarse_height_ = 0;
   std::vector<std::uint8_t> coarse_free_;
   std::vector<float> coarse_distance_;
+  int coarse_goal_cell_ = -1;  // goal cell of coarse_distance_ (it depends on nothing else)
 };
 
 }  // namespace stwp
