@@ -28,9 +28,11 @@ ConstraintViolation MeasureViolation(const RefineProblem& problem, const RefineO
     }
   }
   for (const DynamicLink& link : active.dynamic) {
-    const Vec2 o = problem.obstacles[link.obstacle_index].PositionAt(
-        ControlPointTime(link.control_index, n, ts));
-    const double d = (Vec2(q.col(link.control_index)) - o).norm();
+    const SplineSample s = SampleAt(link.sample, n, ts, options.dynamic_samples_per_span);
+    const std::array<double, 4> b = CubicBasis(s.u);
+    Vec2 x = Vec2::Zero();
+    for (int k = 0; k < 4; ++k) x += b[k] * Vec2(q.col(s.segment + k));
+    const double d = (x - problem.obstacles[link.obstacle_index].PositionAt(s.time)).norm();
     v.dynamic = std::max(v.dynamic, SafeDistance(problem, options, link.obstacle_index) - d);
   }
   for (int i = 0; i + 1 < n; ++i) {
@@ -164,8 +166,10 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
       res.check_time_s += check_watch.Seconds();
       have_check = true;
       check_of_q = check;
-      if (check.collision_free()) break;
-      // The curve (not the polygon) still collides: pairs from the curve, heavier weights.
+      if (check.collision_free() && check.within_limits()) break;
+      // The curve (not the polygon) still collides or is too fast: pairs from the curve,
+      // heavier weights. (Re-timing a fast curve would move it in time against the moving
+      // obstacles, so the limits are enforced here first.)
       int added = 0;
       if (!check.wall_free && use_pairs) {
         added += builder.AddPairsFromCurve(current, layout, opt.check.max_sample_spacing,
@@ -177,6 +181,8 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
           weights.esdf_clearance *= 2.0;
         }
         if (!check.obstacle_free) weights.dynamic_clearance *= 2.0;
+        if (!check.velocity_ok) weights.velocity *= 2.0;
+        if (!check.acceleration_ok) weights.acceleration *= 2.0;
       } else if (added == 0) {
         break;  // hard constraints and nothing new: another solve would change nothing
       }
@@ -212,14 +218,22 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
   if (!last.message.empty()) msg << " (" << last.message << ")";
   msg << ", " << res.iterations << " iterations, " << res.solves << " solves, " << res.rebounds
       << " rebounds, " << res.weight_doublings << " weight doublings";
-  if (finalize(res.refined, &res, have_check ? &check_of_q : nullptr)) {
+  // With free control points but no solve (budget exhausted first) there is no refined
+  // spline to hand out, only fallbacks.
+  const bool solved = layout.num_free() == 0 || res.solves > 0;
+  if (solved && finalize(res.refined, &res, have_check ? &check_of_q : nullptr)) {
     res.status = RefineStatus::kSuccess;
-  } else {
+  } else if (!solved) {
+    res.check = CheckTrajectory(res.refined, problem, opt.check);
+    res.spline = res.refined;
+  }
+  if (res.status != RefineStatus::kSuccess) {
     const TrajectoryCheck refined_check = res.check;
     const UniformBspline refined_spline = res.spline;
     const bool refined_retimed = res.retimed;
     const double refined_factor = res.retime_factor;
-    res.fallback_reason = "refined spline rejected: " + refined_check.Describe();
+    res.fallback_reason = solved ? "refined spline rejected: " + refined_check.Describe()
+                                 : std::string("no solve: ") + last.message;
     if (layout.num_free() > 0 && (IsFailure(last.status) || last.status == SolverStatus::kTimeLimit ||
                                   last.status == SolverStatus::kInfeasible)) {
       res.fallback_reason += std::string(" (solver ") + ToString(last.status) + ")";

@@ -153,6 +153,7 @@ SolveReport CeresRefiner::SolveLeastSquares(const SolveInput& input, Eigen::Matr
     for (const auto& t : terms.velocity) windows[window_of(t.index[0])]->Add(t);
     for (const auto& t : terms.acceleration) windows[window_of(t.index[0])]->Add(t);
     for (const auto& t : terms.fitness) windows[window_of(t.index[0])]->Add(t);
+    for (const auto& t : terms.dynamic_clearance) windows[window_of(t.index[0])]->Add(t);
     for (int w = 0; w < static_cast<int>(windows.size()); ++w) {
       if (windows[w]->empty()) continue;
       for (int k = 0; k < 4; ++k) present[w + k] = 1;
@@ -164,10 +165,10 @@ SolveReport CeresRefiner::SolveLeastSquares(const SolveInput& input, Eigen::Matr
     AddBlocks(terms.velocity, base, input.layout, &problem, &present);
     AddBlocks(terms.acceleration, base, input.layout, &problem, &present);
     AddBlocks(terms.fitness, base, input.layout, &problem, &present);
+    AddBlocks(terms.dynamic_clearance, base, input.layout, &problem, &present);
   }
   AddBlocks(terms.static_collision, base, input.layout, &problem, &present);
   AddBlocks(terms.esdf_clearance, base, input.layout, &problem, &present);
-  AddBlocks(terms.dynamic_clearance, base, input.layout, &problem, &present);
   for (int j = 0; j < q->cols(); ++j) {
     if (present[j] && !input.layout.IsFree(j)) problem.SetParameterBlockConstant(base + 2 * j);
   }

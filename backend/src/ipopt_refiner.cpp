@@ -190,8 +190,6 @@ SolveReport IpoptRefiner::Solve(const SolveInput& input, Eigen::Matrix2Xd* q) {
     o.SetStringValue("sb", "yes");  // no banner
     o.SetIntegerValue("print_level", options_.print_level);
     o.SetStringValue("linear_solver", "mumps");
-    o.SetStringValue("hessian_approximation",
-                     options_.exact_hessian ? "exact" : "limited-memory");
     o.SetNumericValue("tol", options_.tolerance);
     o.SetNumericValue("acceptable_tol", options_.acceptable_tolerance);
     // An empty file name: a stray ipopt.opt in the working directory cannot change results.
@@ -204,6 +202,11 @@ SolveReport IpoptRefiner::Solve(const SolveInput& input, Eigen::Matrix2Xd* q) {
   }
   Ipopt::OptionsList& o = *app_->app->Options();
   o.SetIntegerValue("max_iter", input.max_iterations);
+  // The ESDF constraints have no usable second derivative (bilinear field): their Hessian
+  // would be zero, which misleads the Newton steps, so that model is always quasi-Newton.
+  const bool exact = options_.exact_hessian &&
+                     input.options->static_model == StaticCollisionModel::kPairs;
+  o.SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
   o.SetNumericValue("max_cpu_time", std::max(1e-3, std::min(input.max_seconds, 1e6)));
 
   const RefineNlp nlp(*input.terms, input.problem->map.get(), *q, input.layout);

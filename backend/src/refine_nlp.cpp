@@ -66,8 +66,11 @@ RefineNlp::RefineNlp(const TermList& terms, const StaticMap* map, const Eigen::M
   for (const auto& t : terms.dynamic_clearance) {
     Constraint c;
     c.kind = ConstraintKind::kDynamic;
-    c.index[0] = t.index[0];
-    c.coeff[0] = 1.0;
+    c.num_points = 4;
+    for (int k = 0; k < 4; ++k) {
+      c.index[k] = t.index[k];
+      c.coeff[k] = t.term.basis[k];
+    }
     c.offset = t.term.obstacle;
     c.lower = t.term.safe_distance * t.term.safe_distance;
     c.has_lower = true;

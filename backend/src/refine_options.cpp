@@ -66,6 +66,7 @@ bool RefineOptions::IsValid(std::string* error) const {
          NonNegative(dynamic_margin, "RefineOptions::dynamic_margin", error) &&
          Positive(dynamic_penalty_scale, "RefineOptions::dynamic_penalty_scale", error) &&
          NonNegative(dynamic_activation, "RefineOptions::dynamic_activation", error) &&
+         AtLeast(dynamic_samples_per_span, 1, "RefineOptions::dynamic_samples_per_span", error) &&
          AtLeast(max_rebounds, 0, "RefineOptions::max_rebounds", error) &&
          AtLeast(max_weight_doublings, 0, "RefineOptions::max_weight_doublings", error);
 }

@@ -68,14 +68,16 @@ TermList BuildTermList(const RefineProblem& problem, const RefineOptions& option
     }
   }
   for (const DynamicLink& link : active.dynamic) {
-    if (!any_free(link.control_index, 1)) continue;
+    const SplineSample sample = SampleAt(link.sample, n, ts, options.dynamic_samples_per_span);
+    if (!any_free(sample.segment, 4)) continue;
     const PredictedObstacle& obs = problem.obstacles[link.obstacle_index];
     PlacedTerm<DynamicClearanceTerm> t;
     t.term.weight = weights.dynamic_clearance;
     t.term.safe_distance = SafeDistance(problem, options, link.obstacle_index);
     t.term.penalty_scale = options.dynamic_penalty_scale;
-    t.term.obstacle = obs.PositionAt(ControlPointTime(link.control_index, n, ts));
-    t.index = {link.control_index};
+    t.term.basis = CubicBasis(sample.u);
+    t.term.obstacle = obs.PositionAt(sample.time);
+    t.index = {sample.segment, sample.segment + 1, sample.segment + 2, sample.segment + 3};
     terms.dynamic_clearance.push_back(t);
   }
   if (weights.fitness > 0.0) {
@@ -154,15 +156,23 @@ int AddDynamicLinks(const RefineProblem& problem, const RefineOptions& options,
                     const Eigen::Matrix2Xd& q, double activation,
                     std::vector<DynamicLink>* links) {
   const int n = static_cast<int>(q.cols());
+  if (n < 4 || problem.obstacles.empty()) return 0;
   const ControlLayout layout(n);
   const double ts = problem.initial.ts();
+  const int per_span = options.dynamic_samples_per_span;
   int added = 0;
-  for (int j = layout.first_free; j <= layout.last_free; ++j) {
-    const double t = ControlPointTime(j, n, ts);
+  for (int m = 0; m < NumSamples(n, per_span); ++m) {
+    const SplineSample s = SampleAt(m, n, ts, per_span);
+    bool free = false;
+    for (int k = s.segment; k < s.segment + 4; ++k) free = free || layout.IsFree(k);
+    if (!free) continue;
+    const std::array<double, 4> b = CubicBasis(s.u);
+    Vec2 x = Vec2::Zero();
+    for (int k = 0; k < 4; ++k) x += b[k] * Vec2(q.col(s.segment + k));
     for (int i = 0; i < static_cast<int>(problem.obstacles.size()); ++i) {
-      const double d = (Vec2(q.col(j)) - problem.obstacles[i].PositionAt(t)).norm();
+      const double d = (x - problem.obstacles[i].PositionAt(s.time)).norm();
       if (d >= SafeDistance(problem, options, i) + activation) continue;
-      const DynamicLink link{j, i};
+      const DynamicLink link{m, i};
       if (std::find(links->begin(), links->end(), link) != links->end()) continue;
       links->push_back(link);
       ++added;

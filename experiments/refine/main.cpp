@@ -50,6 +50,7 @@ struct RunSettings {
   int lbfgs_rank = -1;
   std::string sparse_library;
   bool unfused = false;
+  int max_rebounds = -1, max_doublings = -1;
   double astar_weight = -1;
   double w_smoothness = -1, w_collision = -1, w_feasibility = -1, w_dynamic = -1;
 };
@@ -70,6 +71,8 @@ std::unique_ptr<BsplineRefiner> MakeRefiner(const RunSettings& s) {
     refine.weights.acceleration = s.w_feasibility;
   }
   if (s.w_dynamic >= 0) refine.weights.dynamic_clearance = s.w_dynamic;
+  if (s.max_rebounds >= 0) refine.max_rebounds = s.max_rebounds;
+  if (s.max_doublings >= 0) refine.max_weight_doublings = s.max_doublings;
   if (s.backend == "ceres") {
     CeresRefiner::Options o;
     o.refine = refine;
@@ -209,6 +212,8 @@ int main(int argc, char** argv) {
   app.add_option("--lbfgs-rank", s.lbfgs_rank, "Ceres L-BFGS memory");
   app.add_option("--sparse-library", s.sparse_library,
                  "Ceres sparse library: suite_sparse | cx_sparse | eigen_sparse");
+  app.add_option("--max-rebounds", s.max_rebounds, "rebound restarts");
+  app.add_option("--max-doublings", s.max_doublings, "weight doublings after a failed check");
   app.add_flag("--unfused", s.unfused, "Ceres: one residual block per term and window");
   app.add_option("--astar-weight", s.astar_weight, "heuristic weight of the pair A*");
   app.add_option("--w-smoothness", s.w_smoothness, "smoothness weight");
@@ -221,7 +226,11 @@ int main(int argc, char** argv) {
   app.add_option("--count", gen.count, "generated problems")->capture_default_str();
   app.add_option("--seed", gen.seed, "generator seed")->capture_default_str();
   app.add_option("--map", gen.map, "map_server YAML for --generate");
-  app.add_option("--obstacles", gen.obstacles, "moving obstacles per generated problem")
+  app.add_option("--obstacles", gen.problem.obstacles, "moving obstacles per generated problem")
+      ->capture_default_str();
+  app.add_option("--min-length", gen.problem.min_length, "generated start-goal distance [m]")
+      ->capture_default_str();
+  app.add_option("--max-length", gen.problem.max_length, "generated start-goal distance [m]")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   s.print_points = !no_points;

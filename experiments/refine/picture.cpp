@@ -23,11 +23,6 @@ void WriteRefinePicture(const backend::RefineProblem& problem,
   const Vec2i c0 = map.raw.WorldToCell(lo), c1 = map.raw.WorldToCell(hi);
   const int w = (c1.x() - c0.x() + 1) * scale, h = (c1.y() - c0.y() + 1) * scale;
   RgbImage img(w, h);
-  auto to_px = [&](const Vec2& p, int* x, int* y) {
-    *x = static_cast<int>(std::floor((p.x() - map.raw.origin().x()) / res - c0.x()) * scale);
-    *y = h - 1 - static_cast<int>(std::floor(((p.y() - map.raw.origin().y()) / res - c0.y()) * scale));
-    (void)x;
-  };
   auto px = [&](const Vec2& p, int rgb[3], int radius) {
     const int x = static_cast<int>(((p.x() - map.raw.origin().x()) / res - c0.x()) * scale);
     const int y = h - 1 - static_cast<int>(((p.y() - map.raw.origin().y()) / res - c0.y()) * scale);
@@ -38,7 +33,6 @@ void WriteRefinePicture(const backend::RefineProblem& problem,
       }
     }
   };
-  (void)to_px;
   for (int iy = c0.y(); iy <= c1.y(); ++iy) {
     for (int ix = c0.x(); ix <= c1.x(); ++ix) {
       std::uint8_t v = 255;
@@ -62,11 +56,24 @@ void WriteRefinePicture(const backend::RefineProblem& problem,
       orange[3] = {240, 140, 0}, dark[3] = {0, 0, 120};
   const Eigen::Matrix2Xd& q0 = problem.initial.control_points();
   for (int j = 0; j + 1 < q0.cols(); ++j) line(q0.col(j), q0.col(j + 1), red, 0);
-  for (const auto& o : problem.obstacles) {
+  // Obstacles: disc at t = 0, their predicted track over the horizon, and (magenta) the
+  // robot and the obstacles at the first obstacle violation of the returned spline.
+  const double horizon = result.spline.empty() ? problem.initial.duration() : result.spline.duration();
+  auto disc = [&](const Vec2& c, double r, int rgb[3]) {
     for (int k = 0; k < 64; ++k) {
       const double a = 2.0 * M_PI * k / 64;
-      px(o.position + o.radius * Vec2(std::cos(a), std::sin(a)), orange, 1);
+      px(c + r * Vec2(std::cos(a), std::sin(a)), rgb, 1);
     }
+  };
+  for (const auto& o : problem.obstacles) {
+    disc(o.position, o.radius, orange);
+    line(o.position, o.PositionAt(horizon), orange, 0);
+  }
+  if (result.check.first_obstacle_hit_time >= 0.0 && !result.spline.empty()) {
+    int magenta[3] = {200, 0, 200};
+    const double t = result.check.first_obstacle_hit_time;
+    disc(result.spline.Evaluate(t), map.robot_radius, magenta);
+    for (const auto& o : problem.obstacles) disc(o.PositionAt(t), o.radius, magenta);
   }
   for (const auto& pair : result.constraints.pairs) {
     px(pair.p, green, 2);

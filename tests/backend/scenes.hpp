@@ -46,34 +46,49 @@ inline RefineProblem LineProblem(std::shared_ptr<const StaticMap> map, const Vec
   return p;
 }
 
-/// Seeded scene: a 12 x 8 m room with one or two wall blocks between x = 4 and 8 and a
-/// straight line from left to right through them, plus `num_obstacles` moving discs that
-/// cross the line. Same seed -> same scene.
+/// Seeded scene: a 12 x 8 m room with one or two wall blocks (at least 2.2 m apart) and a
+/// straight line from left to right through the first, plus `num_obstacles` moving discs
+/// that cross the line at evenly spread times. Same seed -> same scene.
 inline RefineProblem SeededScene(std::uint64_t seed, int num_obstacles) {
   std::mt19937_64 rng = MakeRng(seed, 0, "backend-test-scene");
   std::vector<Box> boxes;
-  const double cx = UniformReal(rng, 5.0, 7.0), cy = UniformReal(rng, 3.2, 4.8);
+  const double cx = UniformReal(rng, 4.5, 6.0), cy = UniformReal(rng, 3.5, 4.5);
   const double hw = UniformReal(rng, 0.2, 0.6), hh = UniformReal(rng, 0.4, 1.2);
   boxes.push_back({Vec2(cx - hw, cy - hh), Vec2(cx + hw, cy + hh)});
   if (UniformReal(rng, 0.0, 1.0) < 0.5) {
-    const double cx2 = cx + UniformReal(rng, 1.4, 2.0), cy2 = UniformReal(rng, 3.0, 5.0);
+    const double cx2 = cx + hw + UniformReal(rng, 2.2, 2.8), cy2 = UniformReal(rng, 3.0, 5.0);
     boxes.push_back({Vec2(cx2 - 0.25, cy2 - 0.5), Vec2(cx2 + 0.25, cy2 + 0.5)});
   }
   auto map = MakeRoom(12.0, 8.0, boxes);
   const Vec2 start(UniformReal(rng, 1.5, 2.5), UniformReal(rng, 3.0, 5.0));
   const Vec2 goal(UniformReal(rng, 10.0, 10.8), UniformReal(rng, 3.0, 5.0));
   RefineProblem p = LineProblem(map, start, goal);
+  // The first and last three control points are fixed, so the robot sits near the start
+  // and the goal for a while: obstacles that sweep over those spots then are rejected.
+  const double duration = p.initial.duration();
+  auto sweeps_an_end = [&](const PredictedObstacle& o) {
+    const double keep_out = map->robot_radius + o.radius + 0.7;
+    for (double t = 0.0; t <= 2.5; t += 0.1) {
+      if ((o.PositionAt(t) - start).norm() < keep_out) return true;
+      if ((o.PositionAt(duration - t) - goal).norm() < keep_out) return true;
+    }
+    return false;
+  };
   for (int i = 0; i < num_obstacles; ++i) {
-    const double tau = UniformReal(rng, 0.25, 0.75);
-    const double t = tau * p.initial.duration();
-    const Vec2 meet = p.initial.Evaluate(t);
-    const double heading = UniformReal(rng, 0.25 * M_PI, 0.75 * M_PI) *
-                           (UniformReal(rng, 0.0, 1.0) < 0.5 ? 1.0 : -1.0);
-    PredictedObstacle o;
-    o.velocity = UniformReal(rng, 0.3, 0.6) * Vec2(std::cos(heading), std::sin(heading));
-    o.position = meet - o.velocity * t;
-    o.radius = 0.3;
-    p.obstacles.push_back(o);
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      const double tau = (i + 1.0) / (num_obstacles + 1.0) + UniformReal(rng, -0.05, 0.05);
+      const double t = tau * duration;
+      const Vec2 meet = p.initial.Evaluate(t);
+      const double heading = UniformReal(rng, 0.25 * M_PI, 0.75 * M_PI) *
+                             (UniformReal(rng, 0.0, 1.0) < 0.5 ? 1.0 : -1.0);
+      PredictedObstacle o;
+      o.velocity = UniformReal(rng, 0.3, 0.6) * Vec2(std::cos(heading), std::sin(heading));
+      o.position = meet - o.velocity * t;
+      o.radius = 0.3;
+      if (sweeps_an_end(o)) continue;
+      p.obstacles.push_back(o);
+      break;
+    }
   }
   return p;
 }

@@ -121,7 +121,10 @@ TEST(TermGradients, DynamicClearance) {
   t.weight = 1.0;
   t.safe_distance = 0.8;
   t.penalty_scale = 0.5;
-  t.obstacle = Vec2(2.0, 2.0);
+  t.basis = CubicBasis(0.3);
+  // CheckTerm spreads the four points around (2, 2) + (0.3 k, 0.1 k): the curve point
+  // lies near (2.4, 2.1).
+  t.obstacle = Vec2(2.4, 2.1);
   CheckTerm(t, Vec2(2.0, 2.0), 0.7, 6, 40);
 }
 

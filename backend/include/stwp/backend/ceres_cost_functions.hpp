@@ -29,7 +29,7 @@ class TermCostFunction final : public ceres::CostFunction {
   Term term_;
 };
 
-/// Every window term (jerk, velocity, acceleration, fitness) that lies within the four
+/// Every window term (jerk, velocity, acceleration, fitness, dynamic) within the four
 /// control points Q_w..Q_{w+3}, as one residual block: the same residuals as the separate
 /// TermCostFunctions, stacked, so Ceres handles a third of the blocks.
 class WindowCostFunction final : public ceres::CostFunction {

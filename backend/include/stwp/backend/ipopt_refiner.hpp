@@ -12,7 +12,9 @@ namespace stwp::backend {
 
 struct IpoptRefinerOptions {
   RefineOptions refine;           ///< the problem (shared with Ceres)
-  bool exact_hessian = true;      ///< false: hessian_approximation limited-memory
+  /// false: hessian_approximation limited-memory. The kEsdf model always uses
+  /// limited-memory (the bilinear ESDF has no second derivative).
+  bool exact_hessian = true;
   int max_iterations = 200;       ///< per solve; >= 1
   double tolerance = 1e-6;        ///< Ipopt `tol`; > 0
   double acceptable_tolerance = 1e-4;  ///< Ipopt `acceptable_tol`; > 0

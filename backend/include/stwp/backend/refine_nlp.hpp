@@ -4,8 +4,9 @@
 // (x_{2k}, x_{2k+1}) = Q_{first_free + k}; the objective is the smoothness + fitness part of
 // the shared TermList; the constraints come from its other terms (SPEC §4):
 //   pairs      (Q_j - p) . v >= s_f                         (linear)
-//   ESDF       esdf(Q_j) - r_robot >= s_f                   (kEsdf model; Hessian taken as 0)
-//   dynamic    |Q_j - o_i(t_j)|^2 >= D^2
+//   ESDF       esdf(Q_j) - r_robot >= s_f                   (kEsdf model; Hessian taken as 0,
+//                                                            so Ipopt runs it quasi-Newton)
+//   dynamic    |B(t_m) - o_i(t_m)|^2 >= D^2                 (B(t_m): four control points)
 //   velocity   |Q_{i+1} - Q_i|^2 <= (v_max ts)^2
 //   accel.     |Q_{i+2} - 2 Q_{i+1} + Q_i|^2 <= (a_max ts^2)^2
 // The Hessian of the Lagrangian is exact (the objective is quadratic, the squared-norm
@@ -54,8 +55,8 @@ class RefineNlp {
   struct Constraint {
     ConstraintKind kind = ConstraintKind::kPair;
     int num_points = 1;              ///< consecutive control points read
-    std::array<int, 3> index{};      ///< their indices
-    std::array<double, 3> coeff{};   ///< combination (squared-norm kinds)
+    std::array<int, 4> index{};      ///< their indices
+    std::array<double, 4> coeff{};   ///< combination (squared-norm kinds)
     Vec2 offset = Vec2::Zero();      ///< subtracted (the obstacle for kDynamic)
     Vec2 p = Vec2::Zero(), v = Vec2::UnitX();  ///< kPair
     double robot_radius = 0.0;       ///< kEsdf

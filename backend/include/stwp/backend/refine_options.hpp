@@ -19,11 +19,14 @@ bool StaticCollisionModelFromString(const std::string& name, StaticCollisionMode
 /// the others become hard constraints there.
 struct CostWeights {
   double smoothness = 1.0;         ///< lambda_s, jerk differences; > 0
-  double static_collision = 1.0;   ///< lambda_c, {p, v} pairs; >= 0
-  double esdf_clearance = 1.0;     ///< ESDF clearance (kEsdf model); >= 0
-  double dynamic_clearance = 1.0;  ///< predicted-obstacle clearance; >= 0
-  double velocity = 1.0;           ///< lambda_f for velocity control points; >= 0
-  double acceleration = 1.0;       ///< lambda_f for acceleration control points; >= 0
+  /// lambda_c, {p, v} pairs; >= 0. Far above SPEC's 0.5-1.5: a stiff penalty keeps the
+  /// control points within millimetres of s_f, so the Ceres optimum is Ipopt's
+  /// hard-constraint optimum (smoothness within a few percent, docs/backend.md).
+  double static_collision = 32.0;
+  double esdf_clearance = 32.0;    ///< ESDF clearance (kEsdf model); >= 0
+  double dynamic_clearance = 4.0;  ///< predicted-obstacle clearance; >= 0
+  double velocity = 4.0;           ///< lambda_f for velocity control points; >= 0
+  double acceleration = 4.0;       ///< lambda_f for acceleration control points; >= 0
   double fitness = 0.1;            ///< fit to RefineProblem::reference_points; >= 0
 
   bool IsValid(std::string* error) const;
@@ -68,14 +71,16 @@ struct RefineOptions {
   double dynamic_margin = 0.2;
   /// s of the dynamic clearance penalty [m]; > 0.
   double dynamic_penalty_scale = 0.5;
-  /// A control point gets a dynamic term for an obstacle when it comes within safe distance
+  /// A curve sample gets a dynamic term for an obstacle when it comes within safe distance
   /// + this [m] of its prediction (checked again after every solve); >= 0.
   double dynamic_activation = 1.0;
+  /// Dynamic-clearance samples per knot span (the curve is checked at t = k ts / this); >= 1.
+  int dynamic_samples_per_span = 2;
   /// Rebound restarts: new collisions after a solve add pairs and restart; >= 0.
   int max_rebounds = 20;
-  /// When the converged curve still collides, double the collision weights and re-solve at
-  /// most this often; >= 0.
-  int max_weight_doublings = 3;
+  /// When the converged curve still collides or exceeds a limit, double the weights of the
+  /// violated terms and re-solve at most this often; >= 0.
+  int max_weight_doublings = 5;
   /// Slow the result down uniformly when it exceeds v_max or a_max.
   bool retime = true;
   /// Fallbacks when the refined curve fails the dense check.

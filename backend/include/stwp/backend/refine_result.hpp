@@ -35,7 +35,7 @@ const char* ToString(SolverStatus status);
 /// Ipopt constraint set; for Ceres they are penalties). 0 = satisfied.
 struct ConstraintViolation {
   double pair = 0.0;          ///< max over pairs of s_f - (Q - p) . v  [m]
-  double dynamic = 0.0;       ///< max of D - |Q_j - o_i(t_j)| over the dynamic links [m]
+  double dynamic = 0.0;       ///< max of D - |B(t_m) - o_i(t_m)| over the dynamic links [m]
   double velocity = 0.0;      ///< max of |v control point| - v_max [m/s]
   double acceleration = 0.0;  ///< max of |a control point| - a_max [m/s^2]
   double worst() const;
@@ -53,7 +53,7 @@ struct RefineResult {
   int rebounds = 0;             ///< restarts because new collisions appeared
   int weight_doublings = 0;     ///< collision weight doublings after a failed dense check
   int num_pairs = 0;            ///< {p, v} pairs at the end
-  int num_dynamic_links = 0;    ///< control-point / obstacle links at the end
+  int num_dynamic_links = 0;    ///< curve-sample / obstacle links at the end
   double solve_time_s = 0.0;    ///< wall time inside the numerical solver(s)
   double pairs_time_s = 0.0;    ///< wall time building {p, v} pairs (polygon walk + A*)
   double check_time_s = 0.0;    ///< wall time of the dense checks

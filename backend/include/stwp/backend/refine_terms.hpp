@@ -18,12 +18,12 @@
 
 namespace stwp::backend {
 
-/// A control point that must keep clear of a predicted obstacle.
+/// A curve sample (SampleAt) that must keep clear of a predicted obstacle.
 struct DynamicLink {
-  int control_index = -1;
+  int sample = -1;
   int obstacle_index = -1;
   bool operator==(const DynamicLink& o) const {
-    return control_index == o.control_index && obstacle_index == o.obstacle_index;
+    return sample == o.sample && obstacle_index == o.obstacle_index;
   }
 };
 
@@ -99,9 +99,9 @@ TermCosts EvaluateTermCosts(const TermList& terms, const Eigen::Matrix2Xd& q);
 bool EvaluateObjective(const TermList& terms, const Eigen::Matrix2Xd& q, double* cost,
                        Eigen::Matrix2Xd* gradient);
 
-/// Dynamic links whose control point is (or comes) within safe distance + activation of
-/// the obstacle's prediction at that point's time, for the free points of q. Appends only
-/// links not yet present; returns how many were added.
+/// Dynamic links whose curve sample is (or comes) within safe distance + activation of the
+/// obstacle's prediction at that time, for samples whose segment has a free control point.
+/// Appends only links not yet present; returns how many were added.
 int AddDynamicLinks(const RefineProblem& problem, const RefineOptions& options,
                     const Eigen::Matrix2Xd& q, double activation,
                     std::vector<DynamicLink>* links);
