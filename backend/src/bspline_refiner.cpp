@@ -166,10 +166,13 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
       res.check_time_s += check_watch.Seconds();
       have_check = true;
       check_of_q = check;
-      if (check.collision_free() && check.within_limits()) break;
+      // Too fast is fixed by re-timing afterwards, which is harmless without moving
+      // obstacles; with them, re-timing shifts the curve in time against their predictions,
+      // so the limits are enforced here first.
+      const bool limits_first = !active.dynamic.empty();
+      if (check.collision_free() && (check.within_limits() || !limits_first)) break;
       // The curve (not the polygon) still collides or is too fast: pairs from the curve,
-      // heavier weights. (Re-timing a fast curve would move it in time against the moving
-      // obstacles, so the limits are enforced here first.)
+      // heavier weights.
       int added = 0;
       if (!check.wall_free && use_pairs) {
         added += builder.AddPairsFromCurve(current, layout, opt.check.max_sample_spacing,
@@ -181,8 +184,8 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
           weights.esdf_clearance *= 2.0;
         }
         if (!check.obstacle_free) weights.dynamic_clearance *= 2.0;
-        if (!check.velocity_ok) weights.velocity *= 2.0;
-        if (!check.acceleration_ok) weights.acceleration *= 2.0;
+        if (limits_first && !check.velocity_ok) weights.velocity *= 2.0;
+        if (limits_first && !check.acceleration_ok) weights.acceleration *= 2.0;
       } else if (added == 0) {
         break;  // hard constraints and nothing new: another solve would change nothing
       }
