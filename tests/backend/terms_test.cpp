@@ -3,7 +3,9 @@
 #include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <random>
+#include <string>
 
 #include "scenes.hpp"
 #include "stwp/backend/ceres_cost_functions.hpp"
@@ -50,6 +52,40 @@ TEST(ClearanceResidual, SquaresToTheWeightedPenalty) {
   }
 }
 
+// Analytic vs central-difference Jacobians of a cost function at `params`, for messages.
+std::string JacobianTable(const ceres::CostFunction& f, std::vector<const double*> params) {
+  const int m = f.num_residuals();
+  const int blocks = static_cast<int>(params.size());
+  std::vector<std::array<double, 2>> x(blocks);
+  std::vector<double*> xp(blocks);
+  for (int b = 0; b < blocks; ++b) {
+    x[b] = {params[b][0], params[b][1]};
+    xp[b] = x[b].data();
+  }
+  std::vector<std::vector<double>> jac(blocks, std::vector<double>(2 * m));
+  std::vector<double*> jac_ptr;
+  for (auto& j : jac) jac_ptr.push_back(j.data());
+  std::vector<double> r(m), rp(m), rm(m);
+  f.Evaluate(xp.data(), r.data(), jac_ptr.data());
+  std::string out;
+  for (int b = 0; b < blocks; ++b) {
+    for (int d = 0; d < 2; ++d) {
+      const double h = 1e-7;
+      x[b][d] += h;
+      f.Evaluate(xp.data(), rp.data(), nullptr);
+      x[b][d] -= 2 * h;
+      f.Evaluate(xp.data(), rm.data(), nullptr);
+      x[b][d] += h;
+      for (int i = 0; i < m; ++i) {
+        out += "block " + std::to_string(b) + " dim " + std::to_string(d) + " residual " +
+               std::to_string(i) + ": analytic " + std::to_string(jac[b][2 * i + d]) +
+               " numeric " + std::to_string((rp[i] - rm[i]) / (2 * h)) + "\n";
+      }
+    }
+  }
+  return out;
+}
+
 // Probes a term at random control points around `center` with the Ceres gradient checker.
 template <class Term>
 void CheckTerm(const Term& term, const Vec2& center, double spread, std::uint64_t seed,
@@ -77,9 +113,10 @@ void CheckTerm(const Term& term, const Vec2& center, double spread, std::uint64_
     double sq = 0.0;
     for (double ri : r) sq += ri * ri;
     if (sq > 0.0 && sq < 1e-8) continue;
-    ceres::GradientChecker::ProbeResults results;
-    EXPECT_TRUE(checker.Probe(params.data(), 1e-5, &results))
-        << Term::kName << " probe " << probe << ": " << results.error_log;
+    // No ProbeResults: its members are allocated inside the Ceres library, and freeing them
+    // here is an allocator mismatch under the sanitizers.
+    EXPECT_TRUE(checker.Probe(params.data(), 1e-5, nullptr))
+        << Term::kName << " probe " << probe << ":\n" << JacobianTable(cost, params);
     if (sq > 0.0) ++active;
   }
   EXPECT_GT(active, 0) << Term::kName << ": every probe was inactive, nothing was checked";
@@ -152,9 +189,11 @@ TEST(TermGradients, EsdfClearanceAwayFromCellSeams) {
     const double y = 1.9 + res * (std::floor(cell(rng)) + 0.5) + res * frac(rng);
     double p[2] = {x, y};
     const double* params[1] = {p};
-    ceres::GradientChecker::ProbeResults results;
-    EXPECT_TRUE(checker.Probe(params, 1e-4, &results)) << results.error_log;
-    if (results.residuals[0] > 0) ++active;
+    std::vector<const double*> blocks = {p};
+    EXPECT_TRUE(checker.Probe(params, 1e-4, nullptr)) << JacobianTable(cost, blocks);
+    double r = 0.0;
+    t.Evaluate(params, &r, nullptr);
+    if (r > 0) ++active;
   }
   EXPECT_GT(active, 0);
 }

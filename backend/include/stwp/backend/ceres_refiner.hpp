@@ -23,7 +23,9 @@ bool CeresMethodFromString(const std::string& name, CeresMethod* method);
 
 struct CeresRefinerOptions {
   RefineOptions refine;                     ///< the problem (shared with Ipopt)
-  CeresMethod method = CeresMethod::kDenseQr;  ///< solver choice, reported in the result
+  /// Solver choice, reported in the result. Trust region with SuiteSparse is the fastest at
+  /// full quality here (DENSE_QR is ~20x slower on these banded problems; docs/backend.md).
+  CeresMethod method = CeresMethod::kSparseNormalCholesky;
   int max_iterations = 50;                  ///< per solve; >= 1
   double function_tolerance = 1e-6;         ///< relative cost change to stop; > 0
   double gradient_tolerance = 1e-8;         ///< max-norm of the projected gradient; > 0

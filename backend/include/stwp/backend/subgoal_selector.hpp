@@ -1,0 +1,50 @@
+#pragma once
+// Subgoal selection on the refined trajectory (SPEC §4, ST-WP): sample the spline every
+// sample_dt; the subgoal is the furthest sample (latest in time) whose distance from the
+// robot lies in (horizon - tolerance, horizon + tolerance); the goal itself when it is within
+// goal_radius of the robot; the last sample when no sample qualifies.
+#include <string>
+
+#include "stwp/core/bspline.hpp"
+#include "stwp/core/types.hpp"
+
+namespace stwp::backend {
+
+struct SubgoalOptions {
+  double sample_dt = 0.1;    ///< spline sampling step [s]; > 0
+  double horizon = 3.0;      ///< H [m]; > tolerance
+  double tolerance = 1.0;    ///< annulus half-width [m]; > 0
+  double goal_radius = 3.0;  ///< the goal is the subgoal within this distance [m]; >= 0
+
+  bool IsValid(std::string* error) const;
+};
+
+enum class SubgoalReason {
+  kGoal,        ///< the goal is within goal_radius
+  kAnnulus,     ///< the furthest sample in the annulus
+  kLastSample,  ///< no sample in the annulus: the spline's end
+};
+const char* ToString(SubgoalReason reason);
+
+struct Subgoal {
+  Vec2 point = Vec2::Zero();
+  double time = 0.0;  ///< spline time of the sample (0 for the goal)
+  SubgoalReason reason = SubgoalReason::kLastSample;
+};
+
+class SubgoalSelector {
+ public:
+  /// Throws InputError for invalid options.
+  explicit SubgoalSelector(const SubgoalOptions& options = SubgoalOptions());
+  /// `spline` must be non-empty. Samples before `from_time` (the part of the trajectory
+  /// already behind the robot, e.g. the time since it was planned) are not considered,
+  /// except that the last sample is always a candidate.
+  Subgoal Select(const UniformBspline& spline, const Vec2& robot, const Vec2& goal,
+                 double from_time = 0.0) const;
+  const SubgoalOptions& options() const { return options_; }
+
+ private:
+  SubgoalOptions options_;
+};
+
+}  // namespace stwp::backend
