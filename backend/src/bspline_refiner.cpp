@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "stwp/backend/collision_pairs.hpp"
@@ -28,7 +29,7 @@ ConstraintViolation MeasureViolation(const RefineProblem& problem, const RefineO
     }
   }
   for (const DynamicLink& link : active.dynamic) {
-    const SplineSample s = SampleAt(link.sample, n, ts, options.dynamic_samples_per_span);
+    const SplineSample s = SampleAt(link.sample, n, ts, options.DynamicSamplesPerSpan(ts));
     const std::array<double, 4> b = CubicBasis(s.u);
     Vec2 x = Vec2::Zero();
     for (int k = 0; k < 4; ++k) x += b[k] * Vec2(q.col(s.segment + k));
@@ -120,6 +121,7 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
   bool have_check = false;  // `check_of_q` describes the current q
   TrajectoryCheck check_of_q;
   bool stop = false;  // budget out or solver failure: no more solves
+  double previous_violation = std::numeric_limits<double>::infinity();
   if (layout.num_free() > 0) {
     for (int attempt = 0; !stop; ++attempt) {
       for (int rebound = 0;; ++rebound) {
@@ -155,7 +157,11 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
         pair_watch.Restart();
         if (use_pairs) added += builder.AddPairs(q, layout, &active.pairs);
         res.pairs_time_s += pair_watch.Seconds();
-        added += AddDynamicLinks(problem, opt, q, opt.dynamic_activation, &active.dynamic);
+        // New links within the activation distance join the next solve; only those already
+        // violated force a restart now.
+        int violated = 0;
+        AddDynamicLinks(problem, opt, q, opt.dynamic_activation, &active.dynamic, &violated);
+        added += violated;
         if (added == 0 || rebound >= opt.max_rebounds) break;
         ++res.rebounds;
       }
@@ -168,9 +174,24 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
       check_of_q = check;
       // Too fast is fixed by re-timing afterwards, which is harmless without moving
       // obstacles; with them, re-timing shifts the curve in time against their predictions,
-      // so the limits are enforced here first.
-      const bool limits_first = !active.dynamic.empty();
+      // so the limits are enforced here when the re-timed curve would collide.
+      bool limits_first = false;
+      if (check.collision_free() && !check.within_limits() && opt.retime &&
+          !active.dynamic.empty()) {
+        UniformBspline retimed = current;
+        retimed.RetimeToLimits(problem.limits.v_max, problem.limits.a_max);
+        check_watch.Restart();
+        limits_first = !CheckTrajectory(retimed, problem, opt.check).ok();
+        res.check_time_s += check_watch.Seconds();
+      }
       if (check.collision_free() && (check.within_limits() || !limits_first)) break;
+      // Hopeless (an obstacle over a fixed end point, a trap between a wall and an
+      // obstacle): stop when a doubling removed less than a fifth of the collision depth.
+      const double violation = std::max(0.0, opt.check.wall_margin - check.min_wall_clearance) +
+                               std::max(0.0, opt.check.obstacle_margin -
+                                                 check.min_obstacle_clearance);
+      if (violation > 0.0 && violation > 0.8 * previous_violation) break;
+      previous_violation = violation;
       // The curve (not the polygon) still collides or is too fast: pairs from the curve,
       // heavier weights.
       int added = 0;

@@ -27,6 +27,9 @@ bool LineProblemOptions::IsValid(std::string* error) const {
     return Fail(error, "LineProblemOptions::obstacle_max_speed", Str(obstacle_max_speed),
                 ">= obstacle_min_speed");
   }
+  if (!(max_detour_ratio > 1.0)) {
+    return Fail(error, "LineProblemOptions::max_detour_ratio", Str(max_detour_ratio), "> 1");
+  }
   return Positive(v_max, "LineProblemOptions::v_max", error) &&
          Positive(a_max, "LineProblemOptions::a_max", error) &&
          Positive(clearance, "LineProblemOptions::clearance", error) &&
@@ -79,7 +82,8 @@ RefineProblem GenerateLineProblem(std::shared_ptr<const StaticMap> map,
     const Vec2 goal = start + length * Vec2(std::cos(angle), std::sin(angle));
     if (!map->raw.InBoundsWorld(goal) || !map->IsFree(goal, options.end_clearance)) continue;
     if (options.require_obstacle && !LineHitsObstacle(*map, start, goal)) continue;
-    if (!FindGridPath(map->inflated, start, goal, Budget(1.0, 400000)).found()) continue;
+    const GridPathResult detour = FindGridPath(map->inflated, start, goal, Budget(1.0, 400000));
+    if (!detour.found() || detour.length > options.max_detour_ratio * length) continue;
 
     RefineProblem problem;
     problem.map = map;

@@ -1,5 +1,8 @@
 #include "stwp/backend/refine_options.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "validation.hpp"
 
 namespace stwp::backend {
@@ -61,12 +64,17 @@ bool TrajectoryCheckOptions::IsValid(std::string* error) const {
          NonNegative(limit_tolerance, "TrajectoryCheckOptions::limit_tolerance", error);
 }
 
+int RefineOptions::DynamicSamplesPerSpan(double ts) const {
+  return std::max(1, static_cast<int>(std::ceil(ts / dynamic_sample_dt - 1e-9)));
+}
+
 bool RefineOptions::IsValid(std::string* error) const {
   return weights.IsValid(error) && pairs.IsValid(error) && check.IsValid(error) &&
          NonNegative(dynamic_margin, "RefineOptions::dynamic_margin", error) &&
          Positive(dynamic_penalty_scale, "RefineOptions::dynamic_penalty_scale", error) &&
          NonNegative(dynamic_activation, "RefineOptions::dynamic_activation", error) &&
-         AtLeast(dynamic_samples_per_span, 1, "RefineOptions::dynamic_samples_per_span", error) &&
+         Positive(dynamic_sample_dt, "RefineOptions::dynamic_sample_dt", error) &&
+         Positive(reference_ts, "RefineOptions::reference_ts", error) &&
          AtLeast(max_rebounds, 0, "RefineOptions::max_rebounds", error) &&
          AtLeast(max_weight_doublings, 0, "RefineOptions::max_weight_doublings", error);
 }

@@ -7,12 +7,27 @@
 
 namespace stwp::backend {
 
+CostWeights EffectiveWeights(const CostWeights& weights, const RefineOptions& options,
+                             double ts) {
+  if (!options.scale_weights_with_ts) return weights;
+  const double r = options.reference_ts / ts;  // > 1 for a finer span
+  CostWeights w = weights;
+  w.smoothness *= r * r * r * r * r;
+  w.velocity *= r;
+  w.acceleration *= r * r * r;
+  w.static_collision /= r;
+  w.esdf_clearance /= r;
+  w.dynamic_clearance /= r;
+  return w;
+}
+
 TermList BuildTermList(const RefineProblem& problem, const RefineOptions& options,
-                       const CostWeights& weights, const ActiveConstraints& active,
+                       const CostWeights& base_weights, const ActiveConstraints& active,
                        bool only_free_windows) {
   TermList terms;
   const int n = problem.initial.num_control_points();
   const double ts = problem.initial.ts();
+  const CostWeights weights = EffectiveWeights(base_weights, options, ts);
   const ControlLayout layout(n);
   auto any_free = [&](int first, int count) {
     if (!only_free_windows) return true;
@@ -68,7 +83,7 @@ TermList BuildTermList(const RefineProblem& problem, const RefineOptions& option
     }
   }
   for (const DynamicLink& link : active.dynamic) {
-    const SplineSample sample = SampleAt(link.sample, n, ts, options.dynamic_samples_per_span);
+    const SplineSample sample = SampleAt(link.sample, n, ts, options.DynamicSamplesPerSpan(ts));
     if (!any_free(sample.segment, 4)) continue;
     const PredictedObstacle& obs = problem.obstacles[link.obstacle_index];
     PlacedTerm<DynamicClearanceTerm> t;
@@ -154,12 +169,13 @@ bool EvaluateObjective(const TermList& terms, const Eigen::Matrix2Xd& q, double*
 
 int AddDynamicLinks(const RefineProblem& problem, const RefineOptions& options,
                     const Eigen::Matrix2Xd& q, double activation,
-                    std::vector<DynamicLink>* links) {
+                    std::vector<DynamicLink>* links, int* violated) {
+  if (violated != nullptr) *violated = 0;
   const int n = static_cast<int>(q.cols());
   if (n < 4 || problem.obstacles.empty()) return 0;
   const ControlLayout layout(n);
   const double ts = problem.initial.ts();
-  const int per_span = options.dynamic_samples_per_span;
+  const int per_span = options.DynamicSamplesPerSpan(ts);
   int added = 0;
   for (int m = 0; m < NumSamples(n, per_span); ++m) {
     const SplineSample s = SampleAt(m, n, ts, per_span);
@@ -171,11 +187,13 @@ int AddDynamicLinks(const RefineProblem& problem, const RefineOptions& options,
     for (int k = 0; k < 4; ++k) x += b[k] * Vec2(q.col(s.segment + k));
     for (int i = 0; i < static_cast<int>(problem.obstacles.size()); ++i) {
       const double d = (x - problem.obstacles[i].PositionAt(s.time)).norm();
-      if (d >= SafeDistance(problem, options, i) + activation) continue;
+      const double safe = SafeDistance(problem, options, i);
+      if (d >= safe + activation) continue;
       const DynamicLink link{m, i};
       if (std::find(links->begin(), links->end(), link) != links->end()) continue;
       links->push_back(link);
       ++added;
+      if (violated != nullptr && d < safe) ++*violated;
     }
   }
   return added;

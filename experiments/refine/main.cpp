@@ -51,6 +51,7 @@ struct RunSettings {
   std::string sparse_library;
   bool unfused = false;
   int max_rebounds = -1, max_doublings = -1;
+  double dynamic_activation = -1;
   double astar_weight = -1;
   double w_smoothness = -1, w_collision = -1, w_feasibility = -1, w_dynamic = -1;
 };
@@ -72,6 +73,7 @@ std::unique_ptr<BsplineRefiner> MakeRefiner(const RunSettings& s) {
   }
   if (s.w_dynamic >= 0) refine.weights.dynamic_clearance = s.w_dynamic;
   if (s.max_rebounds >= 0) refine.max_rebounds = s.max_rebounds;
+  if (s.dynamic_activation >= 0) refine.dynamic_activation = s.dynamic_activation;
   if (s.max_doublings >= 0) refine.max_weight_doublings = s.max_doublings;
   if (s.backend == "ceres") {
     CeresRefiner::Options o;
@@ -213,6 +215,8 @@ int main(int argc, char** argv) {
   app.add_option("--sparse-library", s.sparse_library,
                  "Ceres sparse library: suite_sparse | cx_sparse | eigen_sparse");
   app.add_option("--max-rebounds", s.max_rebounds, "rebound restarts");
+  app.add_option("--dynamic-activation", s.dynamic_activation,
+                 "distance beyond the safe one at which a sample gets an obstacle term [m]");
   app.add_option("--max-doublings", s.max_doublings, "weight doublings after a failed check");
   app.add_flag("--unfused", s.unfused, "Ceres: one residual block per term and window");
   app.add_option("--astar-weight", s.astar_weight, "heuristic weight of the pair A*");
@@ -230,9 +234,17 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--min-length", gen.problem.min_length, "generated start-goal distance [m]")
       ->capture_default_str();
+  app.add_option("--ts", gen.problem.ts, "generated knot span [s]")->capture_default_str();
+  app.add_option("--max-detour", gen.problem.max_detour_ratio,
+                 "generated: grid detour at most this times the straight distance");
+  bool constant_speed = false;
+  app.add_flag("--constant-speed", constant_speed,
+               "generated initial spline at constant speed (a horizon piece) instead of "
+               "rest-to-rest");
   app.add_option("--max-length", gen.problem.max_length, "generated start-goal distance [m]")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  gen.problem.rest_to_rest = !constant_speed;
   s.print_points = !no_points;
 
   try {

@@ -5,6 +5,7 @@
 // line, and optionally moving obstacles near it. Problem `index` of series `seed` is always
 // the same problem.
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -26,6 +27,9 @@ struct LineProblemOptions {
   double speed_fraction = 0.8;  ///< (0, 1]
   double end_clearance = 0.2;   ///< start/goal wall clearance of the robot disc [m]; >= 0
   bool require_obstacle = true; ///< the straight line must cross the inflated map
+  /// The shortest 8-connected grid detour may be at most this times the straight distance
+  /// (inf: any connected pair); > 1. A fixed-duration horizon needs a short detour.
+  double max_detour_ratio = std::numeric_limits<double>::infinity();
   int obstacles = 0;            ///< moving obstacles; >= 0
   double obstacle_range = 3.5;  ///< obstacles start within this of the line's midpoint [m]
   double obstacle_min_speed = 0.3, obstacle_max_speed = 1.0;  ///< [m/s], 0 <= min <= max

@@ -73,14 +73,24 @@ struct RefineOptions {
   double dynamic_penalty_scale = 0.5;
   /// A curve sample gets a dynamic term for an obstacle when it comes within safe distance
   /// + this [m] of its prediction (checked again after every solve); >= 0.
-  double dynamic_activation = 1.0;
-  /// Dynamic-clearance samples per knot span (the curve is checked at t = k ts / this); >= 1.
-  int dynamic_samples_per_span = 2;
+  double dynamic_activation = 0.5;
+  /// Largest time between dynamic-clearance samples [s]; > 0. The curve is sampled
+  /// ceil(ts / this) times per knot span.
+  double dynamic_sample_dt = 0.2;
+  /// Samples per knot span for a problem of span ts.
+  int DynamicSamplesPerSpan(double ts) const;
   /// Rebound restarts: new collisions after a solve add pairs and restart; >= 0.
   int max_rebounds = 20;
   /// When the converged curve still collides or exceeds a limit, double the weights of the
   /// violated terms and re-solve at most this often; >= 0.
   int max_weight_doublings = 5;
+  /// The weights are tuned at this knot span [s]; > 0. With scale_weights_with_ts, a
+  /// problem of another span gets each term weighted so that it stays the same physical
+  /// integral: jerk^2 dt (x (ref/ts)^5), excess velocity^2 dt (x ref/ts), excess
+  /// acceleration^2 dt (x (ref/ts)^3), penalty dt for the collision terms (x ts/ref). Without
+  /// it a 0.1 s span would weight smoothness 1000 times less than a 0.4 s span.
+  double reference_ts = 0.4;
+  bool scale_weights_with_ts = true;
   /// Slow the result down uniformly when it exceeds v_max or a_max.
   bool retime = true;
   /// Fallbacks when the refined curve fails the dense check.

@@ -84,7 +84,11 @@ inline double SafeDistance(const RefineProblem& problem, const RefineOptions& op
   return problem.map->robot_radius + problem.obstacles[obstacle].radius + options.dynamic_margin;
 }
 
-/// Places every term of the subproblem. When `only_free_windows`, windows that read no free
+/// The weights a problem of knot span ts uses (RefineOptions::scale_weights_with_ts).
+CostWeights EffectiveWeights(const CostWeights& weights, const RefineOptions& options,
+                             double ts);
+
+/// Places every term of the subproblem, with EffectiveWeights(weights, options, ts). When `only_free_windows`, windows that read no free
 /// control point (constant cost) are left out, as an optimiser wants; otherwise all are kept
 /// (for reporting the cost of a whole spline).
 TermList BuildTermList(const RefineProblem& problem, const RefineOptions& options,
@@ -101,9 +105,10 @@ bool EvaluateObjective(const TermList& terms, const Eigen::Matrix2Xd& q, double*
 
 /// Dynamic links whose curve sample is (or comes) within safe distance + activation of the
 /// obstacle's prediction at that time, for samples whose segment has a free control point.
-/// Appends only links not yet present; returns how many were added.
+/// Appends only links not yet present; returns how many were added, and in *violated (if
+/// set) how many of those are already closer than the safe distance.
 int AddDynamicLinks(const RefineProblem& problem, const RefineOptions& options,
                     const Eigen::Matrix2Xd& q, double activation,
-                    std::vector<DynamicLink>* links);
+                    std::vector<DynamicLink>* links, int* violated = nullptr);
 
 }  // namespace stwp::backend

@@ -1,0 +1,274 @@
+// stwp-bench-backend: B-spline refinement (Ceres with each solver choice vs Ipopt) and the
+// whole ST-WP mid-planner cycle (front-end + back-end + subgoal).
+//
+//   Horizon/<solver>/<obstacles>: a 3 s horizon on the built-in office map, 33 control
+//     points (ts = 0.1 s, 0.8 m/s), a straight initial line through furniture or walls with
+//     a grid detour at most 1.2 times as long (so it fits the 3 s at v_max), 0 / 10 / 20
+//     moving obstacles (0.3-1.0 m/s) within 3.5 m. 50 seeded problems, cycled.
+//   Map1/<solver>: the 200 EGO-Planner-style problems on map1 (4-7 m, straight line through
+//     obstacles, v_max = a_max = 1, clearance 0.5, robot radius 0.3), the same ones
+//     `stwp-refine --generate DIR --count 200 --seed 1 --map map1/map.yaml` writes. Skipped
+//     without the shared data.
+//   StWpCycle/<backend>/<obstacles>: SpatioTemporalWaypoints::PlanMid plus the subgoal on
+//     the office map, robot in a random free spot, mid target 5 m away, 0 / 10 / 20 observed
+//     obstacles. 100 seeded scenes, cycled.
+//
+// Each reports, over all calls, the percentiles of the wall time (p50_ms, p95_ms) and of the
+// thread CPU time (cpu_p50_ms, cpu_p95_ms: what "on one core" means on a shared machine),
+// and what came out: success (refined spline passed the dense check), collision_free,
+// iterations (per refinement), smoothness (final jerk cost, mean).
+//
+//   build/bin/stwp-bench-backend --benchmark_filter=Map1
+#include <benchmark/benchmark.h>
+#include <time.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "stwp/backend/ceres_refiner.hpp"
+#include "stwp/backend/ipopt_refiner.hpp"
+#include "stwp/backend/problem_generator.hpp"
+#include "stwp/backend/problem_io.hpp"
+#include "stwp/backend/trajectory_check.hpp"
+#include "stwp/core/office_map.hpp"
+#include "stwp/core/random.hpp"
+#include "stwp/core/stats.hpp"
+#ifdef STWP_BACKEND_HAS_STWP
+#include "stwp/backend/st_wp.hpp"
+#endif
+
+namespace stwp::backend {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double ThreadSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::shared_ptr<const StaticMap> OfficeMap() {
+  static const std::shared_ptr<const StaticMap> map = StaticMap::Build(MakeOfficeMap(), 0.3);
+  return map;
+}
+
+std::string Map1Path() { return std::string(STWP_SHARED_DATA_DIR) + "/arena/map1/map.yaml"; }
+
+const std::vector<RefineProblem>& HorizonProblems(int obstacles) {
+  static std::map<int, std::vector<RefineProblem>> cache;
+  auto it = cache.find(obstacles);
+  if (it != cache.end()) return it->second;
+  LineProblemOptions o;
+  o.rest_to_rest = false;
+  o.speed_fraction = 0.8;
+  o.min_length = o.max_length = 2.4;  // 3 s at 0.8 m/s
+  o.ts = 0.1;
+  o.max_detour_ratio = 1.2;  // the detour fits the fixed 3 s at v_max
+  o.obstacles = obstacles;
+  std::vector<RefineProblem> problems;
+  for (int i = 0; i < 50; ++i) problems.push_back(GenerateLineProblem(OfficeMap(), o, 7, i));
+  return cache[obstacles] = problems;
+}
+
+const std::vector<RefineProblem>* Map1Problems() {
+  static bool tried = false;
+  static std::vector<RefineProblem> problems;
+  if (!tried) {
+    tried = true;
+    if (std::filesystem::exists(Map1Path())) {
+      StaticMapCache cache;
+      const auto map = cache.Get(Map1Path(), 0.3);
+      for (int i = 0; i < 200; ++i) {
+        problems.push_back(GenerateLineProblem(map, LineProblemOptions(), 1, i));
+      }
+    }
+  }
+  return problems.empty() ? nullptr : &problems;
+}
+
+std::unique_ptr<BsplineRefiner> MakeRefiner(const std::string& name) {
+  if (name == "ipopt") return std::make_unique<IpoptRefiner>();
+  if (name == "ipopt_lbfgs") {
+    IpoptRefiner::Options o;
+    o.exact_hessian = false;
+    return std::make_unique<IpoptRefiner>(o);
+  }
+  CeresRefiner::Options o;
+  if (name == "unfused") {
+    o.fuse_windows = false;
+  } else if (!CeresMethodFromString(name, &o.method)) {
+    return nullptr;
+  }
+  return std::make_unique<CeresRefiner>(o);
+}
+
+void Report(benchmark::State& state, std::vector<double> wall, std::vector<double> cpu,
+            int calls, int success, int free, double iterations, double smoothness) {
+  state.counters["p50_ms"] = 1e3 * Percentile(wall, 0.5);
+  state.counters["p95_ms"] = 1e3 * Percentile(wall, 0.95);
+  state.counters["cpu_p50_ms"] = 1e3 * Percentile(cpu, 0.5);
+  state.counters["cpu_p95_ms"] = 1e3 * Percentile(cpu, 0.95);
+  state.counters["success"] = calls > 0 ? static_cast<double>(success) / calls : 0.0;
+  state.counters["collision_free"] = calls > 0 ? static_cast<double>(free) / calls : 0.0;
+  state.counters["iterations"] = calls > 0 ? iterations / calls : 0.0;
+  state.counters["smoothness"] = calls > 0 ? smoothness / calls : 0.0;
+}
+
+void RunRefinements(benchmark::State& state, const std::vector<RefineProblem>& problems,
+                    const std::string& solver) {
+  auto refiner = MakeRefiner(solver);
+  if (refiner == nullptr) {
+    state.SkipWithError(("unknown solver " + solver).c_str());
+    return;
+  }
+  std::vector<double> wall, cpu;
+  int calls = 0, success = 0, free = 0;
+  double iterations = 0.0, smoothness = 0.0;
+  size_t k = 0;
+  for (auto _ : state) {
+    const RefineProblem& p = problems[k++ % problems.size()];
+    const Stopwatch watch;
+    const double c0 = ThreadSeconds();
+    const RefineResult r = refiner->Refine(p);
+    cpu.push_back(ThreadSeconds() - c0);
+    wall.push_back(watch.Seconds());
+    benchmark::DoNotOptimize(r.spline.control_points().data());
+    ++calls;
+    success += r.status == RefineStatus::kSuccess;
+    free += r.check.collision_free() && r.status == RefineStatus::kSuccess;
+    iterations += r.iterations;
+    smoothness += r.final_cost.smoothness;
+  }
+  Report(state, wall, cpu, calls, success, free, iterations, smoothness);
+}
+
+void BM_Horizon(benchmark::State& state, const std::string& solver) {
+  RunRefinements(state, HorizonProblems(static_cast<int>(state.range(0))), solver);
+}
+
+void BM_Map1(benchmark::State& state, const std::string& solver) {
+  const std::vector<RefineProblem>* problems = Map1Problems();
+  if (problems == nullptr) {
+    state.SkipWithError(("shared data absent at " + Map1Path()).c_str());
+    return;
+  }
+  RunRefinements(state, *problems, solver);
+}
+
+const char* kSolvers[] = {"dense_qr",       "dense_normal_cholesky", "sparse_normal_cholesky",
+                          "unfused",        "lbfgs",                 "gradient_lbfgs",
+                          "ipopt",          "ipopt_lbfgs"};
+
+#ifdef STWP_BACKEND_HAS_STWP
+struct CycleScene {
+  WaypointQuery query;
+  Vec2 target;
+};
+
+const std::vector<CycleScene>& CycleScenes(int obstacles) {
+  static std::map<int, std::vector<CycleScene>> cache;
+  auto it = cache.find(obstacles);
+  if (it != cache.end()) return it->second;
+  const auto map = OfficeMap();
+  std::vector<CycleScene> scenes;
+  auto rng = MakeRng(99, static_cast<std::uint64_t>(obstacles), "stwp-cycle");
+  const Vec2 lo = map->raw.min_corner(), hi = map->raw.max_corner();
+  while (scenes.size() < 100) {
+    CycleScene s;
+    s.query.robot.position = Vec2(UniformReal(rng, lo.x(), hi.x()), UniformReal(rng, lo.y(), hi.y()));
+    if (!map->IsFree(s.query.robot.position, 0.2)) continue;
+    const double heading = UniformReal(rng, -kPi, kPi);
+    s.query.robot.yaw = heading;
+    s.query.robot.velocity = 0.5 * Vec2(std::cos(heading), std::sin(heading));
+    const double ta = heading + UniformReal(rng, -kPi / 3, kPi / 3);
+    s.target = s.query.robot.position + 5.0 * Vec2(std::cos(ta), std::sin(ta));
+    if (!map->raw.InBoundsWorld(s.target) || !map->IsFree(s.target, 0.2)) continue;
+    static const double kSpeeds[] = {0.3, 0.5, 1.0};
+    while (static_cast<int>(s.query.obstacles.size()) < obstacles) {
+      const double r = 3.5 * std::sqrt(UniformReal(rng, 0.0, 1.0));
+      const double a = UniformReal(rng, -kPi, kPi);
+      ObservedObstacle o;
+      o.id = static_cast<int>(s.query.obstacles.size());
+      o.position = s.query.robot.position + r * Vec2(std::cos(a), std::sin(a));
+      if ((o.position - s.query.robot.position).norm() < 1.0) continue;
+      const double h = UniformReal(rng, -kPi, kPi);
+      o.velocity = kSpeeds[UniformIndex(rng, 3)] * Vec2(std::cos(h), std::sin(h));
+      s.query.obstacles.push_back(o);
+    }
+    scenes.push_back(s);
+  }
+  return cache[obstacles] = scenes;
+}
+
+void BM_StWpCycle(benchmark::State& state, const std::string& backend) {
+  SpatioTemporalWaypointsOptions o;
+  StwpBackendFromString(backend, &o.backend);
+  SpatioTemporalWaypoints generator(o);
+  generator.Reset(OfficeMap(), OfficeStart(), OfficeGoal());
+  const std::vector<CycleScene>& scenes = CycleScenes(static_cast<int>(state.range(0)));
+  SubgoalSelector selector(o.subgoal);
+  std::vector<double> wall, cpu;
+  int calls = 0, success = 0;
+  double iterations = 0.0, smoothness = 0.0;
+  size_t k = 0;
+  for (auto _ : state) {
+    const CycleScene& s = scenes[k++ % scenes.size()];
+    const Stopwatch watch;
+    const double c0 = ThreadSeconds();
+    const bool ok = generator.PlanMid(s.query, s.target);
+    const Subgoal sg =
+        selector.Select(generator.trajectory(), s.query.robot.position, OfficeGoal());
+    cpu.push_back(ThreadSeconds() - c0);
+    wall.push_back(watch.Seconds());
+    benchmark::DoNotOptimize(sg.point.data());
+    ++calls;
+    success += ok;
+    iterations += generator.last_mid_plan().refine_iterations;
+    smoothness += generator.last_refine().final_cost.smoothness;
+  }
+  Report(state, wall, cpu, calls, success, success, iterations, smoothness);
+}
+#endif
+
+void RegisterAll() {
+  for (const char* solver : kSolvers) {
+    benchmark::RegisterBenchmark((std::string("Horizon/") + solver).c_str(), BM_Horizon, solver)
+        ->Arg(0)
+        ->Arg(10)
+        ->Arg(20)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark((std::string("Map1/") + solver).c_str(), BM_Map1, solver)
+        ->Iterations(solver == std::string("dense_qr") || solver == std::string("ipopt") ||
+                             solver == std::string("ipopt_lbfgs")
+                         ? 200
+                         : 1000)
+        ->Unit(benchmark::kMillisecond);
+  }
+#ifdef STWP_BACKEND_HAS_STWP
+  for (const char* backend : {"ceres", "ipopt", "none"}) {
+    benchmark::RegisterBenchmark((std::string("StWpCycle/") + backend).c_str(), BM_StWpCycle,
+                                 backend)
+        ->Arg(0)
+        ->Arg(10)
+        ->Arg(20)
+        ->Unit(benchmark::kMillisecond);
+  }
+#endif
+}
+
+}  // namespace
+}  // namespace stwp::backend
+
+int main(int argc, char** argv) {
+  stwp::backend::RegisterAll();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
