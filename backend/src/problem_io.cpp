@@ -62,7 +62,7 @@ LoadedProblem ParseRefineProblem(const std::string& json_text, const std::string
   json root;
   try {
     root = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse errors and number overflows alike
     throw InputError(source, "<json>", "", std::string("malformed JSON: ") + e.what());
   }
   if (!root.is_object()) throw InputError(source, "<root>", Shorten(root), "expected an object");
