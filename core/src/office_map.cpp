@@ -192,6 +192,12 @@ bool CrowdOptions::IsValid(std::string* error) const {
     return fail("robot_radius", robot_radius, "finite and >= 0");
   }
   if (max_attempts < 1) return fail("max_attempts", max_attempts, ">= 1");
+  if (!std::isfinite(keep_out_radius) || keep_out_radius < 0.0) {
+    return fail("keep_out_radius", keep_out_radius, "finite and >= 0");
+  }
+  for (const Vec2& p : keep_out) {
+    if (!p.allFinite()) return fail("keep_out", p.x() + p.y(), "finite points");
+  }
   return true;
 }
 
@@ -331,6 +337,12 @@ Scenario MakeCrowdScenario(const OccupancyGrid& map, const Vec2& start, const Ve
           SegmentPointDistance(a, b, goal) < options.clear_of_start + options.radius) {
         continue;
       }
+      bool near_keep_out = false;
+      for (const Vec2& k_out : options.keep_out) {
+        near_keep_out |=
+            SegmentPointDistance(a, b, k_out) < options.keep_out_radius + options.radius;
+      }
+      if (near_keep_out) continue;
       DynamicObstacle obstacle;
       obstacle.name = "crowd_" + std::to_string(k);
       obstacle.radius = options.radius;

@@ -95,6 +95,10 @@ std::vector<Cell> MakeCells(const ExperimentConfig& config, const OccupancyGrid&
         CrowdOptions crowd;
         crowd.num_obstacles = n;
         crowd.speed = v;
+        if (config.door_keep_out > 0.0) {
+          for (const OfficeDoor& door : OfficeDoors()) crowd.keep_out.push_back(door.center);
+          crowd.keep_out_radius = config.door_keep_out;
+        }
         crowd.seed = DeriveSeed(config.seed,
                                 static_cast<std::uint64_t>(cell_index) * 100000u + e, "crowd");
         Scenario s = MakeCrowdScenario(base, start, goal, crowd);

@@ -23,6 +23,8 @@ struct ExperimentConfig {
   int jobs = 1;                               ///< worker threads; results do not depend on it
   std::string out = "out/main";
   int traces_per_cell = 1;                    ///< episodes per cell whose trace is drawn
+  /// Generated crowds keep their yoyo legs this far from the office doors [m]; 0 = off.
+  double door_keep_out = 1.0;
   SimOptions sim;
   PlannerSettings planners;
 

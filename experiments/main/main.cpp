@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   app.add_option("--jobs", config.jobs, "worker threads (results do not depend on it)");
   app.add_option("--out", config.out, "output directory");
   app.add_option("--traces", config.traces_per_cell, "episodes per cell drawn as SVG");
+  app.add_option("--door-keep-out", config.door_keep_out,
+                 "generated obstacle legs keep this far from office doors [m]; 0 = off");
   app.add_option("--time-limit", config.sim.time_limit, "episode time limit [s] (default 180)");
   app.add_option("--goal-tolerance", config.sim.goal_tolerance, "goal tolerance [m]");
   app.add_flag("--occlusion", config.sim.occlusion, "walls hide dynamic obstacles");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "stwp/backend/st_wp.hpp"
 #include "stwp/global/waypoint_generators.hpp"
 #include "stwp/local/cadrl.hpp"
 #include "stwp/local/orca.hpp"
@@ -36,7 +37,22 @@ std::unique_ptr<WaypointGenerator> MakeGenerator(const std::string& name,
                                                  const PlannerSettings& settings) {
   if (name == "sub-wp") return std::make_unique<SubsamplingWaypoints>();
   if (name == "sh-wp") return std::make_unique<SpatialHorizonWaypoints>();
-  throw InputError("<flags>", "--generators", name, "unknown generator; known: sh-wp, sub-wp");
+  if (name == "st-wp") {
+    backend::SpatioTemporalWaypointsOptions o;
+    if (!backend::StwpBackendFromString(settings.backend, &o.backend)) {
+      throw InputError("<flags>", "--backend", settings.backend, "unknown; known: ceres, ipopt, none");
+    }
+    if (!settings.ceres_solver.empty() &&
+        !backend::CeresMethodFromString(settings.ceres_solver, &o.ceres.method)) {
+      throw InputError("<flags>", "--ceres-solver", settings.ceres_solver,
+                       "unknown; known: dense_qr, dense_normal_cholesky, sparse_normal_cholesky, "
+                       "lbfgs, gradient_lbfgs");
+    }
+    o.use_frontend = settings.use_frontend;
+    o.landmarks.final_goal_only = settings.landmarks_final_goal_only;
+    return std::make_unique<backend::SpatioTemporalWaypoints>(o);
+  }
+  throw InputError("<flags>", "--generators", name, "unknown generator; known: st-wp, sh-wp, sub-wp");
 }
 
 std::unique_ptr<LocalPlanner> MakeLocalPlanner(const std::string& name,

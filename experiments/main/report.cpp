@@ -182,6 +182,7 @@ void WriteReport(const ExperimentConfig& config, const ExperimentResult& result)
                        {"speeds", config.speeds},
                        {"episodes", config.episodes},
                        {"seed", config.seed},
+                       {"door_keep_out", config.door_keep_out},
                        {"backend", config.planners.backend},
                        {"use_frontend", config.planners.use_frontend},
                        {"landmarks_final_goal_only", config.planners.landmarks_final_goal_only}};

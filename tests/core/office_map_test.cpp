@@ -184,6 +184,43 @@ TEST(OfficeMapTest, CrowdScenarioIsDeterministicInTheSeed) {
   EXPECT_TRUE(any_difference);
 }
 
+TEST(OfficeMapTest, CrowdLegsKeepOutOfDoors) {
+  CrowdOptions options;
+  options.num_obstacles = 20;
+  options.speed = 0.5;
+  for (const OfficeDoor& door : OfficeDoors()) options.keep_out.push_back(door.center);
+  options.keep_out_radius = 1.0;
+  bool some_leg_near_a_door_without = false;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    options.seed = seed;
+    const Scenario s = MakeCrowdScenario(Office(), OfficeStart(), OfficeGoal(), options);
+    ASSERT_EQ(s.dynamic_obstacles.size(), 20u);
+    for (const DynamicObstacle& o : s.dynamic_obstacles) {
+      for (const OfficeDoor& door : OfficeDoors()) {
+        EXPECT_GE(SegmentDistance(o.path[0], o.path[1], door.center),
+                  options.keep_out_radius + o.radius - 1e-9)
+            << o.name << " near " << door.name << " (seed " << seed << ")";
+      }
+    }
+    CrowdOptions free_options = options;
+    free_options.keep_out.clear();
+    const Scenario f = MakeCrowdScenario(Office(), OfficeStart(), OfficeGoal(), free_options);
+    for (const DynamicObstacle& o : f.dynamic_obstacles) {
+      for (const OfficeDoor& door : OfficeDoors()) {
+        some_leg_near_a_door_without |=
+            SegmentDistance(o.path[0], o.path[1], door.center) < options.keep_out_radius + o.radius;
+      }
+    }
+  }
+  // Without the keep-out the generator does put legs through doors: the option matters.
+  EXPECT_TRUE(some_leg_near_a_door_without);
+  CrowdOptions bad = options;
+  bad.keep_out_radius = -1.0;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("keep_out_radius"), std::string::npos);
+}
+
 TEST(OfficeMapTest, CrowdObstaclesAreSpreadAlongTheRoute) {
   CrowdOptions options;
   options.num_obstacles = 10;

@@ -42,6 +42,10 @@ struct CrowdOptions {
   double robot_radius = 0.3;    ///< [m] inflation for the route search, >= 0
   int max_attempts = 400;       ///< leg samples per obstacle before giving up, >= 1
   std::uint64_t seed = 1;
+  /// Points no leg may come near (e.g. door centres, OfficeDoors()): a leg keeps
+  /// keep_out_radius + radius from each. Empty = none.
+  std::vector<Vec2> keep_out;
+  double keep_out_radius = 1.0;  ///< [m], >= 0
 
   /// Returns false and names the first bad field and its bound in *error.
   bool IsValid(std::string* error) const;
