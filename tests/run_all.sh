@@ -12,7 +12,8 @@ cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs" --timeout 900
 
 echo "== Sanitizer (ASan + UBSan) build and tests"
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DSTWP_SANITIZE=ON \
+# -O1 keeps the instrumented build quick to compile and still fast enough to run.
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1 -DNDEBUG" -DSTWP_SANITIZE=ON \
   -DSTWP_BUILD_BENCHMARKS=OFF -DSTWP_BUILD_EXPERIMENTS=OFF > /dev/null
 cmake --build build-asan -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
