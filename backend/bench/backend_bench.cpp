@@ -212,7 +212,7 @@ void BM_StWpCycle(benchmark::State& state, const std::string& backend) {
   generator.Reset(OfficeMap(), OfficeStart(), OfficeGoal());
   const std::vector<CycleScene>& scenes = CycleScenes(static_cast<int>(state.range(0)));
   SubgoalSelector selector(o.subgoal);
-  std::vector<double> wall, cpu;
+  std::vector<double> wall, cpu, front, back;
   int calls = 0, success = 0;
   double iterations = 0.0, smoothness = 0.0;
   size_t k = 0;
@@ -226,12 +226,18 @@ void BM_StWpCycle(benchmark::State& state, const std::string& backend) {
     cpu.push_back(ThreadSeconds() - c0);
     wall.push_back(watch.Seconds());
     benchmark::DoNotOptimize(sg.point.data());
+    front.push_back(generator.last_mid_plan().frontend_time_s);
+    back.push_back(generator.last_mid_plan().backend_time_s);
     ++calls;
     success += ok;
     iterations += generator.last_mid_plan().refine_iterations;
     smoothness += generator.last_refine().final_cost.smoothness;
   }
   Report(state, wall, cpu, calls, success, success, iterations, smoothness);
+  state.counters["frontend_p95_ms"] = 1e3 * Percentile(front, 0.95);
+  state.counters["backend_p95_ms"] = 1e3 * Percentile(back, 0.95);
+  state.counters["frontend_p50_ms"] = 1e3 * Percentile(front, 0.5);
+  state.counters["backend_p50_ms"] = 1e3 * Percentile(back, 0.5);
 }
 #endif
 

@@ -37,6 +37,12 @@ bool StwpBackendFromString(const std::string& name, StwpBackend* backend) {
 SpatioTemporalWaypointsOptions::SpatioTemporalWaypointsOptions()
     : global(DefaultBaselinePlannerOptions()) {
   frontend.robot = robot;
+  // The mid planner runs again within replan_interval: a refinement that needs more than a
+  // couple of weight doublings or rebounds is better replaced by the next cycle.
+  for (RefineOptions* r : {&ceres.refine, &ipopt.refine}) {
+    r->max_weight_doublings = 2;
+    r->max_rebounds = 5;
+  }
 }
 
 bool SpatioTemporalWaypointsOptions::IsValid(std::string* error) const {

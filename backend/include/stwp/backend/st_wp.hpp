@@ -37,8 +37,10 @@ struct SpatioTemporalWaypointsOptions {
   LandmarkOptions landmarks;         ///< paper Alg. 1; final_goal_only is the ablation
   FrontendOptions frontend;          ///< graph + search (its robot is replaced by `robot`)
   StwpBackend backend = StwpBackend::kCeres;
-  CeresRefinerOptions ceres;         ///< when backend == kCeres
-  IpoptRefinerOptions ipopt;         ///< when backend == kIpopt
+  /// When backend == kCeres / kIpopt. The defaults allow at most 2 weight doublings and 5
+  /// rebounds (the next cycle comes within replan_interval anyway).
+  CeresRefinerOptions ceres;
+  IpoptRefinerOptions ipopt;
   SubgoalOptions subgoal;            ///< on the final trajectory
   /// false: the initial spline is a straight line to the mid target (ablation).
   bool use_frontend = true;
@@ -54,7 +56,9 @@ struct SpatioTemporalWaypointsOptions {
   std::int64_t global_max_expansions = 200000;  ///< of one global plan; >= 1
   double frontend_budget_s = 0.05;            ///< wall clock of one front-end call [s]; > 0
   double backend_budget_s = 0.05;             ///< wall clock of one refinement [s]; > 0
-  std::int64_t backend_max_iterations = 500;  ///< solver iterations of one refinement; >= 1
+  /// Solver iterations of one refinement; >= 1. Bounds the cycle deterministically: a
+  /// hopeless refinement stops here and the fallbacks take over.
+  std::int64_t backend_max_iterations = 100;
 
   /// Defaults: the baselines' global planner options (start/goal nudging), the robot's
   /// limits everywhere.
