@@ -107,8 +107,8 @@ std::unique_ptr<BsplineRefiner> MakeRefiner(const std::string& name) {
   return std::make_unique<CeresRefiner>(o);
 }
 
-void Report(benchmark::State& state, std::vector<double> wall, std::vector<double> cpu,
-            int calls, int success, int free, double iterations, double smoothness) {
+void Report(benchmark::State& state, std::vector<double> wall, std::vector<double> cpu, int calls,
+            int success, int free, double iterations, double smoothness) {
   state.counters["p50_ms"] = 1e3 * Percentile(wall, 0.5);
   state.counters["p95_ms"] = 1e3 * Percentile(wall, 0.95);
   state.counters["cpu_p50_ms"] = 1e3 * Percentile(cpu, 0.5);
@@ -160,9 +160,14 @@ void BM_Map1(benchmark::State& state, const std::string& solver) {
   RunRefinements(state, *problems, solver);
 }
 
-const char* kSolvers[] = {"dense_qr",       "dense_normal_cholesky", "sparse_normal_cholesky",
-                          "unfused",        "lbfgs",                 "gradient_lbfgs",
-                          "ipopt",          "ipopt_lbfgs"};
+const char* kSolvers[] = {"dense_qr",
+                          "dense_normal_cholesky",
+                          "sparse_normal_cholesky",
+                          "unfused",
+                          "lbfgs",
+                          "gradient_lbfgs",
+                          "ipopt",
+                          "ipopt_lbfgs"};
 
 #ifdef STWP_BACKEND_HAS_STWP
 struct CycleScene {
@@ -180,7 +185,8 @@ const std::vector<CycleScene>& CycleScenes(int obstacles) {
   const Vec2 lo = map->raw.min_corner(), hi = map->raw.max_corner();
   while (scenes.size() < 100) {
     CycleScene s;
-    s.query.robot.position = Vec2(UniformReal(rng, lo.x(), hi.x()), UniformReal(rng, lo.y(), hi.y()));
+    s.query.robot.position =
+        Vec2(UniformReal(rng, lo.x(), hi.x()), UniformReal(rng, lo.y(), hi.y()));
     if (!map->IsFree(s.query.robot.position, 0.2)) continue;
     const double heading = UniformReal(rng, -kPi, kPi);
     s.query.robot.yaw = heading;

@@ -11,8 +11,7 @@
 namespace stwp::backend {
 
 ConstraintViolation MeasureViolation(const RefineProblem& problem, const RefineOptions& options,
-                                     const ActiveConstraints& active,
-                                     const Eigen::Matrix2Xd& q) {
+                                     const ActiveConstraints& active, const Eigen::Matrix2Xd& q) {
   ConstraintViolation v;
   const int n = static_cast<int>(q.cols());
   const double ts = problem.initial.ts();
@@ -37,13 +36,12 @@ ConstraintViolation MeasureViolation(const RefineProblem& problem, const RefineO
     v.dynamic = std::max(v.dynamic, SafeDistance(problem, options, link.obstacle_index) - d);
   }
   for (int i = 0; i + 1 < n; ++i) {
-    v.velocity = std::max(v.velocity, (q.col(i + 1) - q.col(i)).norm() / ts -
-                                          problem.limits.v_max);
+    v.velocity = std::max(v.velocity, (q.col(i + 1) - q.col(i)).norm() / ts - problem.limits.v_max);
   }
   for (int i = 0; i + 2 < n; ++i) {
     v.acceleration =
-        std::max(v.acceleration, (q.col(i + 2) - 2.0 * q.col(i + 1) + q.col(i)).norm() /
-                                         (ts * ts) - problem.limits.a_max);
+        std::max(v.acceleration, (q.col(i + 2) - 2.0 * q.col(i + 1) + q.col(i)).norm() / (ts * ts) -
+                                     problem.limits.a_max);
   }
   return v;
 }
@@ -57,8 +55,8 @@ UniformBspline QuinticToTarget(const UniformBspline& initial, const KinematicLim
   const Vec2 h = p1 - p0;
   const double length = h.norm();
   // Rest-to-rest quintic peaks at 1.875 L / T in speed and 5.77 L / T^2 in acceleration.
-  const double t_min = std::max(1.875 * length / limits.v_max,
-                                std::sqrt(5.7735 * length / limits.a_max));
+  const double t_min =
+      std::max(1.875 * length / limits.v_max, std::sqrt(5.7735 * length / limits.a_max));
   const double ts0 = initial.ts();
   const double duration = std::max({duration0, t_min, 2.0 * ts0});
   const int segments = std::max(2, static_cast<int>(std::ceil(duration / ts0)));
@@ -92,8 +90,7 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
   res.backend = name();
   res.solver = solver_name();
   std::string error;
-  if (!problem.IsValid(&error) || !refine_options_.IsValid(&error) ||
-      !SolverOptionsValid(&error)) {
+  if (!problem.IsValid(&error) || !refine_options_.IsValid(&error) || !SolverOptionsValid(&error)) {
     res.status = RefineStatus::kInvalidInput;
     res.message = error;
     res.total_time_s = total.Seconds();
@@ -187,17 +184,17 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
       if (check.collision_free() && (check.within_limits() || !limits_first)) break;
       // Hopeless (an obstacle over a fixed end point, a trap between a wall and an
       // obstacle): stop when a doubling removed less than a fifth of the collision depth.
-      const double violation = std::max(0.0, opt.check.wall_margin - check.min_wall_clearance) +
-                               std::max(0.0, opt.check.obstacle_margin -
-                                                 check.min_obstacle_clearance);
+      const double violation =
+          std::max(0.0, opt.check.wall_margin - check.min_wall_clearance) +
+          std::max(0.0, opt.check.obstacle_margin - check.min_obstacle_clearance);
       if (violation > 0.0 && violation > 0.8 * previous_violation) break;
       previous_violation = violation;
       // The curve (not the polygon) still collides or is too fast: pairs from the curve,
       // heavier weights.
       int added = 0;
       if (!check.wall_free && use_pairs) {
-        added += builder.AddPairsFromCurve(current, layout, opt.check.max_sample_spacing,
-                                           &active.pairs);
+        added +=
+            builder.AddPairsFromCurve(current, layout, opt.check.max_sample_spacing, &active.pairs);
       }
       if (uses_penalty_weights()) {
         if (!check.wall_free) {
@@ -258,8 +255,9 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
     const double refined_factor = res.retime_factor;
     res.fallback_reason = solved ? "refined spline rejected: " + refined_check.Describe()
                                  : std::string("no solve: ") + last.message;
-    if (layout.num_free() > 0 && (IsFailure(last.status) || last.status == SolverStatus::kTimeLimit ||
-                                  last.status == SolverStatus::kInfeasible)) {
+    if (layout.num_free() > 0 &&
+        (IsFailure(last.status) || last.status == SolverStatus::kTimeLimit ||
+         last.status == SolverStatus::kInfeasible)) {
       res.fallback_reason += std::string(" (solver ") + ToString(last.status) + ")";
     }
     bool done = false;

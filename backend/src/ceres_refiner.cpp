@@ -23,11 +23,16 @@ std::string UpperCase(std::string s) {
 
 const char* ToString(CeresMethod method) {
   switch (method) {
-    case CeresMethod::kDenseQr: return "dense_qr";
-    case CeresMethod::kDenseNormalCholesky: return "dense_normal_cholesky";
-    case CeresMethod::kSparseNormalCholesky: return "sparse_normal_cholesky";
-    case CeresMethod::kLineSearchLbfgs: return "lbfgs";
-    case CeresMethod::kGradientLbfgs: return "gradient_lbfgs";
+    case CeresMethod::kDenseQr:
+      return "dense_qr";
+    case CeresMethod::kDenseNormalCholesky:
+      return "dense_normal_cholesky";
+    case CeresMethod::kSparseNormalCholesky:
+      return "sparse_normal_cholesky";
+    case CeresMethod::kLineSearchLbfgs:
+      return "lbfgs";
+    case CeresMethod::kGradientLbfgs:
+      return "gradient_lbfgs";
   }
   return "unknown";
 }
@@ -99,8 +104,7 @@ class RefineFirstOrderFunction final : public ceres::FirstOrderFunction {
 
 template <class Term>
 void AddBlocks(const std::vector<PlacedTerm<Term>>& placed, double* base,
-               const ControlLayout& layout, ceres::Problem* problem,
-               std::vector<char>* present) {
+               const ControlLayout& layout, ceres::Problem* problem, std::vector<char>* present) {
   std::vector<double*> blocks(Term::kNumPoints);
   for (const PlacedTerm<Term>& t : placed) {
     for (int k = 0; k < Term::kNumPoints; ++k) {
@@ -207,8 +211,7 @@ SolveReport CeresRefiner::SolveLeastSquares(const SolveInput& input, Eigen::Matr
   ceres::Solve(so, &problem, &summary);
   SolveReport report;
   report.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
-  report.status = MapTermination(summary.termination_type, report.iterations,
-                                 input.max_iterations);
+  report.status = MapTermination(summary.termination_type, report.iterations, input.max_iterations);
   if (report.status != SolverStatus::kConverged) report.message = summary.message;
   if (!q->allFinite()) {
     *q = before;
@@ -238,8 +241,7 @@ SolveReport CeresRefiner::SolveGradient(const SolveInput& input, Eigen::Matrix2X
   SolveReport report;
   report.iterations = static_cast<int>(summary.iterations.size()) - 1;
   if (report.iterations < 0) report.iterations = 0;
-  report.status = MapTermination(summary.termination_type, report.iterations,
-                                 input.max_iterations);
+  report.status = MapTermination(summary.termination_type, report.iterations, input.max_iterations);
   if (report.status != SolverStatus::kConverged) report.message = summary.message;
   if (!x.allFinite()) {
     report.status = SolverStatus::kNumericalFailure;

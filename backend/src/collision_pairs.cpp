@@ -53,7 +53,8 @@ std::vector<PolygonRun> CollisionPairBuilder::FindRuns(const Eigen::Matrix2Xd& q
   for (int i = 0; i + 1 < n; ++i) {
     const Vec2 a = q.col(i), b = q.col(i + 1);
     const int m = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-    for (int k = 0; k < m; ++k) visit(a + (b - a) * (static_cast<double>(k) / m), i, i == 0 && k == 0);
+    for (int k = 0; k < m; ++k)
+      visit(a + (b - a) * (static_cast<double>(k) / m), i, i == 0 && k == 0);
   }
   visit(q.col(n - 1), n - 1, n == 1);
   if (inside) {
@@ -178,8 +179,8 @@ int CollisionPairBuilder::AddPairs(const Eigen::Matrix2Xd& q, const ControlLayou
         const Vec2i cell_lo = grid.WorldToCell(lo - Vec2::Constant(margin));
         const Vec2i cell_hi = grid.WorldToCell(hi + Vec2::Constant(margin));
         const GridAStar::Result r =
-            astar_.Search(grid, run.entry, run.exit, cell_lo, cell_hi,
-                          options_.max_expansions, options_.heuristic_weight);
+            astar_.Search(grid, run.entry, run.exit, cell_lo, cell_hi, options_.max_expansions,
+                          options_.heuristic_weight);
         st.astar_expansions += r.expansions;
         if (r.status == GridAStarStatus::kFound) {
           path = r.path;
@@ -194,12 +195,10 @@ int CollisionPairBuilder::AddPairs(const Eigen::Matrix2Xd& q, const ControlLayou
 
     auto make_pair = [&](const Vec2& point, const Vec2& tangent, Vec2* v, Vec2* p) {
       double reach = 0.0;
-      if (DirectionFromPath(point, tangent, path, v, &reach) &&
-          SurfacePoint(point, *v, reach, p)) {
+      if (DirectionFromPath(point, tangent, path, v, &reach) && SurfacePoint(point, *v, reach, p)) {
         return true;
       }
-      return GradientDirection(point, v) &&
-             SurfacePoint(point, *v, options_.max_surface_search, p);
+      return GradientDirection(point, v) && SurfacePoint(point, *v, options_.max_surface_search, p);
     };
     if (!interior_free.empty()) {
       for (int j : fresh) {

@@ -9,11 +9,16 @@ namespace stwp::backend {
 
 const char* ToString(GridAStarStatus status) {
   switch (status) {
-    case GridAStarStatus::kFound: return "found";
-    case GridAStarStatus::kNoPath: return "no_path";
-    case GridAStarStatus::kBudget: return "budget";
-    case GridAStarStatus::kInvalidStart: return "invalid_start";
-    case GridAStarStatus::kInvalidGoal: return "invalid_goal";
+    case GridAStarStatus::kFound:
+      return "found";
+    case GridAStarStatus::kNoPath:
+      return "no_path";
+    case GridAStarStatus::kBudget:
+      return "budget";
+    case GridAStarStatus::kInvalidStart:
+      return "invalid_start";
+    case GridAStarStatus::kInvalidGoal:
+      return "invalid_goal";
   }
   return "unknown";
 }
@@ -29,8 +34,8 @@ float Octile(int dx, int dy) {
 }
 }  // namespace
 
-GridAStar::Result GridAStar::Search(const OccupancyGrid& grid, const Vec2& start,
-                                    const Vec2& goal, Vec2i lo, Vec2i hi, int max_expansions,
+GridAStar::Result GridAStar::Search(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal,
+                                    Vec2i lo, Vec2i hi, int max_expansions,
                                     double heuristic_weight) {
   const float hw = static_cast<float>(std::max(1.0, heuristic_weight));
   Result result;

@@ -17,8 +17,8 @@ UniformBspline SplineFromTimedPath(const std::vector<Vec2>& points,
   }
   for (size_t k = 1; k < times.size(); ++k) {
     if (!(times[k] > times[k - 1])) {
-      throw InputError("<timed path>", "times[" + std::to_string(k) + "]",
-                       FormatNumber(times[k]), "times must increase strictly");
+      throw InputError("<timed path>", "times[" + std::to_string(k) + "]", FormatNumber(times[k]),
+                       "times must increase strictly");
     }
   }
   const double duration = times.back() - times.front();

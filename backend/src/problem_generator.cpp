@@ -87,9 +87,8 @@ RefineProblem GenerateLineProblem(std::shared_ptr<const StaticMap> map,
 
     RefineProblem problem;
     problem.map = map;
-    problem.initial = options.rest_to_rest
-                          ? RestToRestLine(start, goal, options.ts, peak)
-                          : ConstantSpeedLine(start, goal, options.ts, peak);
+    problem.initial = options.rest_to_rest ? RestToRestLine(start, goal, options.ts, peak)
+                                           : ConstantSpeedLine(start, goal, options.ts, peak);
     problem.limits.v_max = options.v_max;
     problem.limits.a_max = options.a_max;
     problem.clearance = options.clearance;
@@ -102,8 +101,7 @@ RefineProblem GenerateLineProblem(std::shared_ptr<const StaticMap> map,
       const double r = options.obstacle_range * std::sqrt(UniformReal(rng, 0.0, 1.0));
       const double a = UniformReal(rng, -M_PI, M_PI);
       const double heading = UniformReal(rng, -M_PI, M_PI);
-      const double speed =
-          UniformReal(rng, options.obstacle_min_speed, options.obstacle_max_speed);
+      const double speed = UniformReal(rng, options.obstacle_min_speed, options.obstacle_max_speed);
       PredictedObstacle o;
       o.position = mid + r * Vec2(std::cos(a), std::sin(a));
       o.velocity = speed * Vec2(std::cos(heading), std::sin(heading));

@@ -1,11 +1,10 @@
 #include "stwp/backend/problem_io.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "stwp/core/map_io.hpp"
@@ -119,8 +118,10 @@ LoadedProblem ParseRefineProblem(const std::string& json_text, const std::string
     if (!lim.is_object()) {
       throw InputError(source, "limits", Shorten(lim), "mistyped: expected an object");
     }
-    if (lim.contains("v_max")) p.limits.v_max = PositiveNumber(lim["v_max"], source, "limits.v_max");
-    if (lim.contains("a_max")) p.limits.a_max = PositiveNumber(lim["a_max"], source, "limits.a_max");
+    if (lim.contains("v_max"))
+      p.limits.v_max = PositiveNumber(lim["v_max"], source, "limits.v_max");
+    if (lim.contains("a_max"))
+      p.limits.a_max = PositiveNumber(lim["a_max"], source, "limits.a_max");
   }
   if (root.contains("clearance")) {
     p.clearance = PositiveNumber(root["clearance"], source, "clearance");

@@ -15,8 +15,10 @@ using internal::Str;
 
 const char* ToString(StaticCollisionModel model) {
   switch (model) {
-    case StaticCollisionModel::kPairs: return "pairs";
-    case StaticCollisionModel::kEsdf: return "esdf";
+    case StaticCollisionModel::kPairs:
+      return "pairs";
+    case StaticCollisionModel::kEsdf:
+      return "esdf";
   }
   return "unknown";
 }

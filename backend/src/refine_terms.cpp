@@ -7,8 +7,7 @@
 
 namespace stwp::backend {
 
-CostWeights EffectiveWeights(const CostWeights& weights, const RefineOptions& options,
-                             double ts) {
+CostWeights EffectiveWeights(const CostWeights& weights, const RefineOptions& options, double ts) {
   if (!options.scale_weights_with_ts) return weights;
   const double r = options.reference_ts / ts;  // > 1 for a finer span
   CostWeights w = weights;
@@ -168,8 +167,8 @@ bool EvaluateObjective(const TermList& terms, const Eigen::Matrix2Xd& q, double*
 }
 
 int AddDynamicLinks(const RefineProblem& problem, const RefineOptions& options,
-                    const Eigen::Matrix2Xd& q, double activation,
-                    std::vector<DynamicLink>* links, int* violated) {
+                    const Eigen::Matrix2Xd& q, double activation, std::vector<DynamicLink>* links,
+                    int* violated) {
   if (violated != nullptr) *violated = 0;
   const int n = static_cast<int>(q.cols());
   if (n < 4 || problem.obstacles.empty()) return 0;

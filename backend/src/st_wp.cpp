@@ -17,9 +17,12 @@ using internal::Positive;
 
 const char* ToString(StwpBackend backend) {
   switch (backend) {
-    case StwpBackend::kCeres: return "ceres";
-    case StwpBackend::kIpopt: return "ipopt";
-    case StwpBackend::kNone: return "none";
+    case StwpBackend::kCeres:
+      return "ceres";
+    case StwpBackend::kIpopt:
+      return "ipopt";
+    case StwpBackend::kNone:
+      return "none";
   }
   return "unknown";
 }
@@ -62,8 +65,8 @@ bool SpatioTemporalWaypointsOptions::IsValid(std::string* error) const {
          NonNegative(keep_trajectory_s, p + "keep_trajectory_s", error) &&
          Positive(global_budget_s, p + "global_budget_s", error) &&
          (global_max_expansions >= 1 ||
-          internal::Fail(error, p + "global_max_expansions",
-                         std::to_string(global_max_expansions), ">= 1")) &&
+          internal::Fail(error, p + "global_max_expansions", std::to_string(global_max_expansions),
+                         ">= 1")) &&
          Positive(frontend_budget_s, p + "frontend_budget_s", error) &&
          Positive(backend_budget_s, p + "backend_budget_s", error) &&
          (backend_max_iterations >= 1 ||

@@ -25,9 +25,12 @@ bool SubgoalOptions::IsValid(std::string* error) const {
 
 const char* ToString(SubgoalReason reason) {
   switch (reason) {
-    case SubgoalReason::kGoal: return "goal";
-    case SubgoalReason::kAnnulus: return "annulus";
-    case SubgoalReason::kLastSample: return "last_sample";
+    case SubgoalReason::kGoal:
+      return "goal";
+    case SubgoalReason::kAnnulus:
+      return "annulus";
+    case SubgoalReason::kLastSample:
+      return "last_sample";
   }
   return "unknown";
 }
@@ -37,8 +40,8 @@ SubgoalSelector::SubgoalSelector(const SubgoalOptions& options) : options_(optio
   if (!options_.IsValid(&error)) throw InputError("<options>", "SubgoalOptions", "", error);
 }
 
-Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot,
-                                const Vec2& goal, double from_time) const {
+Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot, const Vec2& goal,
+                                double from_time) const {
   Subgoal out;
   if ((goal - robot).norm() <= options_.goal_radius) {
     out.point = goal;

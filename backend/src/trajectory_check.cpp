@@ -13,20 +13,21 @@ std::string TrajectoryCheck::Describe() const {
   std::ostringstream out;
   const char* sep = "";
   if (!wall_free) {
-    out << sep << "wall collision at t=" << first_wall_hit_time
-        << " s (clearance " << min_wall_clearance << " m)";
+    out << sep << "wall collision at t=" << first_wall_hit_time << " s (clearance "
+        << min_wall_clearance << " m)";
     sep = "; ";
   }
   if (!obstacle_free) {
-    out << sep << "obstacle collision at t=" << first_obstacle_hit_time
-        << " s (clearance " << min_obstacle_clearance << " m)";
+    out << sep << "obstacle collision at t=" << first_obstacle_hit_time << " s (clearance "
+        << min_obstacle_clearance << " m)";
     sep = "; ";
   }
   if (!velocity_ok) {
     out << sep << "speed " << max_speed << " m/s over the limit";
     sep = "; ";
   }
-  if (!acceleration_ok) out << sep << "acceleration " << max_acceleration << " m/s^2 over the limit";
+  if (!acceleration_ok)
+    out << sep << "acceleration " << max_acceleration << " m/s^2 over the limit";
   return out.str();
 }
 

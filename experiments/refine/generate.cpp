@@ -9,8 +9,7 @@ namespace stwp::refine {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> GenerateProblems(const GeneratorOptions& options,
-                                          const std::string& dir) {
+std::vector<std::string> GenerateProblems(const GeneratorOptions& options, const std::string& dir) {
   if (options.map.empty()) throw InputError("<flags>", "--map", "", "--generate needs --map");
   if (options.count < 1) {
     throw InputError("<flags>", "--count", std::to_string(options.count), "must be >= 1");
@@ -31,8 +30,8 @@ std::vector<std::string> GenerateProblems(const GeneratorOptions& options,
     const std::string path = (fs::path(dir) / name).string();
     backend::SaveRefineProblem(
         problem, map_field, path,
-        {{"generator", "stwp-refine --generate, seed " + std::to_string(options.seed) +
-                           ", index " + std::to_string(index)}});
+        {{"generator", "stwp-refine --generate, seed " + std::to_string(options.seed) + ", index " +
+                           std::to_string(index)}});
     files.push_back(path);
   }
   return files;

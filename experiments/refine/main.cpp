@@ -3,16 +3,15 @@
 // line. `--generate DIR` writes problems of the EGO-Planner benchmark's kind instead.
 //   stwp-refine --problem FILE.json --backend ceres|ipopt [--repeat N] [--solver NAME]
 //   stwp-refine --generate DIR --count 200 --seed S --map map1/map.yaml
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-
 #include <time.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -31,10 +30,14 @@ using namespace stwp;
 using namespace stwp::backend;
 
 json Costs(const TermCosts& c) {
-  return {{"smoothness", c.smoothness},       {"static_collision", c.static_collision},
-          {"esdf_clearance", c.esdf_clearance}, {"dynamic_clearance", c.dynamic_clearance},
-          {"velocity", c.velocity},           {"acceleration", c.acceleration},
-          {"fitness", c.fitness},             {"total", c.total()}};
+  return {{"smoothness", c.smoothness},
+          {"static_collision", c.static_collision},
+          {"esdf_clearance", c.esdf_clearance},
+          {"dynamic_clearance", c.dynamic_clearance},
+          {"velocity", c.velocity},
+          {"acceleration", c.acceleration},
+          {"fitness", c.fitness},
+          {"total", c.total()}};
 }
 
 struct RunSettings {
@@ -267,7 +270,8 @@ int main(int argc, char** argv) {
     }
     std::vector<std::string> files;
     for (const auto& e : fs::directory_iterator(problem)) {
-      if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path().string());
+      if (e.is_regular_file() && e.path().extension() == ".json")
+        files.push_back(e.path().string());
     }
     std::sort(files.begin(), files.end());
     std::vector<double> times, cpu_times, solver_times, iterations;

@@ -7,8 +7,8 @@
 
 namespace stwp::refine {
 
-void WriteRefinePicture(const backend::RefineProblem& problem,
-                        const backend::RefineResult& result, const std::string& path) {
+void WriteRefinePicture(const backend::RefineProblem& problem, const backend::RefineResult& result,
+                        const std::string& path) {
   const StaticMap& map = *problem.map;
   const double res = map.raw.resolution();
   const int scale = 3;  // pixels per cell
@@ -58,7 +58,8 @@ void WriteRefinePicture(const backend::RefineProblem& problem,
   for (int j = 0; j + 1 < q0.cols(); ++j) line(q0.col(j), q0.col(j + 1), red, 0);
   // Obstacles: disc at t = 0, their predicted track over the horizon, and (magenta) the
   // robot and the obstacles at the first obstacle violation of the returned spline.
-  const double horizon = result.spline.empty() ? problem.initial.duration() : result.spline.duration();
+  const double horizon =
+      result.spline.empty() ? problem.initial.duration() : result.spline.duration();
   auto disc = [&](const Vec2& c, double r, int rgb[3]) {
     for (int k = 0; k < 64; ++k) {
       const double a = 2.0 * M_PI * k / 64;

@@ -9,7 +9,7 @@
 
 namespace stwp::refine {
 
-void WriteRefinePicture(const backend::RefineProblem& problem,
-                        const backend::RefineResult& result, const std::string& path);
+void WriteRefinePicture(const backend::RefineProblem& problem, const backend::RefineResult& result,
+                        const std::string& path);
 
 }  // namespace stwp::refine

@@ -1,5 +1,7 @@
 // Problem files: every malformed field is reported with file, field and value; a saved
 // problem loads back identically; stwp-refine exits non-zero with that message.
+#include "stwp/backend/problem_io.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -11,7 +13,6 @@
 #include "scenes.hpp"
 #include "stwp/backend/initial_path.hpp"
 #include "stwp/backend/problem_generator.hpp"
-#include "stwp/backend/problem_io.hpp"
 #include "stwp/core/map_io.hpp"
 
 namespace stwp::backend {
@@ -44,8 +45,8 @@ class ProblemFiles : public ::testing::Test {
     cps.precision(17);
     cps << "[";
     for (int j = 0; j < line.num_control_points(); ++j) {
-      cps << (j ? ", [" : "[") << line.control_points()(0, j) << ", "
-          << line.control_points()(1, j) << "]";
+      cps << (j ? ", [" : "[") << line.control_points()(0, j) << ", " << line.control_points()(1, j)
+          << "]";
     }
     cps << "]";
     std::ostringstream ts;
@@ -103,10 +104,11 @@ TEST_F(ProblemFiles, ValidFileLoadsWithTheMapRelativeToIt) {
   const std::string abs = "\"" + (dir_ / "maps" / "room.yaml").string() + "\"";
   EXPECT_NO_THROW(LoadRefineProblem(Write("abs.json", Problem("map", abs)), &cache));
   // Optional fields default.
-  const LoadedProblem d = LoadRefineProblem(
-      Write("min.json", "{\"map\": \"maps/room.yaml\", \"ts\": 0.4, \"control_points\": "
-                        "[[1,2],[2,2],[3,2],[4,2]]}"),
-      &cache);
+  const LoadedProblem d =
+      LoadRefineProblem(Write("min.json",
+                              "{\"map\": \"maps/room.yaml\", \"ts\": 0.4, \"control_points\": "
+                              "[[1,2],[2,2],[3,2],[4,2]]}"),
+                        &cache);
   EXPECT_TRUE(d.problem.obstacles.empty());
   EXPECT_DOUBLE_EQ(d.problem.clearance, 0.5);
   EXPECT_DOUBLE_EQ(d.problem.limits.v_max, 1.0);
@@ -123,8 +125,8 @@ TEST_F(ProblemFiles, BadFieldsNameFileFieldAndValue) {
   ExpectError(Problem("ts", "\"fast\""), "ts", "fast");
   ExpectError(Problem("control_points", "[[1,2],[2,2],[3,2]]"), "control_points", "3 points");
   ExpectError(Problem("control_points", "[[1,2],[2,2],[3,2],[4]]"), "control_points[3]", "[4]");
-  ExpectError(Problem("control_points", "[[1,2],[2,2],[3,\"x\"],[4,2]]"),
-              "control_points[2][1]", "x");
+  ExpectError(Problem("control_points", "[[1,2],[2,2],[3,\"x\"],[4,2]]"), "control_points[2][1]",
+              "x");
   ExpectError(Problem("control_points", "{\"a\": 1}"), "control_points", "{");
   ExpectError(Problem("obstacles", "[{\"v\": [0, 0]}]"), "obstacles[0].p", "missing");
   ExpectError(Problem("obstacles", "[{\"p\": [1, 1], \"r\": 0}]"), "obstacles[0].r", "0");
@@ -172,7 +174,8 @@ TEST(ProblemGenerator, SameSeedSameProblemAndTheLineHitsAnObstacle) {
     EXPECT_LE((g - s).norm(), o.max_length + 1e-6);
     EXPECT_TRUE(map->IsFree(s, o.end_clearance) && map->IsFree(g, o.end_clearance));
     bool hits = false;
-    for (double u = 0.0; u <= 1.0; u += 0.005) hits |= map->inflated.IsBlockedWorld(s + u * (g - s));
+    for (double u = 0.0; u <= 1.0; u += 0.005)
+      hits |= map->inflated.IsBlockedWorld(s + u * (g - s));
     EXPECT_TRUE(hits);
     EXPECT_EQ(a.obstacles.size(), 3u);
   }
@@ -207,8 +210,8 @@ TEST_F(ProblemFiles, StwpRefineRejectsBadInputAndSolvesGoodInput) {
   EXPECT_NE(out.find("--solver"), std::string::npos) << out;
   for (const char* backend : {"ceres", "ipopt"}) {
     EXPECT_EQ(RunRefine("--problem " + Write("ok.json", Problem()) + " --backend " + backend +
-                      " --repeat 2",
-                  &out),
+                            " --repeat 2",
+                        &out),
               0)
         << out;
     EXPECT_NE(out.find("\"status\":\"success\""), std::string::npos) << out;

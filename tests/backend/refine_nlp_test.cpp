@@ -1,11 +1,12 @@
 // The Ipopt formulation's derivatives against finite differences: objective gradient,
 // constraint Jacobian and the exact Hessian of the Lagrangian.
+#include "stwp/backend/refine_nlp.hpp"
+
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "scenes.hpp"
-#include "stwp/backend/refine_nlp.hpp"
 
 namespace stwp::backend {
 namespace {

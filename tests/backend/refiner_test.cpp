@@ -117,7 +117,8 @@ TEST(Refiners, JerkyInitialPathGetsSmoother) {
     const double len = (corners[k + 1] - corners[k]).norm();
     const int steps = static_cast<int>(std::ceil(len / 0.16));
     for (int i = 0; i < steps; ++i) {
-      points.push_back(corners[k] + (corners[k + 1] - corners[k]) * (static_cast<double>(i) / steps));
+      points.push_back(corners[k] +
+                       (corners[k + 1] - corners[k]) * (static_cast<double>(i) / steps));
       times.push_back(t);
       t += len / steps / 0.8;
     }
@@ -168,8 +169,8 @@ TEST(Refiners, EsdfModelClearsAClippedCorner) {
   IpoptRefiner::Options io;
   io.refine.static_model = StaticCollisionModel::kEsdf;
   IpoptRefiner ipopt(io);
-  for (BsplineRefiner* refiner : {static_cast<BsplineRefiner*>(&ceres),
-                                  static_cast<BsplineRefiner*>(&ipopt)}) {
+  for (BsplineRefiner* refiner :
+       {static_cast<BsplineRefiner*>(&ceres), static_cast<BsplineRefiner*>(&ipopt)}) {
     const RefineResult r = refiner->Refine(problem);
     EXPECT_EQ(r.status, RefineStatus::kSuccess) << refiner->name() << ": " << r.message;
     ExpectUsableAndValid(problem, r, refiner->name() + " esdf");
@@ -182,8 +183,8 @@ TEST(Refiners, CeresAndIpoptAgreeOnSmoothnessAndFeasibility) {
     const RefineProblem problem = SeededScene(seed, 0);
     const RefineResult c = MakeCeres()->Refine(problem);
     const RefineResult i = IpoptRefiner().Refine(problem);
-    EXPECT_EQ(c.check.ok(), i.check.ok()) << "seed " << seed << "\nceres: " << c.message
-                                           << "\nipopt: " << i.message;
+    EXPECT_EQ(c.check.ok(), i.check.ok())
+        << "seed " << seed << "\nceres: " << c.message << "\nipopt: " << i.message;
     if (c.status != RefineStatus::kSuccess || i.status != RefineStatus::kSuccess) continue;
     ++compared;
     EXPECT_NEAR(c.final_cost.smoothness / i.final_cost.smoothness, 1.0, 0.05)
@@ -195,9 +196,9 @@ TEST(Refiners, CeresAndIpoptAgreeOnSmoothnessAndFeasibility) {
 
 TEST(Refiners, SameInputSameResult) {
   const RefineProblem problem = SeededScene(5, 3);
-  for (auto make : {+[] { return MakeCeres(); },
-                    +[] { return MakeCeres(CeresMethod::kGradientLbfgs); },
-                    +[] { return std::unique_ptr<BsplineRefiner>(new IpoptRefiner()); }}) {
+  for (auto make :
+       {+[] { return MakeCeres(); }, +[] { return MakeCeres(CeresMethod::kGradientLbfgs); },
+        +[] { return std::unique_ptr<BsplineRefiner>(new IpoptRefiner()); }}) {
     const RefineResult a = make()->Refine(problem);
     const RefineResult b = make()->Refine(problem);
     EXPECT_EQ(a.iterations, b.iterations);

@@ -2,12 +2,13 @@
 // straight at its subgoal: it reaches the goal, replans as SPEC §5 says, hands out
 // collision-free trajectories, is deterministic, and replans globally after repeated
 // mid-planner failures.
+#include "stwp/backend/st_wp.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
-#include "stwp/backend/st_wp.hpp"
 #include "stwp/backend/trajectory_check.hpp"
 #include "stwp/core/office_map.hpp"
 #include "stwp/core/random.hpp"

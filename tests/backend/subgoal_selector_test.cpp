@@ -1,8 +1,9 @@
 // Subgoal selection on the refined spline (SPEC §4).
+#include "stwp/backend/subgoal_selector.hpp"
+
 #include <gtest/gtest.h>
 
 #include "stwp/backend/initial_path.hpp"
-#include "stwp/backend/subgoal_selector.hpp"
 
 namespace stwp::backend {
 namespace {

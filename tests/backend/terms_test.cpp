@@ -32,8 +32,8 @@ TEST(ClearancePenalty, IsC2AtBothJoins) {
     const Scalar3 p = ClearancePenalty(c, s);
     EXPECT_NEAR(p.df, (ClearancePenalty(c + h, s).f - ClearancePenalty(c - h, s).f) / (2 * h),
                 1e-6);
-    EXPECT_NEAR(p.d2f,
-                (ClearancePenalty(c + h, s).df - ClearancePenalty(c - h, s).df) / (2 * h), 1e-5);
+    EXPECT_NEAR(p.d2f, (ClearancePenalty(c + h, s).df - ClearancePenalty(c - h, s).df) / (2 * h),
+                1e-5);
   }
   EXPECT_EQ(ClearancePenalty(-0.2, s).f, 0.0);
 }
@@ -46,8 +46,11 @@ TEST(ClearanceResidual, SquaresToTheWeightedPenalty) {
     if (c > 0) {
       double dr2 = 0.0;
       const double h = 1e-7;
-      EXPECT_NEAR(dr, (ClearanceResidual(c + h, 0.5, 1.7, &dr2) -
-                       ClearanceResidual(c - h, 0.5, 1.7, &dr2)) / (2 * h), 1e-5);
+      EXPECT_NEAR(
+          dr,
+          (ClearanceResidual(c + h, 0.5, 1.7, &dr2) - ClearanceResidual(c - h, 0.5, 1.7, &dr2)) /
+              (2 * h),
+          1e-5);
     }
   }
 }
@@ -78,8 +81,8 @@ std::string JacobianTable(const ceres::CostFunction& f, std::vector<const double
       x[b][d] += h;
       for (int i = 0; i < m; ++i) {
         out += "block " + std::to_string(b) + " dim " + std::to_string(d) + " residual " +
-               std::to_string(i) + ": analytic " + std::to_string(jac[b][2 * i + d]) +
-               " numeric " + std::to_string((rp[i] - rm[i]) / (2 * h)) + "\n";
+               std::to_string(i) + ": analytic " + std::to_string(jac[b][2 * i + d]) + " numeric " +
+               std::to_string((rp[i] - rm[i]) / (2 * h)) + "\n";
       }
     }
   }
@@ -116,7 +119,8 @@ void CheckTerm(const Term& term, const Vec2& center, double spread, std::uint64_
     // No ProbeResults: its members are allocated inside the Ceres library, and freeing them
     // here is an allocator mismatch under the sanitizers.
     EXPECT_TRUE(checker.Probe(params.data(), 1e-5, nullptr))
-        << Term::kName << " probe " << probe << ":\n" << JacobianTable(cost, params);
+        << Term::kName << " probe " << probe << ":\n"
+        << JacobianTable(cost, params);
     if (sq > 0.0) ++active;
   }
   EXPECT_GT(active, 0) << Term::kName << ": every probe was inactive, nothing was checked";

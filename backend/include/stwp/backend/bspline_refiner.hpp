@@ -3,9 +3,8 @@
 // links, terms), solve, rebound on new collisions, double the collision weights when the
 // converged curve still collides, then the dense check, re-timing and fallbacks. Derived
 // classes only provide one numerical solve.
-#include <string>
-
 #include <Eigen/Core>
+#include <string>
 
 #include "stwp/backend/refine_options.hpp"
 #include "stwp/backend/refine_problem.hpp"
@@ -21,7 +20,7 @@ struct SolveInput {
   const RefineOptions* options = nullptr;
   const TermList* terms = nullptr;  ///< terms touching a free control point
   ControlLayout layout{0};
-  int max_iterations = 0;   ///< for this solve (options and budget combined), >= 1
+  int max_iterations = 0;    ///< for this solve (options and budget combined), >= 1
   double max_seconds = 0.0;  ///< wall clock left in the budget, > 0
 };
 

@@ -85,8 +85,8 @@ class WindowCostFunction final : public ceres::CostFunction {
 
  private:
   struct Entry {
-    int offset = 0;         // first point of the term within the window
-    int row = 0;            // first residual row
+    int offset = 0;  // first point of the term within the window
+    int row = 0;     // first residual row
     int num_points = 0;
     int num_residuals = 0;
     const void* term = nullptr;  // points into the TermList, which outlives the solve

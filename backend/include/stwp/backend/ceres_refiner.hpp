@@ -22,15 +22,15 @@ const char* ToString(CeresMethod method);
 bool CeresMethodFromString(const std::string& name, CeresMethod* method);
 
 struct CeresRefinerOptions {
-  RefineOptions refine;                     ///< the problem (shared with Ipopt)
+  RefineOptions refine;  ///< the problem (shared with Ipopt)
   /// Solver choice, reported in the result. Trust region with SuiteSparse is the fastest at
   /// full quality here (DENSE_QR is ~20x slower on these banded problems; docs/backend.md).
   CeresMethod method = CeresMethod::kSparseNormalCholesky;
-  int max_iterations = 50;                  ///< per solve; >= 1
-  double function_tolerance = 1e-6;         ///< relative cost change to stop; > 0
-  double gradient_tolerance = 1e-8;         ///< max-norm of the projected gradient; > 0
-  double parameter_tolerance = 1e-8;        ///< relative step size to stop; > 0
-  int lbfgs_rank = 16;                      ///< L-BFGS memory (EGO-Planner: 16); >= 1
+  int max_iterations = 50;            ///< per solve; >= 1
+  double function_tolerance = 1e-6;   ///< relative cost change to stop; > 0
+  double gradient_tolerance = 1e-8;   ///< max-norm of the projected gradient; > 0
+  double parameter_tolerance = 1e-8;  ///< relative step size to stop; > 0
+  int lbfgs_rank = 16;                ///< L-BFGS memory (EGO-Planner: 16); >= 1
   /// Library behind SPARSE_NORMAL_CHOLESKY: "suite_sparse" | "cx_sparse" | "eigen_sparse"
   /// (must be compiled into Ceres).
   std::string sparse_library = "suite_sparse";

@@ -4,10 +4,9 @@
 // each run to the free point after it, and give every colliding control point Q a pair:
 // v = unit direction from Q to where the A* path crosses the plane through Q normal to the
 // local tangent, p = the obstacle surface point on that ray.
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "stwp/backend/grid_astar.hpp"
 #include "stwp/backend/refine_options.hpp"
@@ -27,8 +26,8 @@ struct PolygonRun {
 };
 
 struct PairBuildStats {
-  int runs = 0;             ///< colliding polygon runs found
-  int astar_failures = 0;   ///< runs whose A* found no detour (gradient fallback used)
+  int runs = 0;            ///< colliding polygon runs found
+  int astar_failures = 0;  ///< runs whose A* found no detour (gradient fallback used)
   int pairs_added = 0;
   int astar_expansions = 0;
 };
@@ -63,8 +62,8 @@ class CollisionPairBuilder {
  private:
   // Direction out of an obstacle for the point q with tangent t, from the A* path (may be
   // empty), and the distance to the path's crossing; false when no direction was found.
-  bool DirectionFromPath(const Vec2& q, const Vec2& tangent, const std::vector<Vec2>& path,
-                         Vec2* v, double* distance) const;
+  bool DirectionFromPath(const Vec2& q, const Vec2& tangent, const std::vector<Vec2>& path, Vec2* v,
+                         double* distance) const;
   // Surface point from q (inside) along v: the first inflated-free point, refined by
   // bisection. False when none within max_distance.
   bool SurfacePoint(const Vec2& q, const Vec2& v, double max_distance, Vec2* p) const;

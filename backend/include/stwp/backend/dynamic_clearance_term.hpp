@@ -42,11 +42,11 @@ struct DynamicClearanceTerm {
   static constexpr int kNumResiduals = 1;
   static constexpr const char* kName = "dynamic_clearance";
 
-  double weight = 1.0;           ///< lambda_d
-  double safe_distance = 0.7;    ///< D [m], > 0
-  double penalty_scale = 0.5;    ///< s of ClearancePenalty [m], > 0
+  double weight = 1.0;            ///< lambda_d
+  double safe_distance = 0.7;     ///< D [m], > 0
+  double penalty_scale = 0.5;     ///< s of ClearancePenalty [m], > 0
   std::array<double, 4> basis{};  ///< CubicBasis(u) of the sample
-  Vec2 obstacle = Vec2::Zero();  ///< predicted obstacle centre o_i(t_m)
+  Vec2 obstacle = Vec2::Zero();   ///< predicted obstacle centre o_i(t_m)
 
   /// B(t_m) - o_i(t_m).
   PointCombination<4> Combination() const { return {basis, obstacle}; }

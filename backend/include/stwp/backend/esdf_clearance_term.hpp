@@ -14,10 +14,10 @@ struct EsdfClearanceTerm {
   static constexpr int kNumResiduals = 1;
   static constexpr const char* kName = "esdf_clearance";
 
-  double weight = 1.0;          ///< lambda_esdf
-  double clearance = 0.5;       ///< s_f [m], > 0
-  double robot_radius = 0.3;    ///< subtracted from the raw ESDF [m]
-  const Esdf* esdf = nullptr;   ///< raw map ESDF; must outlive the term
+  double weight = 1.0;         ///< lambda_esdf
+  double clearance = 0.5;      ///< s_f [m], > 0
+  double robot_radius = 0.3;   ///< subtracted from the raw ESDF [m]
+  const Esdf* esdf = nullptr;  ///< raw map ESDF; must outlive the term
 
   bool Evaluate(double const* const* q, double* r, double** jacobians) const {
     Vec2 grad = Vec2::Zero();

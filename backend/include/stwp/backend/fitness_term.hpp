@@ -19,9 +19,9 @@ struct FitnessTerm {
   static constexpr int kNumResiduals = 2;
   static constexpr const char* kName = "fitness";
 
-  double weight = 0.0;                  ///< lambda_fit
-  std::array<double, 4> basis{};        ///< CubicBasis at the reference time
-  Vec2 target = Vec2::Zero();           ///< reference point g
+  double weight = 0.0;            ///< lambda_fit
+  std::array<double, 4> basis{};  ///< CubicBasis at the reference time
+  Vec2 target = Vec2::Zero();     ///< reference point g
 
   PointCombination<4> Combination() const { return {basis, target}; }
 

@@ -30,8 +30,8 @@ class GridAStar {
   /// Euclidean (1 and sqrt 2 per step), the heuristic is the octile distance times
   /// heuristic_weight (>= 1; > 1 is a weighted A*: a detour within that factor of the
   /// shortest, found with far fewer expansions); diagonal moves may not cut a blocked corner.
-  Result Search(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal, Vec2i lo,
-                Vec2i hi, int max_expansions, double heuristic_weight = 1.0);
+  Result Search(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal, Vec2i lo, Vec2i hi,
+                int max_expansions, double heuristic_weight = 1.0);
 
  private:
   std::vector<float> g_;

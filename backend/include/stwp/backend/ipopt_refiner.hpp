@@ -11,14 +11,14 @@
 namespace stwp::backend {
 
 struct IpoptRefinerOptions {
-  RefineOptions refine;           ///< the problem (shared with Ceres)
+  RefineOptions refine;  ///< the problem (shared with Ceres)
   /// false: hessian_approximation limited-memory. The kEsdf model always uses
   /// limited-memory (the bilinear ESDF has no second derivative).
   bool exact_hessian = true;
-  int max_iterations = 200;       ///< per solve; >= 1
-  double tolerance = 1e-6;        ///< Ipopt `tol`; > 0
+  int max_iterations = 200;            ///< per solve; >= 1
+  double tolerance = 1e-6;             ///< Ipopt `tol`; > 0
   double acceptable_tolerance = 1e-4;  ///< Ipopt `acceptable_tol`; > 0
-  int print_level = 0;            ///< Ipopt `print_level`, 0..12
+  int print_level = 0;                 ///< Ipopt `print_level`, 0..12
 
   bool IsValid(std::string* error) const;
 };

@@ -14,27 +14,27 @@
 namespace stwp::backend {
 
 struct LineProblemOptions {
-  double min_length = 4.0;      ///< start-goal distance range [m]; 0 < min <= max
+  double min_length = 4.0;  ///< start-goal distance range [m]; 0 < min <= max
   double max_length = 7.0;
-  double v_max = 1.0;           ///< limits of the problem; > 0
+  double v_max = 1.0;  ///< limits of the problem; > 0
   double a_max = 1.0;
-  double clearance = 0.5;       ///< s_f of the problem [m]; > 0
-  double ts = 0.4;              ///< knot span [s] (0.4 m control point distance / v_max)
+  double clearance = 0.5;  ///< s_f of the problem [m]; > 0
+  double ts = 0.4;         ///< knot span [s] (0.4 m control point distance / v_max)
   /// true: rest-to-rest quintic along the line, peak speed speed_fraction * v_max (the
   /// EGO-Planner benchmark); false: constant speed speed_fraction * v_max from the start
   /// (a receding-horizon piece of a longer motion).
   bool rest_to_rest = true;
-  double speed_fraction = 0.8;  ///< (0, 1]
-  double end_clearance = 0.2;   ///< start/goal wall clearance of the robot disc [m]; >= 0
-  bool require_obstacle = true; ///< the straight line must cross the inflated map
+  double speed_fraction = 0.8;   ///< (0, 1]
+  double end_clearance = 0.2;    ///< start/goal wall clearance of the robot disc [m]; >= 0
+  bool require_obstacle = true;  ///< the straight line must cross the inflated map
   /// The shortest 8-connected grid detour may be at most this times the straight distance
   /// (inf: any connected pair); > 1. A fixed-duration horizon needs a short detour.
   double max_detour_ratio = std::numeric_limits<double>::infinity();
   int obstacles = 0;            ///< moving obstacles; >= 0
   double obstacle_range = 3.5;  ///< obstacles start within this of the line's midpoint [m]
   double obstacle_min_speed = 0.3, obstacle_max_speed = 1.0;  ///< [m/s], 0 <= min <= max
-  double obstacle_radius = 0.3;   ///< [m], > 0
-  int max_attempts = 100000;    ///< rejection-sampling attempts; >= 1
+  double obstacle_radius = 0.3;                               ///< [m], > 0
+  int max_attempts = 100000;                                  ///< rejection-sampling attempts; >= 1
 
   bool IsValid(std::string* error) const;
 };
@@ -43,7 +43,6 @@ struct LineProblemOptions {
 /// at the end time (safe distance r_robot + r + 0.1 m), so every problem has a chance.
 /// Throws InputError for invalid options or when no problem is found in max_attempts.
 RefineProblem GenerateLineProblem(std::shared_ptr<const StaticMap> map,
-                                  const LineProblemOptions& options, std::uint64_t seed,
-                                  int index);
+                                  const LineProblemOptions& options, std::uint64_t seed, int index);
 
 }  // namespace stwp::backend

@@ -12,10 +12,9 @@
 // The Hessian of the Lagrangian is exact (the objective is quadratic, the squared-norm
 // constraints have constant Hessians); its lower triangle couples only equal axes of
 // control points at most three apart.
+#include <Eigen/Core>
 #include <array>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "stwp/backend/refine_terms.hpp"
 
@@ -54,15 +53,15 @@ class RefineNlp {
  private:
   struct Constraint {
     ConstraintKind kind = ConstraintKind::kPair;
-    int num_points = 1;              ///< consecutive control points read
-    std::array<int, 4> index{};      ///< their indices
-    std::array<double, 4> coeff{};   ///< combination (squared-norm kinds)
-    Vec2 offset = Vec2::Zero();      ///< subtracted (the obstacle for kDynamic)
+    int num_points = 1;                        ///< consecutive control points read
+    std::array<int, 4> index{};                ///< their indices
+    std::array<double, 4> coeff{};             ///< combination (squared-norm kinds)
+    Vec2 offset = Vec2::Zero();                ///< subtracted (the obstacle for kDynamic)
     Vec2 p = Vec2::Zero(), v = Vec2::UnitX();  ///< kPair
-    double robot_radius = 0.0;       ///< kEsdf
+    double robot_radius = 0.0;                 ///< kEsdf
     double lower = 0.0, upper = 0.0;
     bool has_upper = false, has_lower = false;
-    int jac_offset = 0;              ///< first Jacobian entry
+    int jac_offset = 0;  ///< first Jacobian entry
   };
   // Index of the Hessian entry (row var 2a + axis, col var 2b + axis), a >= b >= a - 3.
   int HessIndex(int a, int b, int axis) const { return hess_index_[(a * 4 + (a - b)) * 2 + axis]; }

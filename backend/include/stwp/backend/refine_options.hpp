@@ -18,7 +18,7 @@ bool StaticCollisionModelFromString(const std::string& name, StaticCollisionMode
 /// Weights of the cost terms (lambda in SPEC §4). Ipopt uses only smoothness and fitness:
 /// the others become hard constraints there.
 struct CostWeights {
-  double smoothness = 1.0;         ///< lambda_s, jerk differences; > 0
+  double smoothness = 1.0;  ///< lambda_s, jerk differences; > 0
   /// lambda_c, {p, v} pairs; >= 0. Far above SPEC's 0.5-1.5: a stiff penalty keeps the
   /// control points within millimetres of s_f, so the Ceres optimum is Ipopt's
   /// hard-constraint optimum (smoothness within a few percent, docs/backend.md).
@@ -34,10 +34,10 @@ struct CostWeights {
 
 /// EGO-style pair generation (the polygon walk and the grid A* around each run).
 struct CollisionPairOptions {
-  double walk_step = 0.5;        ///< polygon walk step in cells of the inflated grid; (0, 1]
-  double window_margin = 2.0;    ///< A* window margin around a run [m]; > 0
-  int window_growths = 3;        ///< no detour: double the margin and retry this often; >= 0
-  int max_expansions = 50000;    ///< A* expansion budget per search; >= 1
+  double walk_step = 0.5;      ///< polygon walk step in cells of the inflated grid; (0, 1]
+  double window_margin = 2.0;  ///< A* window margin around a run [m]; > 0
+  int window_growths = 3;      ///< no detour: double the margin and retry this often; >= 0
+  int max_expansions = 50000;  ///< A* expansion budget per search; >= 1
   /// Weight of the A* heuristic; >= 1. The detour only gives the pairs their direction, so
   /// a weighted search (a path within this factor of the shortest) is enough.
   double heuristic_weight = 2.0;

@@ -44,29 +44,29 @@ struct ConstraintViolation {
 struct RefineResult {
   RefineStatus status = RefineStatus::kInvalidInput;
   SolverStatus solver_status = SolverStatus::kNotRun;
-  std::string backend;          ///< "ceres" | "ipopt"
-  std::string solver;           ///< linear solver / method actually used
-  std::string message;          ///< what happened, including any fallback reason
-  std::string fallback_reason;  ///< why the refined spline was not used (empty: it was)
-  int iterations = 0;           ///< solver iterations summed over all solves
-  int solves = 0;               ///< solver runs (1 + rebounds + weight doublings)
-  int rebounds = 0;             ///< restarts because new collisions appeared
-  int weight_doublings = 0;     ///< collision weight doublings after a failed dense check
-  int num_pairs = 0;            ///< {p, v} pairs at the end
-  int num_dynamic_links = 0;    ///< curve-sample / obstacle links at the end
-  double solve_time_s = 0.0;    ///< wall time inside the numerical solver(s)
-  double pairs_time_s = 0.0;    ///< wall time building {p, v} pairs (polygon walk + A*)
-  double check_time_s = 0.0;    ///< wall time of the dense checks
-  double total_time_s = 0.0;    ///< wall time of Refine(), checks and fallbacks included
-  TermCosts initial_cost;       ///< per term, at the initial control points (base weights)
-  TermCosts final_cost;         ///< per term, at the refined control points (base weights)
+  std::string backend;            ///< "ceres" | "ipopt"
+  std::string solver;             ///< linear solver / method actually used
+  std::string message;            ///< what happened, including any fallback reason
+  std::string fallback_reason;    ///< why the refined spline was not used (empty: it was)
+  int iterations = 0;             ///< solver iterations summed over all solves
+  int solves = 0;                 ///< solver runs (1 + rebounds + weight doublings)
+  int rebounds = 0;               ///< restarts because new collisions appeared
+  int weight_doublings = 0;       ///< collision weight doublings after a failed dense check
+  int num_pairs = 0;              ///< {p, v} pairs at the end
+  int num_dynamic_links = 0;      ///< curve-sample / obstacle links at the end
+  double solve_time_s = 0.0;      ///< wall time inside the numerical solver(s)
+  double pairs_time_s = 0.0;      ///< wall time building {p, v} pairs (polygon walk + A*)
+  double check_time_s = 0.0;      ///< wall time of the dense checks
+  double total_time_s = 0.0;      ///< wall time of Refine(), checks and fallbacks included
+  TermCosts initial_cost;         ///< per term, at the initial control points (base weights)
+  TermCosts final_cost;           ///< per term, at the refined control points (base weights)
   ConstraintViolation violation;  ///< at the refined control points
-  bool retimed = false;         ///< the returned spline was slowed down
-  double retime_factor = 1.0;   ///< new ts / old ts
+  bool retimed = false;           ///< the returned spline was slowed down
+  double retime_factor = 1.0;     ///< new ts / old ts
   ActiveConstraints constraints;  ///< the {p, v} pairs and dynamic links at the end
-  TrajectoryCheck check;        ///< dense check of the returned spline (always filled)
-  UniformBspline refined;       ///< the optimiser's spline before any fallback
-  UniformBspline spline;        ///< the returned trajectory (see usable())
+  TrajectoryCheck check;          ///< dense check of the returned spline (always filled)
+  UniformBspline refined;         ///< the optimiser's spline before any fallback
+  UniformBspline spline;          ///< the returned trajectory (see usable())
 
   /// True when `spline` passed the dense check (success or a fallback).
   bool usable() const {

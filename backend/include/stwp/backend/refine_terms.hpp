@@ -2,10 +2,9 @@
 // The assembled objective of one refinement subproblem: every cost term placed on the
 // control points it reads. Both refiners consume the same TermList, so the Ceres residual
 // blocks, the L-BFGS objective and the Ipopt objective/constraints are one definition.
+#include <Eigen/Core>
 #include <array>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "stwp/backend/dynamic_clearance_term.hpp"
 #include "stwp/backend/esdf_clearance_term.hpp"
@@ -85,12 +84,11 @@ inline double SafeDistance(const RefineProblem& problem, const RefineOptions& op
 }
 
 /// The weights a problem of knot span ts uses (RefineOptions::scale_weights_with_ts).
-CostWeights EffectiveWeights(const CostWeights& weights, const RefineOptions& options,
-                             double ts);
+CostWeights EffectiveWeights(const CostWeights& weights, const RefineOptions& options, double ts);
 
-/// Places every term of the subproblem, with EffectiveWeights(weights, options, ts). When `only_free_windows`, windows that read no free
-/// control point (constant cost) are left out, as an optimiser wants; otherwise all are kept
-/// (for reporting the cost of a whole spline).
+/// Places every term of the subproblem, with EffectiveWeights(weights, options, ts). When
+/// `only_free_windows`, windows that read no free control point (constant cost) are left out, as an
+/// optimiser wants; otherwise all are kept (for reporting the cost of a whole spline).
 TermList BuildTermList(const RefineProblem& problem, const RefineOptions& options,
                        const CostWeights& weights, const ActiveConstraints& active,
                        bool only_free_windows);
@@ -108,7 +106,7 @@ bool EvaluateObjective(const TermList& terms, const Eigen::Matrix2Xd& q, double*
 /// Appends only links not yet present; returns how many were added, and in *violated (if
 /// set) how many of those are already closer than the safe distance.
 int AddDynamicLinks(const RefineProblem& problem, const RefineOptions& options,
-                    const Eigen::Matrix2Xd& q, double activation,
-                    std::vector<DynamicLink>* links, int* violated = nullptr);
+                    const Eigen::Matrix2Xd& q, double activation, std::vector<DynamicLink>* links,
+                    int* violated = nullptr);
 
 }  // namespace stwp::backend

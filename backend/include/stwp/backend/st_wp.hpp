@@ -32,30 +32,30 @@ const char* ToString(StwpBackend backend);
 bool StwpBackendFromString(const std::string& name, StwpBackend* backend);
 
 struct SpatioTemporalWaypointsOptions {
-  RobotParams robot;                 ///< v_max, a_max for the limits; copied into frontend
-  GlobalPlannerOptions global;       ///< the global plan (start/goal nudged to free space)
-  LandmarkOptions landmarks;         ///< paper Alg. 1; final_goal_only is the ablation
-  FrontendOptions frontend;          ///< graph + search (its robot is replaced by `robot`)
+  RobotParams robot;            ///< v_max, a_max for the limits; copied into frontend
+  GlobalPlannerOptions global;  ///< the global plan (start/goal nudged to free space)
+  LandmarkOptions landmarks;    ///< paper Alg. 1; final_goal_only is the ablation
+  FrontendOptions frontend;     ///< graph + search (its robot is replaced by `robot`)
   StwpBackend backend = StwpBackend::kCeres;
   /// When backend == kCeres / kIpopt. The defaults allow at most 2 weight doublings and 5
   /// rebounds (the next cycle comes within replan_interval anyway).
   CeresRefinerOptions ceres;
   IpoptRefinerOptions ipopt;
-  SubgoalOptions subgoal;            ///< on the final trajectory
+  SubgoalOptions subgoal;  ///< on the final trajectory
   /// false: the initial spline is a straight line to the mid target (ablation).
   bool use_frontend = true;
-  double control_point_distance = 0.4;  ///< knot span ts = this / v_max (SPEC §4) [m]; > 0
-  double clearance = 0.5;               ///< s_f of the refinement [m]; > 0
-  double replan_interval = 0.5;         ///< mid replan at least this often [s]; > 0
-  double landmark_reach_radius = 1.0;   ///< advance the mid target within this [m]; > 0
-  int max_mid_failures = 3;             ///< consecutive failures before a global replan; >= 1
+  double control_point_distance = 0.4;      ///< knot span ts = this / v_max (SPEC §4) [m]; > 0
+  double clearance = 0.5;                   ///< s_f of the refinement [m]; > 0
+  double replan_interval = 0.5;             ///< mid replan at least this often [s]; > 0
+  double landmark_reach_radius = 1.0;       ///< advance the mid target within this [m]; > 0
+  int max_mid_failures = 3;                 ///< consecutive failures before a global replan; >= 1
   double min_global_replan_interval = 2.0;  ///< simulated seconds between global replans; >= 0
   /// A failed mid plan keeps the previous trajectory this long [s]; >= 0.
   double keep_trajectory_s = 2.0;
-  double global_budget_s = 1.0;               ///< wall clock of one global plan [s]; > 0
+  double global_budget_s = 1.0;                 ///< wall clock of one global plan [s]; > 0
   std::int64_t global_max_expansions = 200000;  ///< of one global plan; >= 1
-  double frontend_budget_s = 0.05;            ///< wall clock of one front-end call [s]; > 0
-  double backend_budget_s = 0.05;             ///< wall clock of one refinement [s]; > 0
+  double frontend_budget_s = 0.05;              ///< wall clock of one front-end call [s]; > 0
+  double backend_budget_s = 0.05;               ///< wall clock of one refinement [s]; > 0
   /// Solver iterations of one refinement; >= 1. Bounds the cycle deterministically: a
   /// hopeless refinement stops here and the fallbacks take over.
   std::int64_t backend_max_iterations = 100;
@@ -69,9 +69,9 @@ struct SpatioTemporalWaypointsOptions {
 /// What the last mid-planner run did (for reports, pictures and benchmarks).
 struct MidPlanReport {
   bool ran = false;
-  bool ok = false;                 ///< a checked trajectory came out
-  std::string reason;              ///< why it ran / why it failed
-  Vec2 target = Vec2::Zero();      ///< the mid target (current landmark)
+  bool ok = false;             ///< a checked trajectory came out
+  std::string reason;          ///< why it ran / why it failed
+  Vec2 target = Vec2::Zero();  ///< the mid target (current landmark)
   FrontendStatus frontend_status = FrontendStatus::kInvalidInput;
   RefineStatus refine_status = RefineStatus::kInvalidInput;
   double frontend_time_s = 0.0, backend_time_s = 0.0, subgoal_time_s = 0.0;
@@ -123,7 +123,7 @@ class SpatioTemporalWaypoints : public WaypointGenerator {
   Vec2 goal_ = Vec2::Zero();
   int current_ = 0;
   bool has_episode_ = false;
-  bool report_global_ = false;      // the Reset plan is reported by the next Update
+  bool report_global_ = false;  // the Reset plan is reported by the next Update
   double pending_global_time_s_ = 0.0;
   double last_global_time_ = -1e300;
   int global_replans_ = 0;

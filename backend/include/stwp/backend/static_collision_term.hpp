@@ -12,9 +12,9 @@ namespace stwp::backend {
 
 /// One {p, v} pair attached to a control point.
 struct CollisionPair {
-  int control_index = -1;   ///< index of the control point in the spline
-  Vec2 p = Vec2::Zero();    ///< obstacle surface point [m]
-  Vec2 v = Vec2::UnitX();   ///< unit direction out of the obstacle
+  int control_index = -1;  ///< index of the control point in the spline
+  Vec2 p = Vec2::Zero();   ///< obstacle surface point [m]
+  Vec2 v = Vec2::UnitX();  ///< unit direction out of the obstacle
 };
 
 /// (Q - p) . v: the signed distance of Q beyond the pair's plane.
