@@ -2,7 +2,7 @@
 // whole ST-WP mid-planner cycle (front-end + back-end + subgoal).
 //
 //   Horizon/<solver>/<obstacles>: a 3 s horizon on the built-in office map, 33 control
-//     points (ts = 0.1 s, 0.8 m/s), a straight initial line through furniture or walls with
+//     points (ts = 0.1 s, 0.6 m/s), a straight initial line through furniture or walls with
 //     a grid detour at most 1.2 times as long (so it fits the 3 s at v_max), 0 / 10 / 20
 //     moving obstacles (0.3-1.0 m/s) within 3.5 m. 50 seeded problems, cycled.
 //   Map1/<solver>: the 200 EGO-Planner-style problems on map1 (4-7 m, straight line through
@@ -65,8 +65,8 @@ const std::vector<RefineProblem>& HorizonProblems(int obstacles) {
   if (it != cache.end()) return it->second;
   LineProblemOptions o;
   o.rest_to_rest = false;
-  o.speed_fraction = 0.8;
-  o.min_length = o.max_length = 2.4;  // 3 s at 0.8 m/s
+  o.speed_fraction = 0.6;
+  o.min_length = o.max_length = 1.8;  // 3 s at 0.6 m/s: room for a detour within v_max
   o.ts = 0.1;
   o.max_detour_ratio = 1.2;  // the detour fits the fixed 3 s at v_max
   o.obstacles = obstacles;

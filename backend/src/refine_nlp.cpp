@@ -72,7 +72,10 @@ RefineNlp::RefineNlp(const TermList& terms, const StaticMap* map, const Eigen::M
       c.coeff[k] = t.term.basis[k];
     }
     c.offset = t.term.obstacle;
-    c.lower = t.term.safe_distance * t.term.safe_distance;
+    // Normalised by D^2 (as the limits below): Ipopt's tolerances are absolute, and a raw
+    // bound of (a_max ts^2)^2 = 1e-4 for ts = 0.1 s would sit below them.
+    c.scale = 1.0 / (t.term.safe_distance * t.term.safe_distance);
+    c.lower = 1.0;
     c.has_lower = true;
     constraints_.push_back(c);
   }
@@ -84,7 +87,9 @@ RefineNlp::RefineNlp(const TermList& terms, const StaticMap* map, const Eigen::M
       c.index[k] = placed.index[k];
       c.coeff[k] = placed.term.comb.coeff[k];
     }
-    c.upper = placed.term.limit_distance * placed.term.limit_distance;
+    const double bound = placed.term.limit_distance * placed.term.limit_distance;
+    c.scale = bound > 0.0 ? 1.0 / bound : 1.0;
+    c.upper = bound > 0.0 ? 1.0 : 0.0;
     c.has_upper = true;
     constraints_.push_back(c);
   };
@@ -162,7 +167,7 @@ bool RefineNlp::Constraints(const double* x, double* g) const {
       case ConstraintKind::kDynamic:
       case ConstraintKind::kVelocity:
       case ConstraintKind::kAcceleration:
-        g[i] = Combination(c, scratch_q_).squaredNorm();
+        g[i] = c.scale * Combination(c, scratch_q_).squaredNorm();
         break;
     }
     if (!std::isfinite(g[i])) return false;
@@ -202,8 +207,8 @@ bool RefineNlp::JacobianValues(const double* x, double* values) const {
     const Vec2 s = Combination(c, scratch_q_);
     for (int k = 0; k < c.num_points; ++k) {
       if (!layout_.IsFree(c.index[k])) continue;
-      values[e++] = 2.0 * c.coeff[k] * s.x();
-      values[e++] = 2.0 * c.coeff[k] * s.y();
+      values[e++] = 2.0 * c.scale * c.coeff[k] * s.x();
+      values[e++] = 2.0 * c.scale * c.coeff[k] * s.y();
     }
   }
   return true;
@@ -227,7 +232,7 @@ bool RefineNlp::HessianValues(const double* x, double obj_factor, const double* 
         const int a = c.index[k] - layout_.first_free;
         const int b = c.index[l] - layout_.first_free;
         if (a < b) continue;
-        const double h = 2.0 * c.coeff[k] * c.coeff[l] * lambda[i];
+        const double h = 2.0 * c.scale * c.coeff[k] * c.coeff[l] * lambda[i];
         values[HessIndex(a, b, 0)] += h;
         values[HessIndex(a, b, 1)] += h;
       }

@@ -238,6 +238,9 @@ int main(int argc, char** argv) {
   app.add_option("--min-length", gen.problem.min_length, "generated start-goal distance [m]")
       ->capture_default_str();
   app.add_option("--ts", gen.problem.ts, "generated knot span [s]")->capture_default_str();
+  app.add_option("--speed-fraction", gen.problem.speed_fraction,
+                 "generated initial speed (peak or constant) / v_max")
+      ->capture_default_str();
   app.add_option("--max-detour", gen.problem.max_detour_ratio,
                  "generated: grid detour at most this times the straight distance");
   bool constant_speed = false;

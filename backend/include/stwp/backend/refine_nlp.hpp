@@ -9,9 +9,10 @@
 //   dynamic    |B(t_m) - o_i(t_m)|^2 >= D^2                 (B(t_m): four control points)
 //   velocity   |Q_{i+1} - Q_i|^2 <= (v_max ts)^2
 //   accel.     |Q_{i+2} - 2 Q_{i+1} + Q_i|^2 <= (a_max ts^2)^2
-// The Hessian of the Lagrangian is exact (the objective is quadratic, the squared-norm
-// constraints have constant Hessians); its lower triangle couples only equal axes of
-// control points at most three apart.
+// The squared-norm constraints are divided by their bound (D^2, limit^2), so they read
+// "<= 1" / ">= 1": Ipopt's tolerances are absolute. The Hessian of the Lagrangian is exact (the
+// objective is quadratic, the squared-norm constraints have constant Hessians); its lower triangle
+// couples only equal axes of control points at most three apart.
 #include <Eigen/Core>
 #include <array>
 #include <vector>
@@ -59,6 +60,7 @@ class RefineNlp {
     Vec2 offset = Vec2::Zero();                ///< subtracted (the obstacle for kDynamic)
     Vec2 p = Vec2::Zero(), v = Vec2::UnitX();  ///< kPair
     double robot_radius = 0.0;                 ///< kEsdf
+    double scale = 1.0;                        ///< squared-norm kinds: g = scale |combination|^2
     double lower = 0.0, upper = 0.0;
     bool has_upper = false, has_lower = false;
     int jac_offset = 0;  ///< first Jacobian entry
