@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
   bool holonomic = false;
   double sensing_range = world.robot.sensing_range;
   double decision_period = 0.0;
+  double safety_margin = stwp::CadrlOptions().lookahead_safety_margin;
+  double lookahead = stwp::CadrlOptions().lookahead_time;
   app.add_option("--local", local, "planner: cadrl | orca | straight")
       ->check(CLI::IsMember({"cadrl", "orca", "straight"}));
   app.add_option("--episodes", episodes, "number of seeded episodes")->check(CLI::PositiveNumber);
@@ -50,6 +52,9 @@ int main(int argc, char** argv) {
                "ORCA robot takes all of the avoidance (agents do not react to it)");
   app.add_option("--decision-period", decision_period,
                  "CADRL: reuse a decision for this long [s] (0 = every control step)");
+  app.add_option("--safety-margin", safety_margin,
+                 "CADRL: extra gap the look-ahead counts as a collision [m]");
+  app.add_option("--lookahead", lookahead, "CADRL: look-ahead horizon [s]");
   app.add_flag("--holonomic", holonomic, "holonomic robot instead of differential drive");
   app.add_flag("--per-episode", per_episode, "include every episode's outcome in the JSON");
   CLI11_PARSE(app, argc, argv);
@@ -64,10 +69,13 @@ int main(int argc, char** argv) {
     if (local == "cadrl") {
       stwp::CadrlOptions options;
       options.decision_period = decision_period;
+      options.lookahead_safety_margin = safety_margin;
+      options.lookahead_time = lookahead;
       planner = std::make_unique<stwp::CadrlPlanner>(weights, options);
       planner_json = {{"weights", weights},
                       {"lookahead_time", options.lookahead_time},
                       {"decision_period", options.decision_period},
+                      {"lookahead_safety_margin", options.lookahead_safety_margin},
                       {"max_neighbors", options.max_neighbors}};
     } else if (local == "orca") {
       stwp::OrcaPlannerOptions options;

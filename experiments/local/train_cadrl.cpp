@@ -33,16 +33,18 @@ json ToJson(const stwp::RandomCrossingOptions& o) {
           {"min_radius", o.min_radius},           {"max_radius", o.max_radius},
           {"min_agent_speed", o.min_agent_speed}, {"max_agent_speed", o.max_agent_speed},
           {"min_agent_radius", o.min_agent_radius}, {"max_agent_radius", o.max_agent_radius},
-          {"position_noise", o.position_noise},   {"time_limit", o.time_limit},
+          {"position_noise", o.position_noise},   {"max_heading_offset", o.max_heading_offset},
+          {"time_limit", o.time_limit},
           {"goal_tolerance", o.goal_tolerance}};
 }
 
 json ToJson(const stwp::CadrlOptions& o) {
   return {{"lookahead_time", o.lookahead_time},
           {"propagation_step", o.propagation_step},
-          {"speed_change_fractions", o.speed_change_fractions},
+          {"speed_fractions", o.speed_fractions},
           {"omega_fractions", o.omega_fractions},
           {"goal_tolerance", o.goal_tolerance},
+          {"lookahead_safety_margin", o.lookahead_safety_margin},
           {"max_neighbors", o.max_neighbors},
           {"wall_clearance", o.wall_clearance},
           {"reward",
@@ -59,12 +61,14 @@ json ToJson(const stwp::CadrlTrainerOptions& o) {
   return {{"seed", o.seed},
           {"hidden", o.hidden},
           {"policy", ToJson(o.policy)},
+          {"decision_period", o.decision_period},
           {"episodes_il", o.episodes_il},
           {"il_scenes", ToJson(o.il_scenes)},
           {"teacher",
            {{"obstacles_reactive", o.teacher.obstacles_reactive},
             {"radius_margin", o.teacher.radius_margin},
             {"time_horizon", o.teacher.orca.time_horizon}}},
+          {"teacher_noise", o.teacher_noise},
           {"il_epochs", o.il_epochs},
           {"il_learning_rate", o.il_learning_rate},
           {"batch_size", o.batch_size},
@@ -78,6 +82,9 @@ json ToJson(const stwp::CadrlTrainerOptions& o) {
           {"rl_learning_rate", o.rl_learning_rate},
           {"target_update_episodes", o.target_update_episodes},
           {"keep_il_samples", o.keep_il_samples},
+          {"free_space_fraction", o.free_space_fraction},
+          {"training_sensing_range", o.training_sensing_range},
+          {"rl_sensing_range", o.rl_sensing_range},
           {"validation_every", o.validation_every},
           {"validation_episodes", o.validation_episodes}};
 }
@@ -127,6 +134,7 @@ void Read(Reader r, stwp::RandomCrossingOptions* o) {
   r.Get("min_agent_radius", &o->min_agent_radius);
   r.Get("max_agent_radius", &o->max_agent_radius);
   r.Get("position_noise", &o->position_noise);
+  r.Get("max_heading_offset", &o->max_heading_offset);
   r.Get("time_limit", &o->time_limit);
   r.Get("goal_tolerance", &o->goal_tolerance);
   r.Finish();
@@ -140,9 +148,10 @@ void Read(const json& j, const std::string& file, stwp::CadrlTrainerOptions* o) 
     Reader p = r.Child("policy");
     p.Get("lookahead_time", &o->policy.lookahead_time);
     p.Get("propagation_step", &o->policy.propagation_step);
-    p.Get("speed_change_fractions", &o->policy.speed_change_fractions);
+    p.Get("speed_fractions", &o->policy.speed_fractions);
     p.Get("omega_fractions", &o->policy.omega_fractions);
     p.Get("goal_tolerance", &o->policy.goal_tolerance);
+    p.Get("lookahead_safety_margin", &o->policy.lookahead_safety_margin);
     p.Get("max_neighbors", &o->policy.max_neighbors);
     p.Get("wall_clearance", &o->policy.wall_clearance);
     Reader w = p.Child("reward");
@@ -156,6 +165,7 @@ void Read(const json& j, const std::string& file, stwp::CadrlTrainerOptions* o) 
     w.Finish();
     p.Finish();
   }
+  r.Get("decision_period", &o->decision_period);
   r.Get("episodes_il", &o->episodes_il);
   Read(r.Child("il_scenes"), &o->il_scenes);
   {
@@ -165,6 +175,7 @@ void Read(const json& j, const std::string& file, stwp::CadrlTrainerOptions* o) 
     t.Get("time_horizon", &o->teacher.orca.time_horizon);
     t.Finish();
   }
+  r.Get("teacher_noise", &o->teacher_noise);
   r.Get("il_epochs", &o->il_epochs);
   r.Get("il_learning_rate", &o->il_learning_rate);
   r.Get("batch_size", &o->batch_size);
@@ -178,6 +189,9 @@ void Read(const json& j, const std::string& file, stwp::CadrlTrainerOptions* o) 
   r.Get("rl_learning_rate", &o->rl_learning_rate);
   r.Get("target_update_episodes", &o->target_update_episodes);
   r.Get("keep_il_samples", &o->keep_il_samples);
+  r.Get("free_space_fraction", &o->free_space_fraction);
+  r.Get("training_sensing_range", &o->training_sensing_range);
+  r.Get("rl_sensing_range", &o->rl_sensing_range);
   r.Get("validation_every", &o->validation_every);
   r.Get("validation_episodes", &o->validation_episodes);
   r.Finish();
@@ -203,10 +217,11 @@ struct Series {
   bool dots = false;
 };
 
-// One panel with axes, ticks and polylines; x and y ranges from the data.
+// One panel with axes, ticks and polylines; the x range from the data. legend_at places the
+// legend between the top (0) and the bottom (1) of the panel.
 void Panel(std::ostringstream& svg, double x0, double y0, double w, double h,
            const std::string& title, const std::string& xlabel,
-           const std::vector<Series>& series, double ymin, double ymax) {
+           const std::vector<Series>& series, double ymin, double ymax, double legend_at) {
   double xmin = 1e300, xmax = -1e300;
   for (const Series& s : series) {
     for (const auto& [x, y] : s.xy) {
@@ -239,7 +254,6 @@ void Panel(std::ostringstream& svg, double x0, double y0, double w, double h,
     svg << "<text x='" << px(xv) << "' y='" << y0 + h + 14
         << "' text-anchor='middle' font-size='10'>" << buf << "</text>\n";
   }
-  int legend = 0;
   for (const Series& s : series) {
     if (s.xy.empty()) continue;
     if (s.dots) {
@@ -252,7 +266,16 @@ void Panel(std::ostringstream& svg, double x0, double y0, double w, double h,
       for (const auto& [x, y] : s.xy) svg << px(x) << ',' << py(y) << ' ';
       svg << "'/>\n";
     }
-    svg << "<text x='" << x0 + 8 << "' y='" << y0 + 16 + 14 * legend << "' font-size='11' fill='"
+  }
+  int entries = 0;
+  for (const Series& s : series) entries += s.xy.empty() ? 0 : 1;
+  const double ly = y0 + 4 + legend_at * (h - 14 * entries - 14);
+  svg << "<rect x='" << x0 + 4 << "' y='" << ly << "' width='210' height='" << 14 * entries + 6
+      << "' fill='white' fill-opacity='0.85' stroke='#ccc'/>\n";
+  int legend = 0;
+  for (const Series& s : series) {
+    if (s.xy.empty()) continue;
+    svg << "<text x='" << x0 + 8 << "' y='" << ly + 14 + 14 * legend << "' font-size='11' fill='"
         << s.color << "'>" << s.label << "</text>\n";
     ++legend;
   }
@@ -283,11 +306,11 @@ void WriteSvg(const std::vector<stwp::CadrlCurvePoint>& curve, const std::string
   std::ostringstream svg;
   svg << "<svg xmlns='http://www.w3.org/2000/svg' width='1260' height='380' "
          "font-family='sans-serif'>\n<rect width='100%' height='100%' fill='white'/>\n";
-  Panel(svg, 60, 40, 340, 280, "Imitation of ORCA", "epoch", {il}, 0.0, max_loss * 1.05);
+  Panel(svg, 60, 40, 340, 280, "Imitation of ORCA", "epoch", {il}, 0.0, max_loss * 1.05, 0.1);
   Panel(svg, 470, 40, 340, 280, "RL: episode outcomes", "RL episode",
-        {rl_success, rl_collision, val_success, val_collision}, 0.0, 1.0);
+        {rl_success, rl_collision, val_success, val_collision}, 0.0, 1.0, 0.45);
   Panel(svg, 880, 40, 340, 280, "RL: value loss", "RL episode", {rl_loss}, 0.0,
-        max_rl_loss * 1.05);
+        max_rl_loss * 1.05, 1.0);
   svg << "</svg>\n";
   std::ofstream f(path);
   if (!f) throw InputError(path, "curve svg", "", "cannot open for writing");

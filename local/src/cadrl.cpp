@@ -40,7 +40,7 @@ void CadrlJointState(const CadrlSelf& self, const CadrlOther& other, Scalar* out
   const Vec2 rel = rotate(other.position - self.position);
   const Vec2 ov = rotate(other.velocity);
   const double heading = self.yaw - phi;
-  out[0] = static_cast<Scalar>(dg);
+  out[0] = static_cast<Scalar>(std::min(dg, kCadrlMaxGoalDistanceFeature));
   out[1] = static_cast<Scalar>(self.v_pref);
   out[2] = static_cast<Scalar>(v.x());
   out[3] = static_cast<Scalar>(v.y());
@@ -127,6 +127,20 @@ double CadrlDiscount(double seconds, double v_pref, const CadrlRewardOptions& o)
   return std::pow(o.gamma, seconds * v_pref);
 }
 
+double CadrlFreeSpaceValue(const CadrlSelf& self, double goal_tolerance,
+                           const CadrlRewardOptions& reward) {
+  const Vec2 to_goal = self.goal - self.position;
+  const double dg = to_goal.norm();
+  const double d = dg - goal_tolerance;
+  if (d <= 0.0) return reward.goal_reward;
+  const double heading = std::atan2(to_goal.y(), to_goal.x());
+  const double error = std::abs(WrapAngle(self.yaw - heading));
+  const double v_along = std::max(0.0, self.velocity.dot(to_goal / dg));
+  const double t = error / self.omega_max + d / self.v_pref +
+                   (self.v_pref - std::min(v_along, self.v_pref)) / (2.0 * self.a_max);
+  return reward.goal_reward * CadrlDiscount(t, self.v_pref, reward);
+}
+
 bool CadrlOptions::IsValid(std::string* error) const {
   if (!PositiveFinite(lookahead_time)) {
     return Fail(error, "CadrlOptions::lookahead_time", lookahead_time, "finite and > 0");
@@ -135,11 +149,9 @@ bool CadrlOptions::IsValid(std::string* error) const {
     return Fail(error, "CadrlOptions::propagation_step", propagation_step,
                 "in (0, lookahead_time]");
   }
-  if (speed_change_fractions.empty()) {
-    return Fail(error, "CadrlOptions::speed_change_fractions.size", 0, ">= 1");
-  }
-  for (double f : speed_change_fractions) {
-    if (!std::isfinite(f)) return Fail(error, "CadrlOptions::speed_change_fractions[]", f, "finite");
+  if (speed_fractions.empty()) return Fail(error, "CadrlOptions::speed_fractions.size", 0, ">= 1");
+  for (double f : speed_fractions) {
+    if (!(f >= 0.0 && f <= 1.0)) return Fail(error, "CadrlOptions::speed_fractions[]", f, "in [0, 1]");
   }
   if (omega_fractions.empty()) return Fail(error, "CadrlOptions::omega_fractions.size", 0, ">= 1");
   for (double f : omega_fractions) {
@@ -150,6 +162,9 @@ bool CadrlOptions::IsValid(std::string* error) const {
   if (!reward.IsValid(error)) return false;
   if (!PositiveFinite(goal_tolerance)) {
     return Fail(error, "CadrlOptions::goal_tolerance", goal_tolerance, "finite and > 0");
+  }
+  if (!(std::isfinite(lookahead_safety_margin) && lookahead_safety_margin >= 0.0)) {
+    return Fail(error, "CadrlOptions::lookahead_safety_margin", lookahead_safety_margin, ">= 0");
   }
   if (max_neighbors < 1) return Fail(error, "CadrlOptions::max_neighbors", max_neighbors, ">= 1");
   if (!std::isfinite(wall_clearance)) {
@@ -178,18 +193,13 @@ CadrlPolicy::CadrlPolicy(std::shared_ptr<const ValueNetwork> network, CadrlOptio
 
 std::vector<CadrlAction> CadrlPolicy::Actions(const UnicycleState& state,
                                               const RobotParams& params) const {
-  std::vector<double> speeds;
-  const double v_pref = params.v_max;
-  for (double f : options_.speed_change_fractions) {
-    const double v = std::clamp(state.v + f * params.a_max * options_.lookahead_time, 0.0, v_pref);
-    bool duplicate = false;
-    for (double u : speeds) duplicate = duplicate || std::abs(u - v) < 1e-9;
-    if (!duplicate) speeds.push_back(v);
-  }
+  (void)state;  // the targets are absolute; the simulator ramps toward them
   std::vector<CadrlAction> actions;
-  actions.reserve(speeds.size() * options_.omega_fractions.size());
-  for (double v : speeds) {
-    for (double f : options_.omega_fractions) actions.push_back({v, f * params.omega_max});
+  actions.reserve(options_.speed_fractions.size() * options_.omega_fractions.size());
+  for (double fv : options_.speed_fractions) {
+    for (double fw : options_.omega_fractions) {
+      actions.push_back({fv * params.v_max, fw * params.omega_max});
+    }
   }
   return actions;
 }
@@ -229,7 +239,7 @@ double CadrlPolicy::StateValue(const CadrlSelf& self, const std::vector<CadrlOth
   Eigen::Index best = 0;
   const double value = v.minCoeff(&best);
   if (argmin) *argmin = idx.empty() ? -1 : idx[static_cast<std::size_t>(best)];
-  return value;
+  return CadrlFreeSpaceValue(self, options_.goal_tolerance, options_.reward) + value;
 }
 
 CadrlSelf CadrlSelfFromObservation(const LocalObservation& obs) {
@@ -240,6 +250,8 @@ CadrlSelf CadrlSelfFromObservation(const LocalObservation& obs) {
   self.radius = obs.params.radius;
   self.v_pref = obs.params.v_max;
   self.goal = obs.subgoal;
+  self.omega_max = obs.params.omega_max;
+  self.a_max = obs.params.a_max;
   return self;
 }
 
@@ -272,12 +284,16 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon,
   const double T = options_.lookahead_time;
   const double step = options_.propagation_step;
   const double discount = CadrlDiscount(T, self.v_pref, options_.reward);
-  const double margin = options_.reward.collision_margin;
+  const double margin = options_.reward.collision_margin + options_.lookahead_safety_margin;
   const bool check_walls = obs.map != nullptr && !obs.map->esdf.empty();
 
   std::vector<UnicycleState> ends(static_cast<std::size_t>(num_actions));
+  std::vector<double> prior(static_cast<std::size_t>(num_actions), 0.0);
   std::vector<double> reward(static_cast<std::size_t>(num_actions), 0.0);
   std::vector<char> terminal(static_cast<std::size_t>(num_actions), 0);
+  // Among equal values, the action keeping the larger gap wins (e.g. when every action
+  // collides within the look-ahead, the one colliding latest, then the shallowest).
+  std::vector<double> tie_break(static_cast<std::size_t>(num_actions), 0.0);
   std::vector<char> admissible(static_cast<std::size_t>(num_actions), 1);
   std::vector<double> wall_margin(static_cast<std::size_t>(num_actions),
                                   std::numeric_limits<double>::infinity());
@@ -306,24 +322,43 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon,
         ++rejected;
       }
     }
-    bool reached = false;
-    for (const Vec2& p : samples) reached = reached || (p - self.goal).norm() < options_.goal_tolerance;
+    // Smallest gap to any neighbour at each propagation step; the first collision and the
+    // first arrival end the look-ahead, rewarded when they happen: gamma^(t v_pref) R.
+    int k_collision = -1, k_goal = -1;
     double gap = std::numeric_limits<double>::infinity();
-    for (int j : idx) {
-      const CadrlOther& o = all_others[static_cast<std::size_t>(j)];
-      for (std::size_t k = 0; k < samples.size(); ++k) {
-        const double t = step * static_cast<double>(k + 1);
-        const double d = (samples[k] - (o.position + t * o.velocity)).norm() - o.radius -
-                         params.radius - margin;
-        gap = std::min(gap, d);
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const double t = step * static_cast<double>(k + 1);
+      double gap_k = std::numeric_limits<double>::infinity();
+      for (int j : idx) {
+        const CadrlOther& o = all_others[static_cast<std::size_t>(j)];
+        gap_k = std::min(gap_k, (samples[k] - (o.position + t * o.velocity)).norm() - o.radius -
+                                    params.radius - margin);
+      }
+      gap = std::min(gap, gap_k);
+      if (gap_k < 0.0) {
+        k_collision = static_cast<int>(k);
+        break;
+      }
+      if ((samples[k] - self.goal).norm() < options_.goal_tolerance) {
+        k_goal = static_cast<int>(k);
+        break;
       }
     }
-    reward[a] = CadrlReward(gap, reached, options_.reward);
-    terminal[a] = (reached || gap < 0.0) ? 1 : 0;
+    tie_break[a] = gap;
+    if (k_collision >= 0 || k_goal >= 0) {
+      const int k = k_collision >= 0 ? k_collision : k_goal;
+      const double t = step * static_cast<double>(k + 1);
+      reward[a] = CadrlDiscount(t, self.v_pref, options_.reward) *
+                  CadrlReward(k_collision >= 0 ? -1.0 : gap, k_goal >= 0, options_.reward);
+      terminal[a] = 1;
+    } else {
+      reward[a] = CadrlReward(gap, false, options_.reward);
+    }
     CadrlSelf next = self;
     next.position = end.position;
     next.yaw = end.yaw;
     next.velocity = end.v * Vec2(std::cos(end.yaw), std::sin(end.yaw));
+    prior[a] = CadrlFreeSpaceValue(next, options_.goal_tolerance, options_.reward);
     if (idx.empty()) {
       CadrlJointState(next, CadrlDummyAgent(next), features.col(a * per_action).data());
     } else {
@@ -342,7 +377,7 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon,
   d.num_neighbors_used = static_cast<int>(idx.size());
   std::vector<double> q(static_cast<std::size_t>(num_actions));
   for (int a = 0; a < num_actions; ++a) {
-    const double v = values.segment(a * per_action, per_action).minCoeff();
+    const double v = prior[a] + values.segment(a * per_action, per_action).minCoeff();
     q[a] = terminal[a] ? reward[a] : reward[a] + discount * v;
   }
   int chosen = -1;
@@ -360,10 +395,10 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon,
       chosen = candidates[UniformIndex(*rng, candidates.size())];
       d.explored = true;
     } else {
-      double best = -std::numeric_limits<double>::infinity();
       for (int a = 0; a < num_actions; ++a) {
-        if (admissible[a] && q[a] > best) {
-          best = q[a];
+        if (!admissible[a]) continue;
+        if (chosen < 0 || q[a] > q[chosen] ||
+            (q[a] == q[chosen] && tie_break[a] > tie_break[chosen])) {
           chosen = a;
         }
       }

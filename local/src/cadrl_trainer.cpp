@@ -105,7 +105,16 @@ const char* ToString(CadrlTrainingStatus status) {
 RandomCrossingOptions CadrlTrainerOptions::DefaultIlScenes() {
   RandomCrossingOptions o;
   o.min_agents = 1;
-  o.max_agents = 3;
+  o.max_agents = 1;
+  return o;
+}
+
+RandomCrossingOptions CadrlTrainerOptions::DefaultRlScenes() {
+  RandomCrossingOptions o;
+  o.min_agents = 2;
+  o.max_agents = 6;
+  o.min_agent_speed = 0.5;
+  o.max_agent_speed = 1.2;
   return o;
 }
 
@@ -167,6 +176,20 @@ bool CadrlTrainerOptions::IsValid(std::string* error) const {
     return Fail(error, "CadrlTrainerOptions::validation_episodes", validation_episodes, ">= 1");
   }
   if (!validation_scene.IsValid(error)) return false;
+  if (!(free_space_fraction >= 0.0 && free_space_fraction <= 1.0)) {
+    return Fail(error, "CadrlTrainerOptions::free_space_fraction", free_space_fraction,
+                "in [0, 1]");
+  }
+  if (!(decision_period > 0.0 && decision_period <= 10.0)) {
+    return Fail(error, "CadrlTrainerOptions::decision_period", decision_period, "in (0, 10]");
+  }
+  if (!(teacher_noise >= 0.0 && teacher_noise <= 1.0)) {
+    return Fail(error, "CadrlTrainerOptions::teacher_noise", teacher_noise, "in [0, 1]");
+  }
+  if (!(training_sensing_range > 0.0)) {
+    return Fail(error, "CadrlTrainerOptions::training_sensing_range", training_sensing_range,
+                "> 0");
+  }
   return true;
 }
 
@@ -183,7 +206,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
   };
 
   const CadrlOptions& po = options.policy;
-  const double T = po.lookahead_time;
+  const double T = options.decision_period;
   const double discount = CadrlDiscount(T, options.world.robot.v_max, po.reward);
   std::vector<int> shape = {kCadrlFeatures};
   shape.insert(shape.end(), options.hidden.begin(), options.hidden.end());
@@ -192,16 +215,26 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
   net.InitializeRandom(DeriveSeed(options.seed, 0, "cadrl-init"));
   std::mt19937_64 batch_rng = MakeRng(options.seed, 0, "cadrl-batches");
   ReplayMemory memory(options.replay_capacity);
-  CrossingWorld world(options.world);
+  CrossingWorldOptions world_options = options.world;
+  world_options.robot.sensing_range = options.training_sensing_range;
+  CrossingWorld world(world_options);
+  // A scene of the given kind, or (free_space_fraction of the time) the same without agents.
+  const auto make_scene = [&](const RandomCrossingOptions& kind, std::mt19937_64* rng) {
+    const bool free = UniformReal(*rng, 0.0, 1.0) < options.free_space_fraction;
+    CrossingScene scene = MakeRandomCrossing(kind, rng);
+    if (free) scene.agents.clear();
+    return scene;
+  };
 
   // ----- Imitation learning: ORCA demonstrations, value = discounted return.
   Stopwatch il_watch;
+  const CadrlPolicy action_set(std::make_shared<const ValueNetwork>(net), po);
   std::vector<Features> il_x;
   std::vector<double> il_y;
   int reached = 0;
   for (int e = 0; e < options.episodes_il; ++e) {
     std::mt19937_64 rng = MakeRng(options.seed, static_cast<std::uint64_t>(e), "il-scene");
-    world.Reset(MakeRandomCrossing(options.il_scenes, &rng),
+    world.Reset(make_scene(options.il_scenes, &rng),
                 DeriveSeed(options.seed, static_cast<std::uint64_t>(e), "il-episode"));
     OrcaPlanner teacher(options.teacher);
     std::vector<Snapshot> states;
@@ -209,7 +242,15 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
     while (!world.done()) {
       const LocalObservation& obs = world.Observe();
       states.push_back(Capture(obs));
-      const VelocityCommand cmd = teacher.Act(obs);
+      VelocityCommand cmd = teacher.Act(obs);
+      if (options.teacher_noise > 0.0 && UniformReal(rng, 0.0, 1.0) < options.teacher_noise) {
+        const std::vector<CadrlAction> actions =
+            action_set.Actions(UnicycleFromObservation(obs), obs.params);
+        const CadrlAction& a = actions[UniformIndex(rng, actions.size())];
+        cmd = VelocityCommand();
+        cmd.v = a.v;
+        cmd.omega = a.omega;
+      }
       const double gap = world.Advance(cmd, T);
       rewards.push_back(CadrlReward(gap, world.result().reached_goal, po.reward));
     }
@@ -227,13 +268,15 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
     }
     for (std::size_t t = 0; t < states.size(); ++t) {
       const Snapshot& s = states[t];
+      // The network learns what the free-space value misses.
+      const double y = returns[t] - CadrlFreeSpaceValue(s.self, po.goal_tolerance, po.reward);
       if (s.others.empty()) {
         il_x.push_back(PairFeatures(s.self, CadrlDummyAgent(s.self)));
-        il_y.push_back(returns[t]);
+        il_y.push_back(y);
       }
       for (const CadrlOther& o : s.others) {
         il_x.push_back(PairFeatures(s.self, o));
-        il_y.push_back(returns[t]);
+        il_y.push_back(y);
       }
     }
   }
@@ -302,7 +345,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
   result.il_seconds = il_watch.Seconds();
 
   // ----- Validation helper (model selection on the circle crossing, own seeds).
-  double best_success = -1.0, best_time = 0.0;
+  double best_score = -2.0, best_time = 0.0;
   const auto validate = [&](int rl_episode, double epsilon) {
     if (options.validation_every <= 0) return;
     Stopwatch watch;
@@ -320,9 +363,10 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
     p.epsilon = epsilon;
     result.validation_seconds += watch.Seconds();
     emit(p);
-    if (s.success_rate > best_success ||
-        (s.success_rate == best_success && s.mean_time_to_goal < best_time)) {
-      best_success = s.success_rate;
+    // Collisions count twice: once as a missed success and once more on their own.
+    const double score = s.success_rate - s.collision_rate;
+    if (score > best_score || (score == best_score && s.mean_time_to_goal < best_time)) {
+      best_score = score;
       best_time = s.mean_time_to_goal;
       result.network = net;
       result.selected_at_episode = rl_episode;
@@ -333,6 +377,11 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
 
   // ----- Reinforcement learning.
   Stopwatch rl_watch;
+  if (options.rl_sensing_range > 0.0) {
+    CrossingWorldOptions rl_world = options.world;
+    rl_world.robot.sensing_range = options.rl_sensing_range;
+    world = CrossingWorld(rl_world);
+  }
   AdamOptions rl_adam_options;
   rl_adam_options.learning_rate = options.rl_learning_rate;
   AdamOptimizer rl_adam(net, rl_adam_options);
@@ -349,7 +398,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
     const double frac = std::min(1.0, static_cast<double>(e) / options.epsilon_decay_episodes);
     const double epsilon = options.epsilon_start + (options.epsilon_end - options.epsilon_start) * frac;
     std::mt19937_64 rng = MakeRng(options.seed, static_cast<std::uint64_t>(e), "rl-scene");
-    world.Reset(MakeRandomCrossing(options.rl_scenes, &rng),
+    world.Reset(make_scene(options.rl_scenes, &rng),
                 DeriveSeed(options.seed, static_cast<std::uint64_t>(e), "rl-episode"));
     const CadrlPolicy policy(std::make_shared<const ValueNetwork>(net), po);
     const CadrlPolicy target_policy(target, po);
@@ -375,7 +424,8 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
         const Snapshot& next = last ? final_state : states[t + 1];
         y += discount * target_policy.StateValue(next.self, next.others);
       }
-      memory.Push(WorstPair(policy, states[t]), y);
+      memory.Push(WorstPair(policy, states[t]),
+                  y - CadrlFreeSpaceValue(states[t].self, po.goal_tolerance, po.reward));
     }
     const double loss = TrainBatches(&net, &rl_adam, memory, options.batches_per_episode,
                                      options.batch_size, &batch_rng);

@@ -131,6 +131,9 @@ bool RandomCrossingOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(position_noise) && position_noise >= 0.0)) {
     return Fail(error, "RandomCrossingOptions::position_noise", position_noise, ">= 0");
   }
+  if (!(std::isfinite(max_heading_offset) && max_heading_offset >= 0.0)) {
+    return Fail(error, "RandomCrossingOptions::max_heading_offset", max_heading_offset, ">= 0");
+  }
   if (!PositiveFinite(time_limit)) {
     return Fail(error, "RandomCrossingOptions::time_limit", time_limit, "finite and > 0");
   }
@@ -148,7 +151,8 @@ CrossingScene MakeRandomCrossing(const RandomCrossingOptions& options, std::mt19
   const double a = UniformReal(*rng, 0.0, 2.0 * kPi);
   scene.start = radius * Vec2(std::cos(a), std::sin(a));
   scene.goal = -scene.start;
-  scene.start_yaw = WrapAngle(a + kPi);
+  scene.start_yaw =
+      WrapAngle(a + kPi + UniformReal(*rng, -options.max_heading_offset, options.max_heading_offset));
   scene.agents_avoid_each_other = true;
   scene.time_limit = options.time_limit;
   scene.goal_tolerance = options.goal_tolerance;

@@ -2,14 +2,18 @@
 // CADRL (Chen, Liu, Everett, How, "Decentralized non-communicating multiagent collision
 // avoidance with deep reinforcement learning", ICRA 2017), SPEC §6.
 //
-// A value network V(joint state) scores the robot-centric, goal-aligned joint state of the
-// robot and ONE other agent; with several neighbours the state value is the worst case
-// (minimum) over them. The policy is a one-step look-ahead: for every action of a discrete
-// set, propagate the robot (accel-limited unicycle, as the simulator integrates it) and the
-// others (constant velocity) by lookahead_time, and pick
-//     argmax_a  R(s, a) + gamma^(lookahead_time * v_pref) * min_i V(s'_robot, s'_i).
-// The network never sees walls: actions whose look-ahead (plus braking distance) comes closer
-// to a wall than wall_clearance are rejected using the observation's StaticMap.
+// A value network scores the robot-centric, goal-aligned joint state of the robot and ONE
+// other agent; with several neighbours the state value is the worst case (minimum) over
+// them. The value is V = V_free(robot) + network(joint state), where V_free is a closed-form
+// free-space value (CadrlFreeSpaceValue) and the network learns the rest. The policy is a
+// one-step look-ahead: for every action of a discrete set, propagate the robot
+// (accel-limited unicycle, exactly as the simulator integrates it) and the others (constant
+// velocity) for lookahead_time, and pick
+//     argmax_a  R(s, a) + gamma^(lookahead_time * v_pref) * V(s'),
+// where a collision or an arrival inside the look-ahead ends it with its reward discounted
+// by when it happens. The network never sees walls: actions whose look-ahead (plus braking
+// distance) comes closer to a wall than wall_clearance are rejected using the observation's
+// StaticMap. Design, deviations and measurements: docs/local.md.
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -25,8 +29,12 @@
 
 namespace stwp {
 
-/// Identifier of the joint-state layout below, stored in weight files.
-constexpr std::uint32_t kCadrlFeatureSet = 1;
+/// Identifier of the joint-state layout and value definition below, stored in weight files:
+/// 2 = the 14 features of CadrlJointState, V = CadrlFreeSpaceValue + network.
+constexpr std::uint32_t kCadrlFeatureSet = 2;
+/// The goal-distance feature is clipped here [m]; beyond it the free-space term alone
+/// carries the distance (the network never extrapolates in it).
+constexpr double kCadrlMaxGoalDistanceFeature = 8.0;
 /// Number of joint-state features.
 constexpr int kCadrlFeatures = 14;
 
@@ -38,6 +46,8 @@ struct CadrlSelf {
   double radius = 0.3;
   double v_pref = 1.0;
   Vec2 goal = Vec2::Zero();
+  double omega_max = 1.0;  ///< for the free-space value [rad/s]
+  double a_max = 1.0;      ///< for the free-space value [m/s^2]
 };
 
 /// Another agent (world frame).
@@ -48,7 +58,7 @@ struct CadrlOther {
 };
 
 /// The joint state in the robot-centric frame whose x axis points from the robot to its goal:
-///  0 distance to goal, 1 v_pref, 2-3 robot velocity, 4 robot radius,
+///  0 distance to goal (clipped at kCadrlMaxGoalDistanceFeature), 1 v_pref, 2-3 robot velocity, 4 robot radius,
 ///  5-6 cos/sin of the robot heading, 7-8 other's position relative to the robot,
 ///  9-10 other's velocity, 11 other's radius, 12 combined radius, 13 centre distance.
 /// `out` receives kCadrlFeatures values.
@@ -94,24 +104,37 @@ struct CadrlRewardOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// Value of the robot's state with nobody around, gamma^(t_free v_pref), from an estimate of
+/// the time a differential drive needs to reach the goal tolerance: turn in place through the
+/// heading error at omega_max, drive the remaining distance at v_pref, plus the time lost
+/// accelerating from the current speed along the goal direction. The network learns the
+/// rest (V = this + network): what the other agent costs, and where this estimate is off.
+double CadrlFreeSpaceValue(const CadrlSelf& self, double goal_tolerance,
+                           const CadrlRewardOptions& reward);
+
 /// Reward of one transition whose smallest surface gap (minus the margin) was `gap` [m].
 double CadrlReward(double gap, bool reached_goal, const CadrlRewardOptions& options);
 /// Discount over `seconds` at speed v_pref.
 double CadrlDiscount(double seconds, double v_pref, const CadrlRewardOptions& options);
 
 struct CadrlOptions {
-  /// One-step look-ahead horizon [s] (CrowdNav: 0.25 s).
-  double lookahead_time = 0.25;
+  /// One-step look-ahead horizon [s]: each action is held this long. CrowdNav's holonomic
+  /// robot uses 0.25 s; a differential drive with omega_max 1 rad/s and a_max 1 m/s^2 reaches
+  /// almost the same states from every action in 0.25 s (a few cm apart), too close for the
+  /// value network to rank, so we look 1.5 s ahead (docs/local.md).
+  double lookahead_time = 1.5;
   /// Propagation step [s]; equal to the simulator's physics step.
   double propagation_step = 0.05;
-  /// Speed targets: current speed + f * a_max * lookahead_time for each f, within
-  /// [0, v_pref]; duplicates after clamping are dropped.
-  std::vector<double> speed_change_fractions = {-1.0, -0.5, 0.0, 0.5, 1.0};
+  /// Speed targets f * v_pref for each f in [0, 1] (the simulator ramps to them at a_max).
+  std::vector<double> speed_fractions = {0.0, 0.25, 0.5, 0.75, 1.0};
   /// Turn-rate targets: f * omega_max for each f.
   std::vector<double> omega_fractions = {-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0};
   CadrlRewardOptions reward;
   /// The look-ahead counts as reaching the subgoal within this distance [m].
   double goal_tolerance = 0.5;
+  /// Extra gap [m] that the look-ahead treats as a collision, on top of the reward's margin:
+  /// a buffer for the error of the constant-velocity prediction of the others.
+  double lookahead_safety_margin = 0.0;
   /// Only the nearest this many neighbours (by surface gap) enter the minimum.
   int max_neighbors = 10;
   /// Reject actions whose look-ahead or braking path has less wall clearance [m].
@@ -151,8 +174,8 @@ class CadrlPolicy {
   CadrlDecision Decide(const LocalObservation& observation, double epsilon = 0.0,
                        std::mt19937_64* rng = nullptr) const;
 
-  /// min_i V over the nearest neighbours (or the dummy), and the index of the minimiser in
-  /// `others` (-1 for the dummy). Used by trainers for value targets.
+  /// V = free-space value + min_i network over the nearest neighbours (or the dummy), and the
+  /// index of the minimiser in `others` (-1 for the dummy). Used by trainers for targets.
   double StateValue(const CadrlSelf& self, const std::vector<CadrlOther>& others,
                     int* argmin = nullptr) const;
 

@@ -54,10 +54,14 @@ CrossingScene MakeCircleCrossing(const CircleCrossingOptions& options, std::mt19
 struct RandomCrossingOptions {
   int min_agents = 1;
   int max_agents = 5;
-  double min_radius = 3.0, max_radius = 5.0;        ///< circle radius range [m]
+  /// Circle radius range [m]; up to 6 m so that goal distances up to ~12 m are seen.
+  double min_radius = 2.5, max_radius = 6.0;
   double min_agent_speed = 0.3, max_agent_speed = 1.0;   ///< [m/s]
   double min_agent_radius = 0.2, max_agent_radius = 0.5; ///< [m]
   double position_noise = 0.5;
+  /// The robot starts turned from its goal direction by up to this angle [rad], so that
+  /// training sees every heading error (a new subgoal can lie anywhere around the robot).
+  double max_heading_offset = 3.14159265358979323846;
   double time_limit = 25.0;
   double goal_tolerance = 0.5;
   bool IsValid(std::string* error) const;
