@@ -8,7 +8,6 @@
 // same scene for every planner. Writes success, collision and timeout rates and the mean
 // time to goal as JSON.
 #include <CLI/CLI.hpp>
-
 #include <fstream>
 #include <iostream>
 #include <memory>

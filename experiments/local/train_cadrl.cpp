@@ -6,7 +6,6 @@
 // Writes <out> (the weights), <out>.config.json (every option, the seed and the command),
 // <out>.curve.csv and <out>.curve.svg (the learning curve).
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -29,11 +28,16 @@ using stwp::InputError;
 // --- Options <-> JSON. Reading rejects unknown keys so a typo cannot pass silently.
 
 json ToJson(const stwp::RandomCrossingOptions& o) {
-  return {{"min_agents", o.min_agents},           {"max_agents", o.max_agents},
-          {"min_radius", o.min_radius},           {"max_radius", o.max_radius},
-          {"min_agent_speed", o.min_agent_speed}, {"max_agent_speed", o.max_agent_speed},
-          {"min_agent_radius", o.min_agent_radius}, {"max_agent_radius", o.max_agent_radius},
-          {"position_noise", o.position_noise},   {"max_heading_offset", o.max_heading_offset},
+  return {{"min_agents", o.min_agents},
+          {"max_agents", o.max_agents},
+          {"min_radius", o.min_radius},
+          {"max_radius", o.max_radius},
+          {"min_agent_speed", o.min_agent_speed},
+          {"max_agent_speed", o.max_agent_speed},
+          {"min_agent_radius", o.min_agent_radius},
+          {"max_agent_radius", o.max_agent_radius},
+          {"position_noise", o.position_noise},
+          {"max_heading_offset", o.max_heading_offset},
           {"time_limit", o.time_limit},
           {"goal_tolerance", o.goal_tolerance}};
 }
@@ -93,7 +97,8 @@ class Reader {
  public:
   Reader(const json& j, std::string file, std::string prefix)
       : j_(j), file_(std::move(file)), prefix_(std::move(prefix)) {
-    if (!j_.is_object()) throw InputError(file_, prefix_.empty() ? "<root>" : prefix_, "", "expected an object");
+    if (!j_.is_object())
+      throw InputError(file_, prefix_.empty() ? "<root>" : prefix_, "", "expected an object");
   }
   template <typename T>
   void Get(const char* key, T* value) {
@@ -102,7 +107,8 @@ class Reader {
     try {
       *value = j_.at(key).get<T>();
     } catch (const json::exception& e) {
-      throw InputError(file_, prefix_ + key, j_.at(key).dump(), std::string("wrong type: ") + e.what());
+      throw InputError(file_, prefix_ + key, j_.at(key).dump(),
+                       std::string("wrong type: ") + e.what());
     }
   }
   Reader Child(const char* key) {
@@ -206,8 +212,8 @@ void WriteCsv(const std::vector<stwp::CadrlCurvePoint>& curve, const std::string
        "wall_seconds\n";
   for (const auto& p : curve) {
     f << p.phase << ',' << p.step << ',' << p.loss << ',' << p.success_rate << ','
-      << p.collision_rate << ',' << p.timeout_rate << ',' << p.mean_time_to_goal << ','
-      << p.epsilon << ',' << p.wall_seconds << '\n';
+      << p.collision_rate << ',' << p.timeout_rate << ',' << p.mean_time_to_goal << ',' << p.epsilon
+      << ',' << p.wall_seconds << '\n';
   }
 }
 
@@ -220,8 +226,8 @@ struct Series {
 // One panel with axes, ticks and polylines; the x range from the data. legend_at places the
 // legend between the top (0) and the bottom (1) of the panel.
 void Panel(std::ostringstream& svg, double x0, double y0, double w, double h,
-           const std::string& title, const std::string& xlabel,
-           const std::vector<Series>& series, double ymin, double ymax, double legend_at) {
+           const std::string& title, const std::string& xlabel, const std::vector<Series>& series,
+           double ymin, double ymax, double legend_at) {
   double xmin = 1e300, xmax = -1e300;
   for (const Series& s : series) {
     for (const auto& [x, y] : s.xy) {
@@ -238,16 +244,16 @@ void Panel(std::ostringstream& svg, double x0, double y0, double w, double h,
   const auto py = [&](double y) { return y0 + h - (y - ymin) / (ymax - ymin) * h; };
   svg << "<rect x='" << x0 << "' y='" << y0 << "' width='" << w << "' height='" << h
       << "' fill='none' stroke='#333'/>\n";
-  svg << "<text x='" << x0 + w / 2 << "' y='" << y0 - 8
-      << "' text-anchor='middle' font-size='14'>" << title << "</text>\n";
+  svg << "<text x='" << x0 + w / 2 << "' y='" << y0 - 8 << "' text-anchor='middle' font-size='14'>"
+      << title << "</text>\n";
   svg << "<text x='" << x0 + w / 2 << "' y='" << y0 + h + 32
       << "' text-anchor='middle' font-size='12'>" << xlabel << "</text>\n";
   for (int i = 0; i <= 4; ++i) {
     const double yv = ymin + (ymax - ymin) * i / 4.0, xv = xmin + (xmax - xmin) * i / 4.0;
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.3g", yv);
-    svg << "<text x='" << x0 - 4 << "' y='" << py(yv) + 4
-        << "' text-anchor='end' font-size='10'>" << buf << "</text>\n";
+    svg << "<text x='" << x0 - 4 << "' y='" << py(yv) + 4 << "' text-anchor='end' font-size='10'>"
+        << buf << "</text>\n";
     svg << "<line x1='" << x0 << "' x2='" << x0 + w << "' y1='" << py(yv) << "' y2='" << py(yv)
         << "' stroke='#ddd'/>\n";
     std::snprintf(buf, sizeof buf, "%.4g", xv);
@@ -309,8 +315,8 @@ void WriteSvg(const std::vector<stwp::CadrlCurvePoint>& curve, const std::string
   Panel(svg, 60, 40, 340, 280, "Imitation of ORCA", "epoch", {il}, 0.0, max_loss * 1.05, 0.1);
   Panel(svg, 470, 40, 340, 280, "RL: episode outcomes", "RL episode",
         {rl_success, rl_collision, val_success, val_collision}, 0.0, 1.0, 0.45);
-  Panel(svg, 880, 40, 340, 280, "RL: value loss", "RL episode", {rl_loss}, 0.0,
-        max_rl_loss * 1.05, 1.0);
+  Panel(svg, 880, 40, 340, 280, "RL: value loss", "RL episode", {rl_loss}, 0.0, max_rl_loss * 1.05,
+        1.0);
   svg << "</svg>\n";
   std::ofstream f(path);
   if (!f) throw InputError(path, "curve svg", "", "cannot open for writing");

@@ -35,7 +35,9 @@ void CadrlJointState(const CadrlSelf& self, const CadrlOther& other, Scalar* out
   // Goal-aligned frame: x toward the goal (the heading when already on the goal).
   const double phi = dg > 1e-9 ? std::atan2(to_goal.y(), to_goal.x()) : self.yaw;
   const double c = std::cos(phi), s = std::sin(phi);
-  const auto rotate = [c, s](const Vec2& v) { return Vec2(c * v.x() + s * v.y(), -s * v.x() + c * v.y()); };
+  const auto rotate = [c, s](const Vec2& v) {
+    return Vec2(c * v.x() + s * v.y(), -s * v.x() + c * v.y());
+  };
   const Vec2 v = rotate(self.velocity);
   const Vec2 rel = rotate(other.position - self.position);
   const Vec2 ov = rotate(other.velocity);
@@ -99,8 +101,10 @@ UnicycleState PropagateUnicycle(const UnicycleState& start, const CadrlAction& a
 }
 
 bool CadrlRewardOptions::IsValid(std::string* error) const {
-  if (!(gamma > 0.0 && gamma <= 1.0)) return Fail(error, "CadrlRewardOptions::gamma", gamma, "in (0, 1]");
-  if (!std::isfinite(goal_reward)) return Fail(error, "CadrlRewardOptions::goal_reward", goal_reward, "finite");
+  if (!(gamma > 0.0 && gamma <= 1.0))
+    return Fail(error, "CadrlRewardOptions::gamma", gamma, "in (0, 1]");
+  if (!std::isfinite(goal_reward))
+    return Fail(error, "CadrlRewardOptions::goal_reward", goal_reward, "finite");
   if (!std::isfinite(collision_reward)) {
     return Fail(error, "CadrlRewardOptions::collision_reward", collision_reward, "finite");
   }
@@ -151,7 +155,8 @@ bool CadrlOptions::IsValid(std::string* error) const {
   }
   if (speed_fractions.empty()) return Fail(error, "CadrlOptions::speed_fractions.size", 0, ">= 1");
   for (double f : speed_fractions) {
-    if (!(f >= 0.0 && f <= 1.0)) return Fail(error, "CadrlOptions::speed_fractions[]", f, "in [0, 1]");
+    if (!(f >= 0.0 && f <= 1.0))
+      return Fail(error, "CadrlOptions::speed_fractions[]", f, "in [0, 1]");
   }
   if (omega_fractions.empty()) return Fail(error, "CadrlOptions::omega_fractions.size", 0, ">= 1");
   for (double f : omega_fractions) {

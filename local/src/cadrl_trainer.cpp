@@ -71,12 +71,12 @@ Features PairFeatures(const CadrlSelf& self, const CadrlOther& other) {
 Features WorstPair(const CadrlPolicy& policy, const Snapshot& s) {
   int argmin = -1;
   policy.StateValue(s.self, s.others, &argmin);
-  return PairFeatures(s.self, argmin < 0 ? CadrlDummyAgent(s.self)
-                                         : s.others[static_cast<std::size_t>(argmin)]);
+  return PairFeatures(
+      s.self, argmin < 0 ? CadrlDummyAgent(s.self) : s.others[static_cast<std::size_t>(argmin)]);
 }
 
-double TrainBatches(ValueNetwork* net, AdamOptimizer* adam, const ReplayMemory& memory,
-                    int batches, int batch_size, std::mt19937_64* rng) {
+double TrainBatches(ValueNetwork* net, AdamOptimizer* adam, const ReplayMemory& memory, int batches,
+                    int batch_size, std::mt19937_64* rng) {
   if (memory.size() == 0 || batches <= 0) return 0.0;
   Eigen::MatrixXd x;
   Eigen::RowVectorXd y;
@@ -318,8 +318,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
       double loss = 0.0;
       int batches = 0;
       for (std::size_t b = 0; b < order.size(); b += options.batch_size) {
-        const int n = static_cast<int>(
-            std::min<std::size_t>(options.batch_size, order.size() - b));
+        const int n = static_cast<int>(std::min<std::size_t>(options.batch_size, order.size() - b));
         x.resize(kCadrlFeatures, n);
         y.resize(n);
         for (int i = 0; i < n; ++i) {
@@ -391,12 +390,13 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
   for (int e = 0; e < options.episodes_rl; ++e) {
     if (budget.Exhausted(e)) {
       result.status = CadrlTrainingStatus::kBudgetEnded;
-      result.message = "budget ended reinforcement learning after " + std::to_string(e) +
-                       " of " + std::to_string(options.episodes_rl) + " episodes";
+      result.message = "budget ended reinforcement learning after " + std::to_string(e) + " of " +
+                       std::to_string(options.episodes_rl) + " episodes";
       break;
     }
     const double frac = std::min(1.0, static_cast<double>(e) / options.epsilon_decay_episodes);
-    const double epsilon = options.epsilon_start + (options.epsilon_end - options.epsilon_start) * frac;
+    const double epsilon =
+        options.epsilon_start + (options.epsilon_end - options.epsilon_start) * frac;
     std::mt19937_64 rng = MakeRng(options.seed, static_cast<std::uint64_t>(e), "rl-scene");
     world.Reset(make_scene(options.rl_scenes, &rng),
                 DeriveSeed(options.seed, static_cast<std::uint64_t>(e), "rl-episode"));

@@ -27,8 +27,8 @@ bool PositiveFinite(double x) { return std::isfinite(x) && x > 0.0; }
 // within the radii + gap of any placed start or goal (the robot's included).
 void PlaceAgents(const Vec2& robot_start, const Vec2& robot_goal, double robot_radius,
                  double circle_radius, const std::vector<double>& speeds,
-                 const std::vector<double>& radii, double noise, double gap,
-                 std::mt19937_64* rng, std::vector<CrowdAgent>* out) {
+                 const std::vector<double>& radii, double noise, double gap, std::mt19937_64* rng,
+                 std::vector<CrowdAgent>* out) {
   struct Placed {
     Vec2 start, goal;
     double radius;
@@ -44,8 +44,8 @@ void PlaceAgents(const Vec2& robot_start, const Vec2& robot_goal, double robot_r
       bool clear = true;
       for (const Placed& p : placed) {
         const double min_dist = agent_radius + p.radius + gap;
-        clear = clear && (start - p.start).norm() >= min_dist &&
-                (start - p.goal).norm() >= min_dist;
+        clear =
+            clear && (start - p.start).norm() >= min_dist && (start - p.goal).norm() >= min_dist;
       }
       if (clear) break;
     }
@@ -105,8 +105,8 @@ CrossingScene MakeCircleCrossing(const CircleCrossingOptions& options, std::mt19
   const std::vector<double> speeds(static_cast<std::size_t>(options.num_agents),
                                    options.agent_speed);
   const std::vector<double> radii(speeds.size(), options.agent_radius);
-  PlaceAgents(scene.start, scene.goal, RobotParams().radius, options.circle_radius, speeds,
-              radii, options.position_noise, options.spawn_gap, rng, &scene.agents);
+  PlaceAgents(scene.start, scene.goal, RobotParams().radius, options.circle_radius, speeds, radii,
+              options.position_noise, options.spawn_gap, rng, &scene.agents);
   return scene;
 }
 
@@ -151,14 +151,14 @@ CrossingScene MakeRandomCrossing(const RandomCrossingOptions& options, std::mt19
   const double a = UniformReal(*rng, 0.0, 2.0 * kPi);
   scene.start = radius * Vec2(std::cos(a), std::sin(a));
   scene.goal = -scene.start;
-  scene.start_yaw =
-      WrapAngle(a + kPi + UniformReal(*rng, -options.max_heading_offset, options.max_heading_offset));
+  scene.start_yaw = WrapAngle(
+      a + kPi + UniformReal(*rng, -options.max_heading_offset, options.max_heading_offset));
   scene.agents_avoid_each_other = true;
   scene.time_limit = options.time_limit;
   scene.goal_tolerance = options.goal_tolerance;
-  const int n = options.min_agents + static_cast<int>(UniformIndex(
-                                         *rng, static_cast<std::uint64_t>(
-                                                   options.max_agents - options.min_agents + 1)));
+  const int n = options.min_agents +
+                static_cast<int>(UniformIndex(
+                    *rng, static_cast<std::uint64_t>(options.max_agents - options.min_agents + 1)));
   std::vector<double> speeds, radii;
   for (int i = 0; i < n; ++i) {
     speeds.push_back(UniformReal(*rng, options.min_agent_speed, options.max_agent_speed));
@@ -235,8 +235,7 @@ double CrossingWorld::CurrentGap() const {
 }
 
 double CrossingWorld::Advance(const VelocityCommand& command, double duration) {
-  const int steps =
-      std::max(1, static_cast<int>(std::lround(duration / options_.sim.physics_dt)));
+  const int steps = std::max(1, static_cast<int>(std::lround(duration / options_.sim.physics_dt)));
   double gap = std::numeric_limits<double>::infinity();
   for (int k = 0; k < steps && !sim_.done(); ++k) {
     StepCrowd();
@@ -248,8 +247,8 @@ double CrossingWorld::Advance(const VelocityCommand& command, double duration) {
 
 CrossingEvalSummary EvaluateCircleCrossing(LocalPlanner* planner,
                                            const CircleCrossingOptions& scene_options,
-                                           const CrossingWorldOptions& world_options,
-                                           int episodes, std::uint64_t seed) {
+                                           const CrossingWorldOptions& world_options, int episodes,
+                                           std::uint64_t seed) {
   if (planner == nullptr) throw InputError("<eval>", "planner", "null", "a planner is required");
   if (episodes < 1) {
     throw InputError("<eval>", "episodes", std::to_string(episodes), "must be >= 1");

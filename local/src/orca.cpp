@@ -223,8 +223,7 @@ VelocityHalfPlane OrcaHalfPlane(const OrcaAgentState& self, const OrcaNeighbor& 
 }
 
 OrcaVelocityResult ComputeOrcaVelocity(const OrcaAgentState& self, const Vec2& preferred,
-                                       double max_speed,
-                                       const std::vector<OrcaNeighbor>& neighbors,
+                                       double max_speed, const std::vector<OrcaNeighbor>& neighbors,
                                        const std::vector<OrcaNeighbor>& static_obstacles,
                                        const OrcaOptions& options) {
   std::vector<VelocityHalfPlane> planes;
@@ -234,8 +233,8 @@ OrcaVelocityResult ComputeOrcaVelocity(const OrcaAgentState& self, const Vec2& p
         max_speed * options.time_horizon_static) {
       continue;  // unreachable within the horizon: its half-plane cannot bind
     }
-    planes.push_back(OrcaHalfPlane(self, o, options.time_horizon_static, 1.0,
-                                   options.collision_time_step));
+    planes.push_back(
+        OrcaHalfPlane(self, o, options.time_horizon_static, 1.0, options.collision_time_step));
   }
   const int num_static = static_cast<int>(planes.size());
   // Nearest neighbours first (ties broken by index, so the order is deterministic).
@@ -264,8 +263,8 @@ OrcaVelocityResult ComputeOrcaVelocity(const OrcaAgentState& self, const Vec2& p
   return result;
 }
 
-std::vector<OrcaNeighbor> WallDiscsNear(const OccupancyGrid& grid, const Vec2& center,
-                                        double range, int sectors) {
+std::vector<OrcaNeighbor> WallDiscsNear(const OccupancyGrid& grid, const Vec2& center, double range,
+                                        int sectors) {
   std::vector<OrcaNeighbor> out;
   if (grid.empty() || sectors <= 0 || !(range > 0.0)) return out;
   constexpr double kTwoPi = 6.28318530717958647692;
@@ -350,8 +349,8 @@ std::vector<Vec2> OrcaCrowdVelocities(const std::vector<CrowdAgent>& agents,
                             a.max_speed * options.orca.time_horizon_static + a.radius, 32);
     }
     const OrcaAgentState self{a.position, a.velocity, a.radius};
-    next[i] = ComputeOrcaVelocity(self, preferred, a.max_speed, others, walls, options.orca)
-                  .lp.velocity;
+    next[i] =
+        ComputeOrcaVelocity(self, preferred, a.max_speed, others, walls, options.orca).lp.velocity;
   }
   return next;
 }
@@ -372,8 +371,7 @@ bool OrcaPlannerOptions::IsValid(std::string* error) const {
   RequirePositive("OrcaPlannerOptions::wall_range", wall_range, error, &ok);
   RequirePositive("OrcaPlannerOptions::wall_sectors", wall_sectors, error, &ok);
   RequirePositive("OrcaPlannerOptions::heading_gain", heading_gain, error, &ok);
-  RequirePositive("OrcaPlannerOptions::goal_slowdown_distance", goal_slowdown_distance, error,
-                  &ok);
+  RequirePositive("OrcaPlannerOptions::goal_slowdown_distance", goal_slowdown_distance, error, &ok);
   if (ok && !(std::isfinite(radius_margin) && radius_margin >= 0.0)) {
     if (error) {
       *error = "OrcaPlannerOptions::radius_margin = " + FormatNumber(radius_margin) +
@@ -418,8 +416,8 @@ VelocityCommand OrcaPlanner::Act(const LocalObservation& obs) {
   }
   std::vector<OrcaNeighbor> walls;
   if (obs.map != nullptr) {
-    walls = WallDiscsNear(obs.map->raw, obs.robot.position, options_.wall_range,
-                          options_.wall_sectors);
+    walls =
+        WallDiscsNear(obs.map->raw, obs.robot.position, options_.wall_range, options_.wall_sectors);
   }
   const OrcaAgentState self{obs.robot.position, obs.robot.velocity,
                             robot.radius + options_.radius_margin};

@@ -347,7 +347,8 @@ ValueNetwork ValueNetwork::Load(const std::string& path, int expected_inputs,
       throw InputError(path, field, std::to_string(s),
                        "layer size must be in [1, " + std::to_string(kMaxLayerSize) + "]");
     }
-    if (i > 0) params += static_cast<std::uint64_t>(s) * (static_cast<std::uint64_t>(sizes.back()) + 1);
+    if (i > 0)
+      params += static_cast<std::uint64_t>(s) * (static_cast<std::uint64_t>(sizes.back()) + 1);
     sizes.push_back(static_cast<int>(s));
   }
   if (sizes.back() != 1) {
@@ -355,9 +356,9 @@ ValueNetwork ValueNetwork::Load(const std::string& path, int expected_inputs,
                      "wrong shape: the value network has one output");
   }
   if (expected_inputs > 0 && sizes.front() != expected_inputs) {
-    throw InputError(path, "sizes[0]", std::to_string(sizes.front()),
-                     "wrong shape: the joint state has " + std::to_string(expected_inputs) +
-                         " features");
+    throw InputError(
+        path, "sizes[0]", std::to_string(sizes.front()),
+        "wrong shape: the joint state has " + std::to_string(expected_inputs) + " features");
   }
   const std::uint64_t expected_body =
       r.pos() + 8ull * (2ull * static_cast<std::uint64_t>(sizes.front()) + params);
@@ -423,8 +424,7 @@ void AdamOptimizer::Step(const NetworkGradient& g, ValueNetwork* network) {
   for (std::size_t k = 0; k < g.weights.size(); ++k) {
     m_.weights[k] = b1 * m_.weights[k] + (1.0 - b1) * g.weights[k];
     v_.weights[k] = b2 * v_.weights[k] + (1.0 - b2) * g.weights[k].cwiseAbs2();
-    step.weights[k] =
-        m_.weights[k].array() / (v_.weights[k].array().sqrt() + options_.epsilon);
+    step.weights[k] = m_.weights[k].array() / (v_.weights[k].array().sqrt() + options_.epsilon);
     m_.biases[k] = b1 * m_.biases[k] + (1.0 - b1) * g.biases[k];
     v_.biases[k] = b2 * v_.biases[k] + (1.0 - b2) * g.biases[k].cwiseAbs2();
     step.biases[k] = m_.biases[k].array() / (v_.biases[k].array().sqrt() + options_.epsilon);

@@ -21,8 +21,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 std::shared_ptr<const ValueNetwork> RandomCadrlNetwork(std::uint64_t seed) {
-  auto net = std::make_shared<ValueNetwork>(ValueNetwork::DefaultShape(kCadrlFeatures),
-                                            kCadrlFeatureSet);
+  auto net =
+      std::make_shared<ValueNetwork>(ValueNetwork::DefaultShape(kCadrlFeatures), kCadrlFeatureSet);
   net->InitializeRandom(seed);
   return net;
 }
@@ -88,8 +88,8 @@ TEST(CadrlPropagation, MatchesTheSimulatorsDifferentialDrive) {
   for (int i = 0; i < 6; ++i) sim.StepPhysics(warm);
   const LocalObservation obs = sim.Observe();
   const UnicycleState start = UnicycleFromObservation(obs);
-  for (const CadrlAction action : {CadrlAction{1.0, -1.0}, CadrlAction{0.0, 0.8},
-                                   CadrlAction{0.5, 0.0}}) {
+  for (const CadrlAction action :
+       {CadrlAction{1.0, -1.0}, CadrlAction{0.0, 0.8}, CadrlAction{0.5, 0.0}}) {
     Simulator copy;
     copy.Reset(scenario, map, 1);
     for (int i = 0; i < 6; ++i) copy.StepPhysics(warm);
@@ -147,8 +147,8 @@ TEST(CadrlPolicy, NeverPicksAnActionThatRunsIntoAWall) {
   EXPECT_GT(d.num_wall_rejected, 0);
   // The chosen look-ahead and its braking distance keep the clearance.
   std::vector<Vec2> samples;
-  const UnicycleState end = PropagateUnicycle(UnicycleFromObservation(obs), d.action, obs.params,
-                                              0.25, 0.05, &samples);
+  const UnicycleState end =
+      PropagateUnicycle(UnicycleFromObservation(obs), d.action, obs.params, 0.25, 0.05, &samples);
   for (const Vec2& p : samples) EXPECT_GE(map->esdf.Distance(p) - 0.3, 0.05 - 1e-9);
   const double brake = end.v * end.v / (2.0 * obs.params.a_max);
   const Vec2 stop = end.position + brake * Vec2(std::cos(end.yaw), std::sin(end.yaw));

@@ -26,8 +26,7 @@ Vec2 RandomUnit(std::mt19937_64& rng) {
   return Vec2(std::cos(a), std::sin(a));
 }
 
-double WorstViolation(const std::vector<VelocityHalfPlane>& h, std::size_t begin,
-                      const Vec2& x) {
+double WorstViolation(const std::vector<VelocityHalfPlane>& h, std::size_t begin, const Vec2& x) {
   double worst = 0.0;
   for (std::size_t i = begin; i < h.size(); ++i) worst = std::max(worst, -h[i].Margin(x));
   return worst;

@@ -34,8 +34,9 @@ ValueNetwork RandomNetwork(const std::vector<int>& shape, std::uint64_t seed) {
   Eigen::VectorXd p = net.Parameters();
   for (Eigen::Index i = 0; i < p.size(); ++i) p(i) += UniformReal(rng, -0.05, 0.05);
   net.SetParameters(p);
-  net.SetInputNormalization(RandomMatrix(shape.front(), 1, rng, 0.5).col(0),
-                            (RandomMatrix(shape.front(), 1, rng, 0.5).array() + 1.0).matrix().col(0));
+  net.SetInputNormalization(
+      RandomMatrix(shape.front(), 1, rng, 0.5).col(0),
+      (RandomMatrix(shape.front(), 1, rng, 0.5).array() + 1.0).matrix().col(0));
   return net;
 }
 
@@ -68,8 +69,8 @@ void ExpectLoadError(const std::string& path, const std::string& what, int expec
 TEST(ValueNetwork, GradientMatchesCentralFiniteDifferences) {
   // Small network: every parameter checked.
   std::mt19937_64 rng = MakeRng(1, 0, "fd");
-  for (const std::vector<int>& shape : {std::vector<int>{14, 9, 7, 5, 1},
-                                        ValueNetwork::DefaultShape(kCadrlFeatures)}) {
+  for (const std::vector<int>& shape :
+       {std::vector<int>{14, 9, 7, 5, 1}, ValueNetwork::DefaultShape(kCadrlFeatures)}) {
     const ValueNetwork net = RandomNetwork(shape, 4);
     const Eigen::MatrixXd x = RandomMatrix(shape.front(), 6, rng, 2.0);
     const Eigen::RowVectorXd y = RandomMatrix(1, 6, rng, 1.0).row(0);
@@ -159,8 +160,8 @@ TEST(ValueNetwork, DamagedFilesAreClearErrors) {
   ExpectLoadError(corrupt, "corrupt");
 
   const std::string truncated = TempPath("truncated.bin");
-  for (std::size_t keep : {std::size_t{4}, std::size_t{12}, std::size_t{30}, bytes.size() / 2,
-                           bytes.size() - 1}) {
+  for (std::size_t keep :
+       {std::size_t{4}, std::size_t{12}, std::size_t{30}, bytes.size() / 2, bytes.size() - 1}) {
     WriteBytes(truncated, std::vector<char>(bytes.begin(), bytes.begin() + keep));
     try {
       ValueNetwork::Load(truncated);

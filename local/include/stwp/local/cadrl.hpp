@@ -14,13 +14,12 @@
 // by when it happens. The network never sees walls: actions whose look-ahead (plus braking
 // distance) comes closer to a wall than wall_clearance are rejected using the observation's
 // StaticMap. Design, deviations and measurements: docs/local.md.
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "stwp/core/navigation.hpp"
 #include "stwp/core/robot.hpp"
@@ -58,8 +57,8 @@ struct CadrlOther {
 };
 
 /// The joint state in the robot-centric frame whose x axis points from the robot to its goal:
-///  0 distance to goal (clipped at kCadrlMaxGoalDistanceFeature), 1 v_pref, 2-3 robot velocity, 4 robot radius,
-///  5-6 cos/sin of the robot heading, 7-8 other's position relative to the robot,
+///  0 distance to goal (clipped at kCadrlMaxGoalDistanceFeature), 1 v_pref, 2-3 robot velocity, 4
+///  robot radius, 5-6 cos/sin of the robot heading, 7-8 other's position relative to the robot,
 ///  9-10 other's velocity, 11 other's radius, 12 combined radius, 13 centre distance.
 /// `out` receives kCadrlFeatures values.
 template <typename Scalar>
@@ -92,11 +91,11 @@ UnicycleState PropagateUnicycle(const UnicycleState& start, const CadrlAction& a
 
 /// Reward and value-target constants (SPEC §6, from the CADRL paper).
 struct CadrlRewardOptions {
-  double gamma = 0.9;               ///< discount per metre at v_pref: gamma^(t * v_pref)
-  double goal_reward = 1.0;         ///< reaching the (sub)goal
-  double collision_reward = -0.25;  ///< surface gap below the collision margin
-  double discomfort_distance = 0.2; ///< gaps below this are penalised [m]
-  double discomfort_offset = -0.1;  ///< reward -0.1 - gap/2 inside the discomfort band
+  double gamma = 0.9;                ///< discount per metre at v_pref: gamma^(t * v_pref)
+  double goal_reward = 1.0;          ///< reaching the (sub)goal
+  double collision_reward = -0.25;   ///< surface gap below the collision margin
+  double discomfort_distance = 0.2;  ///< gaps below this are penalised [m]
+  double discomfort_offset = -0.1;   ///< reward -0.1 - gap/2 inside the discomfort band
   double discomfort_slope = -0.5;
   /// Gaps are measured beyond this margin [m]: the simulator counts a collision when the
   /// centre-to-surface distance is < radius + 0.05, so a "collision" here is gap < 0.05.
@@ -149,14 +148,14 @@ struct CadrlOptions {
 /// What one decision did.
 struct CadrlDecision {
   CadrlAction action;
-  double q_value = 0.0;         ///< R + discount * V of the chosen action
-  int num_actions = 0;          ///< candidate actions
-  int num_wall_rejected = 0;    ///< rejected by the static-map check
-  int num_neighbors_used = 0;   ///< neighbours in the minimum (0 = the dummy agent)
-  bool explored = false;        ///< chosen at random (epsilon-greedy)
-  bool wall_escape = false;     ///< every action was rejected: the one keeping the most
-                                ///< clearance was taken
-  UnicycleState predicted;      ///< robot state after the look-ahead
+  double q_value = 0.0;        ///< R + discount * V of the chosen action
+  int num_actions = 0;         ///< candidate actions
+  int num_wall_rejected = 0;   ///< rejected by the static-map check
+  int num_neighbors_used = 0;  ///< neighbours in the minimum (0 = the dummy agent)
+  bool explored = false;       ///< chosen at random (epsilon-greedy)
+  bool wall_escape = false;    ///< every action was rejected: the one keeping the most
+                               ///< clearance was taken
+  UnicycleState predicted;     ///< robot state after the look-ahead
 };
 
 /// The look-ahead policy around a value network (shared, read-only).

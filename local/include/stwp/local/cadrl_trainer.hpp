@@ -24,39 +24,39 @@
 namespace stwp {
 
 struct CadrlTrainerOptions {
-  std::uint64_t seed = 1;                  ///< every random choice derives from it
+  std::uint64_t seed = 1;                     ///< every random choice derives from it
   std::vector<int> hidden = {150, 100, 100};  ///< hidden layer sizes (SPEC: 150-100-100)
-  CadrlOptions policy;                     ///< look-ahead, actions, rewards
+  CadrlOptions policy;                        ///< look-ahead, actions, rewards
   /// The teacher and the learner act (and transitions are recorded) every this many
   /// seconds; a multiple of the physics step. Shorter than the look-ahead.
   double decision_period = 0.25;
 
   // --- Imitation learning (IL) on ORCA demonstrations.
-  int episodes_il = 3000;                  ///< demonstration episodes
+  int episodes_il = 3000;  ///< demonstration episodes
   RandomCrossingOptions il_scenes = DefaultIlScenes();
   OrcaPlannerOptions teacher = DefaultTeacher();
   /// Per decision, the teacher's command is replaced by a random action of the policy's set
   /// with this probability: demonstrations then visit states off the teacher's own path
   /// (their returns are those of the perturbed teacher).
   double teacher_noise = 0.2;
-  int il_epochs = 30;                      ///< passes over the demonstration samples
-  double il_learning_rate = 1e-3;          ///< Adam step size
+  int il_epochs = 30;              ///< passes over the demonstration samples
+  double il_learning_rate = 1e-3;  ///< Adam step size
   int batch_size = 100;
 
   // --- Reinforcement learning (RL).
   int episodes_rl = 6000;
   RandomCrossingOptions rl_scenes = DefaultRlScenes();  ///< 2-6 agents at 0.5-1.2 m/s
-  double epsilon_start = 0.5;              ///< exploration at the first RL episode
-  double epsilon_end = 0.1;                ///< ... reached after epsilon_decay_episodes
+  double epsilon_start = 0.5;                           ///< exploration at the first RL episode
+  double epsilon_end = 0.1;  ///< ... reached after epsilon_decay_episodes
   int epsilon_decay_episodes = 4000;
-  int replay_capacity = 100000;            ///< transitions kept (oldest dropped)
-  int batches_per_episode = 20;            ///< minibatch updates after each RL episode
-  double rl_learning_rate = 1e-4;          ///< Adam step size
-  int target_update_episodes = 50;         ///< target network copy period
-  bool keep_il_samples = true;             ///< seed the replay memory with the IL samples
+  int replay_capacity = 100000;     ///< transitions kept (oldest dropped)
+  int batches_per_episode = 20;     ///< minibatch updates after each RL episode
+  double rl_learning_rate = 1e-4;   ///< Adam step size
+  int target_update_episodes = 50;  ///< target network copy period
+  bool keep_il_samples = true;      ///< seed the replay memory with the IL samples
 
   // --- Validation (model selection) on the CrowdNav circle crossing, its own seeds.
-  int validation_every = 500;              ///< RL episodes between validations (0 = never)
+  int validation_every = 500;     ///< RL episodes between validations (0 = never)
   int validation_episodes = 200;  ///< the network with the best success - collision is kept
   CircleCrossingOptions validation_scene;  ///< 5 agents, radius 4 (the test's protocol)
 
@@ -83,9 +83,9 @@ struct CadrlTrainerOptions {
 
 /// One line of the learning curve.
 struct CadrlCurvePoint {
-  std::string phase;       ///< "il-data", "il", "rl", "validation"
-  int step = 0;            ///< IL epoch or RL episode (cumulative)
-  double loss = 0.0;       ///< mean minibatch MSE over the step (IL, RL)
+  std::string phase;  ///< "il-data", "il", "rl", "validation"
+  int step = 0;       ///< IL epoch or RL episode (cumulative)
+  double loss = 0.0;  ///< mean minibatch MSE over the step (IL, RL)
   double success_rate = 0.0, collision_rate = 0.0, timeout_rate = 0.0;
   double mean_time_to_goal = 0.0;
   double epsilon = 0.0;
@@ -101,10 +101,10 @@ const char* ToString(CadrlTrainingStatus status);
 struct CadrlTrainingResult {
   CadrlTrainingStatus status = CadrlTrainingStatus::kCompleted;
   std::string message;
-  ValueNetwork network;          ///< the selected network (best validation success minus
-                                 ///< collision rate, else the last)
-  ValueNetwork final_network;    ///< after the last RL episode
-  int selected_at_episode = 0;   ///< RL episode of the selected network (0 = after IL)
+  ValueNetwork network;         ///< the selected network (best validation success minus
+                                ///< collision rate, else the last)
+  ValueNetwork final_network;   ///< after the last RL episode
+  int selected_at_episode = 0;  ///< RL episode of the selected network (0 = after IL)
   double selected_validation_success = 0.0;
   std::vector<CadrlCurvePoint> curve;
   int il_samples = 0, il_demonstrations_kept = 0, rl_episodes_run = 0;

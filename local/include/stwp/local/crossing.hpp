@@ -17,18 +17,18 @@
 namespace stwp {
 
 struct CircleCrossingOptions {
-  int num_agents = 5;             ///< agents on the circle
-  double circle_radius = 4.0;     ///< agents start on it, goal = antipodal point [m]
-  double agent_radius = 0.3;      ///< [m]
-  double agent_speed = 1.0;       ///< agents' preferred speed [m/s] (CrowdNav: 1)
-  double position_noise = 0.5;    ///< uniform +- noise on each start coordinate [m]
-  double spawn_gap = 0.2;         ///< required surface gap between spawn/goal points [m]
+  int num_agents = 5;           ///< agents on the circle
+  double circle_radius = 4.0;   ///< agents start on it, goal = antipodal point [m]
+  double agent_radius = 0.3;    ///< [m]
+  double agent_speed = 1.0;     ///< agents' preferred speed [m/s] (CrowdNav: 1)
+  double position_noise = 0.5;  ///< uniform +- noise on each start coordinate [m]
+  double spawn_gap = 0.2;       ///< required surface gap between spawn/goal points [m]
   Vec2 robot_start = Vec2(0.0, -4.0);
   Vec2 robot_goal = Vec2(0.0, 4.0);
   /// Agents avoid each other by ORCA; false = they walk straight through each other.
   bool agents_avoid_each_other = true;
-  double time_limit = 25.0;       ///< [s] (CrowdNav: 25 s)
-  double goal_tolerance = 0.5;    ///< [m]
+  double time_limit = 25.0;     ///< [s] (CrowdNav: 25 s)
+  double goal_tolerance = 0.5;  ///< [m]
 
   bool IsValid(std::string* error) const;
 };
@@ -56,8 +56,8 @@ struct RandomCrossingOptions {
   int max_agents = 5;
   /// Circle radius range [m]; up to 6 m so that goal distances up to ~12 m are seen.
   double min_radius = 2.5, max_radius = 6.0;
-  double min_agent_speed = 0.3, max_agent_speed = 1.0;   ///< [m/s]
-  double min_agent_radius = 0.2, max_agent_radius = 0.5; ///< [m]
+  double min_agent_speed = 0.3, max_agent_speed = 1.0;    ///< [m/s]
+  double min_agent_radius = 0.2, max_agent_radius = 0.5;  ///< [m]
   double position_noise = 0.5;
   /// The robot starts turned from its goal direction by up to this angle [rad], so that
   /// training sees every heading error (a new subgoal can lie anywhere around the robot).
@@ -72,7 +72,7 @@ struct CrossingWorldOptions {
   /// Simulator settings; the world sets stop_after_collisions = 1 (an episode ends at the
   /// first collision event, as in CrowdNav) unless told otherwise.
   SimOptions sim = DefaultSim();
-  OrcaCrowdOptions crowd;  ///< the agents' ORCA
+  OrcaCrowdOptions crowd;       ///< the agents' ORCA
   double map_half_size = 12.0;  ///< the open square world is [-h, h]^2 [m]
   RobotParams robot;            ///< the robot (SPEC defaults)
 
@@ -112,10 +112,10 @@ struct CrossingEpisodeOutcome {
   int episode = 0;
   EpisodeStatus status = EpisodeStatus::kRunning;
   bool success = false, collision = false, timeout = false;
-  double time = 0.0;           ///< at the end [s]
-  double time_to_goal = 0.0;   ///< when success [s]
-  double path_length = 0.0;    ///< [m]
-  double min_gap = 0.0;        ///< smallest robot-agent surface gap [m]
+  double time = 0.0;          ///< at the end [s]
+  double time_to_goal = 0.0;  ///< when success [s]
+  double path_length = 0.0;   ///< [m]
+  double min_gap = 0.0;       ///< smallest robot-agent surface gap [m]
 };
 
 struct CrossingEvalSummary {
@@ -134,7 +134,7 @@ struct CrossingEvalSummary {
 /// same seed face the same scenes.
 CrossingEvalSummary EvaluateCircleCrossing(LocalPlanner* planner,
                                            const CircleCrossingOptions& scene_options,
-                                           const CrossingWorldOptions& world_options,
-                                           int episodes, std::uint64_t seed);
+                                           const CrossingWorldOptions& world_options, int episodes,
+                                           std::uint64_t seed);
 
 }  // namespace stwp

@@ -103,16 +103,15 @@ struct OrcaVelocityResult {
 /// non-reactive ones) and `static_obstacles` (horizon time_horizon_static, responsibility 1,
 /// kept hard in the fallback), and ||v|| <= max_speed.
 OrcaVelocityResult ComputeOrcaVelocity(const OrcaAgentState& self, const Vec2& preferred,
-                                       double max_speed,
-                                       const std::vector<OrcaNeighbor>& neighbors,
+                                       double max_speed, const std::vector<OrcaNeighbor>& neighbors,
                                        const std::vector<OrcaNeighbor>& static_obstacles,
                                        const OrcaOptions& options);
 
 /// Static walls as static discs: within `range` of `center`, the nearest blocked cell of
 /// `grid` in each of `sectors` equal angular sectors, as a non-reactive disc of the cell's
 /// half diagonal. Cells outside the grid are not reported (maps carry their own border).
-std::vector<OrcaNeighbor> WallDiscsNear(const OccupancyGrid& grid, const Vec2& center,
-                                        double range, int sectors);
+std::vector<OrcaNeighbor> WallDiscsNear(const OccupancyGrid& grid, const Vec2& center, double range,
+                                        int sectors);
 
 /// One member of a reactive crowd (paper §6: agents stepping by ORCA to their goals).
 struct CrowdAgent {

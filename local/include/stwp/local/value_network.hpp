@@ -12,11 +12,10 @@
 //   per layer k = 1..L-1: float64 W[sizes[k]][sizes[k-1]] (row-major), float64 b[sizes[k]]
 //   uint64   FNV-1a hash of every preceding byte
 // Nothing may follow the hash.
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace stwp {
 
