@@ -227,8 +227,8 @@ void BM_StWpCycle(benchmark::State& state, const std::string& backend) {
     const Stopwatch watch;
     const double c0 = ThreadSeconds();
     const bool ok = generator.PlanMid(s.query, s.target);
-    const Subgoal sg =
-        selector.Select(generator.trajectory(), s.query.robot.position, OfficeGoal());
+    const Subgoal sg = selector.Select(generator.trajectory(), s.query.robot.position, OfficeGoal(),
+                                       0.0, OfficeMap().get());
     cpu.push_back(ThreadSeconds() - c0);
     wall.push_back(watch.Seconds());
     benchmark::DoNotOptimize(sg.point.data());

@@ -330,7 +330,8 @@ WaypointReport SpatioTemporalWaypoints::Update(const WaypointQuery& query) {
     subgoal.point = goal_near ? goal_ : target;
     subgoal.reason = goal_near ? SubgoalReason::kGoal : SubgoalReason::kLastSample;
   } else {
-    subgoal = selector_.Select(trajectory_, robot, goal_, query.time - trajectory_time_);
+    subgoal =
+        selector_.Select(trajectory_, robot, goal_, query.time - trajectory_time_, map_.get());
   }
   mid_.subgoal_time_s = subgoal_watch.Seconds();
   report.subgoal = subgoal.point;

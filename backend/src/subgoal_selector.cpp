@@ -1,5 +1,6 @@
 #include "stwp/backend/subgoal_selector.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "validation.hpp"
@@ -14,7 +15,8 @@ using internal::Str;
 bool SubgoalOptions::IsValid(std::string* error) const {
   if (!Positive(sample_dt, "SubgoalOptions::sample_dt", error) ||
       !Positive(tolerance, "SubgoalOptions::tolerance", error) ||
-      !NonNegative(goal_radius, "SubgoalOptions::goal_radius", error)) {
+      !NonNegative(goal_radius, "SubgoalOptions::goal_radius", error) ||
+      !NonNegative(line_of_sight_clearance, "SubgoalOptions::line_of_sight_clearance", error)) {
     return false;
   }
   if (!(std::isfinite(horizon) && horizon > tolerance)) {
@@ -31,6 +33,8 @@ const char* ToString(SubgoalReason reason) {
       return "annulus";
     case SubgoalReason::kLastSample:
       return "last_sample";
+    case SubgoalReason::kVisible:
+      return "last_visible";
   }
   return "unknown";
 }
@@ -40,8 +44,22 @@ SubgoalSelector::SubgoalSelector(const SubgoalOptions& options) : options_(optio
   if (!options_.IsValid(&error)) throw InputError("<options>", "SubgoalOptions", "", error);
 }
 
+namespace {
+
+// The segment keeps `clearance` from the raw map (ESDF, half-cell steps).
+bool LineOfSight(const StaticMap& map, const Vec2& a, const Vec2& b, double clearance) {
+  const double step = 0.5 * map.esdf.resolution();
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+  for (int k = 1; k <= n; ++k) {
+    if (map.esdf.Distance(a + (b - a) * (static_cast<double>(k) / n)) < clearance) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot, const Vec2& goal,
-                                double from_time) const {
+                                double from_time, const StaticMap* map) const {
   Subgoal out;
   if ((goal - robot).norm() <= options_.goal_radius) {
     out.point = goal;
@@ -52,22 +70,45 @@ Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot,
   const int steps = static_cast<int>(std::ceil(duration / options_.sample_dt - 1e-9));
   const double lo = options_.horizon - options_.tolerance;
   const double hi = options_.horizon + options_.tolerance;
-  // Walk backwards: the first sample in the annulus is the furthest one.
-  for (int k = steps; k >= 0; --k) {
-    const double t = std::min(k * options_.sample_dt, duration);
-    if (t < from_time && k != steps) break;
-    const Vec2 p = spline.Evaluate(t);
+  auto time_of = [&](int k) { return std::min(k * options_.sample_dt, duration); };
+  auto in_annulus = [&](const Vec2& p) {
     const double d = (p - robot).norm();
-    if (d > lo && d < hi) {
-      out.point = p;
-      out.time = t;
-      out.reason = SubgoalReason::kAnnulus;
-      return out;
+    return d > lo && d < hi;
+  };
+  int first = 0;
+  while (first < steps && time_of(first) < from_time) ++first;
+  if (map == nullptr || !options_.require_line_of_sight) {
+    // Walk backwards: the first sample in the annulus is the furthest one.
+    for (int k = steps; k >= first; --k) {
+      const Vec2 p = spline.Evaluate(time_of(k));
+      if (in_annulus(p)) {
+        out.point = p;
+        out.time = time_of(k);
+        out.reason = SubgoalReason::kAnnulus;
+        return out;
+      }
     }
+    out.point = spline.Evaluate(duration);
+    out.time = duration;
+    out.reason = SubgoalReason::kLastSample;
+    return out;
   }
-  out.point = spline.Evaluate(duration);
-  out.time = duration;
-  out.reason = SubgoalReason::kLastSample;
+  // The visible prefix from the robot's current place on the trajectory.
+  const double clearance =
+      std::max(0.0, std::min(options_.line_of_sight_clearance, map->esdf.Distance(robot)));
+  int best = -1, last_visible = -1;
+  for (int k = first; k <= steps; ++k) {
+    const Vec2 p = spline.Evaluate(time_of(k));
+    if (!LineOfSight(*map, robot, p, clearance)) break;
+    last_visible = k;
+    if (in_annulus(p)) best = k;
+  }
+  const int pick = best >= 0 ? best : (last_visible >= 0 ? last_visible : first);
+  out.time = time_of(pick);
+  out.point = spline.Evaluate(out.time);
+  out.reason = best >= 0                                    ? SubgoalReason::kAnnulus
+               : last_visible == steps && last_visible >= 0 ? SubgoalReason::kLastSample
+                                                            : SubgoalReason::kVisible;
   return out;
 }
 

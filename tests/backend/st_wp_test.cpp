@@ -1,7 +1,7 @@
-// The ST-WP generator on the built-in office map with a simple holonomic robot that drives
-// straight at its subgoal: it reaches the goal, replans as SPEC §5 says, hands out
-// collision-free trajectories, is deterministic, and replans globally after repeated
-// mid-planner failures.
+// The ST-WP generator on the built-in office map with a simple robot that tracks the mid-term
+// trajectory (and drives straight at the goal at the end): it reaches the goal, replans as
+// SPEC §5 says, hands out collision-free trajectories and visible subgoals, is deterministic,
+// and replans globally after repeated mid-planner failures.
 #include "stwp/backend/st_wp.hpp"
 
 #include <gtest/gtest.h>
@@ -71,10 +71,22 @@ Episode Drive(SpatioTemporalWaypoints* generator, int obstacles, double max_time
       e.reached = true;
       break;
     }
-    const Vec2 d = r.subgoal - q.robot.position;
-    const double step = std::min(d.norm(), generator->options().robot.v_max * dt);
-    q.robot.velocity = d.norm() > 1e-9 ? Vec2(d.normalized() * step / dt) : Vec2::Zero();
-    q.robot.position += q.robot.velocity * dt;
+    // A perfect tracker of the mid-term trajectory (always collision-free and within the
+    // limits); straight at the subgoal once that is the goal.
+    const UniformBspline& traj = generator->trajectory();
+    const double since = t + dt - generator->trajectory_time();
+    if (!r.subgoal_is_goal && !traj.empty() && since <= traj.duration()) {
+      q.robot.position = traj.Evaluate(since);
+      q.robot.velocity = traj.Velocity(since);
+    } else {
+      const Vec2 d = r.subgoal - q.robot.position;
+      const double step = std::min(d.norm(), generator->options().robot.v_max * dt);
+      q.robot.velocity = d.norm() > 1e-9 ? Vec2(d.normalized() * step / dt) : Vec2::Zero();
+      q.robot.position += q.robot.velocity * dt;
+    }
+    // Faces the subgoal, as a local planner turning towards it would.
+    const Vec2 to_subgoal = r.subgoal - q.robot.position;
+    if (to_subgoal.norm() > 0.05) q.robot.yaw = std::atan2(to_subgoal.y(), to_subgoal.x());
   }
   return e;
 }

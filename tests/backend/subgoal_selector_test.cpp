@@ -55,6 +55,41 @@ TEST(SubgoalSelector, IgnoresTheTraversedPart) {
   EXPECT_EQ(s.reason, SubgoalReason::kLastSample);
 }
 
+TEST(SubgoalSelector, SkipsSamplesHiddenByWalls) {
+  // A corridor along x = 1.5 turning right at y = 7.5 over a block x in [3, 9], y in [0, 7].
+  OccupancyGrid grid(200, 200, 0.05, Vec2::Zero());
+  grid.FillPolygon({Vec2(3, 0), Vec2(9, 0), Vec2(9, 7), Vec2(3, 7)});
+  const auto map = StaticMap::Build(std::move(grid), 0.3);
+  std::vector<Vec2> points;
+  std::vector<double> times;
+  for (int k = 0; k <= 100; ++k) {
+    const double s = 0.1 * k;  // arc length
+    points.push_back(s <= 6.5 ? Vec2(1.5, 1.0 + s) : Vec2(1.5 + (s - 6.5), 7.5));
+    times.push_back(s);
+  }
+  const UniformBspline path = SplineFromTimedPath(points, times, 0.2, Vec2(0, 1), Vec2::Zero());
+  const Vec2 robot(1.5, 4.0), goal(20.0, 20.0);
+  const SubgoalSelector selector;
+  const Subgoal blind = selector.Select(path, robot, goal);
+  const Subgoal seeing = selector.Select(path, robot, goal, 0.0, map.get());
+  // SPEC's pick lies behind the block's corner; the line-of-sight pick does not.
+  auto visible = [&](const Vec2& p) {
+    for (double u = 0.0; u <= 1.0; u += 0.01) {
+      if (map->esdf.Distance(robot + u * (p - robot)) < 0.1) return false;
+    }
+    return true;
+  };
+  EXPECT_EQ(blind.reason, SubgoalReason::kAnnulus);
+  EXPECT_FALSE(visible(blind.point)) << blind.point.transpose();
+  EXPECT_TRUE(visible(seeing.point)) << seeing.point.transpose();
+  EXPECT_GT((seeing.point - robot).norm(), 2.0);
+  EXPECT_LT(seeing.time, blind.time);
+  SubgoalOptions off;
+  off.require_line_of_sight = false;
+  const Subgoal ignored = SubgoalSelector(off).Select(path, robot, goal, 0.0, map.get());
+  EXPECT_TRUE(ignored.point == blind.point);
+}
+
 TEST(SubgoalSelector, RejectsBadOptions) {
   SubgoalOptions o;
   o.horizon = 0.5;  // <= tolerance

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "stwp/core/bspline.hpp"
+#include "stwp/core/static_map.hpp"
 #include "stwp/core/types.hpp"
 
 namespace stwp::backend {
@@ -15,6 +16,14 @@ struct SubgoalOptions {
   double horizon = 3.0;      ///< H [m]; > tolerance
   double tolerance = 1.0;    ///< annulus half-width [m]; > 0
   double goal_radius = 3.0;  ///< the goal is the subgoal within this distance [m]; >= 0
+  /// Deviation from SPEC §4 (as SH-WP's): with a map, only the visible prefix of the
+  /// trajectory counts (up to the first sample hidden from the robot by the raw map), so the
+  /// subgoal is never around a corner for a local planner that drives straight at it. When
+  /// the visible prefix has no annulus sample, the subgoal is its last sample.
+  bool require_line_of_sight = true;
+  /// The segment robot -> sample keeps this distance from the raw map [m] (or the robot's
+  /// own distance, when smaller); >= 0.
+  double line_of_sight_clearance = 0.1;
 
   bool IsValid(std::string* error) const;
 };
@@ -23,6 +32,7 @@ enum class SubgoalReason {
   kGoal,        ///< the goal is within goal_radius
   kAnnulus,     ///< the furthest sample in the annulus
   kLastSample,  ///< no sample in the annulus: the spline's end
+  kVisible,     ///< no visible sample in the annulus: the last visible one
 };
 const char* ToString(SubgoalReason reason);
 
@@ -39,8 +49,9 @@ class SubgoalSelector {
   /// `spline` must be non-empty. Samples before `from_time` (the part of the trajectory
   /// already behind the robot, e.g. the time since it was planned) are not considered,
   /// except that the last sample is always a candidate.
+  /// With a map (and require_line_of_sight), hidden samples are skipped as described above.
   Subgoal Select(const UniformBspline& spline, const Vec2& robot, const Vec2& goal,
-                 double from_time = 0.0) const;
+                 double from_time = 0.0, const StaticMap* map = nullptr) const;
   const SubgoalOptions& options() const { return options_; }
 
  private:
