@@ -7,4 +7,4 @@ jobs=${STWP_JOBS:-$(nproc)}
 ./install.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build build -j"$jobs"
-exec build/bin/stwp-experiment --out out/main "$@"
+exec build/bin/stwp-experiment --out out/main --jobs "$jobs" "$@"
