@@ -46,14 +46,21 @@ SubgoalSelector::SubgoalSelector(const SubgoalOptions& options) : options_(optio
 
 namespace {
 
-// The segment keeps `clearance` from the raw map (ESDF, half-cell steps).
+// The segment keeps `clearance` from the raw map. Sphere tracing on the ESDF: a step of
+// (d - clearance) / sqrt 2 cannot jump over a closer point (the bilinear field's gradient is
+// at most sqrt 2), and at least half a cell is taken.
 bool LineOfSight(const StaticMap& map, const Vec2& a, const Vec2& b, double clearance) {
-  const double step = 0.5 * map.esdf.resolution();
-  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-  for (int k = 1; k <= n; ++k) {
-    if (map.esdf.Distance(a + (b - a) * (static_cast<double>(k) / n)) < clearance) return false;
+  const double length = (b - a).norm();
+  if (length < 1e-12) return map.esdf.Distance(b) >= clearance;
+  const Vec2 dir = (b - a) / length;
+  const double min_step = 0.5 * map.esdf.resolution();
+  for (double t = 0.0;;) {
+    t = std::min(t, length);
+    const double d = map.esdf.Distance(a + t * dir);
+    if (d < clearance) return false;
+    if (t >= length) return true;
+    t += std::max(min_step, (d - clearance) / std::sqrt(2.0));
   }
-  return true;
 }
 
 }  // namespace

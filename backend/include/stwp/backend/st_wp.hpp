@@ -58,7 +58,7 @@ struct SpatioTemporalWaypointsOptions {
   double backend_budget_s = 0.05;               ///< wall clock of one refinement [s]; > 0
   /// Solver iterations of one refinement; >= 1. Bounds the cycle deterministically: a
   /// hopeless refinement stops here and the fallbacks take over.
-  std::int64_t backend_max_iterations = 100;
+  std::int64_t backend_max_iterations = 60;
 
   /// Defaults: the baselines' global planner options (start/goal nudging), the robot's
   /// limits everywhere.
