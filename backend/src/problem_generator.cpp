@@ -68,8 +68,7 @@ UniformBspline ConstantSpeedLine(const Vec2& start, const Vec2& goal, double ts,
 RefineProblem GenerateLineProblem(std::shared_ptr<const StaticMap> map,
                                   const LineProblemOptions& options, std::uint64_t seed,
                                   int index) {
-  std::string error;
-  if (!options.IsValid(&error)) throw InputError("<generator>", "options", "", error);
+  ValidateOrThrow(options, "<generator>", "options");
   if (map == nullptr) throw InputError("<generator>", "map", "null", "a map is required");
   std::mt19937_64 rng = MakeRng(seed, static_cast<std::uint64_t>(index), "refine-problem");
   const Vec2 lo = map->raw.min_corner(), hi = map->raw.max_corner();

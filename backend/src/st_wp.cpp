@@ -98,10 +98,7 @@ std::vector<Vec2> SampleSpline(const UniformBspline& spline, double from, double
 }
 
 SubgoalSelector MakeSelector(const SpatioTemporalWaypointsOptions& options) {
-  std::string error;
-  if (!options.IsValid(&error)) {
-    throw InputError("<options>", "SpatioTemporalWaypointsOptions", "", error);
-  }
+  ValidateOrThrow(options, "<options>", "SpatioTemporalWaypointsOptions");
   return SubgoalSelector(options.subgoal);
 }
 

@@ -39,10 +39,8 @@ const char* ToString(SubgoalReason reason) {
   return "unknown";
 }
 
-SubgoalSelector::SubgoalSelector(const SubgoalOptions& options) : options_(options) {
-  std::string error;
-  if (!options_.IsValid(&error)) throw InputError("<options>", "SubgoalOptions", "", error);
-}
+SubgoalSelector::SubgoalSelector(const SubgoalOptions& options)
+    : options_(ValidateOrThrow(options, "<options>", "SubgoalOptions")) {}
 
 namespace {
 

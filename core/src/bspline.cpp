@@ -9,6 +9,8 @@
 #include <string>
 #include <utility>
 
+#include "stwp/core/validation.hpp"
+
 namespace stwp {
 
 namespace {
@@ -76,13 +78,7 @@ bool BsplineFitOptions::IsValid(std::string* error) const {
     double value;
   } fields[] = {{"position_weight", position_weight}, {"boundary_weight", boundary_weight}};
   for (const auto& f : fields) {
-    if (!std::isfinite(f.value) || f.value <= 0.0) {
-      if (error) {
-        *error = std::string("BsplineFitOptions::") + f.name + " = " + FormatNumber(f.value) +
-                 ". Violated constraint: finite and > 0";
-      }
-      return false;
-    }
+    if (!Positive(f.value, std::string("BsplineFitOptions::") + f.name, error)) return false;
   }
   return true;
 }
@@ -233,8 +229,7 @@ UniformBspline UniformBspline::FitCubic(const std::vector<Vec2>& points, double 
 UniformBspline UniformBspline::FitCubic(const std::vector<Vec2>& points, double ts, const Vec2& v0,
                                         const Vec2& v1, const Vec2& a0, const Vec2& a1,
                                         const BsplineFitOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError(kSource, "options", "", why);
+  ValidateOrThrow(options, kSource, "options");
   const int K = static_cast<int>(points.size());
   if (K < 2) {
     throw InputError(kSource, "points", std::to_string(K) + " points",

@@ -7,6 +7,7 @@
 #include "stwp/core/esdf.hpp"
 #include "stwp/core/grid_path.hpp"
 #include "stwp/core/random.hpp"
+#include "stwp/core/validation.hpp"
 
 namespace stwp {
 
@@ -169,13 +170,7 @@ std::vector<OfficeDoor> OfficeDoors() {
 // -----------------------------------------------------------------------------------------
 
 bool CrowdOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& field, double value, const std::string& bound) {
-    if (error) {
-      *error = "CrowdOptions::" + field + " = " + FormatNumber(value) +
-               ". Violated constraint: " + bound;
-    }
-    return false;
-  };
+  const PrefixedFail fail(error, "CrowdOptions::");
   if (num_obstacles < 0) return fail("num_obstacles", num_obstacles, ">= 0");
   if (!std::isfinite(speed) || speed <= 0.0) return fail("speed", speed, "finite and > 0");
   if (!std::isfinite(radius) || radius <= 0.0) return fail("radius", radius, "finite and > 0");
@@ -241,8 +236,7 @@ std::string Point(const Vec2& p) { return FormatNumber(p.x()) + ", " + FormatNum
 Scenario MakeCrowdScenario(const OccupancyGrid& map, const Vec2& start, const Vec2& goal,
                            const CrowdOptions& options) {
   const std::string source = "<crowd scenario>";
-  std::string error;
-  if (!options.IsValid(&error)) throw InputError(source, "options", "", error);
+  ValidateOrThrow(options, source, "options");
   if (map.empty()) throw InputError(source, "map", "", "empty map");
   const OccupancyGrid inflated = map.Inflated(options.robot_radius);
   if (!start.allFinite() || inflated.IsBlockedWorld(start)) {

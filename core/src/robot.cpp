@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "stwp/core/types.hpp"
+#include "stwp/core/validation.hpp"
 
 namespace stwp {
 
@@ -14,13 +14,7 @@ bool RobotParams::IsValid(std::string* error) const {
                   {"a_max", a_max},         {"omega_max", omega_max},
                   {"alpha_max", alpha_max}, {"sensing_range", sensing_range}};
   for (const auto& f : positive) {
-    if (!std::isfinite(f.value) || f.value <= 0.0) {
-      if (error) {
-        *error = std::string("RobotParams::") + f.name + " = " + FormatNumber(f.value) +
-                 ". Violated constraint: finite and > 0";
-      }
-      return false;
-    }
+    if (!Positive(f.value, std::string("RobotParams::") + f.name, error)) return false;
   }
   return true;
 }

@@ -10,6 +10,7 @@
 
 #include "stwp/core/budget.hpp"
 #include "stwp/core/random.hpp"
+#include "stwp/core/validation.hpp"
 
 namespace stwp {
 namespace {
@@ -25,14 +26,6 @@ int StepsPerPeriod(double period, double dt) {
   const double n = std::round(period / dt);
   if (n < 1.0 || std::abs(n * dt - period) > 1e-9 * std::max(1.0, period)) return 0;
   return static_cast<int>(n);
-}
-
-bool Fail(std::string* error, const std::string& field, double value, const std::string& bound) {
-  if (error) {
-    *error =
-        "SimOptions::" + field + " = " + FormatNumber(value) + ". Violated constraint: " + bound;
-  }
-  return false;
 }
 
 double Clamp(double x, double lo, double hi) { return std::min(std::max(x, lo), hi); }
@@ -68,28 +61,29 @@ const char* ToString(EpisodeStatus s) {
 }
 
 bool SimOptions::IsValid(std::string* error) const {
+  const PrefixedFail fail(error, "SimOptions::");
   if (!std::isfinite(physics_dt) || physics_dt <= 0.0 || physics_dt > 0.05) {
-    return Fail(error, "physics_dt", physics_dt, "> 0 and <= 0.05");
+    return fail("physics_dt", physics_dt, "> 0 and <= 0.05");
   }
   if (!std::isfinite(waypoint_period) || StepsPerPeriod(waypoint_period, physics_dt) == 0) {
-    return Fail(error, "waypoint_period", waypoint_period,
+    return fail("waypoint_period", waypoint_period,
                 "a positive whole multiple of physics_dt = " + FormatNumber(physics_dt));
   }
   if (!std::isfinite(local_period) || StepsPerPeriod(local_period, physics_dt) == 0) {
-    return Fail(error, "local_period", local_period,
+    return fail("local_period", local_period,
                 "a positive whole multiple of physics_dt = " + FormatNumber(physics_dt));
   }
   if (!std::isfinite(collision_distance) || collision_distance <= 0.0) {
-    return Fail(error, "collision_distance", collision_distance, "finite and > 0");
+    return fail("collision_distance", collision_distance, "finite and > 0");
   }
   if (!std::isfinite(rearm_distance) || rearm_distance < collision_distance) {
-    return Fail(error, "rearm_distance", rearm_distance,
+    return fail("rearm_distance", rearm_distance,
                 ">= collision_distance = " + FormatNumber(collision_distance));
   }
   if (stop_after_collisions < 0) {
-    return Fail(error, "stop_after_collisions", stop_after_collisions, ">= 0");
+    return fail("stop_after_collisions", stop_after_collisions, ">= 0");
   }
-  if (trace_every < 1) return Fail(error, "trace_every", trace_every, ">= 1");
+  if (trace_every < 1) return fail("trace_every", trace_every, ">= 1");
   const struct {
     const char* name;
     const std::optional<double>& value;
@@ -98,7 +92,7 @@ bool SimOptions::IsValid(std::string* error) const {
                    {"sensing_range", sensing_range}};
   for (const auto& o : overrides) {
     if (o.value && (!std::isfinite(*o.value) || *o.value <= 0.0)) {
-      return Fail(error, o.name, *o.value, "finite and > 0 when set");
+      return fail(o.name, *o.value, "finite and > 0 when set");
     }
   }
   return true;
@@ -125,8 +119,7 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
   params_ = scenario.robot;
   if (options_.sensing_range) params_.sensing_range = *options_.sensing_range;
   if (options_.holonomic) params_.holonomic = *options_.holonomic;
-  std::string error;
-  if (!params_.IsValid(&error)) throw InputError(source, "robot", "", error);
+  ValidateOrThrow(params_, source, "robot");
   time_limit_ = options_.time_limit ? *options_.time_limit : scenario.time_limit;
   goal_tolerance_ = options_.goal_tolerance ? *options_.goal_tolerance : scenario.goal_tolerance;
   if (!std::isfinite(time_limit_) || time_limit_ <= 0.0) {

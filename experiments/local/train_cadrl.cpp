@@ -18,6 +18,7 @@
 
 #include "stwp/core/budget.hpp"
 #include "stwp/core/types.hpp"
+#include "stwp/core/validation.hpp"
 #include "stwp/local/cadrl_trainer.hpp"
 
 namespace {
@@ -357,8 +358,7 @@ int main(int argc, char** argv) {
     if (seed_opt->count()) options.seed = seed;
     if (il_opt->count()) options.episodes_il = episodes_il;
     if (rl_opt->count()) options.episodes_rl = episodes_rl;
-    std::string error;
-    if (!options.IsValid(&error)) throw InputError(config, "options", "", error);
+    ValidateOrThrow(options, config, "options");
 
     std::string command;
     for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);

@@ -14,27 +14,29 @@
 #include "stwp/core/office_map.hpp"
 #include "stwp/core/random.hpp"
 #include "stwp/core/scenario.hpp"
+#include "stwp/core/validation.hpp"
 
 namespace stwp::experiments {
 
 bool ExperimentConfig::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& what) {
-    if (error) *error = "ExperimentConfig::" + what;
-    return false;
-  };
-  if (generators.empty()) return fail("generators is empty. Violated constraint: at least one");
-  if (episodes < 1) return fail("episodes = " + std::to_string(episodes) + ". Violated constraint: >= 1");
-  if (jobs < 1) return fail("jobs = " + std::to_string(jobs) + ". Violated constraint: >= 1");
-  if (traces_per_cell < 0) return fail("traces_per_cell < 0. Violated constraint: >= 0");
+  const PrefixedFail fail(error, "ExperimentConfig::");
+  if (generators.empty()) return fail("generators", "[]", "at least one");
+  if (episodes < 1) return fail("episodes", episodes, ">= 1");
+  if (jobs < 1) return fail("jobs", jobs, ">= 1");
+  if (traces_per_cell < 0) return fail("traces_per_cell", traces_per_cell, ">= 0");
   if (scenario_files.empty()) {
-    if (obstacles.empty() || speeds.empty()) return fail("obstacles/speeds empty. Violated constraint: non-empty");
+    if (obstacles.empty()) return fail("obstacles", "[]", "non-empty");
+    if (speeds.empty()) return fail("speeds", "[]", "non-empty");
     for (int n : obstacles)
-      if (n < 0) return fail("obstacles = " + std::to_string(n) + ". Violated constraint: >= 0");
+      if (n < 0) return fail("obstacles", n, ">= 0");
     for (double v : speeds)
-      if (!std::isfinite(v) || v <= 0) return fail("speeds = " + FormatNumber(v) + ". Violated constraint: > 0");
+      if (!IsPositive(v)) return fail("speeds", v, "> 0");
   }
   std::string sim_error;
-  if (!sim.IsValid(&sim_error)) return fail("sim: " + sim_error);
+  if (!sim.IsValid(&sim_error)) {
+    if (error) *error = "ExperimentConfig::sim: " + sim_error;
+    return false;
+  }
   return true;
 }
 
@@ -117,8 +119,7 @@ std::vector<Cell> MakeCells(const ExperimentConfig& config, const OccupancyGrid&
 }  // namespace
 
 ExperimentResult RunExperiment(const ExperimentConfig& config) {
-  std::string error;
-  if (!config.IsValid(&error)) throw InputError("<flags>", "config", "", error);
+  ValidateOrThrow(config, "<flags>", "config");
   // Fail early on unknown names, before any episode runs.
   for (const auto& g : config.generators) MakeGenerator(g, config.planners);
   MakeLocalPlanner(config.local, config.planners);

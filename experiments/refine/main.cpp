@@ -21,6 +21,7 @@
 #include "stwp/backend/ipopt_refiner.hpp"
 #include "stwp/backend/problem_io.hpp"
 #include "stwp/core/stats.hpp"
+#include "stwp/core/validation.hpp"
 
 namespace {
 
@@ -92,8 +93,7 @@ std::unique_ptr<BsplineRefiner> MakeRefiner(const RunSettings& s) {
     if (s.lbfgs_rank >= 0) o.lbfgs_rank = s.lbfgs_rank;
     if (!s.sparse_library.empty()) o.sparse_library = s.sparse_library;
     if (s.unfused) o.fuse_windows = false;
-    std::string error;
-    if (!o.IsValid(&error)) throw InputError("<flags>", "options", "", error);
+    ValidateOrThrow(o, "<flags>", "options");
     return std::make_unique<CeresRefiner>(o);
   }
   if (s.backend == "ipopt") {
@@ -105,8 +105,7 @@ std::unique_ptr<BsplineRefiner> MakeRefiner(const RunSettings& s) {
       throw InputError("<flags>", "--solver", s.solver, "expected exact | limited-memory");
     }
     if (s.max_iterations >= 0) o.max_iterations = s.max_iterations;
-    std::string error;
-    if (!o.IsValid(&error)) throw InputError("<flags>", "options", "", error);
+    ValidateOrThrow(o, "<flags>", "options");
     return std::make_unique<IpoptRefiner>(o);
   }
   throw InputError("<flags>", "--backend", s.backend, "expected ceres | ipopt");

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "stwp/core/validation.hpp"
+
 namespace stwp {
 
 bool FrontendOptions::IsValid(std::string* error) const {
@@ -11,12 +13,8 @@ bool FrontendOptions::IsValid(std::string* error) const {
   if (!search.IsValid(error)) return false;
   for (std::size_t i = 0; i < search.drive_speeds.size(); ++i) {
     if (search.drive_speeds[i] > robot.v_max) {
-      if (error) {
-        *error = "StateTimeAStarOptions::drive_speeds[" + std::to_string(i) +
-                 "] = " + FormatNumber(search.drive_speeds[i]) +
-                 ". Violated constraint: <= RobotParams::v_max = " + FormatNumber(robot.v_max);
-      }
-      return false;
+      return Fail(error, "StateTimeAStarOptions::drive_speeds[" + std::to_string(i) + "]",
+                  search.drive_speeds[i], "<= RobotParams::v_max = " + FormatNumber(robot.v_max));
     }
   }
   return true;

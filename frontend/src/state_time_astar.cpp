@@ -9,6 +9,8 @@
 #include <sstream>
 #include <unordered_set>
 
+#include "stwp/core/validation.hpp"
+
 namespace stwp {
 
 namespace {
@@ -525,49 +527,41 @@ FrontendResult Search::Run(const RobotState& robot, const Budget& budget) {
 // ---------------------------------------------------------------------------------------
 
 bool StateTimeAStarOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& field, double value, const std::string& bound) {
-    if (error) {
-      *error = "StateTimeAStarOptions::" + field + " = " + FormatNumber(value) +
-               ". Violated constraint: " + bound;
-    }
-    return false;
-  };
-  auto positive = [](double x) { return std::isfinite(x) && x > 0.0; };
-  auto non_negative = [](double x) { return std::isfinite(x) && x >= 0.0; };
+  const PrefixedFail fail(error, "StateTimeAStarOptions::");
   if (drive_speeds.empty()) return fail("drive_speeds.size()", 0, ">= 1");
   for (std::size_t i = 0; i < drive_speeds.size(); ++i) {
-    if (!positive(drive_speeds[i])) {
+    if (!IsPositive(drive_speeds[i])) {
       return fail("drive_speeds[" + std::to_string(i) + "]", drive_speeds[i], "> 0");
     }
   }
   for (std::size_t i = 0; i < wait_durations.size(); ++i) {
-    if (!positive(wait_durations[i])) {
+    if (!IsPositive(wait_durations[i])) {
       return fail("wait_durations[" + std::to_string(i) + "]", wait_durations[i], "> 0");
     }
   }
-  if (!non_negative(safety_margin)) return fail("safety_margin", safety_margin, ">= 0");
-  if (!non_negative(edge_obstacle_radius)) {
+  if (!IsNonNegative(safety_margin)) return fail("safety_margin", safety_margin, ">= 0");
+  if (!IsNonNegative(edge_obstacle_radius)) {
     return fail("edge_obstacle_radius", edge_obstacle_radius, ">= 0");
   }
   if (edge_samples < 1) return fail("edge_samples", edge_samples, ">= 1");
   if (first_edge_samples < 1) return fail("first_edge_samples", first_edge_samples, ">= 1");
   if (edge_samples > 1000) return fail("edge_samples", edge_samples, "<= 1000");
   if (first_edge_samples > 1000) return fail("first_edge_samples", first_edge_samples, "<= 1000");
-  if (!positive(t_safe)) return fail("t_safe", t_safe, "> 0");
-  if (!positive(min_shortened_length)) {
+  if (!IsPositive(t_safe)) return fail("t_safe", t_safe, "> 0");
+  if (!IsPositive(min_shortened_length)) {
     return fail("min_shortened_length", min_shortened_length, "> 0");
   }
-  if (!positive(heuristic_speed)) return fail("heuristic_speed", heuristic_speed, "> 0");
-  if (!non_negative(avoid_weight)) return fail("avoid_weight", avoid_weight, ">= 0");
-  if (!positive(xy_resolution)) return fail("xy_resolution", xy_resolution, "> 0");
-  if (!positive(time_resolution)) return fail("time_resolution", time_resolution, "> 0");
-  if (!positive(goal_tolerance)) return fail("goal_tolerance", goal_tolerance, "> 0");
-  if (!positive(max_node_time)) return fail("max_node_time", max_node_time, "> 0");
+  if (!IsPositive(heuristic_speed)) return fail("heuristic_speed", heuristic_speed, "> 0");
+  if (!IsNonNegative(avoid_weight)) return fail("avoid_weight", avoid_weight, ">= 0");
+  if (!IsPositive(xy_resolution)) return fail("xy_resolution", xy_resolution, "> 0");
+  if (!IsPositive(time_resolution)) return fail("time_resolution", time_resolution, "> 0");
+  if (!IsPositive(goal_tolerance)) return fail("goal_tolerance", goal_tolerance, "> 0");
+  if (!IsPositive(max_node_time)) return fail("max_node_time", max_node_time, "> 0");
   if (max_nodes < 2) return fail("max_nodes", max_nodes, ">= 2");
   if (max_expansions < 1) return fail("max_expansions", max_expansions, ">= 1");
   if (!std::isfinite(wall_clearance)) return fail("wall_clearance", wall_clearance, "finite");
-  if (!non_negative(escape_allowance)) return fail("escape_allowance", escape_allowance, ">= 0");
-  if (!positive(output_dt)) return fail("output_dt", output_dt, "> 0");
+  if (!IsNonNegative(escape_allowance)) return fail("escape_allowance", escape_allowance, ">= 0");
+  if (!IsPositive(output_dt)) return fail("output_dt", output_dt, "> 0");
   return true;
 }
 
@@ -642,8 +636,8 @@ FrontendResult StateTimeAStar::Search(const TimedDelaunayGraph& graph, const Rob
   for (double v : options_.drive_speeds) {
     if (v > robot_.v_max) {
       bad.status = FrontendStatus::kInvalidInput;
-      bad.message = "StateTimeAStarOptions::drive_speeds entry = " + FormatNumber(v) +
-                    ". Violated constraint: <= RobotParams::v_max = " + FormatNumber(robot_.v_max);
+      Fail(&bad.message, "StateTimeAStarOptions::drive_speeds entry", v,
+           "<= RobotParams::v_max = " + FormatNumber(robot_.v_max));
       return bad;
     }
   }

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <string>
 
+#include "stwp/core/validation.hpp"
+
 namespace stwp {
 
 namespace {
@@ -69,13 +71,7 @@ struct TimedDelaunayGraph::Impl {
 // ---------------------------------------------------------------------------------------
 
 bool TimedDelaunayGraphOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& field, double value, const std::string& bound) {
-    if (error) {
-      *error = "TimedDelaunayGraphOptions::" + field + " = " + FormatNumber(value) +
-               ". Violated constraint: " + bound;
-    }
-    return false;
-  };
+  const PrefixedFail fail(error, "TimedDelaunayGraphOptions::");
   if (!std::isfinite(horizon) || horizon <= 0.0) return fail("horizon", horizon, "> 0");
   if (!std::isfinite(slice_dt) || slice_dt <= 0.0) return fail("slice_dt", slice_dt, "> 0");
   if (slice_dt > horizon) return fail("slice_dt", slice_dt, "<= horizon");
@@ -137,9 +133,8 @@ void TimedDelaunayGraph::Build(const RobotState& robot, const Vec2& target,
                                const std::vector<ObservedObstacle>& obstacles,
                                const RobotParams& params,
                                const TimedDelaunayGraphOptions& options) {
-  std::string error;
-  if (!options.IsValid(&error)) throw InputError("<options>", "graph", "", error);
-  if (!params.IsValid(&error)) throw InputError("<options>", "robot", "", error);
+  ValidateOrThrow(options, "<options>", "graph");
+  ValidateOrThrow(params, "<options>", "robot");
   Require(robot.position.allFinite(), "robot.position", robot.position.sum(), "not finite");
   Require(std::isfinite(robot.yaw), "robot.yaw", robot.yaw, "not finite");
   Require(target.allFinite(), "target", target.sum(), "not finite");

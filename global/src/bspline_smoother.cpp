@@ -8,6 +8,7 @@
 #include <limits>
 #include <vector>
 
+#include "stwp/core/validation.hpp"
 #include "stwp/global/smoothing_terms.hpp"
 
 namespace stwp {
@@ -64,30 +65,22 @@ const char* ToString(SmoothingOutcome outcome) {
 }
 
 bool BsplineSmootherOptions::IsValid(std::string* error) const {
-  auto fail = [error](const std::string& field, double value, const std::string& bound) {
-    if (error != nullptr) {
-      *error = "BsplineSmootherOptions::" + field + " = " + FormatNumber(value) +
-               ". Violated constraint: " + bound;
-    }
-    return false;
-  };
-  auto positive = [](double x) { return std::isfinite(x) && x > 0.0; };
-  auto non_negative = [](double x) { return std::isfinite(x) && x >= 0.0; };
-  if (!positive(v_max)) return fail("v_max", v_max, "> 0");
-  if (!positive(a_max)) return fail("a_max", a_max, "> 0");
-  if (!positive(control_point_spacing)) {
+  const PrefixedFail fail(error, "BsplineSmootherOptions::");
+  if (!IsPositive(v_max)) return fail("v_max", v_max, "> 0");
+  if (!IsPositive(a_max)) return fail("a_max", a_max, "> 0");
+  if (!IsPositive(control_point_spacing)) {
     return fail("control_point_spacing", control_point_spacing, "> 0");
   }
-  if (!non_negative(lambda_smooth)) return fail("lambda_smooth", lambda_smooth, ">= 0");
-  if (!positive(lambda_clearance)) return fail("lambda_clearance", lambda_clearance, "> 0");
-  if (!non_negative(lambda_feasibility)) {
+  if (!IsNonNegative(lambda_smooth)) return fail("lambda_smooth", lambda_smooth, ">= 0");
+  if (!IsPositive(lambda_clearance)) return fail("lambda_clearance", lambda_clearance, "> 0");
+  if (!IsNonNegative(lambda_feasibility)) {
     return fail("lambda_feasibility", lambda_feasibility, ">= 0");
   }
-  if (!non_negative(min_clearance)) return fail("min_clearance", min_clearance, ">= 0");
+  if (!IsNonNegative(min_clearance)) return fail("min_clearance", min_clearance, ">= 0");
   if (!(std::isfinite(shortcut_clearance) && shortcut_clearance >= min_clearance)) {
     return fail("shortcut_clearance", shortcut_clearance, ">= min_clearance");
   }
-  if (!positive(shortcut_max_length)) {
+  if (!IsPositive(shortcut_max_length)) {
     return fail("shortcut_max_length", shortcut_max_length, "> 0");
   }
   if (!(std::isfinite(safe_distance) && safe_distance >= min_clearance)) {
@@ -95,7 +88,7 @@ bool BsplineSmootherOptions::IsValid(std::string* error) const {
   }
   if (samples_per_span < 1) return fail("samples_per_span", samples_per_span, ">= 1");
   if (max_iterations < 1) return fail("max_iterations", max_iterations, ">= 1");
-  if (!positive(function_tolerance)) {
+  if (!IsPositive(function_tolerance)) {
     return fail("function_tolerance", function_tolerance, "> 0");
   }
   if (max_rebounds < 0) return fail("max_rebounds", max_rebounds, ">= 0");
@@ -206,10 +199,7 @@ BsplineSmoother::BsplineSmoother(std::shared_ptr<const StaticMap> map,
     throw InputError("<input>", "BsplineSmoother::map", "empty",
                      "needs a StaticMap with an inflated ESDF");
   }
-  std::string error;
-  if (!options_.IsValid(&error)) {
-    throw InputError("<input>", "BsplineSmootherOptions", "invalid", error);
-  }
+  ValidateOrThrow(options_, "<input>", "BsplineSmootherOptions", "invalid");
 }
 
 UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, const Budget& budget,

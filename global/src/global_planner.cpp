@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "stwp/core/validation.hpp"
 #include "stwp/global/polyline.hpp"
 
 namespace stwp {
@@ -19,23 +20,13 @@ GlobalPlannerOptions Harmonised(GlobalPlannerOptions o) {
   return o;
 }
 
-const GlobalPlannerOptions& Checked(const GlobalPlannerOptions& o) {
-  std::string error;
-  if (!o.IsValid(&error)) throw InputError("<input>", "GlobalPlannerOptions", "invalid", error);
-  return o;
-}
-
 }  // namespace
 
 bool GlobalPlannerOptions::IsValid(std::string* error) const {
   if (!search.IsValid(error)) return false;
   if (!Harmonised(*this).smoothing.IsValid(error)) return false;
-  if (!(std::isfinite(path_spacing) && path_spacing > 0.0)) {
-    if (error != nullptr) {
-      *error = "GlobalPlannerOptions::path_spacing = " + FormatNumber(path_spacing) +
-               ". Violated constraint: > 0";
-    }
-    return false;
+  if (!IsPositive(path_spacing)) {
+    return Fail(error, "GlobalPlannerOptions::path_spacing", path_spacing, "> 0");
   }
   return true;
 }
@@ -43,7 +34,7 @@ bool GlobalPlannerOptions::IsValid(std::string* error) const {
 GlobalPlanner::GlobalPlanner(std::shared_ptr<const StaticMap> map,
                              const GlobalPlannerOptions& options)
     : map_(map),
-      options_(Harmonised(Checked(options))),
+      options_(Harmonised(ValidateOrThrow(options, "<input>", "GlobalPlannerOptions", "invalid"))),
       search_(map, options_.search),
       smoother_(map, options_.smoothing) {}
 

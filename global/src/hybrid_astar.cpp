@@ -6,6 +6,8 @@
 #include <limits>
 #include <sstream>
 
+#include "stwp/core/validation.hpp"
+
 namespace stwp {
 namespace {
 
@@ -51,35 +53,28 @@ const char* ToString(HybridAStarStatus status) {
 }
 
 bool HybridAStarOptions::IsValid(std::string* error) const {
-  auto fail = [error](const std::string& field, double value, const std::string& bound) {
-    if (error != nullptr) {
-      *error = "HybridAStarOptions::" + field + " = " + FormatNumber(value) +
-               ". Violated constraint: " + bound;
-    }
-    return false;
-  };
-  auto positive = [](double x) { return std::isfinite(x) && x > 0.0; };
-  if (!positive(v_max)) return fail("v_max", v_max, "> 0");
-  if (!positive(a_max)) return fail("a_max", a_max, "> 0");
+  const PrefixedFail fail(error, "HybridAStarOptions::");
+  if (!IsPositive(v_max)) return fail("v_max", v_max, "> 0");
+  if (!IsPositive(a_max)) return fail("a_max", a_max, "> 0");
   if (accel_levels < 3 || accel_levels % 2 == 0) {
     return fail("accel_levels", accel_levels, "odd and >= 3");
   }
-  if (!positive(tau)) return fail("tau", tau, "> 0");
-  if (!positive(rho)) return fail("rho", rho, "> 0");
+  if (!IsPositive(tau)) return fail("tau", tau, "> 0");
+  if (!IsPositive(rho)) return fail("rho", rho, "> 0");
   if (!(std::isfinite(epsilon) && epsilon >= 1.0)) return fail("epsilon", epsilon, ">= 1");
-  if (!(positive(heuristic_speed_fraction) && heuristic_speed_fraction <= 1.0)) {
+  if (!(IsPositive(heuristic_speed_fraction) && heuristic_speed_fraction <= 1.0)) {
     return fail("heuristic_speed_fraction", heuristic_speed_fraction, "in (0, 1]");
   }
-  if (!positive(obstacle_heuristic_resolution)) {
+  if (!IsPositive(obstacle_heuristic_resolution)) {
     return fail("obstacle_heuristic_resolution", obstacle_heuristic_resolution, "> 0");
   }
-  if (!positive(resolution)) return fail("resolution", resolution, "> 0");
+  if (!IsPositive(resolution)) return fail("resolution", resolution, "> 0");
   if (velocity_bins < 0) return fail("velocity_bins", velocity_bins, ">= 0");
   if (!(std::isfinite(clearance) && clearance >= 0.0)) {
     return fail("clearance", clearance, ">= 0");
   }
   if (min_samples < 1) return fail("min_samples", min_samples, ">= 1");
-  if (!(positive(max_sample_spacing_cells) && max_sample_spacing_cells <= 1.0)) {
+  if (!(IsPositive(max_sample_spacing_cells) && max_sample_spacing_cells <= 1.0)) {
     return fail("max_sample_spacing_cells", max_sample_spacing_cells, "in (0, 1]");
   }
   if (!(std::isfinite(shot_distance) && shot_distance >= 0.0)) {
@@ -87,10 +82,10 @@ bool HybridAStarOptions::IsValid(std::string* error) const {
   }
   if (shot_time_scales.empty()) return fail("shot_time_scales.size()", 0, ">= 1");
   for (double s : shot_time_scales) {
-    if (!positive(s)) return fail("shot_time_scales[]", s, "> 0");
+    if (!IsPositive(s)) return fail("shot_time_scales[]", s, "> 0");
   }
-  if (!positive(min_shot_duration)) return fail("min_shot_duration", min_shot_duration, "> 0");
-  if (!positive(nudge_max_distance)) {
+  if (!IsPositive(min_shot_duration)) return fail("min_shot_duration", min_shot_duration, "> 0");
+  if (!IsPositive(nudge_max_distance)) {
     return fail("nudge_max_distance", nudge_max_distance, "> 0");
   }
   if (max_nodes <= 0) return fail("max_nodes", static_cast<double>(max_nodes), "> 0");
@@ -103,10 +98,7 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
     throw InputError("<input>", "HybridAStar::map", "empty",
                      "needs a StaticMap with an inflated grid and its ESDF");
   }
-  std::string error;
-  if (!options_.IsValid(&error)) {
-    throw InputError("<input>", "HybridAStarOptions", "invalid", error);
-  }
+  ValidateOrThrow(options_, "<input>", "HybridAStarOptions", "invalid");
   const int levels = options_.accel_levels;
   const int half = levels / 2;
   for (int ix = -half; ix <= half; ++ix) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "stwp/core/validation.hpp"
+
 namespace stwp {
 namespace {
 
@@ -81,11 +83,6 @@ std::vector<Landmark> Walk(double duration, const Vec2& goal, const LandmarkOpti
   return landmarks;
 }
 
-void Validate(const LandmarkOptions& options) {
-  std::string error;
-  if (!options.IsValid(&error)) throw InputError("<input>", "LandmarkOptions", "invalid", error);
-}
-
 }  // namespace
 
 const char* ToString(LandmarkReason reason) {
@@ -101,34 +98,26 @@ const char* ToString(LandmarkReason reason) {
 }
 
 bool LandmarkOptions::IsValid(std::string* error) const {
-  auto fail = [error](const std::string& field, double value, const std::string& bound) {
-    if (error != nullptr) {
-      *error = "LandmarkOptions::" + field + " = " + FormatNumber(value) +
-               ". Violated constraint: " + bound;
-    }
-    return false;
-  };
-  auto positive = [](double x) { return std::isfinite(x) && x > 0.0; };
-  auto non_negative = [](double x) { return std::isfinite(x) && x >= 0.0; };
-  if (!positive(dt)) return fail("dt", dt, "> 0");
-  if (!positive(delta_theta_threshold)) {
+  const PrefixedFail fail(error, "LandmarkOptions::");
+  if (!IsPositive(dt)) return fail("dt", dt, "> 0");
+  if (!IsPositive(delta_theta_threshold)) {
     return fail("delta_theta_threshold", delta_theta_threshold, "> 0");
   }
-  if (!non_negative(min_distance)) return fail("min_distance", min_distance, ">= 0");
-  if (!non_negative(goal_exclusion_distance)) {
+  if (!IsNonNegative(min_distance)) return fail("min_distance", min_distance, ">= 0");
+  if (!IsNonNegative(goal_exclusion_distance)) {
     return fail("goal_exclusion_distance", goal_exclusion_distance, ">= 0");
   }
-  if (!non_negative(reversal_min_turn)) {
+  if (!IsNonNegative(reversal_min_turn)) {
     return fail("reversal_min_turn", reversal_min_turn, ">= 0");
   }
-  if (!non_negative(omega_deadband)) return fail("omega_deadband", omega_deadband, ">= 0");
-  if (!positive(min_speed)) return fail("min_speed", min_speed, "> 0");
+  if (!IsNonNegative(omega_deadband)) return fail("omega_deadband", omega_deadband, ">= 0");
+  if (!IsPositive(min_speed)) return fail("min_speed", min_speed, "> 0");
   return true;
 }
 
 std::vector<Landmark> ComputeLandmarks(const UniformBspline& trajectory, const Vec2& goal,
                                        const LandmarkOptions& options) {
-  Validate(options);
+  ValidateOrThrow(options, "<input>", "LandmarkOptions", "invalid");
   if (trajectory.empty() || trajectory.degree() < 2) {
     return Walk(0.0, goal, options, [](double, Vec2*, Vec2*, Vec2*) {});
   }
@@ -159,7 +148,7 @@ std::vector<Landmark> ComputeLandmarks(const UniformBspline& trajectory, const V
 
 std::vector<Landmark> ComputeLandmarks(const PolynomialTrajectory& trajectory, const Vec2& goal,
                                        const LandmarkOptions& options) {
-  Validate(options);
+  ValidateOrThrow(options, "<input>", "LandmarkOptions", "invalid");
   return Walk(trajectory.empty() ? 0.0 : trajectory.duration(), goal, options,
               [&](double t, Vec2* p, Vec2* v, Vec2* a) {
                 *p = trajectory.Position(t);

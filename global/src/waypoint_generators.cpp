@@ -4,20 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include "stwp/core/validation.hpp"
 #include "stwp/global/polyline.hpp"
 
 namespace stwp {
 namespace {
-
-bool Fail(std::string* error, const std::string& field, double value, const std::string& bound) {
-  if (error != nullptr) {
-    *error = field + " = " + FormatNumber(value) + ". Violated constraint: " + bound;
-  }
-  return false;
-}
-
-bool Positive(double x) { return std::isfinite(x) && x > 0.0; }
-bool NonNegative(double x) { return std::isfinite(x) && x >= 0.0; }
 
 std::string PointText(const Vec2& p) {
   return "(" + FormatNumber(std::round(p.x() * 100.0) / 100.0) + ", " +
@@ -45,26 +36,22 @@ GlobalPlannerOptions DefaultBaselinePlannerOptions() {
 
 bool SubsamplingWaypointsOptions::IsValid(std::string* error) const {
   if (!planner.IsValid(error)) return false;
-  const std::string p = "SubsamplingWaypointsOptions::";
-  if (!Positive(spacing)) return Fail(error, p + "spacing", spacing, "> 0");
-  if (!Positive(reach_radius)) return Fail(error, p + "reach_radius", reach_radius, "> 0");
-  if (!NonNegative(goal_radius)) return Fail(error, p + "goal_radius", goal_radius, ">= 0");
-  if (!Positive(planning_budget_s)) {
-    return Fail(error, p + "planning_budget_s", planning_budget_s, "> 0");
+  const PrefixedFail fail(error, "SubsamplingWaypointsOptions::");
+  if (!IsPositive(spacing)) return fail("spacing", spacing, "> 0");
+  if (!IsPositive(reach_radius)) return fail("reach_radius", reach_radius, "> 0");
+  if (!IsNonNegative(goal_radius)) return fail("goal_radius", goal_radius, ">= 0");
+  if (!IsPositive(planning_budget_s)) {
+    return fail("planning_budget_s", planning_budget_s, "> 0");
   }
   if (planning_max_expansions <= 0) {
-    return Fail(error, p + "planning_max_expansions", static_cast<double>(planning_max_expansions),
-                "> 0");
+    return fail("planning_max_expansions", static_cast<double>(planning_max_expansions), "> 0");
   }
   return true;
 }
 
 SubsamplingWaypoints::SubsamplingWaypoints(const SubsamplingWaypointsOptions& options)
     : options_(options) {
-  std::string error;
-  if (!options_.IsValid(&error)) {
-    throw InputError("<input>", "SubsamplingWaypointsOptions", "invalid", error);
-  }
+  ValidateOrThrow(options_, "<input>", "SubsamplingWaypointsOptions", "invalid");
 }
 
 void SubsamplingWaypoints::Reset(std::shared_ptr<const StaticMap> map, const Vec2& start,
@@ -137,37 +124,33 @@ WaypointReport SubsamplingWaypoints::Update(const WaypointQuery& query) {
 
 bool SpatialHorizonWaypointsOptions::IsValid(std::string* error) const {
   if (!planner.IsValid(error)) return false;
-  const std::string p = "SpatialHorizonWaypointsOptions::";
-  if (!Positive(tolerance)) return Fail(error, p + "tolerance", tolerance, "> 0");
+  const PrefixedFail fail(error, "SpatialHorizonWaypointsOptions::");
+  if (!IsPositive(tolerance)) return fail("tolerance", tolerance, "> 0");
   if (!(std::isfinite(horizon) && horizon > tolerance)) {
-    return Fail(error, p + "horizon", horizon, "> tolerance");
+    return fail("horizon", horizon, "> tolerance");
   }
-  if (!NonNegative(goal_radius)) return Fail(error, p + "goal_radius", goal_radius, ">= 0");
-  if (!NonNegative(min_replan_interval)) {
-    return Fail(error, p + "min_replan_interval", min_replan_interval, ">= 0");
+  if (!IsNonNegative(goal_radius)) return fail("goal_radius", goal_radius, ">= 0");
+  if (!IsNonNegative(min_replan_interval)) {
+    return fail("min_replan_interval", min_replan_interval, ">= 0");
   }
-  if (!NonNegative(line_of_sight_clearance)) {
-    return Fail(error, p + "line_of_sight_clearance", line_of_sight_clearance, ">= 0");
+  if (!IsNonNegative(line_of_sight_clearance)) {
+    return fail("line_of_sight_clearance", line_of_sight_clearance, ">= 0");
   }
-  if (!Positive(progress_window)) {
-    return Fail(error, p + "progress_window", progress_window, "> 0");
+  if (!IsPositive(progress_window)) {
+    return fail("progress_window", progress_window, "> 0");
   }
-  if (!Positive(planning_budget_s)) {
-    return Fail(error, p + "planning_budget_s", planning_budget_s, "> 0");
+  if (!IsPositive(planning_budget_s)) {
+    return fail("planning_budget_s", planning_budget_s, "> 0");
   }
   if (planning_max_expansions <= 0) {
-    return Fail(error, p + "planning_max_expansions", static_cast<double>(planning_max_expansions),
-                "> 0");
+    return fail("planning_max_expansions", static_cast<double>(planning_max_expansions), "> 0");
   }
   return true;
 }
 
 SpatialHorizonWaypoints::SpatialHorizonWaypoints(const SpatialHorizonWaypointsOptions& options)
     : options_(options) {
-  std::string error;
-  if (!options_.IsValid(&error)) {
-    throw InputError("<input>", "SpatialHorizonWaypointsOptions", "invalid", error);
-  }
+  ValidateOrThrow(options_, "<input>", "SpatialHorizonWaypointsOptions", "invalid");
 }
 
 void SpatialHorizonWaypoints::Replan(const Vec2& from, const Vec2& velocity, double time) {

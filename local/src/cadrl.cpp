@@ -7,6 +7,7 @@
 
 #include "stwp/core/random.hpp"
 #include "stwp/core/static_map.hpp"
+#include "stwp/core/validation.hpp"
 
 #ifndef STWP_LOCAL_MODELS_DIR
 #define STWP_LOCAL_MODELS_DIR "local/models"
@@ -18,13 +19,6 @@ namespace {
 
 constexpr double kStraightOmega = 1e-9;
 constexpr double kDummyDistance = 6.0;
-
-bool Fail(std::string* error, const std::string& field, double value, const char* bound) {
-  if (error) *error = field + " = " + FormatNumber(value) + ". Violated constraint: " + bound;
-  return false;
-}
-
-bool PositiveFinite(double x) { return std::isfinite(x) && x > 0.0; }
 
 }  // namespace
 
@@ -146,10 +140,10 @@ double CadrlFreeSpaceValue(const CadrlSelf& self, double goal_tolerance,
 }
 
 bool CadrlOptions::IsValid(std::string* error) const {
-  if (!PositiveFinite(lookahead_time)) {
+  if (!IsPositive(lookahead_time)) {
     return Fail(error, "CadrlOptions::lookahead_time", lookahead_time, "finite and > 0");
   }
-  if (!PositiveFinite(propagation_step) || propagation_step > lookahead_time) {
+  if (!IsPositive(propagation_step) || propagation_step > lookahead_time) {
     return Fail(error, "CadrlOptions::propagation_step", propagation_step,
                 "in (0, lookahead_time]");
   }
@@ -165,7 +159,7 @@ bool CadrlOptions::IsValid(std::string* error) const {
     }
   }
   if (!reward.IsValid(error)) return false;
-  if (!PositiveFinite(goal_tolerance)) {
+  if (!IsPositive(goal_tolerance)) {
     return Fail(error, "CadrlOptions::goal_tolerance", goal_tolerance, "finite and > 0");
   }
   if (!(std::isfinite(lookahead_safety_margin) && lookahead_safety_margin >= 0.0)) {
@@ -183,8 +177,7 @@ bool CadrlOptions::IsValid(std::string* error) const {
 
 CadrlPolicy::CadrlPolicy(std::shared_ptr<const ValueNetwork> network, CadrlOptions options)
     : network_(std::move(network)), options_(std::move(options)) {
-  std::string error;
-  if (!options_.IsValid(&error)) throw InputError("<options>", "CadrlOptions", "", error);
+  ValidateOrThrow(options_, "<options>", "CadrlOptions");
   if (!network_ || network_->empty()) {
     throw InputError("<network>", "network", "", "CADRL needs a value network");
   }

@@ -7,15 +7,11 @@
 #include <utility>
 
 #include "stwp/core/random.hpp"
+#include "stwp/core/validation.hpp"
 
 namespace stwp {
 
 namespace {
-
-bool Fail(std::string* error, const std::string& field, double value, const char* bound) {
-  if (error) *error = field + " = " + FormatNumber(value) + ". Violated constraint: " + bound;
-  return false;
-}
 
 /// A state as the robot saw it.
 struct Snapshot {
@@ -195,8 +191,7 @@ bool CadrlTrainerOptions::IsValid(std::string* error) const {
 
 CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget& budget,
                                const std::function<void(const CadrlCurvePoint&)>& progress) {
-  std::string error;
-  if (!options.IsValid(&error)) throw InputError("<options>", "CadrlTrainerOptions", "", error);
+  ValidateOrThrow(options, "<options>", "CadrlTrainerOptions");
   Stopwatch total;
   CadrlTrainingResult result;
   const auto emit = [&](CadrlCurvePoint p) {

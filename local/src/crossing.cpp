@@ -8,6 +8,7 @@
 #include "stwp/core/budget.hpp"
 #include "stwp/core/random.hpp"
 #include "stwp/core/scenario.hpp"
+#include "stwp/core/validation.hpp"
 
 namespace stwp {
 
@@ -15,13 +16,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kSpawnTries = 1000;
-
-bool Fail(std::string* error, const std::string& field, double value, const char* bound) {
-  if (error) *error = field + " = " + FormatNumber(value) + ". Violated constraint: " + bound;
-  return false;
-}
-
-bool PositiveFinite(double x) { return std::isfinite(x) && x > 0.0; }
 
 // Places agents on a circle (CrowdNav's rejection sampling): a start is redrawn while it lies
 // within the radii + gap of any placed start or goal (the robot's included).
@@ -64,13 +58,13 @@ void PlaceAgents(const Vec2& robot_start, const Vec2& robot_goal, double robot_r
 
 bool CircleCrossingOptions::IsValid(std::string* error) const {
   if (num_agents < 0) return Fail(error, "CircleCrossingOptions::num_agents", num_agents, ">= 0");
-  if (!PositiveFinite(circle_radius)) {
+  if (!IsPositive(circle_radius)) {
     return Fail(error, "CircleCrossingOptions::circle_radius", circle_radius, "finite and > 0");
   }
-  if (!PositiveFinite(agent_radius)) {
+  if (!IsPositive(agent_radius)) {
     return Fail(error, "CircleCrossingOptions::agent_radius", agent_radius, "finite and > 0");
   }
-  if (!PositiveFinite(agent_speed)) {
+  if (!IsPositive(agent_speed)) {
     return Fail(error, "CircleCrossingOptions::agent_speed", agent_speed, "finite and > 0");
   }
   if (!(std::isfinite(position_noise) && position_noise >= 0.0)) {
@@ -82,18 +76,17 @@ bool CircleCrossingOptions::IsValid(std::string* error) const {
   if (!robot_start.allFinite() || !robot_goal.allFinite()) {
     return Fail(error, "CircleCrossingOptions::robot_start", robot_start.x(), "finite");
   }
-  if (!PositiveFinite(time_limit)) {
+  if (!IsPositive(time_limit)) {
     return Fail(error, "CircleCrossingOptions::time_limit", time_limit, "finite and > 0");
   }
-  if (!PositiveFinite(goal_tolerance)) {
+  if (!IsPositive(goal_tolerance)) {
     return Fail(error, "CircleCrossingOptions::goal_tolerance", goal_tolerance, "finite and > 0");
   }
   return true;
 }
 
 CrossingScene MakeCircleCrossing(const CircleCrossingOptions& options, std::mt19937_64* rng) {
-  std::string error;
-  if (!options.IsValid(&error)) throw InputError("<options>", "CircleCrossingOptions", "", error);
+  ValidateOrThrow(options, "<options>", "CircleCrossingOptions");
   CrossingScene scene;
   scene.start = options.robot_start;
   scene.goal = options.robot_goal;
@@ -115,15 +108,15 @@ bool RandomCrossingOptions::IsValid(std::string* error) const {
   if (max_agents < min_agents) {
     return Fail(error, "RandomCrossingOptions::max_agents", max_agents, ">= min_agents");
   }
-  if (!(PositiveFinite(min_radius) && max_radius >= min_radius && std::isfinite(max_radius))) {
+  if (!(IsPositive(min_radius) && max_radius >= min_radius && std::isfinite(max_radius))) {
     return Fail(error, "RandomCrossingOptions::max_radius", max_radius, ">= min_radius > 0");
   }
-  if (!(PositiveFinite(min_agent_speed) && max_agent_speed >= min_agent_speed &&
+  if (!(IsPositive(min_agent_speed) && max_agent_speed >= min_agent_speed &&
         std::isfinite(max_agent_speed))) {
     return Fail(error, "RandomCrossingOptions::max_agent_speed", max_agent_speed,
                 ">= min_agent_speed > 0");
   }
-  if (!(PositiveFinite(min_agent_radius) && max_agent_radius >= min_agent_radius &&
+  if (!(IsPositive(min_agent_radius) && max_agent_radius >= min_agent_radius &&
         std::isfinite(max_agent_radius))) {
     return Fail(error, "RandomCrossingOptions::max_agent_radius", max_agent_radius,
                 ">= min_agent_radius > 0");
@@ -134,18 +127,17 @@ bool RandomCrossingOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(max_heading_offset) && max_heading_offset >= 0.0)) {
     return Fail(error, "RandomCrossingOptions::max_heading_offset", max_heading_offset, ">= 0");
   }
-  if (!PositiveFinite(time_limit)) {
+  if (!IsPositive(time_limit)) {
     return Fail(error, "RandomCrossingOptions::time_limit", time_limit, "finite and > 0");
   }
-  if (!PositiveFinite(goal_tolerance)) {
+  if (!IsPositive(goal_tolerance)) {
     return Fail(error, "RandomCrossingOptions::goal_tolerance", goal_tolerance, "finite and > 0");
   }
   return true;
 }
 
 CrossingScene MakeRandomCrossing(const RandomCrossingOptions& options, std::mt19937_64* rng) {
-  std::string error;
-  if (!options.IsValid(&error)) throw InputError("<options>", "RandomCrossingOptions", "", error);
+  ValidateOrThrow(options, "<options>", "RandomCrossingOptions");
   CrossingScene scene;
   const double radius = UniformReal(*rng, options.min_radius, options.max_radius);
   const double a = UniformReal(*rng, 0.0, 2.0 * kPi);

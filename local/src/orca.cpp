@@ -5,6 +5,8 @@
 #include <limits>
 #include <utility>
 
+#include "stwp/core/validation.hpp"
+
 namespace stwp {
 
 namespace {
@@ -105,18 +107,6 @@ double MinimiseWorstViolation(const std::vector<VelocityHalfPlane>& h, std::size
   return worst;
 }
 
-template <typename T>
-void RequirePositive(const char* name, T value, std::string* error, bool* ok) {
-  if (!*ok) return;
-  if (!(std::isfinite(static_cast<double>(value)) && value > 0)) {
-    if (error) {
-      *error = std::string(name) + " = " + FormatNumber(static_cast<double>(value)) +
-               ". Violated constraint: finite and > 0";
-    }
-    *ok = false;
-  }
-}
-
 }  // namespace
 
 const char* ToString(VelocityLpStatus status) {
@@ -154,20 +144,17 @@ VelocityLpResult SolveVelocityLp(const std::vector<VelocityHalfPlane>& half_plan
 }
 
 bool OrcaOptions::IsValid(std::string* error) const {
-  bool ok = true;
-  RequirePositive("OrcaOptions::time_horizon", time_horizon, error, &ok);
-  RequirePositive("OrcaOptions::time_horizon_static", time_horizon_static, error, &ok);
-  RequirePositive("OrcaOptions::collision_time_step", collision_time_step, error, &ok);
-  RequirePositive("OrcaOptions::neighbor_distance", neighbor_distance, error, &ok);
-  RequirePositive("OrcaOptions::max_neighbors", max_neighbors, error, &ok);
-  if (ok && !(responsibility > 0.0 && responsibility <= 1.0)) {
-    if (error) {
-      *error = "OrcaOptions::responsibility = " + FormatNumber(responsibility) +
-               ". Violated constraint: in (0, 1]";
-    }
-    ok = false;
+  if (!(Positive(time_horizon, "OrcaOptions::time_horizon", error) &&
+        Positive(time_horizon_static, "OrcaOptions::time_horizon_static", error) &&
+        Positive(collision_time_step, "OrcaOptions::collision_time_step", error) &&
+        Positive(neighbor_distance, "OrcaOptions::neighbor_distance", error) &&
+        Positive(max_neighbors, "OrcaOptions::max_neighbors", error))) {
+    return false;
   }
-  return ok;
+  if (!(responsibility > 0.0 && responsibility <= 1.0)) {
+    return Fail(error, "OrcaOptions::responsibility", responsibility, "in (0, 1]");
+  }
+  return true;
 }
 
 VelocityHalfPlane OrcaHalfPlane(const OrcaAgentState& self, const OrcaNeighbor& other,
@@ -367,24 +354,15 @@ void StepOrcaCrowd(std::vector<CrowdAgent>* agents, const std::vector<OrcaNeighb
 
 bool OrcaPlannerOptions::IsValid(std::string* error) const {
   if (!orca.IsValid(error)) return false;
-  bool ok = true;
-  RequirePositive("OrcaPlannerOptions::wall_range", wall_range, error, &ok);
-  RequirePositive("OrcaPlannerOptions::wall_sectors", wall_sectors, error, &ok);
-  RequirePositive("OrcaPlannerOptions::heading_gain", heading_gain, error, &ok);
-  RequirePositive("OrcaPlannerOptions::goal_slowdown_distance", goal_slowdown_distance, error, &ok);
-  if (ok && !(std::isfinite(radius_margin) && radius_margin >= 0.0)) {
-    if (error) {
-      *error = "OrcaPlannerOptions::radius_margin = " + FormatNumber(radius_margin) +
-               ". Violated constraint: finite and >= 0";
-    }
-    ok = false;
-  }
-  return ok;
+  return Positive(wall_range, "OrcaPlannerOptions::wall_range", error) &&
+         Positive(wall_sectors, "OrcaPlannerOptions::wall_sectors", error) &&
+         Positive(heading_gain, "OrcaPlannerOptions::heading_gain", error) &&
+         Positive(goal_slowdown_distance, "OrcaPlannerOptions::goal_slowdown_distance", error) &&
+         NonNegative(radius_margin, "OrcaPlannerOptions::radius_margin", error);
 }
 
 OrcaPlanner::OrcaPlanner(OrcaPlannerOptions options) : options_(std::move(options)) {
-  std::string error;
-  if (!options_.IsValid(&error)) throw InputError("<options>", "OrcaPlannerOptions", "", error);
+  ValidateOrThrow(options_, "<options>", "OrcaPlannerOptions");
 }
 
 VelocityCommand HolonomicToDifferential(const Vec2& desired, double yaw, double v_max,

@@ -8,6 +8,7 @@
 
 #include "stwp/core/random.hpp"
 #include "stwp/core/types.hpp"
+#include "stwp/core/validation.hpp"
 
 namespace stwp {
 
@@ -392,13 +393,7 @@ ValueNetwork ValueNetwork::Load(const std::string& path, int expected_inputs,
 }
 
 bool AdamOptions::IsValid(std::string* error) const {
-  const auto fail = [&](const char* field, double value, const char* bound) {
-    if (error) {
-      *error = std::string("AdamOptions::") + field + " = " + FormatNumber(value) +
-               ". Violated constraint: " + bound;
-    }
-    return false;
-  };
+  const PrefixedFail fail(error, "AdamOptions::");
   if (!(learning_rate > 0.0 && std::isfinite(learning_rate))) {
     return fail("learning_rate", learning_rate, "finite and > 0");
   }
@@ -410,8 +405,7 @@ bool AdamOptions::IsValid(std::string* error) const {
 
 AdamOptimizer::AdamOptimizer(const ValueNetwork& network, AdamOptions options)
     : options_(options), m_(network.ZeroGradient()), v_(network.ZeroGradient()) {
-  std::string error;
-  if (!options_.IsValid(&error)) throw InputError("<options>", "AdamOptions", "", error);
+  ValidateOrThrow(options_, "<options>", "AdamOptions");
 }
 
 void AdamOptimizer::Step(const NetworkGradient& g, ValueNetwork* network) {
