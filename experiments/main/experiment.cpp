@@ -160,6 +160,7 @@ ExperimentResult RunExperiment(const ExperimentConfig& config) {
         r.num_obstacles = cell.num_obstacles;
         r.speed = cell.speed;
         r.scenario = cell.scenarios[t.episode].name;
+        r.map = cell.maps[t.episode];
         r.result = RunEpisode(cell.scenarios[t.episode], cell.maps[t.episode], generator.get(),
                               local.get(), sim, cell.scenarios[t.episode].seed);
       } catch (const std::exception& e) {

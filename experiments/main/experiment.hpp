@@ -3,11 +3,13 @@
 // (N dynamic obstacles x speed v on a map), followed by the same local planner in the
 // simulator; per-episode metrics, a summary table and pictures.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "planners.hpp"
 #include "stwp/core/simulator.hpp"
+#include "stwp/core/static_map.hpp"
 
 namespace stwp::experiments {
 
@@ -39,6 +41,8 @@ struct EpisodeRecord {
   int num_obstacles = 0;
   double speed = 0.0;
   std::string scenario;
+  /// The map the episode ran on: the base map with the scenario's static obstacles.
+  std::shared_ptr<const StaticMap> map;
   EpisodeResult result;
 };
 
@@ -50,7 +54,8 @@ struct ExperimentResult {
 /// Runs the whole grid. Throws InputError for bad files or names.
 ExperimentResult RunExperiment(const ExperimentConfig& config);
 
-/// Writes episodes.jsonl, summary.json, summary.md and the figures into config.out.
+/// Writes episodes.jsonl, summary.json, summary.md and the figures into config.out; the trace
+/// pictures are drawn over each record's own map.
 void WriteReport(const ExperimentConfig& config, const ExperimentResult& result);
 
 }  // namespace stwp::experiments

@@ -8,8 +8,6 @@
 #include <sstream>
 
 #include "experiment.hpp"
-#include "stwp/core/map_io.hpp"
-#include "stwp/core/office_map.hpp"
 #include "stwp/core/stats.hpp"
 #include "stwp/core/svg.hpp"
 
@@ -192,17 +190,16 @@ void WriteReport(const ExperimentConfig& config, const ExperimentResult& result)
   std::ofstream(fs::path(config.out) / "summary.md") << MarkdownTable(rows);
   WriteSuccessChart(config, rows, (fs::path(config.out) / "success.svg").string());
 
-  // Trace pictures, over the map the episode ran on.
-  const OccupancyGrid office = config.map == "builtin:office" ? MakeOfficeMap() : LoadRosMap(config.map);
+  // Trace pictures, over the map the episode ran on (with the scenario's static obstacles).
   for (const auto& r : result.records) {
-    if (r.result.trace.empty()) continue;
+    if (r.result.trace.empty() || r.map == nullptr) continue;
     EpisodeSvgOptions options;
     options.title = r.generator + " + " + config.local + ": " + r.scenario + " — " +
                     ToString(r.result.status) + ", " + std::to_string(r.result.collisions) +
                     " collisions";
     const std::string name = r.scenario + "_" + r.generator + ".svg";
     std::ofstream(fs::path(config.out) / "traces" / name)
-        << RenderEpisodeSvg(r.result.trace, office, options);
+        << RenderEpisodeSvg(r.result.trace, r.map->raw, options);
   }
 }
 

@@ -1,0 +1,8 @@
+# Tests of the experiment code (experiments/main), compiled from its sources without main.cpp.
+set(STWP_MAIN_EXPERIMENT_DIR ${CMAKE_SOURCE_DIR}/experiments/main)
+stwp_add_test(experiments_main_experiment_test main_experiment_test.cpp
+  stwp::stwp nlohmann_json::nlohmann_json Threads::Threads)
+target_sources(experiments_main_experiment_test PRIVATE
+  ${STWP_MAIN_EXPERIMENT_DIR}/experiment.cpp ${STWP_MAIN_EXPERIMENT_DIR}/report.cpp
+  ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
+target_include_directories(experiments_main_experiment_test PRIVATE ${STWP_MAIN_EXPERIMENT_DIR})
