@@ -186,6 +186,7 @@ SolveReport CeresRefiner::SolveLeastSquares(const SolveInput& input, Eigen::Matr
   so.function_tolerance = options_.function_tolerance;
   so.gradient_tolerance = options_.gradient_tolerance;
   so.parameter_tolerance = options_.parameter_tolerance;
+  so.jacobi_scaling = options_.jacobi_scaling;
   switch (options_.method) {
     case CeresMethod::kDenseQr:
       so.linear_solver_type = ceres::DENSE_QR;

@@ -11,8 +11,8 @@ constexpr double kSimilarDirectionCos = 0.9;
 }  // namespace
 
 CollisionPairBuilder::CollisionPairBuilder(const StaticMap* map,
-                                           const CollisionPairOptions& options)
-    : map_(map), options_(options) {}
+                                           const CollisionPairOptions& options, GridAStar* astar)
+    : map_(map), options_(options), astar_(astar != nullptr ? astar : &own_astar_) {}
 
 bool CollisionPairBuilder::InCollision(const Vec2& q) const {
   return map_->inflated.IsBlockedWorld(q);
@@ -179,7 +179,7 @@ int CollisionPairBuilder::AddPairs(const Eigen::Matrix2Xd& q, const ControlLayou
         const Vec2i cell_lo = grid.WorldToCell(lo - Vec2::Constant(margin));
         const Vec2i cell_hi = grid.WorldToCell(hi + Vec2::Constant(margin));
         const GridAStar::Result r =
-            astar_.Search(grid, run.entry, run.exit, cell_lo, cell_hi, options_.max_expansions,
+            astar_->Search(grid, run.entry, run.exit, cell_lo, cell_hi, options_.max_expansions,
                           options_.heuristic_weight);
         st.astar_expansions += r.expansions;
         if (r.status == GridAStarStatus::kFound) {

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "stwp/backend/grid_astar.hpp"
 #include "stwp/backend/refine_options.hpp"
 #include "stwp/backend/refine_problem.hpp"
 #include "stwp/backend/refine_result.hpp"
@@ -63,6 +64,7 @@ class BsplineRefiner {
 
  private:
   RefineOptions refine_options_;
+  GridAStar astar_;  // scratch of the pair search, kept between calls
 };
 
 /// Constraint violations of control points q against the active constraints (see

@@ -27,7 +27,10 @@ struct CeresRefinerOptions {
   /// full quality here (DENSE_QR is ~20x slower on these banded problems; docs/backend.md).
   CeresMethod method = CeresMethod::kSparseNormalCholesky;
   int max_iterations = 50;            ///< per solve; >= 1
-  double function_tolerance = 1e-6;   ///< relative cost change to stop; > 0
+  /// Relative cost change to stop; > 0. At 1e-4 the 200 map1 problems end 2 iterations
+  /// earlier (median) than at Ceres' 1e-6 with the same final smoothness; the tail between
+  /// them changes the cost by less than 0.01 %.
+  double function_tolerance = 1e-4;
   double gradient_tolerance = 1e-8;   ///< max-norm of the projected gradient; > 0
   double parameter_tolerance = 1e-8;  ///< relative step size to stop; > 0
   int lbfgs_rank = 16;                ///< L-BFGS memory (EGO-Planner: 16); >= 1
@@ -38,6 +41,11 @@ struct CeresRefinerOptions {
   /// each window of four control points into one block (WindowCostFunction) instead of one
   /// block per term and window. Same objective, a third of the blocks, about twice as fast.
   bool fuse_windows = true;
+  /// Trust region: scale the columns of the Jacobian by their norms (Ceres' default). Off:
+  /// every parameter is a control-point coordinate in metres, so there is nothing to
+  /// equalise, and Levenberg-Marquardt damps with diag(J^T J) either way. On the map1
+  /// problems: the same iteration counts and final costs, 4 % fewer instructions.
+  bool jacobi_scaling = false;
 
   bool IsValid(std::string* error) const;
 };

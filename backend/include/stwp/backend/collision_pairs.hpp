@@ -34,8 +34,13 @@ struct PairBuildStats {
 
 class CollisionPairBuilder {
  public:
-  /// `map` must outlive the builder; the inflated grid is the collision model.
-  CollisionPairBuilder(const StaticMap* map, const CollisionPairOptions& options);
+  /// `map` must outlive the builder; the inflated grid is the collision model. `astar`, when
+  /// given, is the search scratch to use (it must outlive the builder): a refiner keeps one
+  /// across calls so the A* memory is allocated once, not per refinement.
+  CollisionPairBuilder(const StaticMap* map, const CollisionPairOptions& options,
+                       GridAStar* astar = nullptr);
+  CollisionPairBuilder(const CollisionPairBuilder&) = delete;  // astar_ may point into itself
+  CollisionPairBuilder& operator=(const CollisionPairBuilder&) = delete;
 
   /// True when q lies in a blocked cell of the inflated grid (outside counts as blocked).
   bool InCollision(const Vec2& q) const;
@@ -74,7 +79,8 @@ class CollisionPairBuilder {
 
   const StaticMap* map_;
   CollisionPairOptions options_;
-  GridAStar astar_;
+  GridAStar own_astar_;  // used when no external scratch was given
+  GridAStar* astar_;
 };
 
 }  // namespace stwp::backend

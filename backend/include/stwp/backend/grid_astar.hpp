@@ -34,10 +34,14 @@ class GridAStar {
                 int max_expansions, double heuristic_weight = 1.0);
 
  private:
-  std::vector<float> g_;
-  std::vector<std::int32_t> parent_;
-  std::vector<std::uint32_t> stamp_;  // cell is valid in this search iff stamp == search_id_
-  std::vector<std::uint8_t> closed_;
+  // Per window cell; valid in this search iff stamp == search_id_ (no clearing between calls).
+  struct Node {
+    float g = 0.0f;
+    std::int32_t parent = -1;
+    std::uint32_t stamp = 0;
+    std::uint8_t closed = 0;
+  };
+  std::vector<Node> nodes_;
   std::uint32_t search_id_ = 0;
   struct HeapItem {
     float f;

@@ -35,7 +35,10 @@ struct CostWeights {
 /// EGO-style pair generation (the polygon walk and the grid A* around each run).
 struct CollisionPairOptions {
   double walk_step = 0.5;      ///< polygon walk step in cells of the inflated grid; (0, 1]
-  double window_margin = 2.0;  ///< A* window margin around a run [m]; > 0
+  /// A* window margin around a run [m]; > 0. A window without a path is searched to
+  /// exhaustion before it grows: on the 200 map1 problems a 2 m margin did that in 25 of 294
+  /// searches (43 % of all expansions); from 4 m on none do, and the paths are the same.
+  double window_margin = 4.0;
   int window_growths = 3;      ///< no detour: double the margin and retry this often; >= 0
   int max_expansions = 50000;  ///< A* expansion budget per search; >= 1
   /// Weight of the A* heuristic; >= 1. The detour only gives the pairs their direction, so
