@@ -2,8 +2,10 @@
 // grid route search. Run: build/bin/stwp-bench-core --benchmark_filter=Esdf
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "stwp/core/esdf.hpp"
 #include "stwp/core/grid_path.hpp"
@@ -44,6 +46,10 @@ bool LoadMap1(benchmark::State& state, OccupancyGrid* grid) {
   return true;
 }
 
+// The host may be shared: with --benchmark_repetitions=N the "min" aggregate is the least
+// disturbed repetition, closest to the uncontended time.
+double MinOf(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+
 void SetCells(benchmark::State& state, const OccupancyGrid& g) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(g.cells().size()));
   state.counters["cells"] = static_cast<double>(g.cells().size());
@@ -59,7 +65,7 @@ void BM_EsdfMap1(benchmark::State& state) {
   }
   SetCells(state, g);
 }
-BENCHMARK(BM_EsdfMap1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EsdfMap1)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", MinOf);
 
 void BM_EsdfOffice(benchmark::State& state) {
   const OccupancyGrid g = MakeOfficeMap();
@@ -70,7 +76,7 @@ void BM_EsdfOffice(benchmark::State& state) {
   }
   SetCells(state, g);
 }
-BENCHMARK(BM_EsdfOffice)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EsdfOffice)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", MinOf);
 
 void BM_Esdf2000x2000(benchmark::State& state) {
   const OccupancyGrid& g = LargeGrid();
@@ -81,7 +87,7 @@ void BM_Esdf2000x2000(benchmark::State& state) {
   }
   SetCells(state, g);
 }
-BENCHMARK(BM_Esdf2000x2000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Esdf2000x2000)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", MinOf);
 
 void BM_EsdfFreshObject2000x2000(benchmark::State& state) {
   // Includes the allocation of a new field each time.
@@ -92,7 +98,9 @@ void BM_EsdfFreshObject2000x2000(benchmark::State& state) {
   }
   SetCells(state, g);
 }
-BENCHMARK(BM_EsdfFreshObject2000x2000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EsdfFreshObject2000x2000)
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", MinOf);
 
 // A square obstacle of side state.range(0) cells toggled in and out at a fixed place.
 void BM_EsdfUpdateWindow2000x2000(benchmark::State& state) {
@@ -110,7 +118,12 @@ void BM_EsdfUpdateWindow2000x2000(benchmark::State& state) {
     insert = !insert;
   }
 }
-BENCHMARK(BM_EsdfUpdateWindow2000x2000)->Arg(4)->Arg(20)->Arg(80)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EsdfUpdateWindow2000x2000)
+    ->Arg(4)
+    ->Arg(20)
+    ->Arg(80)
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", MinOf);
 
 void BM_InflateMap1(benchmark::State& state) {
   OccupancyGrid g;

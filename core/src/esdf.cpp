@@ -1,9 +1,13 @@
 #include "stwp/core/esdf.hpp"
 
-#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace stwp {
 
@@ -18,7 +22,9 @@ constexpr std::int32_t kColumnInf = 1 << 29;
 // height, just outside the grid, are blocked). Both sweeps run row by row over a contiguous
 // x range, so memory is read and written sequentially and the loops vectorise.
 // g is written at g[y * g_stride + (x - x0)].
-void VerticalPass(const OccupancyGrid& grid, int x0, int x1, std::int32_t* g, int g_stride) {
+//
+// Downward sweep: distance to the nearest other-kind cell above (or the top edge).
+void DownSweep(const OccupancyGrid& grid, int x0, int x1, std::int32_t* g, int g_stride) {
   const int width = grid.width();
   const int height = grid.height();
   const int n = x1 - x0 + 1;
@@ -40,117 +46,211 @@ void VerticalPass(const OccupancyGrid& grid, int x0, int x1, std::int32_t* g, in
       out[i] = 1 + (std::min(prev[i], kColumnInf - 1) & same);
     }
   }
-  {
-    const std::uint8_t* row = cells + static_cast<std::size_t>(height - 1) * width + x0;
-    std::int32_t* out = g + static_cast<std::size_t>(height - 1) * g_stride;
+}
+
+// Upward sweep for row y (row y + 1 already final): also take the nearest other-kind cell
+// below (or the bottom edge). Done row by row so that Recompute can run the second pass on a
+// row while its g is still in cache.
+void UpSweepRow(const OccupancyGrid& grid, int x0, int x1, int y, std::int32_t* g,
+                int g_stride) {
+  const int width = grid.width();
+  const int n = x1 - x0 + 1;
+  const auto* cells = reinterpret_cast<const std::uint8_t*>(grid.cells().data());
+  const std::uint8_t* row = cells + static_cast<std::size_t>(y) * width + x0;
+  std::int32_t* out = g + static_cast<std::size_t>(y) * g_stride;
+  if (y == grid.height() - 1) {
     for (int i = 0; i < n; ++i) out[i] = row[i] != 0 ? out[i] : std::min(out[i], 1);
+    return;
   }
-  for (int y = height - 2; y >= 0; --y) {
-    const std::uint8_t* row = cells + static_cast<std::size_t>(y) * width + x0;
-    const std::uint8_t* below = row + width;
-    const std::int32_t* next = g + static_cast<std::size_t>(y + 1) * g_stride;
-    std::int32_t* out = g + static_cast<std::size_t>(y) * g_stride;
-    for (int i = 0; i < n; ++i) {
-      const std::int32_t same = -static_cast<std::int32_t>((row[i] != 0) == (below[i] != 0));
-      out[i] = std::min(out[i], 1 + (next[i] & same));
-    }
+  const std::uint8_t* below = row + width;
+  const std::int32_t* next = out + g_stride;
+  for (int i = 0; i < n; ++i) {
+    const std::int32_t same = -static_cast<std::int32_t>((row[i] != 0) == (below[i] != 0));
+    out[i] = std::min(out[i], 1 + (next[i] & same));
   }
 }
 
-// One parabola of the lower envelope: apex v, height f, h = v² + f, and the left end of the
-// interval where it is the lowest, the rational z = num / den (den > 0).
-struct Parabola {
-  std::int64_t h;
-  std::int64_t z_num, z_den;
-  std::int64_t f;
-  std::int32_t v;
-};
+void VerticalPass(const OccupancyGrid& grid, int x0, int x1, std::int32_t* g, int g_stride) {
+  DownSweep(grid, x0, x1, g, g_stride);
+  for (int y = grid.height() - 1; y >= 0; --y) UpSweepRow(grid, x0, x1, y, g, g_stride);
+}
 
-// Buffers of the second pass, sized for one row.
+// Buffers of the second pass, sized for one row. The lower envelope is kept as a structure
+// of arrays: parabola j has its apex at site[j], height f[j] = g(site[j])², h[j] = site[j]² +
+// f[j], and is the lowest one for the integers start[j] <= q < start[j + 1].
 struct EnvelopeScratch {
-  explicit EnvelopeScratch(int width) : envelope(width + 2), d2(width), sign(width) {}
-  std::vector<Parabola> envelope;
-  std::vector<std::int32_t> d2;  // squared distances of the current row
-  std::vector<double> sign;      // +1 free, -1 blocked
+  explicit EnvelopeScratch(int width)
+      : site(width + 3), start(width + 3), f(width + 3), h(width + 3), low(width + 3),
+        d2(width) {}
+  std::vector<std::int32_t> site, start;
+  std::vector<std::int64_t> f, h;
+  std::vector<std::int64_t> low;  // value of parabola j at start[j]
+  std::vector<std::int32_t> d2;  // squared distances of the current row (negated if blocked)
 };
 
-// Second pass on one run [a, b] of same-kind cells of a row: out[q] = min over sites s of
-// (q - s)² + g[s]², the sites being the run's cells with g <= cap (< kColumnInf) plus, when
-// present, the other-kind cells a - 1 and b + 1 (g = 0). The lower envelope of the parabolas is
-// built with exact integer arithmetic: the intersection of two parabolas is the rational num/den
-// (den > 0) and comparisons are done by cross-multiplication. Returns false when there is no
-// site at all (out is then kNoTargetSquaredDistance).
+// Second pass on one run [a, b] of same-kind cells of a row: out[q] = sign * min over sites s
+// of (q - s)² + g[s]², the sites being the run's cells with g <= cap (< kColumnInf) plus, when
+// present, the other-kind cells a - 1 and b + 1 (g = 0); sign is +1 or -1. Returns false when
+// there is no site at all (out is then sign * kNoTargetSquaredDistance).
+//
+// Pruning (it never changes a result, because a skipped site can at best tie): a cell q of a
+// run bounded on both sides is at most min(q - a + 1, b + 1 - q) <= floor((L + 1) / 2) cells
+// from an end site (L = b - a + 1), so a site with g >= floor((L + 1) / 2) never beats the
+// ends; with one end only the bound is L.
+//
+// The envelope (Meijster et al.'s form of Felzenszwalb-Huttenlocher) is built in exact integer
+// arithmetic. For sites v < u the difference of the parabolas,
+//   P_u(x) - P_v(x) = (u² + f_u) - (v² + f_v) - 2 x (u - v),
+// falls with x, so u is strictly lower exactly for x > sep = num / den with
+// num = (u² + f_u) - (v² + f_v), den = 2 (u - v) > 0, i.e. from x = floor(sep) + 1 on.
+// Adding u: while u is already no higher than the top parabola at that parabola's start, the
+// top can never be strictly needed again and is popped. Otherwise u takes over at
+// w = floor(sep) + 1 > start(top) (so every kept segment holds at least one integer), and is
+// kept only if w <= b. Since the top is strictly lower than u at its start >= a >= 0,
+// sep > 0 and the integer division truncates to the floor.
 bool EnvelopeRun(const std::int32_t* g, int a, int b, bool left, bool right, std::int32_t cap,
-                 EnvelopeScratch* s, std::int32_t* out) {
-  Parabola* env = s->envelope.data();
-  int k = -1;
-  auto add = [&](std::int32_t q, std::int64_t fq) {
-    const std::int64_t hq = static_cast<std::int64_t>(q) * q + fq;
-    std::int64_t num = 0, den = 1;
-    while (k >= 0) {
-      num = hq - env[k].h;
-      den = 2 * (static_cast<std::int64_t>(q) - env[k].v);
-      // Pop parabola k when the new one already wins at its left end (z[0] = -inf).
-      if (k > 0 && num * env[k].z_den <= env[k].z_num * den) {
-        --k;
-        continue;
-      }
-      break;
+                 std::int32_t sign, EnvelopeScratch* s, std::int32_t* out) {
+  std::int32_t* const site = s->site.data();
+  std::int32_t* const start = s->start.data();
+  std::int64_t* const f = s->f.data();
+  std::int64_t* const h = s->h.data();
+  std::int64_t* const low = s->low.data();
+  const std::int32_t len = b - a + 1;
+  std::int32_t limit = cap + 1;  // sites need g < limit
+  if (left && right) {
+    limit = std::min(limit, (len + 1) / 2);
+  } else if (left || right) {
+    limit = std::min(limit, len);
+  }
+  int k = -1;  // top of the envelope
+  auto add = [&](std::int32_t u, std::int64_t fu) {
+    const std::int64_t hu = static_cast<std::int64_t>(u) * u + fu;
+    // Fast path for a plateau (about 70% of the sites on typical maps): the top is u - 1 with
+    // the same height and starts left of u. Then the top is lower at its start (it is closer),
+    // and sep = ((u² + f) - ((u - 1)² + f)) / 2 = u - 1/2, so u takes over exactly at u, which
+    // is <= b (u is a cell of the run: the end site b + 1 has f = 0, no run cell has).
+    if (k >= 0 && site[k] == u - 1 && f[k] == fu && start[k] < u) {
+      ++k;
+      site[k] = u;
+      start[k] = u;
+      f[k] = fu;
+      h[k] = hu;
+      low[k] = fu;
+      return;
     }
-    ++k;
-    env[k] = {hq, num, den, fq, q};
+    while (k >= 0) {
+      const std::int64_t du = start[k] - u;
+      if (low[k] < du * du + fu) break;  // the top stays lowest at its start
+      --k;
+    }
+    if (k < 0) {
+      k = 0;
+      site[0] = u;
+      start[0] = a;
+      f[0] = fu;
+      h[0] = hu;
+      low[0] = static_cast<std::int64_t>(a - u) * (a - u) + fu;
+      return;
+    }
+    const std::uint64_t num = static_cast<std::uint64_t>(hu - h[k]);
+    const std::uint64_t den = 2 * static_cast<std::uint64_t>(u - site[k]);
+    // 32-bit division when it suffices (always, for grids below 32768 cells a side).
+    const std::uint64_t w =
+        (num <= UINT32_MAX ? static_cast<std::uint32_t>(num) / static_cast<std::uint32_t>(den)
+                           : num / den) + 1;
+    if (w <= static_cast<std::uint64_t>(b)) {
+      ++k;
+      site[k] = u;
+      start[k] = static_cast<std::int32_t>(w);
+      f[k] = fu;
+      h[k] = hu;
+      low[k] = (static_cast<std::int64_t>(w) - u) * (static_cast<std::int64_t>(w) - u) + fu;
+    }
   };
   if (left) add(a - 1, 0);
   for (int q = a; q <= b; ++q) {
     const std::int32_t gq = g[q];
-    if (gq <= cap) add(q, static_cast<std::int64_t>(gq) * gq);
+    if (gq < limit) add(q, static_cast<std::int64_t>(gq) * gq);
   }
   if (right) add(b + 1, 0);
   if (k < 0) {
-    std::fill(out + a, out + b + 1, kNoTargetSquaredDistance);
+    std::fill(out + a, out + b + 1, sign * kNoTargetSquaredDistance);
     return false;
   }
-  // Evaluate segment by segment: parabola j is the lowest for the integers q with
-  // z_j < q <= z_{j+1}, i.e. up to floor(z_{j+1}). The double quotient floors exactly: a
-  // non-integer num/den lies at least 1/den from an integer, far above the rounding error.
-  const int last = k;
+  // Evaluate segment by segment.
+  start[k + 1] = b + 1;
   constexpr std::int64_t kMax = kNoTargetSquaredDistance - 1;
-  int q = a;
-  for (int j = 0; j <= last && q <= b; ++j) {
-    int end = b;
-    if (j < last) {
-      const double z =
-          std::floor(static_cast<double>(env[j + 1].z_num) / static_cast<double>(env[j + 1].z_den));
-      end = static_cast<int>(std::clamp(z, static_cast<double>(a) - 1.0, static_cast<double>(b)));
-    }
-    const std::int64_t v = env[j].v;
-    const std::int64_t f = env[j].f;
-    for (; q <= end; ++q) {
+  for (int j = 0; j <= k; ++j) {
+    const std::int64_t v = site[j];
+    const std::int64_t fj = f[j];
+    const int end = start[j + 1];
+    for (int q = start[j]; q < end; ++q) {
       const std::int64_t d = q - v;
-      out[q] = static_cast<std::int32_t>(std::min(d * d + f, kMax));
+      out[q] = sign * static_cast<std::int32_t>(std::min(d * d + fj, kMax));
     }
   }
   return true;
 }
 
-// Second pass over a whole row, run by run. Returns false when some run had no site (only
-// possible when the grid has no free cell at all).
+// First x in [x, width) whose cell is of a different kind than `blocked`, or width. Scans
+// eight cells at a time (free cells are zero bytes, blocked ones non-zero).
+int RunEnd(const Cell* cells, int x, int width, bool blocked) {
+  constexpr std::uint64_t kLow = 0x0101010101010101ull, kHigh = 0x8080808080808080ull;
+  for (; x + 8 <= width; x += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, cells + x, 8);
+    // Free run: stop at a word holding a non-zero byte. Blocked run: stop at a word holding a
+    // zero byte ((w - 0x01..) & ~w & 0x80.. is non-zero iff some byte of w is zero).
+    const bool stop = blocked ? ((w - kLow) & ~w & kHigh) != 0 : w != 0;
+    if (stop) break;
+  }
+  while (x < width && (cells[x] != Cell::kFree) == blocked) ++x;
+  return x;
+}
+
+// Second pass over a whole row, run by run. With `signed_output` the blocked cells' values are
+// negated. Returns false when some run had no site (only possible when the grid has no free
+// cell at all).
 bool RowPass(const Cell* cells, const std::int32_t* g, int width, std::int32_t cap,
-             EnvelopeScratch* s, std::int32_t* out) {
+             bool signed_output, EnvelopeScratch* s, std::int32_t* out) {
   bool complete = true;
   int x = 0;
   while (x < width) {
     const bool blocked = cells[x] != Cell::kFree;
     const int a = x;
-    while (x < width && (cells[x] != Cell::kFree) == blocked) ++x;
+    x = RunEnd(cells, x, width, blocked);
     const int b = x - 1;
     // A free run is bounded by blocked cells or the outside ring on both sides; a blocked
     // run by free cells unless it touches the grid edge.
     const bool left = !blocked || a > 0;
     const bool right = !blocked || b < width - 1;
-    complete &= EnvelopeRun(g, a, b, left, right, cap, s, out);
+    const std::int32_t sign = blocked && signed_output ? -1 : 1;
+    complete &= EnvelopeRun(g, a, b, left, right, cap, sign, s, out);
   }
   return complete;
+}
+
+// Signed squared distances (negative in blocked cells) to metres at cell centres:
+// sign * (sqrt(|d2|) * res - res / 2). Negating a rounded result is exact, so this equals
+// computing the blocked value as res / 2 - sqrt(d2) * res.
+void SignedSquaredToMetres(const std::int32_t* d2, int n, double res, double* out) {
+  const double half = 0.5 * res;
+  int i = 0;
+#if defined(__SSE2__)
+  // Two cells per step; packed sqrt has no errno side path, unlike std::sqrt.
+  const __m128d vres = _mm_set1_pd(res), vhalf = _mm_set1_pd(half);
+  const __m128d sign_bit = _mm_set1_pd(-0.0);
+  for (; i + 2 <= n; i += 2) {
+    const __m128d x = _mm_cvtepi32_pd(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(d2 + i)));
+    const __m128d mag = _mm_sqrt_pd(_mm_andnot_pd(sign_bit, x));
+    const __m128d r = _mm_sub_pd(_mm_mul_pd(mag, vres), vhalf);
+    _mm_storeu_pd(out + i, _mm_xor_pd(r, _mm_and_pd(sign_bit, x)));
+  }
+#endif
+  for (; i < n; ++i) {
+    const double r = std::sqrt(std::abs(static_cast<double>(d2[i]))) * res - half;
+    out[i] = d2[i] < 0 ? -r : r;
+  }
 }
 
 }  // namespace
@@ -170,7 +270,8 @@ std::vector<std::int32_t> SquaredDistanceTransform(const OccupancyGrid& grid,
   EnvelopeScratch scratch(width);
   for (int y = 0; y < height; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * width;
-    RowPass(grid.cells().data() + row, g.data() + row, width, cap, &scratch, out.data() + row);
+    RowPass(grid.cells().data() + row, g.data() + row, width, cap, false, &scratch,
+            out.data() + row);
   }
   return out;
 }
@@ -182,21 +283,15 @@ struct Esdf::RowScratch : EnvelopeScratch {
 void Esdf::ComputeRow(const OccupancyGrid& grid, int iy, RowScratch* scratch) {
   const std::size_t row = static_cast<std::size_t>(iy) * width_;
   const Cell* cells = grid.cells().data() + row;
+  std::int32_t* d2 = scratch->d2.data();
   const bool complete =
-      RowPass(cells, column_.data() + row, width_, kColumnInf - 1, scratch, scratch->d2.data());
-  const double res = resolution_;
-  const double half = 0.5 * res;
-  double* sign = scratch->sign.data();
-  for (int x = 0; x < width_; ++x) sign[x] = cells[x] == Cell::kFree ? 1.0 : -1.0;
-  // Vectorised sqrt (Eigen's packet sqrt does not go through errno-checking libm calls).
-  Eigen::Map<const Eigen::ArrayXi> d2(scratch->d2.data(), width_);
-  Eigen::Map<const Eigen::ArrayXd> sg(sign, width_);
-  Eigen::Map<Eigen::ArrayXd> out(dist_.data() + row, width_);
-  out = (d2.cast<double>().sqrt() * res - half) * sg;
+      RowPass(cells, column_.data() + row, width_, kColumnInf - 1, true, scratch, d2);
+  double* out = dist_.data() + row;
+  SignedSquaredToMetres(d2, width_, resolution_, out);
   if (!complete) {
-    const double no_free = -std::hypot(static_cast<double>(width_), height_) * res;
+    const double no_free = -std::hypot(static_cast<double>(width_), height_) * resolution_;
     for (int x = 0; x < width_; ++x) {
-      if (scratch->d2[x] == kNoTargetSquaredDistance) out[x] = no_free;
+      if (d2[x] == -kNoTargetSquaredDistance) out[x] = no_free;
     }
   }
 }
@@ -214,9 +309,14 @@ void Esdf::Recompute(const OccupancyGrid& grid) {
   }
   dist_.resize(n);
   column_.resize(n);
-  VerticalPass(grid, 0, width_ - 1, column_.data(), width_);
+  // The first pass's upward sweep and the second pass go together, bottom row first, so each
+  // row's first-pass distances are used while still in cache.
+  DownSweep(grid, 0, width_ - 1, column_.data(), width_);
   RowScratch scratch(width_);
-  for (int y = 0; y < height_; ++y) ComputeRow(grid, y, &scratch);
+  for (int y = height_ - 1; y >= 0; --y) {
+    UpSweepRow(grid, 0, width_ - 1, y, column_.data(), width_);
+    ComputeRow(grid, y, &scratch);
+  }
 }
 
 void Esdf::UpdateWindow(const OccupancyGrid& grid, int x0, int y0, int x1, int y1) {
