@@ -76,44 +76,122 @@ void VerticalPass(const OccupancyGrid& grid, int x0, int x1, std::int32_t* g, in
 }
 
 // Buffers of the second pass, sized for one row. The lower envelope is kept as a structure
-// of arrays: parabola j has its apex at site[j], height f[j] = g(site[j])², h[j] = site[j]² +
-// f[j], and is the lowest one for the integers start[j] <= q < start[j + 1].
+// of arrays; entry j is a plateau of sites lo[j]..hi[j] of equal height f[j] (see
+// EnvelopeRun), lowest for the integers start[j] <= q < start[j + 1], with value low[j] at
+// start[j].
 struct EnvelopeScratch {
   explicit EnvelopeScratch(int width)
-      : site(width + 3), start(width + 3), f(width + 3), h(width + 3), low(width + 3),
-        d2(width) {}
-  std::vector<std::int32_t> site, start;
-  std::vector<std::int64_t> f, h;
-  std::vector<std::int64_t> low;  // value of parabola j at start[j]
-  std::vector<std::int32_t> d2;  // squared distances of the current row (negated if blocked)
+      : lo(width + 3), hi(width + 3), start(width + 3), f(width + 3), low(width + 3) {}
+  std::vector<std::int32_t> lo, hi, start;
+  std::vector<std::int64_t> f;
+  std::vector<std::int64_t> low;
 };
 
-// Second pass on one run [a, b] of same-kind cells of a row: out[q] = sign * min over sites s
-// of (q - s)² + g[s]², the sites being the run's cells with g <= cap (< kColumnInf) plus, when
-// present, the other-kind cells a - 1 and b + 1 (g = 0); sign is +1 or -1. Returns false when
-// there is no site at all (out is then sign * kNoTargetSquaredDistance).
+// Value at x of the plateau entry [lo, hi] of height f: the distance from x to the nearest of
+// its sites, squared, plus f.
+inline std::int64_t PlateauValue(std::int32_t lo, std::int32_t hi, std::int64_t f, std::int64_t x) {
+  const std::int64_t d = std::max<std::int64_t>({lo - x, x - hi, 0});
+  return d * d + f;
+}
+
+// For parabolas with apexes v < u and heights fv, fu crossing at a point >= 0: the
+// first integer x at which (x - u)² + fu < (x - v)² + fv, i.e. x > num / den with
+// num = (u² + fu) - (v² + fv) >= 0, den = 2 (u - v) > 0; the integer division truncates to
+// the floor.
+inline std::int64_t ParabolaTakeover(std::int64_t v, std::int64_t fv, std::int64_t u,
+                                     std::int64_t fu) {
+  const std::uint64_t num = static_cast<std::uint64_t>((u * u + fu) - (v * v + fv));
+  const std::uint64_t den = 2 * static_cast<std::uint64_t>(u - v);
+  // 32-bit division when it suffices (always, for grids below 32768 cells a side).
+  const std::uint64_t quotient =
+      num <= UINT32_MAX ? static_cast<std::uint32_t>(num) / static_cast<std::uint32_t>(den)
+                        : num / den;
+  return static_cast<std::int64_t>(quotient) + 1;
+}
+
+// floor(sqrt(n)) for n >= 0: the double square root, corrected by one where rounding could
+// have crossed an integer (never for n < 2^52).
+inline std::int64_t IntSqrt(std::int64_t n) {
+  auto r = static_cast<std::int64_t>(std::sqrt(static_cast<double>(n)));
+  while (r * r > n) --r;
+  while ((r + 1) * (r + 1) <= n) ++r;
+  return r;
+}
+
+// First q' in [q, end) with g[q'] != value, or end. Compares four values at a time.
+inline int PlateauEnd(const std::int32_t* g, int q, int end, std::int32_t value) {
+#if defined(__SSE2__)
+  const __m128i v = _mm_set1_epi32(value);
+  for (; q + 4 <= end; q += 4) {
+    const __m128i eq = _mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(g + q)), v);
+    if (_mm_movemask_epi8(eq) != 0xFFFF) break;
+  }
+#endif
+  while (q < end && g[q] == value) ++q;
+  return q;
+}
+
+// Second pass on one run [a, b] of same-kind cells of a row: for every q, D2(q) = min over
+// sites s of (q - s)² + g[s]², the sites being the run's cells with g <= cap (< kColumnInf)
+// plus, when present, the other-kind cells a - 1 and b + 1 (g = 0).
 //
 // Pruning (it never changes a result, because a skipped site can at best tie): a cell q of a
 // run bounded on both sides is at most min(q - a + 1, b + 1 - q) <= floor((L + 1) / 2) cells
 // from an end site (L = b - a + 1), so a site with g >= floor((L + 1) / 2) never beats the
 // ends; with one end only the bound is L.
 //
-// The envelope (Meijster et al.'s form of Felzenszwalb-Huttenlocher) is built in exact integer
-// arithmetic. For sites v < u the difference of the parabolas,
-//   P_u(x) - P_v(x) = (u² + f_u) - (v² + f_v) - 2 x (u - v),
-// falls with x, so u is strictly lower exactly for x > sep = num / den with
-// num = (u² + f_u) - (v² + f_v), den = 2 (u - v) > 0, i.e. from x = floor(sep) + 1 on.
-// Adding u: while u is already no higher than the top parabola at that parabola's start, the
-// top can never be strictly needed again and is popped. Otherwise u takes over at
-// w = floor(sep) + 1 > start(top) (so every kept segment holds at least one integer), and is
-// kept only if w <= b. Since the top is strictly lower than u at its start >= a >= 0,
-// sep > 0 and the integer division truncates to the floor.
-bool EnvelopeRun(const std::int32_t* g, int a, int b, bool left, bool right, std::int32_t cap,
-                 std::int32_t sign, EnvelopeScratch* s, std::int32_t* out) {
-  std::int32_t* const site = s->site.data();
+// Plateaus. Consecutive sites lo..hi of equal height f (runs of equal column distance, e.g.
+// along a wall; on map1 265k sites form 47k plateaus) enter the envelope as ONE entry, the
+// function
+//   E(x) = f + dist(x, [lo, hi])² = f + max(0, lo - x, x - hi)²,
+// which at every integer x equals the minimum of the plateau's parabolas (the nearest site of
+// the plateau is clamp(x, lo, hi)). E is a left arm (x - lo)² + f, a flat bottom f and a right
+// arm (x - hi)² + f. For entries A = [lo_A, p] and B = [r, hi_B] with p < r the difference
+// D = E_B - E_A strictly falls with x on every piece: B's arm falls or is flat while A's rises
+// or is flat, never both flat; where both are arms D is linear with slope -2 (apex distance).
+// So, as for single parabolas, B is strictly lower exactly from some takeover point on, and
+// the envelope algorithm (Meijster et al.'s form of Felzenszwalb-Huttenlocher) carries over:
+// adding B, while B is no higher than the top entry at the top's start, the top can never be
+// strictly needed again and is popped (D falls, so B stays no higher from there on);
+// otherwise B takes over at the first integer w with D(w) < 0 (w > start(top), so every kept
+// segment holds at least one integer), and is kept only if w <= b. All arithmetic is exact
+// integer arithmetic, so the result is the same as with one entry per site.
+
+// The takeover point of the envelope: the first integer at which plateau B = [r, hi_b] of
+// height fb is strictly lower than plateau A = [lo_a, p] of height fa (p < r), given that
+// D = E_B - E_A > 0 at A's start x0 >= 0. D falls, so the sign of D at the pieces' ends tells
+// which piece holds D's root; there it is the crossing of two arms (ParabolaTakeover) or of an
+// arm and a flat bottom (IntSqrt). ParabolaTakeover is used only where its crossing is D's
+// root (beyond x0 >= 0) or lies beyond r >= 0, so that crossing is not negative.
+std::int64_t PlateauTakeover(std::int32_t lo_a, std::int32_t p, std::int64_t fa, std::int32_t r,
+                             std::int32_t hi_b, std::int64_t fb) {
+  auto diff = [&](std::int64_t x) {
+    return PlateauValue(r, hi_b, fb, x) - PlateauValue(lo_a, p, fa, x);
+  };
+  if (diff(p) < 0) {  // B lower already at A's right end
+    // Left of lo_a both are left arms; on [lo_a, p] B's left arm meets A's bottom:
+    // (r - x)² < fa - fb, i.e. r - x <= isqrt(fa - fb - 1) (here fa - fb > (r - p)² >= 1).
+    if (diff(lo_a) < 0) return ParabolaTakeover(lo_a, fa, r, fb);
+    return r - IntSqrt(fa - fb - 1);
+  }
+  // On [p, r] A's right arm meets B's left arm.
+  const std::int64_t w = ParabolaTakeover(p, fa, r, fb);
+  if (w <= r) return w;
+  // Beyond r (so D(r) >= 0, fb - fa >= (r - p)²): on [r, hi_b] A's right arm meets B's
+  // bottom, (x - p)² > fb - fa, i.e. x - p >= isqrt(fb - fa) + 1; beyond hi_b both are right
+  // arms.
+  if (diff(hi_b) < 0) return p + IntSqrt(fb - fa) + 1;
+  return ParabolaTakeover(p, fa, hi_b, fb);
+}
+
+// Builds the lower envelope of run [a, b] (see above) in s; returns the index of its last
+// entry, or -1 when the run has no site.
+int BuildEnvelope(const std::int32_t* g, int a, int b, bool left, bool right, std::int32_t cap,
+                  EnvelopeScratch* s) {
+  std::int32_t* const lo = s->lo.data();
+  std::int32_t* const hi = s->hi.data();
   std::int32_t* const start = s->start.data();
   std::int64_t* const f = s->f.data();
-  std::int64_t* const h = s->h.data();
   std::int64_t* const low = s->low.data();
   const std::int32_t len = b - a + 1;
   std::int32_t limit = cap + 1;  // sites need g < limit
@@ -123,73 +201,59 @@ bool EnvelopeRun(const std::int32_t* g, int a, int b, bool left, bool right, std
     limit = std::min(limit, len);
   }
   int k = -1;  // top of the envelope
-  auto add = [&](std::int32_t u, std::int64_t fu) {
-    const std::int64_t hu = static_cast<std::int64_t>(u) * u + fu;
-    // Fast path for a plateau (about 70% of the sites on typical maps): the top is u - 1 with
-    // the same height and starts left of u. Then the top is lower at its start (it is closer),
-    // and sep = ((u² + f) - ((u - 1)² + f)) / 2 = u - 1/2, so u takes over exactly at u, which
-    // is <= b (u is a cell of the run: the end site b + 1 has f = 0, no run cell has).
-    if (k >= 0 && site[k] == u - 1 && f[k] == fu && start[k] < u) {
-      ++k;
-      site[k] = u;
-      start[k] = u;
-      f[k] = fu;
-      h[k] = hu;
-      low[k] = fu;
-      return;
-    }
+  auto add = [&](std::int32_t r, std::int32_t hi_b, std::int64_t fb) {
     while (k >= 0) {
-      const std::int64_t du = start[k] - u;
-      if (low[k] < du * du + fu) break;  // the top stays lowest at its start
+      if (low[k] < PlateauValue(r, hi_b, fb, start[k])) break;  // top stays lowest at its start
       --k;
     }
-    if (k < 0) {
-      k = 0;
-      site[0] = u;
-      start[0] = a;
-      f[0] = fu;
-      h[0] = hu;
-      low[0] = static_cast<std::int64_t>(a - u) * (a - u) + fu;
-      return;
+    std::int64_t w = a;
+    if (k >= 0) {
+      w = PlateauTakeover(lo[k], hi[k], f[k], r, hi_b, fb);
+      if (w > b) return;
     }
-    const std::uint64_t num = static_cast<std::uint64_t>(hu - h[k]);
-    const std::uint64_t den = 2 * static_cast<std::uint64_t>(u - site[k]);
-    // 32-bit division when it suffices (always, for grids below 32768 cells a side).
-    const std::uint64_t w =
-        (num <= UINT32_MAX ? static_cast<std::uint32_t>(num) / static_cast<std::uint32_t>(den)
-                           : num / den) + 1;
-    if (w <= static_cast<std::uint64_t>(b)) {
-      ++k;
-      site[k] = u;
-      start[k] = static_cast<std::int32_t>(w);
-      f[k] = fu;
-      h[k] = hu;
-      low[k] = (static_cast<std::int64_t>(w) - u) * (static_cast<std::int64_t>(w) - u) + fu;
-    }
+    ++k;
+    lo[k] = r;
+    hi[k] = hi_b;
+    start[k] = static_cast<std::int32_t>(w);
+    f[k] = fb;
+    low[k] = PlateauValue(r, hi_b, fb, w);
   };
-  if (left) add(a - 1, 0);
-  for (int q = a; q <= b; ++q) {
+  if (left) add(a - 1, a - 1, 0);
+  for (int q = a; q <= b;) {
     const std::int32_t gq = g[q];
-    if (gq < limit) add(q, static_cast<std::int64_t>(gq) * gq);
+    const int first = q;
+    ++q;
+    if (gq >= limit) continue;
+    q = PlateauEnd(g, q, b + 1, gq);
+    add(first, q - 1, static_cast<std::int64_t>(gq) * gq);
   }
-  if (right) add(b + 1, 0);
+  if (right) add(b + 1, b + 1, 0);
+  return k;
+}
+
+// Second pass on run [a, b]: hands D2 to `out` piece by piece (see SquaredOut).
+template <class Out>
+void EnvelopeRun(const std::int32_t* g, int a, int b, bool left, bool right, std::int32_t cap,
+                 EnvelopeScratch* s, Out& out) {
+  const int k = BuildEnvelope(g, a, b, left, right, cap, s);
+  const std::int32_t* const lo = s->lo.data();
+  const std::int32_t* const hi = s->hi.data();
+  std::int32_t* const start = s->start.data();
+  const std::int64_t* const f = s->f.data();
   if (k < 0) {
-    std::fill(out + a, out + b + 1, sign * kNoTargetSquaredDistance);
-    return false;
+    out.NoSite(a, b);
+    return;
   }
-  // Evaluate segment by segment.
+  // Hand over segment by segment: left arm, flat bottom, right arm.
   start[k + 1] = b + 1;
-  constexpr std::int64_t kMax = kNoTargetSquaredDistance - 1;
   for (int j = 0; j <= k; ++j) {
-    const std::int64_t v = site[j];
-    const std::int64_t fj = f[j];
     const int end = start[j + 1];
-    for (int q = start[j]; q < end; ++q) {
-      const std::int64_t d = q - v;
-      out[q] = sign * static_cast<std::int32_t>(std::min(d * d + fj, kMax));
-    }
+    const int left_end = std::min(lo[j], end), flat_end = std::min(hi[j] + 1, end);
+    int q = start[j];
+    if (q < left_end) out.Parabola(q, left_end, lo[j], f[j]), q = left_end;
+    if (q < flat_end) out.Flat(q, flat_end, f[j]), q = flat_end;
+    if (q < end) out.Parabola(q, end, hi[j], f[j]);
   }
-  return true;
 }
 
 // First x in [x, width) whose cell is of a different kind than `blocked`, or width. Scans
@@ -208,12 +272,79 @@ int RunEnd(const Cell* cells, int x, int width, bool blocked) {
   return x;
 }
 
-// Second pass over a whole row, run by run. With `signed_output` the blocked cells' values are
-// negated. Returns false when some run had no site (only possible when the grid has no free
-// cell at all).
-bool RowPass(const Cell* cells, const std::int32_t* g, int width, std::int32_t cap,
-             bool signed_output, EnvelopeScratch* s, std::int32_t* out) {
-  bool complete = true;
+// Receivers of the second pass's values D2 for SquaredDistanceTransform and for Esdf. Each
+// gets, run by run (Begin), the pieces of the envelope: D2(q) = (q - apex)² + f on
+// [q0, q1) (Parabola), D2(q) = f (Flat), or no site at all (NoSite; only a blocked run when
+// the grid has no free cell). Values are capped at kMax.
+constexpr std::int64_t kMax = kNoTargetSquaredDistance - 1;
+
+// Squared distances in cells² (SquaredDistanceTransform).
+struct SquaredOut {
+  std::int32_t* out;
+  void Begin(bool /*blocked*/) {}
+  void Parabola(int q0, int q1, std::int64_t apex, std::int64_t f) {
+    for (int q = q0; q < q1; ++q) {
+      out[q] = static_cast<std::int32_t>(std::min((q - apex) * (q - apex) + f, kMax));
+    }
+  }
+  void Flat(int q0, int q1, std::int64_t f) {
+    std::fill(out + q0, out + q1, static_cast<std::int32_t>(std::min(f, kMax)));
+  }
+  void NoSite(int q0, int q1) { std::fill(out + q0, out + q1 + 1, kNoTargetSquaredDistance); }
+};
+
+// Signed metres at cell centres (Esdf), written directly (no squared-distance buffer):
+// sqrt(D2) * res - res / 2, negated in blocked cells (negating a rounded result is exact, so
+// that equals res / 2 - sqrt(D2) * res). min(D2, kMax) is formed in double and still exact:
+// when D2 <= kMax every intermediate is an integer below 2^31; when it is larger, rounding
+// (monotone) cannot bring it below kMax, which is representable. A flat bottom costs one
+// square root for all its cells.
+struct MetresOut {
+  MetresOut(double* out_, double res_, int width_, int height_)
+      : out(out_), res(res_), half(0.5 * res_), width(width_), height(height_) {}
+  double* out;
+  double res, half;
+  int width, height;  // of the grid
+  bool negate = false;
+  void Begin(bool blocked) { negate = blocked; }
+  double Metres(double d2) const {
+    const double r = std::sqrt(std::min(d2, static_cast<double>(kMax))) * res - half;
+    return negate ? -r : r;
+  }
+  void Parabola(int q0, int q1, std::int64_t apex, std::int64_t f) {
+    int q = q0;
+    const double fd = static_cast<double>(f);
+#if defined(__SSE2__)
+    // Two cells per step; packed sqrt has no errno side path, unlike std::sqrt.
+    const __m128d vres = _mm_set1_pd(res), vhalf = _mm_set1_pd(half), vf = _mm_set1_pd(fd);
+    const __m128d vmax = _mm_set1_pd(static_cast<double>(kMax)), two = _mm_set1_pd(2.0);
+    const __m128d sign = _mm_set1_pd(negate ? -0.0 : 0.0);
+    __m128d dq = _mm_set_pd(static_cast<double>(q + 1 - apex), static_cast<double>(q - apex));
+    for (; q + 2 <= q1; q += 2) {
+      const __m128d d2 = _mm_min_pd(_mm_add_pd(_mm_mul_pd(dq, dq), vf), vmax);
+      const __m128d r = _mm_sub_pd(_mm_mul_pd(_mm_sqrt_pd(d2), vres), vhalf);
+      _mm_storeu_pd(out + q, _mm_xor_pd(r, sign));
+      dq = _mm_add_pd(dq, two);
+    }
+#endif
+    for (; q < q1; ++q) {
+      const double d = static_cast<double>(q - apex);
+      out[q] = Metres(d * d + fd);
+    }
+  }
+  void Flat(int q0, int q1, std::int64_t f) {
+    std::fill(out + q0, out + q1, Metres(static_cast<double>(f)));
+  }
+  // A grid without free cells gets -hypot(width, height) * res in every cell.
+  void NoSite(int q0, int q1) {
+    std::fill(out + q0, out + q1 + 1, -std::hypot(static_cast<double>(width), height) * res);
+  }
+};
+
+// Second pass over a whole row, run by run.
+template <class Out>
+void RowPass(const Cell* cells, const std::int32_t* g, int width, std::int32_t cap,
+             EnvelopeScratch* s, Out& out) {
   int x = 0;
   while (x < width) {
     const bool blocked = cells[x] != Cell::kFree;
@@ -224,32 +355,8 @@ bool RowPass(const Cell* cells, const std::int32_t* g, int width, std::int32_t c
     // run by free cells unless it touches the grid edge.
     const bool left = !blocked || a > 0;
     const bool right = !blocked || b < width - 1;
-    const std::int32_t sign = blocked && signed_output ? -1 : 1;
-    complete &= EnvelopeRun(g, a, b, left, right, cap, sign, s, out);
-  }
-  return complete;
-}
-
-// Signed squared distances (negative in blocked cells) to metres at cell centres:
-// sign * (sqrt(|d2|) * res - res / 2). Negating a rounded result is exact, so this equals
-// computing the blocked value as res / 2 - sqrt(d2) * res.
-void SignedSquaredToMetres(const std::int32_t* d2, int n, double res, double* out) {
-  const double half = 0.5 * res;
-  int i = 0;
-#if defined(__SSE2__)
-  // Two cells per step; packed sqrt has no errno side path, unlike std::sqrt.
-  const __m128d vres = _mm_set1_pd(res), vhalf = _mm_set1_pd(half);
-  const __m128d sign_bit = _mm_set1_pd(-0.0);
-  for (; i + 2 <= n; i += 2) {
-    const __m128d x = _mm_cvtepi32_pd(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(d2 + i)));
-    const __m128d mag = _mm_sqrt_pd(_mm_andnot_pd(sign_bit, x));
-    const __m128d r = _mm_sub_pd(_mm_mul_pd(mag, vres), vhalf);
-    _mm_storeu_pd(out + i, _mm_xor_pd(r, _mm_and_pd(sign_bit, x)));
-  }
-#endif
-  for (; i < n; ++i) {
-    const double r = std::sqrt(std::abs(static_cast<double>(d2[i]))) * res - half;
-    out[i] = d2[i] < 0 ? -r : r;
+    out.Begin(blocked);
+    EnvelopeRun(g, a, b, left, right, cap, s, out);
   }
 }
 
@@ -270,8 +377,8 @@ std::vector<std::int32_t> SquaredDistanceTransform(const OccupancyGrid& grid,
   EnvelopeScratch scratch(width);
   for (int y = 0; y < height; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * width;
-    RowPass(grid.cells().data() + row, g.data() + row, width, cap, false, &scratch,
-            out.data() + row);
+    SquaredOut sink{out.data() + row};
+    RowPass(grid.cells().data() + row, g.data() + row, width, cap, &scratch, sink);
   }
   return out;
 }
@@ -282,18 +389,8 @@ struct Esdf::RowScratch : EnvelopeScratch {
 
 void Esdf::ComputeRow(const OccupancyGrid& grid, int iy, RowScratch* scratch) {
   const std::size_t row = static_cast<std::size_t>(iy) * width_;
-  const Cell* cells = grid.cells().data() + row;
-  std::int32_t* d2 = scratch->d2.data();
-  const bool complete =
-      RowPass(cells, column_.data() + row, width_, kColumnInf - 1, true, scratch, d2);
-  double* out = dist_.data() + row;
-  SignedSquaredToMetres(d2, width_, resolution_, out);
-  if (!complete) {
-    const double no_free = -std::hypot(static_cast<double>(width_), height_) * resolution_;
-    for (int x = 0; x < width_; ++x) {
-      if (d2[x] == -kNoTargetSquaredDistance) out[x] = no_free;
-    }
-  }
+  MetresOut sink(dist_.data() + row, resolution_, width_, height_);
+  RowPass(grid.cells().data() + row, column_.data() + row, width_, kColumnInf - 1, scratch, sink);
 }
 
 void Esdf::Recompute(const OccupancyGrid& grid) {
