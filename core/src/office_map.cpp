@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "stwp/core/esdf.hpp"
@@ -24,7 +25,10 @@ constexpr double kInner = 0.15;
 constexpr double kCorridorLow = 8.5;  // corridor free space y in [8.5, 11.5]
 constexpr double kCorridorHigh = 11.5;
 constexpr double kDoor = 1.4;      // corridor doors
-constexpr double kSideDoor = 1.0;  // doors between neighbouring rooms
+constexpr double kSideDoor = 1.0;  // door between rooms B1 and B2
+// The T4-T5 side door is on the default route: as wide as the corridor doors, so the route
+// has no gap narrower than 1.4 m (a 0.6 m robot keeps 0.4 m either side).
+constexpr double kSideDoorT4T5 = 1.4;
 
 // Room partitions (x of the wall's left face) and corridor door left edges.
 constexpr double kBottomWalls[] = {7.5, 15.0, 22.5};
@@ -65,7 +69,7 @@ void VerticalWall(OccupancyGrid* g, double x, double t, double y0, double y1,
 
 // Side doors: (wall x, y of the gap's lower edge).
 constexpr double kSideDoorB1B2Y = 2.0;   // in the bottom wall at x = 7.5
-constexpr double kSideDoorT4T5Y = 16.5;  // in the top wall at x = 24.0
+constexpr double kSideDoorT4T5Y = 16.3;  // in the top wall at x = 24.0
 
 }  // namespace
 
@@ -96,7 +100,7 @@ OccupancyGrid MakeOfficeMap() {
   }
   for (double x : kTopWalls) {
     std::vector<std::pair<double, double>> gaps;
-    if (x == kTopWalls[3]) gaps.emplace_back(kSideDoorT4T5Y, kSideDoor);
+    if (x == kTopWalls[3]) gaps.emplace_back(kSideDoorT4T5Y, kSideDoorT4T5);
     VerticalWall(&g, x, kInner, top_bottom, kHeight - kOuter, gaps);
   }
 
@@ -130,9 +134,10 @@ OccupancyGrid MakeOfficeMap() {
   // Room T3 (x 12.15-18): round table and a shelf along the top wall.
   g.FillCircle(Vec2(15.0, 16.0), 0.8);
   FillBox(&g, {12.15, 19.4, 17.5, 19.8});
-  // Room T4 (x 18.15-24): two desks and a sofa.
-  FillBox(&g, {19.0, 13.5, 20.6, 14.3});
-  FillBox(&g, {21.5, 13.5, 23.1, 14.3});
+  // Room T4 (x 18.15-24): two desks and a sofa. The route from the T4 door to the T4-T5
+  // side door passes between the desks: the 1.4 m gap lies straight below the door.
+  FillBox(&g, {18.7, 13.5, 20.3, 14.3});
+  FillBox(&g, {21.7, 13.5, 23.3, 14.3});
   FillBox(&g, {19.0, 18.8, 23.0, 19.8});
   // Room T5 (goal room, x 24.15-29.8): a table, a shelf and a desk.
   FillBox(&g, {25.5, 14.0, 27.0, 15.0});
@@ -160,8 +165,9 @@ std::vector<OfficeDoor> OfficeDoors() {
   }
   doors.push_back({"B1-B2", Vec2(kBottomWalls[0] + 0.5 * kInner, kSideDoorB1B2Y + 0.5 * kSideDoor),
                    Vec2::UnitX(), kSideDoor});
-  doors.push_back({"T4-T5", Vec2(kTopWalls[3] + 0.5 * kInner, kSideDoorT4T5Y + 0.5 * kSideDoor),
-                   Vec2::UnitX(), kSideDoor});
+  doors.push_back({"T4-T5",
+                   Vec2(kTopWalls[3] + 0.5 * kInner, kSideDoorT4T5Y + 0.5 * kSideDoorT4T5),
+                   Vec2::UnitX(), kSideDoorT4T5});
   return doors;
 }
 
@@ -192,6 +198,13 @@ bool CrowdOptions::IsValid(std::string* error) const {
   }
   for (const Vec2& p : keep_out) {
     if (!p.allFinite()) return fail("keep_out", p.x() + p.y(), "finite points");
+  }
+  if (!std::isfinite(trigger_range) || trigger_range < 0.0) {
+    return fail("trigger_range", trigger_range, "finite and >= 0");
+  }
+  if (max_per_interval < 1) return fail("max_per_interval", max_per_interval, ">= 1");
+  if (!std::isfinite(route_clearance) || route_clearance < 0.0) {
+    return fail("route_clearance", route_clearance, "finite and >= 0");
   }
   return true;
 }
@@ -231,10 +244,57 @@ double FreeExtent(const Esdf& esdf, const Vec2& p, const Vec2& dir, double radiu
 
 std::string Point(const Vec2& p) { return FormatNumber(p.x()) + ", " + FormatNumber(p.y()); }
 
+// The route the legs are placed across: on the map inflated by robot_radius + route_clearance
+// when that leaves start, goal and a way between them free, else by robot_radius alone.
+GridPathResult PlacementRoute(const OccupancyGrid& map, const OccupancyGrid& inflated,
+                              const Vec2& start, const Vec2& goal, const CrowdOptions& options,
+                              double* inflation = nullptr) {
+  if (options.route_clearance > 0.0) {
+    const double wide_inflation = options.robot_radius + options.route_clearance;
+    GridPathResult route = FindGridPath(map.Inflated(wide_inflation), start, goal);
+    if (route.found()) {
+      if (inflation) *inflation = wide_inflation;
+      return route;
+    }
+  }
+  if (inflation) *inflation = options.robot_radius;
+  return FindGridPath(inflated, start, goal);
+}
+
+bool SegmentsCross(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  const double d1 = Cross(b - a, c - a), d2 = Cross(b - a, d - a);
+  const double d3 = Cross(d - c, a - c), d4 = Cross(d - c, b - c);
+  return d1 * d2 <= 0.0 && d3 * d4 <= 0.0;
+}
+
 }  // namespace
 
-Scenario MakeCrowdScenario(const OccupancyGrid& map, const Vec2& start, const Vec2& goal,
-                           const CrowdOptions& options) {
+std::vector<Vec2> CrowdRoute(const OccupancyGrid& map, const Vec2& start, const Vec2& goal,
+                             const CrowdOptions& options) {
+  ValidateOrThrow(options, "<crowd scenario>", "options");
+  const GridPathResult route =
+      PlacementRoute(map, map.Inflated(options.robot_radius), start, goal, options);
+  return route.found() ? route.points : std::vector<Vec2>{};
+}
+
+std::vector<OfficeDoor> DoorsOnRoute(const std::vector<OfficeDoor>& doors,
+                                     const std::vector<Vec2>& route) {
+  std::vector<OfficeDoor> out;
+  for (const OfficeDoor& door : doors) {
+    const Vec2 along(-door.across.y(), door.across.x());
+    const Vec2 a = door.center - 0.5 * door.width * along;
+    const Vec2 b = door.center + 0.5 * door.width * along;
+    bool crosses = false;
+    for (std::size_t i = 1; i < route.size() && !crosses; ++i) {
+      crosses = SegmentsCross(a, b, route[i - 1], route[i]);
+    }
+    if (crosses) out.push_back(door);
+  }
+  return out;
+}
+
+CrowdScenario MakeCrowd(const OccupancyGrid& map, const Vec2& start, const Vec2& goal,
+                        const CrowdOptions& options) {
   const std::string source = "<crowd scenario>";
   ValidateOrThrow(options, source, "options");
   if (map.empty()) throw InputError(source, "map", "", "empty map");
@@ -249,7 +309,9 @@ Scenario MakeCrowdScenario(const OccupancyGrid& map, const Vec2& start, const Ve
         source, "goal", Point(goal),
         "outside the map or blocked for a robot of radius " + FormatNumber(options.robot_radius));
   }
-  const GridPathResult route = FindGridPath(inflated, start, goal);
+  double route_inflation = options.robot_radius;
+  const GridPathResult route =
+      PlacementRoute(map, inflated, start, goal, options, &route_inflation);
   if (!route.found()) {
     throw InputError(source, "goal", Point(goal), "not reachable from start: " + route.message);
   }
@@ -265,7 +327,12 @@ Scenario MakeCrowdScenario(const OccupancyGrid& map, const Vec2& start, const Ve
       eligible.push_back(i);
     }
   }
-  Scenario scenario;
+  CrowdScenario result;
+  result.requested = options.num_obstacles;
+  result.route = pts;
+  result.route_inflation = route_inflation;
+  result.route_length = arc.back();
+  Scenario& scenario = result.scenario;
   std::ostringstream name;
   name << "crowd_" << options.num_obstacles << "_v" << options.speed << "_seed" << options.seed;
   scenario.name = name.str();
@@ -274,7 +341,7 @@ Scenario MakeCrowdScenario(const OccupancyGrid& map, const Vec2& start, const Ve
   scenario.goal = goal;
   scenario.start_yaw = std::atan2(goal.y() - start.y(), goal.x() - start.x());
   scenario.seed = options.seed;
-  if (options.num_obstacles == 0) return scenario;
+  if (options.num_obstacles == 0) return result;
   if (eligible.empty()) {
     throw InputError(source, "clear_of_start", FormatNumber(options.clear_of_start),
                      "leaves no part of the route to place obstacles on");
@@ -284,6 +351,8 @@ Scenario MakeCrowdScenario(const OccupancyGrid& map, const Vec2& start, const Ve
   std::mt19937_64 rng = MakeRng(options.seed, 0, "crowd_scenario");
   const double span_lo = arc[eligible.front()];
   const double span_hi = arc[eligible.back()];
+  result.span_begin = span_lo;
+  result.span_end = span_hi;
   const int n = options.num_obstacles;
   const double slot = (span_hi - span_lo) / n;
   auto route_index_at = [&](double s) {
@@ -295,68 +364,110 @@ Scenario MakeCrowdScenario(const OccupancyGrid& map, const Vec2& start, const Ve
     return best;
   };
   constexpr double kMaxTilt = 60.0 * 3.14159265358979323846 / 180.0;
+  // One leg sample anchored in interval `j`; true (and *obstacle set) when it is accepted.
+  auto try_leg = [&](int j, DynamicObstacle* obstacle, double* anchor_arc, Vec2* anchor_point) {
+    const double s = span_lo + slot * (j + UniformReal(rng, 0.1, 0.9));
+    const std::size_t i = route_index_at(s);
+    const Vec2 anchor = pts[i];
+    const Vec2 ahead = pts[std::min(i + 3, pts.size() - 1)];
+    const Vec2 behind = pts[i >= 3 ? i - 3 : 0];
+    Vec2 tangent = ahead - behind;
+    if (tangent.norm() < 1e-9) return false;
+    tangent.normalize();
+    const Vec2 normal(-tangent.y(), tangent.x());
+    const double tilt = UniformReal(rng, -kMaxTilt, kMaxTilt);
+    const Vec2 dir = std::cos(tilt) * normal + std::sin(tilt) * tangent;
+    // Free extent of the obstacle's disc from the anchor both ways along dir.
+    const double behind_free = FreeExtent(esdf, anchor, -dir, options.radius, options.max_travel);
+    const double ahead_free = FreeExtent(esdf, anchor, dir, options.radius, options.max_travel);
+    const double length = std::min(UniformReal(rng, options.min_travel, options.max_travel),
+                                   behind_free + ahead_free);
+    if (length < options.min_travel) return false;
+    // Part of the leg behind the anchor: inside both free extents, and the anchor at least
+    // 10 % in from either end so the leg really crosses the route.
+    const double lo = std::max(length - ahead_free, 0.1 * length);
+    const double hi = std::min(behind_free, 0.9 * length);
+    if (lo > hi) return false;
+    const double back = UniformReal(rng, lo, hi);
+    const Vec2 a = anchor - back * dir;
+    const Vec2 b = anchor + (length - back) * dir;
+    if (!LegIsFree(esdf, a, b, options.radius)) return false;
+    if (SegmentPointDistance(a, b, start) < options.clear_of_start + options.radius ||
+        SegmentPointDistance(a, b, goal) < options.clear_of_start + options.radius) {
+      return false;
+    }
+    for (const Vec2& k_out : options.keep_out) {
+      if (SegmentPointDistance(a, b, k_out) < options.keep_out_radius + options.radius) {
+        return false;
+      }
+    }
+    obstacle->radius = options.radius;
+    obstacle->speed = options.speed;
+    obstacle->mode = MotionMode::kYoyo;
+    if (UniformReal(rng, 0.0, 1.0) < 0.5) {
+      obstacle->path = {a, b};
+    } else {
+      obstacle->path = {b, a};
+    }
+    *anchor_arc = arc[i];
+    *anchor_point = anchor;
+    return true;
+  };
+  std::vector<int> per_interval(n, 0);
   for (int k = 0; k < n; ++k) {
+    // Own interval first, then the others nearest first (k+1, k-1, k+2, ...).
+    std::vector<int> order = {k};
+    for (int d = 1; d < n; ++d) {
+      if (k + d < n) order.push_back(k + d);
+      if (k - d >= 0) order.push_back(k - d);
+    }
     bool placed = false;
-    for (int attempt = 0; attempt < options.max_attempts && !placed; ++attempt) {
-      // Anchor: inside this obstacle's slot of the route; after many failures anywhere.
-      const double s = attempt < (3 * options.max_attempts) / 4
-                           ? span_lo + slot * (k + UniformReal(rng, 0.1, 0.9))
-                           : UniformReal(rng, span_lo, span_hi);
-      const std::size_t i = route_index_at(s);
-      const Vec2 anchor = pts[i];
-      const Vec2 ahead = pts[std::min(i + 3, pts.size() - 1)];
-      const Vec2 behind = pts[i >= 3 ? i - 3 : 0];
-      Vec2 tangent = ahead - behind;
-      if (tangent.norm() < 1e-9) continue;
-      tangent.normalize();
-      const Vec2 normal(-tangent.y(), tangent.x());
-      const double tilt = UniformReal(rng, -kMaxTilt, kMaxTilt);
-      const Vec2 dir = std::cos(tilt) * normal + std::sin(tilt) * tangent;
-      // Free extent of the obstacle's disc from the anchor both ways along dir.
-      const double behind_free = FreeExtent(esdf, anchor, -dir, options.radius, options.max_travel);
-      const double ahead_free = FreeExtent(esdf, anchor, dir, options.radius, options.max_travel);
-      const double length = std::min(UniformReal(rng, options.min_travel, options.max_travel),
-                                     behind_free + ahead_free);
-      if (length < options.min_travel) continue;
-      // Part of the leg behind the anchor: inside both free extents, and the anchor at least
-      // 10 % in from either end so the leg really crosses the route.
-      const double lo = std::max(length - ahead_free, 0.1 * length);
-      const double hi = std::min(behind_free, 0.9 * length);
-      if (lo > hi) continue;
-      const double back = UniformReal(rng, lo, hi);
-      const Vec2 a = anchor - back * dir;
-      const Vec2 b = anchor + (length - back) * dir;
-      if (!LegIsFree(esdf, a, b, options.radius)) continue;
-      if (SegmentPointDistance(a, b, start) < options.clear_of_start + options.radius ||
-          SegmentPointDistance(a, b, goal) < options.clear_of_start + options.radius) {
-        continue;
+    for (int j : order) {
+      if (per_interval[j] >= options.max_per_interval) continue;
+      for (int attempt = 0; attempt < options.max_attempts && !placed; ++attempt) {
+        DynamicObstacle obstacle;
+        double anchor_arc = 0.0;
+        Vec2 anchor = Vec2::Zero();
+        if (!try_leg(j, &obstacle, &anchor_arc, &anchor)) continue;
+        obstacle.name = "crowd_" + std::to_string(k);
+        if (options.trigger_range > 0.0) {
+          // The obstacle's own watcher, where its leg crosses the route.
+          Watcher w;
+          w.name = "watch_" + std::to_string(k);
+          w.pos = anchor;
+          w.range = options.trigger_range;
+          obstacle.triggers = {w.name};
+          scenario.watchers.push_back(w);
+        }
+        scenario.dynamic_obstacles.push_back(obstacle);
+        result.anchor_arc.push_back(anchor_arc);
+        result.interval.push_back(j);
+        ++per_interval[j];
+        if (j != k) ++result.moved;
+        placed = true;
       }
-      bool near_keep_out = false;
-      for (const Vec2& k_out : options.keep_out) {
-        near_keep_out |=
-            SegmentPointDistance(a, b, k_out) < options.keep_out_radius + options.radius;
-      }
-      if (near_keep_out) continue;
-      DynamicObstacle obstacle;
-      obstacle.name = "crowd_" + std::to_string(k);
-      obstacle.radius = options.radius;
-      obstacle.speed = options.speed;
-      obstacle.mode = MotionMode::kYoyo;
-      if (UniformReal(rng, 0.0, 1.0) < 0.5) {
-        obstacle.path = {a, b};
-      } else {
-        obstacle.path = {b, a};
-      }
-      scenario.dynamic_obstacles.push_back(obstacle);
-      placed = true;
+      if (placed) break;
     }
     if (!placed) {
-      throw InputError(source, "num_obstacles", std::to_string(n),
-                       "could not place obstacle " + std::to_string(k) + " after " +
-                           std::to_string(options.max_attempts) + " attempts");
+      result.failures.push_back("obstacle " + std::to_string(k) + ": no collision-free leg in " +
+                                "route interval " + std::to_string(k) + " or any other interval " +
+                                "with room (" + std::to_string(options.max_attempts) +
+                                " attempts each)");
     }
   }
-  return scenario;
+  result.placed = static_cast<int>(scenario.dynamic_obstacles.size());
+  return result;
+}
+
+Scenario MakeCrowdScenario(const OccupancyGrid& map, const Vec2& start, const Vec2& goal,
+                           const CrowdOptions& options) {
+  CrowdScenario crowd = MakeCrowd(map, start, goal, options);
+  if (crowd.placed < crowd.requested) {
+    throw InputError(crowd.scenario.source, "num_obstacles", std::to_string(crowd.requested),
+                     "placed only " + std::to_string(crowd.placed) + ": " +
+                         crowd.failures.front());
+  }
+  return std::move(crowd.scenario);
 }
 
 }  // namespace stwp
