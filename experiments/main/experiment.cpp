@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -24,6 +25,15 @@ bool ExperimentConfig::IsValid(std::string* error) const {
   if (episodes < 1) return fail("episodes", episodes, ">= 1");
   if (jobs < 1) return fail("jobs", jobs, ">= 1");
   if (traces_per_cell < 0) return fail("traces_per_cell", traces_per_cell, ">= 0");
+  if (!(door_keep_out >= 0.0) || !std::isfinite(door_keep_out)) {
+    return fail("door_keep_out", door_keep_out, "finite and >= 0");
+  }
+  if (!(trigger_range >= 0.0) || !std::isfinite(trigger_range)) {
+    return fail("trigger_range", trigger_range, "finite and >= 0");
+  }
+  if (!(phase_jitter >= 0.0) || !std::isfinite(phase_jitter)) {
+    return fail("phase_jitter", phase_jitter, "finite and >= 0");
+  }
   if (scenario_files.empty()) {
     if (obstacles.empty()) return fail("obstacles", "[]", "non-empty");
     if (speeds.empty()) return fail("speeds", "[]", "non-empty");
@@ -46,6 +56,7 @@ namespace {
 struct Cell {
   int num_obstacles = 0;
   double speed = 0.0;
+  std::string label;
   std::vector<Scenario> scenarios;  ///< one per episode
   std::vector<std::shared_ptr<const StaticMap>> maps;
 };
@@ -67,12 +78,16 @@ std::vector<Cell> MakeCells(const ExperimentConfig& config, const OccupancyGrid&
     for (const std::string& file : config.scenario_files) {
       Scenario s = LoadScenario(file);
       Cell cell;
+      cell.label = std::filesystem::path(file).stem().string();
       cell.num_obstacles = static_cast<int>(s.dynamic_obstacles.size());
       cell.speed = s.dynamic_obstacles.empty() ? 0.0 : s.dynamic_obstacles.front().speed;
       auto map = MapFor(base, s);
       ValidateScenario(s, map->raw);
       for (int e = 0; e < config.episodes; ++e) {
-        Scenario copy = s;
+        Scenario copy = JitterPhases(
+            s, config.phase_jitter,
+            DeriveSeed(config.seed, static_cast<std::uint64_t>(cells.size()) * 100000u + e,
+                       "phase"));
         copy.seed = DeriveSeed(config.seed, static_cast<std::uint64_t>(e), "episode");
         cell.scenarios.push_back(copy);
         cell.maps.push_back(map);
@@ -87,24 +102,40 @@ std::vector<Cell> MakeCells(const ExperimentConfig& config, const OccupancyGrid&
   if (config.map != "builtin:office")
     throw InputError(config.map, "--scenario", "",
                      "a map other than builtin:office needs scenario files (start and goal)");
+  // Only the doors the route goes through are kept clear (the route does not depend on the
+  // crowd's size, speed or seed).
+  CrowdOptions defaults;
+  defaults.trigger_range = config.trigger_range;
+  std::vector<Vec2> keep_out;
+  if (config.door_keep_out > 0.0) {
+    for (const OfficeDoor& door :
+         DoorsOnRoute(OfficeDoors(), CrowdRoute(base, start, goal, defaults)))
+      keep_out.push_back(door.center);
+  }
   int cell_index = 0;
   for (int n : config.obstacles) {
     for (double v : config.speeds) {
       Cell cell;
       cell.num_obstacles = n;
       cell.speed = v;
+      cell.label = "office_n" + std::to_string(n) + "_v" + FormatNumber(v);
       for (int e = 0; e < config.episodes; ++e) {
-        CrowdOptions crowd;
+        CrowdOptions crowd = defaults;
         crowd.num_obstacles = n;
         crowd.speed = v;
-        if (config.door_keep_out > 0.0) {
-          for (const OfficeDoor& door : OfficeDoors()) crowd.keep_out.push_back(door.center);
-          crowd.keep_out_radius = config.door_keep_out;
-        }
+        crowd.keep_out = keep_out;
+        crowd.keep_out_radius = config.door_keep_out;
         crowd.seed = DeriveSeed(config.seed,
                                 static_cast<std::uint64_t>(cell_index) * 100000u + e, "crowd");
-        Scenario s = MakeCrowdScenario(base, start, goal, crowd);
-        s.name = "office_n" + std::to_string(n) + "_v" + FormatNumber(v) + "_e" + std::to_string(e);
+        CrowdScenario generated = MakeCrowd(base, start, goal, crowd);
+        if (generated.placed < generated.requested) {
+          // Recorded per episode (obstacles_placed); said here so that it is not missed.
+          std::fprintf(stderr, "stwp-experiment: %s episode %d: placed %d of %d obstacles (%s)\n",
+                       cell.label.c_str(), e, generated.placed, generated.requested,
+                       generated.failures.front().c_str());
+        }
+        Scenario s = std::move(generated.scenario);
+        s.name = cell.label + "_e" + std::to_string(e);
         s.seed = DeriveSeed(config.seed, static_cast<std::uint64_t>(e), "episode");
         cell.scenarios.push_back(std::move(s));
         cell.maps.push_back(shared_map);
@@ -117,6 +148,59 @@ std::vector<Cell> MakeCells(const ExperimentConfig& config, const OccupancyGrid&
 }
 
 }  // namespace
+
+DynamicObstacle AdvanceAlongCycle(const DynamicObstacle& obstacle, double distance) {
+  if (obstacle.mode == MotionMode::kOnce || obstacle.path.size() < 2 || !std::isfinite(distance))
+    return obstacle;
+  // The cycle as a closed polygon: yoyo p0..pn..p1 (closing back to p0), loop p0..pn.
+  std::vector<Vec2> q = obstacle.path;
+  if (obstacle.mode == MotionMode::kYoyo) {
+    for (std::size_t i = obstacle.path.size() - 1; i-- > 1;) q.push_back(obstacle.path[i]);
+  }
+  const std::size_t m = q.size();
+  double cycle = 0.0;
+  for (std::size_t i = 0; i < m; ++i) cycle += (q[(i + 1) % m] - q[i]).norm();
+  if (!(cycle > 0.0)) return obstacle;
+  double d = std::fmod(distance, cycle);
+  if (d < 0.0) d += cycle;
+  // Segment q[k] -> q[k + 1] holding arc length d, and the point on it.
+  std::size_t k = 0;
+  Vec2 at = q[0];
+  for (std::size_t i = 0; i < m; ++i) {
+    const Vec2 a = q[i], b = q[(i + 1) % m];
+    const double len = (b - a).norm();
+    if (len <= 0.0) continue;
+    if (d < len || i + 1 == m) {
+      k = i;
+      at = a + std::min(d, len) / len * (b - a);
+      break;
+    }
+    d -= len;
+  }
+  DynamicObstacle out = obstacle;
+  out.mode = MotionMode::kLoop;
+  out.path = {at};
+  for (std::size_t j = 1; j <= m; ++j) out.path.push_back(q[(k + j) % m]);
+  // The loop closes from q[k] straight back to `at`, which lies on q[k] -> q[k + 1].
+  return out;
+}
+
+Scenario JitterPhases(const Scenario& scenario, double max_seconds, std::uint64_t seed) {
+  Scenario out = scenario;
+  if (!(max_seconds > 0.0)) return out;
+  for (std::size_t i = 0; i < out.dynamic_obstacles.size(); ++i) {
+    std::mt19937_64 rng = MakeRng(seed, i, "phase_jitter");
+    const double dt = UniformReal(rng, -max_seconds, max_seconds);
+    DynamicObstacle& o = out.dynamic_obstacles[i];
+    o = AdvanceAlongCycle(o, o.speed * dt);
+  }
+  return out;
+}
+
+std::string TraceFileName(const EpisodeRecord& record) {
+  return record.label + "_c" + std::to_string(record.cell) + "_e" +
+         std::to_string(record.episode) + "_" + record.generator + ".svg";
+}
 
 ExperimentResult RunExperiment(const ExperimentConfig& config) {
   ValidateOrThrow(config, "<flags>", "config");
@@ -158,8 +242,10 @@ ExperimentResult RunExperiment(const ExperimentConfig& config) {
         r.episode = t.episode;
         r.generator = t.generator;
         r.num_obstacles = cell.num_obstacles;
+        r.obstacles_placed = static_cast<int>(cell.scenarios[t.episode].dynamic_obstacles.size());
         r.speed = cell.speed;
         r.scenario = cell.scenarios[t.episode].name;
+        r.label = cell.label;
         r.map = cell.maps[t.episode];
         r.result = RunEpisode(cell.scenarios[t.episode], cell.maps[t.episode], generator.get(),
                               local.get(), sim, cell.scenarios[t.episode].seed);

@@ -25,8 +25,19 @@ struct ExperimentConfig {
   int jobs = 1;                               ///< worker threads; results do not depend on it
   std::string out = "out/main";
   int traces_per_cell = 1;                    ///< episodes per cell whose trace is drawn
-  /// Generated crowds keep their yoyo legs this far from the office doors [m]; 0 = off.
+  /// Generated crowds keep their yoyo legs this far from the office doors the route goes
+  /// through [m] (doors off the route are not kept clear); 0 = off.
   double door_keep_out = 1.0;
+  /// Generated crowds: each obstacle waits until the robot first comes within this range of
+  /// the point where its leg crosses the route (CrowdOptions::trigger_range) [m]; 0 = every
+  /// obstacle moves from t = 0.
+  double trigger_range = 3.0;
+  /// Scenario files: each episode advances every yoyo / loop obstacle along its cycle by a
+  /// seeded random time, uniform in [-phase_jitter, +phase_jitter] seconds (the obstacle
+  /// starts, or waits for its watcher, where it would be that much later), so the episodes of
+  /// a file differ. 0 = off (every episode runs the file as written). once-obstacles are not
+  /// changed.
+  double phase_jitter = 2.0;
   SimOptions sim;
   PlannerSettings planners;
 
@@ -38,9 +49,12 @@ struct EpisodeRecord {
   int cell = 0;            ///< index into the cells
   int episode = 0;         ///< episode within the cell
   std::string generator;
-  int num_obstacles = 0;
+  int num_obstacles = 0;    ///< requested (generated crowds) or in the file
+  int obstacles_placed = 0; ///< dynamic obstacles the episode really had
   double speed = 0.0;
   std::string scenario;
+  /// The cell's name in file names: the scenario file's stem, or office_n<N>_v<v>.
+  std::string label;
   /// The map the episode ran on: the base map with the scenario's static obstacles.
   std::shared_ptr<const StaticMap> map;
   EpisodeResult result;
@@ -50,6 +64,18 @@ struct ExperimentResult {
   std::vector<EpisodeRecord> records;
   double wall_seconds = 0.0;
 };
+
+/// The same motion as `obstacle` (yoyo or loop) advanced by `distance` metres along its cycle
+/// (any sign; taken modulo the cycle length): a loop obstacle whose path starts at the
+/// advanced position, so that its position s seconds after activation equals the original's
+/// at s + distance / speed. once-obstacles and zero-length cycles are returned unchanged.
+DynamicObstacle AdvanceAlongCycle(const DynamicObstacle& obstacle, double distance);
+/// The scenario with every obstacle advanced by speed x a time uniform in
+/// [-max_seconds, max_seconds] drawn from MakeRng(seed, obstacle index, "phase_jitter");
+/// max_seconds = 0 returns it unchanged.
+Scenario JitterPhases(const Scenario& scenario, double max_seconds, std::uint64_t seed);
+/// traces/ file name of a record: <label>_c<cell>_e<episode>_<generator>.svg.
+std::string TraceFileName(const EpisodeRecord& record);
 
 /// Runs the whole grid. Throws InputError for bad files or names.
 ExperimentResult RunExperiment(const ExperimentConfig& config);

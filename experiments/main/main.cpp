@@ -27,7 +27,13 @@ int main(int argc, char** argv) {
   app.add_option("--out", config.out, "output directory");
   app.add_option("--traces", config.traces_per_cell, "episodes per cell drawn as SVG");
   app.add_option("--door-keep-out", config.door_keep_out,
-                 "generated obstacle legs keep this far from office doors [m]; 0 = off");
+                 "generated obstacle legs keep this far from the doors on the route [m]; 0 = off");
+  app.add_option("--trigger-range", config.trigger_range,
+                 "generated obstacles start when the robot comes this close to where their leg "
+                 "crosses the route [m] (default 3); 0 = all move from t = 0");
+  app.add_option("--phase-jitter", config.phase_jitter,
+                 "scenario files: per episode, advance each obstacle along its cycle by a seeded "
+                 "random time in [-J, J] s (default 2); 0 = run the file as written");
   app.add_option("--time-limit", config.sim.time_limit, "episode time limit [s] (default 180)");
   app.add_option("--goal-tolerance", config.sim.goal_tolerance, "goal tolerance [m]");
   app.add_flag("--occlusion", config.sim.occlusion, "walls hide dynamic obstacles");

@@ -23,6 +23,7 @@ struct Row {
   int num_obstacles = 0;
   double speed = 0.0;
   int episodes = 0, successes = 0, reached = 0, timeouts = 0, collisions = 0;
+  int obstacles_placed = 0;  ///< summed over the episodes
   std::vector<double> time_to_goal, path_length, min_clearance, generator_p95, subgoals;
   double sim_time = 0.0, wall_time = 0.0;
 };
@@ -52,6 +53,7 @@ std::vector<Row> Aggregate(const ExperimentConfig& config, const ExperimentResul
     row.num_obstacles = r.num_obstacles;
     row.speed = r.speed;
     ++row.episodes;
+    row.obstacles_placed += r.obstacles_placed;
     const EpisodeResult& e = r.result;
     row.successes += e.success ? 1 : 0;
     row.reached += e.reached_goal ? 1 : 0;
@@ -75,6 +77,7 @@ json RowJson(const Row& r) {
               {"num_obstacles", r.num_obstacles},
               {"speed", r.speed},
               {"episodes", r.episodes},
+              {"obstacles_placed_mean", static_cast<double>(r.obstacles_placed) / r.episodes},
               {"success_rate", static_cast<double>(r.successes) / r.episodes},
               {"reached_rate", static_cast<double>(r.reached) / r.episodes},
               {"timeouts", r.timeouts},
@@ -89,17 +92,18 @@ json RowJson(const Row& r) {
 
 std::string MarkdownTable(const std::vector<Row>& rows) {
   std::ostringstream md;
-  md << "| generator | obstacles | speed [m/s] | episodes | success | collisions (total) | "
-        "collisions / episode | timeouts | time to goal [s] | path length [m] | "
-        "min clearance [m] | generator p95 [ms] | real-time factor |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "| generator | obstacles | placed (mean) | speed [m/s] | episodes | success | "
+        "collisions (total) | collisions / episode | timeouts | time to goal [s] | "
+        "path length [m] | min clearance [m] | generator p95 [ms] | real-time factor |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows) {
-    md << "| " << r.generator << " | " << r.num_obstacles << " | " << Fixed(r.speed, 2) << " | "
-       << r.episodes << " | " << Fixed(100.0 * r.successes / r.episodes, 0) << " % | "
-       << r.collisions << " | " << Fixed(static_cast<double>(r.collisions) / r.episodes, 2)
-       << " | " << r.timeouts << " | " << Fixed(Mean(r.time_to_goal), 1) << " | "
-       << Fixed(Mean(r.path_length), 1) << " | " << Fixed(Mean(r.min_clearance), 2) << " | "
-       << Fixed(Mean(r.generator_p95), 2) << " | "
+    md << "| " << r.generator << " | " << r.num_obstacles << " | "
+       << Fixed(static_cast<double>(r.obstacles_placed) / r.episodes, 1) << " | "
+       << Fixed(r.speed, 2) << " | " << r.episodes << " | "
+       << Fixed(100.0 * r.successes / r.episodes, 0) << " % | " << r.collisions << " | "
+       << Fixed(static_cast<double>(r.collisions) / r.episodes, 2) << " | " << r.timeouts << " | "
+       << Fixed(Mean(r.time_to_goal), 1) << " | " << Fixed(Mean(r.path_length), 1) << " | "
+       << Fixed(Mean(r.min_clearance), 2) << " | " << Fixed(Mean(r.generator_p95), 2) << " | "
        << Fixed(r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0, 0) << "× |\n";
   }
   return md.str();
@@ -165,6 +169,8 @@ void WriteReport(const ExperimentConfig& config, const ExperimentResult& result)
       j["cell"] = r.cell;
       j["episode"] = r.episode;
       j["num_obstacles"] = r.num_obstacles;
+      j["obstacles_placed"] = r.obstacles_placed;
+      j["label"] = r.label;
       j["obstacle_speed"] = r.speed;
       f << j.dump() << "\n";
     }
@@ -181,6 +187,8 @@ void WriteReport(const ExperimentConfig& config, const ExperimentResult& result)
                        {"episodes", config.episodes},
                        {"seed", config.seed},
                        {"door_keep_out", config.door_keep_out},
+                       {"trigger_range", config.trigger_range},
+                       {"phase_jitter", config.phase_jitter},
                        {"backend", config.planners.backend},
                        {"use_frontend", config.planners.use_frontend},
                        {"landmarks_final_goal_only", config.planners.landmarks_final_goal_only}};
@@ -197,7 +205,7 @@ void WriteReport(const ExperimentConfig& config, const ExperimentResult& result)
     options.title = r.generator + " + " + config.local + ": " + r.scenario + " — " +
                     ToString(r.result.status) + ", " + std::to_string(r.result.collisions) +
                     " collisions";
-    const std::string name = r.scenario + "_" + r.generator + ".svg";
+    const std::string name = TraceFileName(r);
     std::ofstream(fs::path(config.out) / "traces" / name)
         << RenderEpisodeSvg(r.result.trace, r.map->raw, options);
   }
