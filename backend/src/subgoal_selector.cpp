@@ -16,7 +16,7 @@ bool SubgoalOptions::IsValid(std::string* error) const {
   if (!Positive(sample_dt, "SubgoalOptions::sample_dt", error) ||
       !Positive(tolerance, "SubgoalOptions::tolerance", error) ||
       !NonNegative(goal_radius, "SubgoalOptions::goal_radius", error) ||
-      !NonNegative(line_of_sight_clearance, "SubgoalOptions::line_of_sight_clearance", error)) {
+      !NonNegative(line_of_sight_margin, "SubgoalOptions::line_of_sight_margin", error)) {
     return false;
   }
   if (!(std::isfinite(horizon) && horizon > tolerance)) {
@@ -98,9 +98,10 @@ Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot,
     out.reason = SubgoalReason::kLastSample;
     return out;
   }
-  // The visible prefix from the robot's current place on the trajectory.
-  const double clearance =
-      std::max(0.0, std::min(options_.line_of_sight_clearance, map->esdf.Distance(robot)));
+  // The visible prefix from the robot's current place on the trajectory, for the robot's disc
+  // plus the margin (or a disc as large as the robot's own clearance, when smaller).
+  const double clearance = std::max(
+      0.0, std::min(map->robot_radius + options_.line_of_sight_margin, map->esdf.Distance(robot)));
   int best = -1, last_visible = -1;
   for (int k = first; k <= steps; ++k) {
     const Vec2 p = spline.Evaluate(time_of(k));

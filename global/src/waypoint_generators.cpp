@@ -133,8 +133,8 @@ bool SpatialHorizonWaypointsOptions::IsValid(std::string* error) const {
   if (!IsNonNegative(min_replan_interval)) {
     return fail("min_replan_interval", min_replan_interval, ">= 0");
   }
-  if (!IsNonNegative(line_of_sight_clearance)) {
-    return fail("line_of_sight_clearance", line_of_sight_clearance, ">= 0");
+  if (!IsNonNegative(line_of_sight_margin)) {
+    return fail("line_of_sight_margin", line_of_sight_margin, ">= 0");
   }
   if (!IsPositive(progress_window)) {
     return fail("progress_window", progress_window, "> 0");
@@ -178,12 +178,13 @@ void SpatialHorizonWaypoints::Reset(std::shared_ptr<const StaticMap> map, const 
   has_previous_ = false;
 }
 
-bool SpatialHorizonWaypoints::LineOfSight(const Vec2& a, const Vec2& b, double clearance) const {
+// The disc of radius min_distance swept from a to b stays clear of the raw map.
+bool SpatialHorizonWaypoints::LineOfSight(const Vec2& a, const Vec2& b, double min_distance) const {
   const double step = 0.5 * map_->esdf.resolution();
   const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
   for (int k = 1; k <= n; ++k) {
     const Vec2 p = a + (b - a) * (static_cast<double>(k) / n);
-    if (map_->esdf.Distance(p) < clearance) return false;
+    if (map_->esdf.Distance(p) < min_distance) return false;
   }
   return true;
 }
@@ -230,9 +231,11 @@ SpatialHorizonWaypoints::Pick SpatialHorizonWaypoints::FindSubgoal(const Vec2& r
     *index = furthest;
     return Pick::kAnnulus;
   }
-  // The visible prefix of the path ahead, up to the SPEC pick.
-  const double clearance =
-      std::max(0.0, std::min(options_.line_of_sight_clearance, map_->esdf.Distance(robot)));
+  // The visible prefix of the path ahead, up to the SPEC pick: visible for the robot's disc
+  // (plus the margin), or for a disc as large as the robot's own clearance when smaller.
+  const double clearance = std::max(
+      0.0,
+      std::min(map_->robot_radius + options_.line_of_sight_margin, map_->esdf.Distance(robot)));
   int best = -1, last_visible = -1;
   for (int i = first; i <= furthest; ++i) {
     if (!LineOfSight(robot, path[i], clearance)) break;

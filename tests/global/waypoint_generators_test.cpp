@@ -136,7 +136,9 @@ TEST(SpatialHorizonWaypoints, SubgoalInTheAnnulusAndGoalNearTheEnd) {
       if (d <= options.horizon - options.tolerance) {
         ++corner_calls;
         ASSERT_NE(it + 1, path.end());
-        const double clearance = std::min(0.1, UCorridor()->esdf.Distance(p));
+        // Hidden for the robot's disc (plus the margin) swept towards the next path point.
+        const double clearance = std::min(UCorridor()->robot_radius + options.line_of_sight_margin,
+                                          UCorridor()->esdf.Distance(p));
         bool hidden = false;
         for (double s = 0.0; s <= 1.0; s += 0.002) {
           hidden = hidden || UCorridor()->esdf.Distance(p + s * (*(it + 1) - p)) < clearance;

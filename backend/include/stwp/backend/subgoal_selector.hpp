@@ -21,9 +21,11 @@ struct SubgoalOptions {
   /// subgoal is never around a corner for a local planner that drives straight at it. When
   /// the visible prefix has no annulus sample, the subgoal is its last sample.
   bool require_line_of_sight = true;
-  /// The segment robot -> sample keeps this distance from the raw map [m] (or the robot's
-  /// own distance, when smaller); >= 0.
-  double line_of_sight_clearance = 0.1;
+  /// A sample is visible when the robot's disc, swept along the segment robot -> sample,
+  /// keeps this margin from the raw map [m], >= 0: the raw ESDF along the segment is at
+  /// least map.robot_radius + line_of_sight_margin (0.3 + 0.1 = 0.4 m by default), or the
+  /// robot's own ESDF distance when that is smaller. (As SH-WP's rule.)
+  double line_of_sight_margin = 0.1;
 
   bool IsValid(std::string* error) const;
 };

@@ -81,9 +81,13 @@ struct SpatialHorizonWaypointsOptions {
   /// subgoal is its last point. Replanning still follows the SPEC rule: only when no path
   /// point ahead lies in the annulus at all.
   bool require_line_of_sight = true;
-  /// A segment is in line of sight when it keeps this distance from the raw map [m], >= 0
-  /// (or the robot's own distance, when smaller).
-  double line_of_sight_clearance = 0.1;
+  /// A path point is in line of sight when the robot's disc, swept along the segment from the
+  /// robot to it, keeps this margin from the raw map [m], >= 0: the raw ESDF along the
+  /// segment is at least map.robot_radius + line_of_sight_margin (0.3 + 0.1 = 0.4 m by
+  /// default), or the robot's own ESDF distance when that is smaller (so a robot already
+  /// close to a wall still sees along it). A thin ray would let the subgoal be seen past a
+  /// door jamb that the robot cannot drive past in a straight line.
+  double line_of_sight_margin = 0.1;
   double planning_budget_s = 1.0;                 ///< wall-clock limit of one global plan [s], > 0
   std::int64_t planning_max_expansions = 200000;  ///< expansion limit of one plan, > 0
 
@@ -107,7 +111,7 @@ class SpatialHorizonWaypoints : public WaypointGenerator {
   enum class Pick { kNone, kAnnulus, kVisibleFallback };
   // The subgoal's path index and how it was chosen (index -1 with kNone).
   Pick FindSubgoal(const Vec2& robot, int* index);
-  bool LineOfSight(const Vec2& a, const Vec2& b, double clearance) const;
+  bool LineOfSight(const Vec2& a, const Vec2& b, double min_distance) const;
   void Replan(const Vec2& from, const Vec2& velocity, double time);
 
   SpatialHorizonWaypointsOptions options_;
