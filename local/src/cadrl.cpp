@@ -5,6 +5,7 @@
 #include <limits>
 #include <utility>
 
+#include "stwp/core/grid_path.hpp"
 #include "stwp/core/random.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/validation.hpp"
@@ -172,6 +173,22 @@ bool CadrlOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(decision_period) && decision_period >= 0.0)) {
     return Fail(error, "CadrlOptions::decision_period", decision_period, "finite and >= 0");
   }
+  if (!(std::isfinite(pass_through_distance) && pass_through_distance >= 0.0)) {
+    return Fail(error, "CadrlOptions::pass_through_distance", pass_through_distance,
+                "finite and >= 0");
+  }
+  if (!(std::isfinite(stall_time) && stall_time >= 0.0)) {
+    return Fail(error, "CadrlOptions::stall_time", stall_time, "finite and >= 0");
+  }
+  if (!IsPositive(stall_distance)) {
+    return Fail(error, "CadrlOptions::stall_distance", stall_distance, "finite and > 0");
+  }
+  if (!(std::isfinite(recovery_margin) && recovery_margin >= 0.0)) {
+    return Fail(error, "CadrlOptions::recovery_margin", recovery_margin, "finite and >= 0");
+  }
+  if (!IsPositive(recovery_time)) {
+    return Fail(error, "CadrlOptions::recovery_time", recovery_time, "finite and > 0");
+  }
   return true;
 }
 
@@ -269,10 +286,21 @@ UnicycleState UnicycleFromObservation(const LocalObservation& obs) {
   return s;
 }
 
-CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon,
-                                  std::mt19937_64* rng) const {
+CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, std::mt19937_64* rng,
+                                  bool never_stop) const {
   const RobotParams& params = obs.params;
-  const CadrlSelf self = CadrlSelfFromObservation(obs);
+  CadrlSelf self = CadrlSelfFromObservation(obs);
+  if (!obs.subgoal_is_goal && options_.pass_through_distance > 0.0) {
+    // Drive through an intermediate subgoal: decide for a goal at least
+    // pass_through_distance away in its direction (the heading when on top of it).
+    const Vec2 to_goal = self.goal - self.position;
+    const double dg = to_goal.norm();
+    if (dg < options_.pass_through_distance) {
+      const Vec2 dir =
+          dg > 1e-9 ? Vec2(to_goal / dg) : Vec2(std::cos(self.yaw), std::sin(self.yaw));
+      self.goal = self.position + options_.pass_through_distance * dir;
+    }
+  }
   const std::vector<CadrlOther> all_others = CadrlOthersFromObservation(obs);
   const std::vector<int> idx = SelectNeighbors(self, all_others);
   const UnicycleState start = UnicycleFromObservation(obs);
@@ -405,8 +433,66 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon,
   d.action = actions[static_cast<std::size_t>(chosen)];
   d.q_value = q[static_cast<std::size_t>(chosen)];
   d.predicted = ends[static_cast<std::size_t>(chosen)];
+  if (never_stop && !d.wall_escape && d.action.v == 0.0 && d.action.omega == 0.0) {
+    // Stall recovery: instead of standing still, turn in place towards the subgoal, or away
+    // from the nearest wall when already facing the subgoal (within 0.2 rad). Turning in
+    // place never brings a disc closer to a wall.
+    const Vec2 heading(std::cos(self.yaw), std::sin(self.yaw));
+    const auto cross = [&heading](const Vec2& u) {
+      return heading.x() * u.y() - heading.y() * u.x();
+    };
+    const Vec2 to_goal = self.goal - self.position;
+    double side = cross(to_goal);
+    if (std::abs(std::atan2(side, heading.dot(to_goal))) < 0.2) {
+      Vec2 away = Vec2::Zero();
+      if (check_walls) obs.map->esdf.DistanceWithGradient(self.position, &away);
+      if (std::abs(cross(away)) > 1e-9) side = cross(away);
+    }
+    d.action = {0.0, side >= 0.0 ? params.omega_max : -params.omega_max};
+    d.predicted = PropagateUnicycle(start, d.action, params, T, step, nullptr);
+    d.q_value = std::numeric_limits<double>::quiet_NaN();
+    d.recovery = true;
+  }
   return d;
 }
+
+namespace {
+
+// The disc of radius `radius` swept from a to b stays clear of the raw map.
+bool DiscSees(const StaticMap& map, const Vec2& a, const Vec2& b, double radius) {
+  const double step = 0.5 * map.esdf.resolution();
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+  for (int k = 0; k <= n; ++k) {
+    if (map.esdf.Distance(a + (b - a) * (static_cast<double>(k) / n)) < radius) return false;
+  }
+  return true;
+}
+
+// The robot's disc of `radius` sees `target`: DiscSees with the radius capped at the robot's
+// own clearance (a robot close to a wall still sees along it).
+bool RobotSees(const StaticMap& map, const Vec2& robot, const Vec2& target, double radius) {
+  return DiscSees(map, robot, target, std::max(0.0, std::min(radius, map.esdf.Distance(robot))));
+}
+
+// The furthest point of the shortest grid path from `robot` to `subgoal` (on the inflated
+// map) that the robot's disc sees (RobotSees); the subgoal itself when it is visible or there
+// is no such path. The search is limited by expansions only, so the result is deterministic.
+Vec2 RecoveryCarrot(const StaticMap& map, const Vec2& robot, const Vec2& subgoal, double radius) {
+  if (RobotSees(map, robot, subgoal, radius)) return subgoal;
+  const GridPathResult path = FindGridPath(map.inflated, robot, subgoal,
+                                           Budget(std::numeric_limits<double>::infinity(), 200000));
+  if (!path.found()) return subgoal;
+  Vec2 carrot = subgoal;
+  bool any = false;
+  for (const Vec2& q : path.points) {
+    if (!RobotSees(map, robot, q, radius)) break;
+    carrot = q;
+    any = true;
+  }
+  return any ? carrot : subgoal;
+}
+
+}  // namespace
 
 std::string DefaultCadrlModelPath() { return std::string(STWP_LOCAL_MODELS_DIR) + "/cadrl.bin"; }
 
@@ -427,13 +513,44 @@ void CadrlPlanner::Reset(std::uint64_t seed) {
   (void)seed;  // the greedy policy is deterministic
   have_last_ = false;
   last_time_ = -1e300;
+  recovering_ = false;
 }
 
 VelocityCommand CadrlPlanner::Act(const LocalObservation& obs) {
-  const double period = policy_.options().decision_period;
+  const CadrlOptions& options = policy_.options();
+  const double period = options.decision_period;
   if (!have_last_ || period <= 0.0 || obs.time - last_time_ >= period - 1e-9 ||
       obs.time < last_time_) {
-    last_ = policy_.Decide(obs);
+    const Vec2& p = obs.robot.position;
+    if (!have_last_ || obs.time < last_time_) recovering_ = false;
+    if (!have_last_ || obs.time < last_time_ ||
+        (p - stall_anchor_).norm() > options.stall_distance) {
+      stall_anchor_ = p;
+      stall_since_ = obs.time;
+    }
+    const bool check_walls = obs.map != nullptr && !obs.map->esdf.empty();
+    const double sight = obs.params.radius + options.recovery_margin;
+    if (recovering_ && ((check_walls && RobotSees(*obs.map, p, obs.subgoal, sight)) ||
+                        obs.time - recovery_since_ >= options.recovery_time - 1e-9)) {
+      recovering_ = false;
+      stall_anchor_ = p;
+      stall_since_ = obs.time;
+    }
+    // Stalled: no progress for stall_time while walls veto actions, away from the final goal.
+    const bool at_goal = obs.subgoal_is_goal && (obs.subgoal - p).norm() < options.goal_tolerance;
+    if (!recovering_ && options.stall_time > 0.0 && check_walls && have_last_ && !at_goal &&
+        last_.num_wall_rejected > 0 && obs.time - stall_since_ >= options.stall_time - 1e-9) {
+      recovering_ = true;
+      recovery_since_ = obs.time;
+    }
+    if (recovering_) {
+      LocalObservation steered = obs;
+      steered.subgoal = RecoveryCarrot(*obs.map, p, obs.subgoal, sight);
+      steered.subgoal_is_goal = obs.subgoal_is_goal && steered.subgoal == obs.subgoal;
+      last_ = policy_.Decide(steered, 0.0, nullptr, true);
+    } else {
+      last_ = policy_.Decide(obs);
+    }
     last_time_ = obs.time;
     have_last_ = true;
   }

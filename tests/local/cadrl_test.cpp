@@ -159,6 +159,60 @@ TEST(CadrlPolicy, NeverPicksAnActionThatRunsIntoAWall) {
   EXPECT_TRUE(escape.wall_escape);
 }
 
+TEST(CadrlPolicy, DrivesThroughAnIntermediateSubgoal) {
+  // 0.3 m from a subgoal (inside the 0.5 m goal tolerance), moving towards it. As the final
+  // goal that is arrival and every action scores the same; as an intermediate subgoal it is a
+  // point to pass: the robot keeps going at full speed, straight on.
+  auto zero = std::make_shared<const ValueNetwork>(ValueNetwork::DefaultShape(kCadrlFeatures),
+                                                   kCadrlFeatureSet);
+  const CadrlPolicy policy(zero, CadrlOptions());
+  LocalObservation obs;
+  obs.robot.velocity = Vec2(0.5, 0.0);
+  obs.subgoal = Vec2(0.3, 0.0);
+  obs.subgoal_is_goal = false;
+  const CadrlDecision through = policy.Decide(obs);
+  EXPECT_DOUBLE_EQ(through.action.v, obs.params.v_max);
+  EXPECT_DOUBLE_EQ(through.action.omega, 0.0);
+  obs.subgoal_is_goal = true;
+  const CadrlDecision arrive = policy.Decide(obs);
+  EXPECT_NEAR(
+      arrive.q_value,
+      CadrlDiscount(CadrlOptions().propagation_step, obs.params.v_max, CadrlRewardOptions()),
+      1e-12);
+}
+
+TEST(CadrlPlanner, StallRecoveryLeavesADoorJamb) {
+  // A wall across y = 1 with a 1.2 m door to the left of the robot; the goal is up and to the
+  // right, so the straight line to it cuts the wall. The value (straight-line distance and
+  // heading) makes the robot drive at the wall until every forward move is vetoed, and then
+  // stopping beats every turn: a fixed point. The stall recovery turns it to a visible point
+  // of the shortest path through the door.
+  OccupancyGrid grid(120, 120, 0.05, Vec2(-3.0, -2.0));
+  for (int ix = 0; ix < grid.width(); ++ix) {
+    const double x = grid.origin().x() + (ix + 0.5) * grid.resolution();
+    // The door.
+    if (x > -1.8 && x < -0.6) continue;
+    for (int iy = 60; iy < 64; ++iy) grid.set(ix, iy, Cell::kOccupied);  // y in [1.0, 1.2)
+  }
+  const auto map = StaticMap::Build(grid, 0.3);
+  Scenario scenario;
+  scenario.start = Vec2(0.0, -0.5);
+  scenario.start_yaw = kPi / 2;
+  scenario.goal = Vec2(1.5, 2.5);
+  scenario.time_limit = 40.0;
+  SimOptions sim;
+  const std::string path = DefaultCadrlModelPath();
+  CadrlOptions off;
+  off.stall_time = 0.0;
+  CadrlPlanner without(path, off);
+  const EpisodeResult stuck = RunEpisode(scenario, map, nullptr, &without, sim, 1);
+  EXPECT_EQ(stuck.status, EpisodeStatus::kTimeout) << "the scene no longer stalls CADRL";
+  CadrlPlanner with(path);
+  const EpisodeResult r = RunEpisode(scenario, map, nullptr, &with, sim, 1);
+  EXPECT_EQ(r.status, EpisodeStatus::kSuccess) << ToString(r.status);
+  EXPECT_EQ(r.collisions, 0);
+}
+
 TEST(CadrlPolicy, SameObservationSameDecision) {
   const CadrlPolicy policy(RandomCadrlNetwork(3), CadrlOptions());
   LocalObservation obs;

@@ -141,6 +141,28 @@ struct CadrlOptions {
   /// Act() reuses the previous decision until this much simulated time passed [s]; 0 =
   /// decide at every call.
   double decision_period = 0.0;
+  /// A subgoal that is not the final goal (LocalObservation::subgoal_is_goal false) is a
+  /// point to drive through, not to stop at: when it is closer than this [m], the decision
+  /// is made for a goal this far from the robot in the subgoal's direction. The default
+  /// exceeds what one look-ahead can reach at v_max 1 m/s plus the goal tolerance
+  /// (1.5 m + 0.5 m), so no look-ahead "arrives" at an intermediate subgoal and the value never
+  /// saturates there (otherwise stopping within goal_tolerance of it is as good as anything,
+  /// and a generator that waits for the robot to come closer never advances). 0 = off.
+  double pass_through_distance = 2.5;
+  /// Stall recovery. The value only knows the straight line to the subgoal and walls only
+  /// veto actions, so when every action toward the subgoal is vetoed (the line cuts a door
+  /// jamb) stopping can be the best admissible action, and with nothing moving that is a
+  /// fixed point. Stalled = walls rejected actions at the last decision and the robot has
+  /// stayed within stall_distance [m] for stall_time [s], away from the final goal. Then, until
+  /// the robot's disc sees the subgoal (the raw ESDF along the segment to it is at least
+  /// params.radius + recovery_margin, or the robot's own ESDF distance when smaller) or for at
+  /// most recovery_time [s], each decision is made for a "carrot" instead of the subgoal:
+  /// the furthest point of the 8-connected shortest path to the subgoal on the inflated map
+  /// that the disc sees, with never_stop (see Decide). stall_time 0 = off.
+  double stall_time = 2.0;
+  double stall_distance = 0.1;
+  double recovery_margin = 0.1;
+  double recovery_time = 10.0;
 
   bool IsValid(std::string* error) const;
 };
@@ -155,6 +177,7 @@ struct CadrlDecision {
   bool explored = false;       ///< chosen at random (epsilon-greedy)
   bool wall_escape = false;    ///< every action was rejected: the one keeping the most
                                ///< clearance was taken
+  bool recovery = false;       ///< the stall recovery turned instead of stopping
   UnicycleState predicted;     ///< robot state after the look-ahead
 };
 
@@ -170,8 +193,12 @@ class CadrlPolicy {
 
   /// One decision for `observation`. With probability epsilon (using *rng) a random
   /// admissible action is taken instead of the best one.
+  /// With `never_stop` (the stall recovery, CadrlOptions::stall_time): when the chosen action
+  /// is standing still (speed and turn-rate targets 0), turn in place at omega_max towards the
+  /// subgoal instead, or away from the nearest wall when already facing it (within 0.2 rad).
+  /// Turning in place never brings a disc robot closer to a wall.
   CadrlDecision Decide(const LocalObservation& observation, double epsilon = 0.0,
-                       std::mt19937_64* rng = nullptr) const;
+                       std::mt19937_64* rng = nullptr, bool never_stop = false) const;
 
   /// V = free-space value + min_i network over the nearest neighbours (or the dummy), and the
   /// index of the minimiser in `others` (-1 for the dummy). Used by trainers for targets.
@@ -211,6 +238,8 @@ class CadrlPlanner : public LocalPlanner {
   void Reset(std::uint64_t seed) override;
   VelocityCommand Act(const LocalObservation& observation) override;
   const CadrlDecision& last_decision() const { return last_; }
+  /// In the stall recovery (CadrlOptions::stall_time): steering to the carrot.
+  bool recovering() const { return recovering_; }
   const CadrlPolicy& policy() const { return policy_; }
 
  private:
@@ -218,6 +247,10 @@ class CadrlPlanner : public LocalPlanner {
   CadrlDecision last_;
   double last_time_ = -1e300;
   bool have_last_ = false;
+  Vec2 stall_anchor_ = Vec2::Zero();  ///< where the robot was when it last moved
+  double stall_since_ = 0.0;          ///< since when it has stayed within stall_distance
+  bool recovering_ = false;           ///< in the stall recovery
+  double recovery_since_ = 0.0;
 };
 
 }  // namespace stwp
