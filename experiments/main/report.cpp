@@ -124,12 +124,17 @@ void WriteSuccessChart(const ExperimentConfig& config, const std::vector<Row>& r
   }
   const int ng = static_cast<int>(config.generators.size());
   const double group_w = ng + 1.0;
-  const double width = group_w * static_cast<double>(cells.size());
-  // World box: x in bars, y in [0, 1] success, with room for labels.
-  SvgWriter svg(Vec2(-1.5, -0.25), Vec2(width + 0.5, 1.18), 140.0 * cells.size() + 120, 10);
-  for (double y = 0; y <= 1.001; y += 0.25) {
+  const double width = group_w * static_cast<double>(std::max<std::size_t>(cells.size(), 1));
+  // World units: x in bar widths; y = success * kTall, so that the chart is about half as
+  // tall as it is wide (SvgWriter keeps the aspect ratio of the world box).
+  const double kTall = 0.45 * (width + 5.0);
+  const double legend_x = width + 0.6;
+  SvgWriter svg(Vec2(-2.0, -0.16 * kTall), Vec2(width + 3.0, 1.16 * kTall),
+                110.0 * static_cast<double>(cells.size()) + 260.0, 10);
+  for (int k = 0; k <= 4; ++k) {
+    const double y = 0.25 * k * kTall;
     svg.Line(Vec2(-0.2, y), Vec2(width, y), SvgStyle{"#cccccc", 1.0, "none", 1.0, "3 3"});
-    svg.Text(Vec2(-0.3, y - 0.02), Fixed(100 * y, 0) + " %", 11, "black", "end");
+    svg.Text(Vec2(-0.3, y - 0.015 * kTall), Fixed(25.0 * k, 0) + " %", 11, "black", "end");
   }
   for (std::size_t c = 0; c < cells.size(); ++c) {
     for (int g = 0; g < ng; ++g) {
@@ -139,20 +144,23 @@ void WriteSuccessChart(const ExperimentConfig& config, const std::vector<Row>& r
           continue;
         const double x0 = static_cast<double>(c) * group_w + g + 0.5;
         const double h = static_cast<double>(r.successes) / r.episodes;
-        svg.Rect(Vec2(x0, 0), Vec2(x0 + 0.9, std::max(h, 0.004)),
+        svg.Rect(Vec2(x0, 0), Vec2(x0 + 0.9, std::max(h, 0.004) * kTall),
                  SvgStyle{"none", 0, GeneratorColor(g), 1.0, ""});
-        svg.Text(Vec2(x0 + 0.45, h + 0.02), Fixed(100 * h, 0), 10, "black", "middle");
+        svg.Text(Vec2(x0 + 0.45, h * kTall + 0.02 * kTall), Fixed(100 * h, 0), 10, "black",
+                 "middle");
       }
     }
-    svg.Text(Vec2(static_cast<double>(c) * group_w + group_w / 2, -0.1),
+    svg.Text(Vec2(static_cast<double>(c) * group_w + group_w / 2, -0.09 * kTall),
              std::to_string(cells[c].first) + " obs, " + Fixed(cells[c].second, 1) + " m/s", 12,
              "black", "middle");
   }
-  std::vector<SvgLegendEntry> legend;
-  for (int g = 0; g < ng; ++g)
-    legend.push_back({config.generators[g], SvgStyle{"none", 0, GeneratorColor(g), 1.0, ""}, false});
-  svg.Legend(legend);
-  svg.Text(Vec2(width / 2, 1.12), "success rate (local planner: " + config.local + ")", 14,
+  for (int g = 0; g < ng; ++g) {
+    const double y = (0.95 - 0.1 * g) * kTall;
+    svg.Rect(Vec2(legend_x, y), Vec2(legend_x + 0.5, y + 0.05 * kTall),
+             SvgStyle{"none", 0, GeneratorColor(g), 1.0, ""});
+    svg.Text(Vec2(legend_x + 0.7, y + 0.005 * kTall), config.generators[g], 12, "black", "start");
+  }
+  svg.Text(Vec2(width / 2, 1.09 * kTall), "success rate (local planner: " + config.local + ")", 14,
            "black", "middle");
   svg.Save(path);
 }
