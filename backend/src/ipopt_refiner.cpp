@@ -4,6 +4,7 @@
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 #include <algorithm>
+#include <mutex>
 #include <string>
 
 #include "stwp/backend/refine_nlp.hpp"
@@ -183,6 +184,16 @@ const char* StatusName(Ipopt::ApplicationReturnStatus status) {
 
 }  // namespace
 
+namespace {
+// MUMPS, the linear solver of Debian's Ipopt, is not thread-safe: two solves at the same time
+// in one process crash (stwp-experiment --jobs 2 --backend ipopt did). Every Ipopt call of
+// every IpoptRefiner is therefore serialised process-wide; Ceres refiners are unaffected.
+std::mutex& IpoptMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+}  // namespace
+
 struct IpoptRefiner::Application {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   Ipopt::ApplicationReturnStatus init_status = Ipopt::Internal_Error;
@@ -191,13 +202,18 @@ struct IpoptRefiner::Application {
 IpoptRefiner::IpoptRefiner(const Options& options)
     : BsplineRefiner(options.refine), options_(options) {}
 
-IpoptRefiner::~IpoptRefiner() = default;
+IpoptRefiner::~IpoptRefiner() {
+  // Releasing the application frees MUMPS' data too: not while another refiner solves.
+  const std::lock_guard<std::mutex> lock(IpoptMutex());
+  app_.reset();
+}
 
 std::string IpoptRefiner::solver_name() const {
   return options_.exact_hessian ? "ipopt-mumps-exact" : "ipopt-mumps-lbfgs";
 }
 
 SolveReport IpoptRefiner::Solve(const SolveInput& input, Eigen::Matrix2Xd* q) {
+  const std::lock_guard<std::mutex> lock(IpoptMutex());
   SolveReport report;
   if (app_ == nullptr) {
     app_ = std::make_unique<Application>();
