@@ -1,5 +1,6 @@
 #include "stwp/core/static_map.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace stwp {
@@ -17,6 +18,19 @@ std::shared_ptr<const StaticMap> StaticMap::Build(OccupancyGrid raw, double robo
   map->esdf_inflated.Recompute(map->inflated);
   map->raw = std::move(raw);
   return map;
+}
+
+bool StaticMap::SegmentClear(const Vec2& a, const Vec2& b, double clearance) const {
+  const double step = 0.5 * esdf.resolution();
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+  for (int k = 1; k <= n; ++k) {
+    if (esdf.Distance(a + (b - a) * (static_cast<double>(k) / n)) < clearance) return false;
+  }
+  return true;
+}
+
+double StaticMap::SightClearance(const Vec2& from, double wanted) const {
+  return std::max(0.0, std::min(wanted, esdf.Distance(from)));
 }
 
 }  // namespace stwp

@@ -178,17 +178,6 @@ void SpatialHorizonWaypoints::Reset(std::shared_ptr<const StaticMap> map, const 
   has_previous_ = false;
 }
 
-// The disc of radius min_distance swept from a to b stays clear of the raw map.
-bool SpatialHorizonWaypoints::LineOfSight(const Vec2& a, const Vec2& b, double min_distance) const {
-  const double step = 0.5 * map_->esdf.resolution();
-  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-  for (int k = 1; k <= n; ++k) {
-    const Vec2 p = a + (b - a) * (static_cast<double>(k) / n);
-    if (map_->esdf.Distance(p) < min_distance) return false;
-  }
-  return true;
-}
-
 SpatialHorizonWaypoints::Pick SpatialHorizonWaypoints::FindSubgoal(const Vec2& robot, int* index) {
   *index = -1;
   const std::vector<Vec2>& path = plan_.path;
@@ -233,12 +222,11 @@ SpatialHorizonWaypoints::Pick SpatialHorizonWaypoints::FindSubgoal(const Vec2& r
   }
   // The visible prefix of the path ahead, up to the SPEC pick: visible for the robot's disc
   // (plus the margin), or for a disc as large as the robot's own clearance when smaller.
-  const double clearance = std::max(
-      0.0,
-      std::min(map_->robot_radius + options_.line_of_sight_margin, map_->esdf.Distance(robot)));
+  const double clearance =
+      map_->SightClearance(robot, map_->robot_radius + options_.line_of_sight_margin);
   int best = -1, last_visible = -1;
   for (int i = first; i <= furthest; ++i) {
-    if (!LineOfSight(robot, path[i], clearance)) break;
+    if (!map_->SegmentClear(robot, path[i], clearance)) break;
     last_visible = i;
     if (in_annulus(i)) best = i;
   }

@@ -458,20 +458,10 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, s
 
 namespace {
 
-// The disc of radius `radius` swept from a to b stays clear of the raw map.
-bool DiscSees(const StaticMap& map, const Vec2& a, const Vec2& b, double radius) {
-  const double step = 0.5 * map.esdf.resolution();
-  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-  for (int k = 0; k <= n; ++k) {
-    if (map.esdf.Distance(a + (b - a) * (static_cast<double>(k) / n)) < radius) return false;
-  }
-  return true;
-}
-
-// The robot's disc of `radius` sees `target`: DiscSees with the radius capped at the robot's
-// own clearance (a robot close to a wall still sees along it).
+// The robot's disc of `radius` sees `target` (capped at the robot's own clearance: a robot
+// close to a wall still sees along it).
 bool RobotSees(const StaticMap& map, const Vec2& robot, const Vec2& target, double radius) {
-  return DiscSees(map, robot, target, std::max(0.0, std::min(radius, map.esdf.Distance(robot))));
+  return map.SegmentClear(robot, target, map.SightClearance(robot, radius));
 }
 
 // The furthest point of the shortest grid path from `robot` to `subgoal` (on the inflated

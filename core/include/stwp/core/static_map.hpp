@@ -20,6 +20,13 @@ struct StaticMap {
   bool IsFree(const Vec2& p, double clearance = 0.0) const {
     return esdf.Distance(p) - robot_radius >= clearance;
   }
+  /// The disc of radius `clearance` swept from a to b stays clear of the raw map: the raw
+  /// ESDF is >= clearance at half-cell samples of the segment after a (a itself is where the
+  /// look starts and is not tested).
+  bool SegmentClear(const Vec2& a, const Vec2& b, double clearance) const;
+  /// The clearance a straight look from `from` can ask for: `wanted`, capped at the raw ESDF
+  /// at `from` (a robot close to a wall still sees along it), and never below 0.
+  double SightClearance(const Vec2& from, double wanted) const;
 };
 
 }  // namespace stwp

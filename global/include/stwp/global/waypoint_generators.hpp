@@ -111,7 +111,6 @@ class SpatialHorizonWaypoints : public WaypointGenerator {
   enum class Pick { kNone, kAnnulus, kVisibleFallback };
   // The subgoal's path index and how it was chosen (index -1 with kNone).
   Pick FindSubgoal(const Vec2& robot, int* index);
-  bool LineOfSight(const Vec2& a, const Vec2& b, double min_distance) const;
   void Replan(const Vec2& from, const Vec2& velocity, double time);
 
   SpatialHorizonWaypointsOptions options_;
