@@ -99,8 +99,10 @@ std::unique_ptr<BsplineRefiner> MakeRefiner(const std::string& name) {
     return std::make_unique<IpoptRefiner>(o);
   }
   CeresRefiner::Options o;
-  if (name == "unfused") {
-    o.fuse_windows = false;
+  if (name == "per_term") {
+    o.block_layout = CeresBlockLayout::kPerTerm;
+  } else if (name == "per_window") {
+    o.block_layout = CeresBlockLayout::kPerWindow;
   } else if (!CeresMethodFromString(name, &o.method)) {
     return nullptr;
   }
@@ -163,7 +165,8 @@ void BM_Map1(benchmark::State& state, const std::string& solver) {
 const char* kSolvers[] = {"dense_qr",
                           "dense_normal_cholesky",
                           "sparse_normal_cholesky",
-                          "unfused",
+                          "per_window",
+                          "per_term",
                           "lbfgs",
                           "gradient_lbfgs",
                           "ipopt",

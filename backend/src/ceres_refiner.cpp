@@ -61,7 +61,10 @@ bool CeresRefinerOptions::IsValid(std::string* error) const {
          Positive(function_tolerance, "CeresRefiner::Options::function_tolerance", error) &&
          Positive(gradient_tolerance, "CeresRefiner::Options::gradient_tolerance", error) &&
          Positive(parameter_tolerance, "CeresRefiner::Options::parameter_tolerance", error) &&
-         AtLeast(lbfgs_rank, 1, "CeresRefiner::Options::lbfgs_rank", error);
+         AtLeast(lbfgs_rank, 1, "CeresRefiner::Options::lbfgs_rank", error) &&
+         AtLeast(group_points, 1, "CeresRefiner::Options::group_points", error) &&
+         (group_points <= 8 ||
+          internal::Fail(error, "CeresRefiner::Options::group_points", group_points, "<= 8"));
 }
 
 CeresRefiner::CeresRefiner(const Options& options)
@@ -102,20 +105,6 @@ class RefineFirstOrderFunction final : public ceres::FirstOrderFunction {
   mutable Eigen::Matrix2Xd g_;
 };
 
-template <class Term>
-void AddBlocks(const std::vector<PlacedTerm<Term>>& placed, double* base,
-               const ControlLayout& layout, ceres::Problem* problem, std::vector<char>* present) {
-  std::vector<double*> blocks(Term::kNumPoints);
-  for (const PlacedTerm<Term>& t : placed) {
-    for (int k = 0; k < Term::kNumPoints; ++k) {
-      blocks[k] = base + 2 * t.index[k];
-      (*present)[t.index[k]] = 1;
-    }
-    problem->AddResidualBlock(new TermCostFunction<Term>(t.term), nullptr, blocks);
-  }
-  (void)layout;
-}
-
 SolverStatus MapTermination(ceres::TerminationType type, int iterations, int max_iterations) {
   switch (type) {
     case ceres::CONVERGENCE:
@@ -145,37 +134,8 @@ SolveReport CeresRefiner::SolveLeastSquares(const SolveInput& input, Eigen::Matr
   // Every block is built here from finite, correctly sized terms.
   problem_options.disable_all_safety_checks = true;
   ceres::Problem problem(problem_options);
-  double* base = q->data();
   const TermList& terms = *input.terms;
-  std::vector<char> present(q->cols(), 0);
-  if (options_.fuse_windows) {
-    const int n = static_cast<int>(q->cols());
-    std::vector<std::unique_ptr<WindowCostFunction>> windows;
-    for (int w = 0; w + 3 < n; ++w) windows.push_back(std::make_unique<WindowCostFunction>(w));
-    auto window_of = [&](int first) { return std::min(first, n - 4); };
-    for (const auto& t : terms.smoothness) windows[window_of(t.index[0])]->Add(t);
-    for (const auto& t : terms.velocity) windows[window_of(t.index[0])]->Add(t);
-    for (const auto& t : terms.acceleration) windows[window_of(t.index[0])]->Add(t);
-    for (const auto& t : terms.fitness) windows[window_of(t.index[0])]->Add(t);
-    for (const auto& t : terms.dynamic_clearance) windows[window_of(t.index[0])]->Add(t);
-    for (int w = 0; w < static_cast<int>(windows.size()); ++w) {
-      if (windows[w]->empty()) continue;
-      for (int k = 0; k < 4; ++k) present[w + k] = 1;
-      problem.AddResidualBlock(windows[w].release(), nullptr, base + 2 * w, base + 2 * (w + 1),
-                               base + 2 * (w + 2), base + 2 * (w + 3));
-    }
-  } else {
-    AddBlocks(terms.smoothness, base, input.layout, &problem, &present);
-    AddBlocks(terms.velocity, base, input.layout, &problem, &present);
-    AddBlocks(terms.acceleration, base, input.layout, &problem, &present);
-    AddBlocks(terms.fitness, base, input.layout, &problem, &present);
-    AddBlocks(terms.dynamic_clearance, base, input.layout, &problem, &present);
-  }
-  AddBlocks(terms.static_collision, base, input.layout, &problem, &present);
-  AddBlocks(terms.esdf_clearance, base, input.layout, &problem, &present);
-  for (int j = 0; j < q->cols(); ++j) {
-    if (present[j] && !input.layout.IsFree(j)) problem.SetParameterBlockConstant(base + 2 * j);
-  }
+  AddTermBlocks(terms, input.layout, options_.block_layout, options_.group_points, q, &problem);
 
   ceres::Solver::Options so;
   so.num_threads = 1;

@@ -53,7 +53,8 @@ struct RunSettings {
   double function_tolerance = -1, gradient_tolerance = -1;
   int lbfgs_rank = -1;
   std::string sparse_library;
-  bool unfused = false;
+  std::string blocks;
+  int group_points = -1;
   int max_rebounds = -1, max_doublings = -1;
   double dynamic_activation = -1;
   double astar_weight = -1;
@@ -92,7 +93,10 @@ std::unique_ptr<BsplineRefiner> MakeRefiner(const RunSettings& s) {
     if (s.gradient_tolerance >= 0) o.gradient_tolerance = s.gradient_tolerance;
     if (s.lbfgs_rank >= 0) o.lbfgs_rank = s.lbfgs_rank;
     if (!s.sparse_library.empty()) o.sparse_library = s.sparse_library;
-    if (s.unfused) o.fuse_windows = false;
+    if (!s.blocks.empty() && !CeresBlockLayoutFromString(s.blocks, &o.block_layout)) {
+      throw InputError("<flags>", "--blocks", s.blocks, "expected term | window | group");
+    }
+    if (s.group_points >= 0) o.group_points = s.group_points;
     ValidateOrThrow(o, "<flags>", "options");
     return std::make_unique<CeresRefiner>(o);
   }
@@ -220,7 +224,9 @@ int main(int argc, char** argv) {
   app.add_option("--dynamic-activation", s.dynamic_activation,
                  "distance beyond the safe one at which a sample gets an obstacle term [m]");
   app.add_option("--max-doublings", s.max_doublings, "weight doublings after a failed check");
-  app.add_flag("--unfused", s.unfused, "Ceres: one residual block per term and window");
+  app.add_option("--blocks", s.blocks,
+                 "Ceres block layout: term | window | group (default group)");
+  app.add_option("--group-points", s.group_points, "Ceres: control points per group block");
   app.add_option("--astar-weight", s.astar_weight, "heuristic weight of the pair A*");
   app.add_option("--w-smoothness", s.w_smoothness, "smoothness weight");
   app.add_option("--w-collision", s.w_collision, "static collision weight (pairs and ESDF)");

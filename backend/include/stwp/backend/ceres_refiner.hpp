@@ -5,6 +5,7 @@
 #include <string>
 
 #include "stwp/backend/bspline_refiner.hpp"
+#include "stwp/backend/ceres_cost_functions.hpp"
 
 namespace stwp::backend {
 
@@ -37,10 +38,11 @@ struct CeresRefinerOptions {
   /// Library behind SPARSE_NORMAL_CHOLESKY: "suite_sparse" | "cx_sparse" | "eigen_sparse"
   /// (must be compiled into Ceres).
   std::string sparse_library = "suite_sparse";
-  /// Least-squares methods: stack the jerk, velocity, acceleration and fitness residuals of
-  /// each window of four control points into one block (WindowCostFunction) instead of one
-  /// block per term and window. Same objective, a third of the blocks, about twice as fast.
-  bool fuse_windows = true;
+  /// Least-squares methods: how the terms become residual and parameter blocks (the
+  /// objective is the same in every layout).
+  CeresBlockLayout block_layout = CeresBlockLayout::kPerGroup;
+  /// kPerGroup: free control points per parameter block; >= 1.
+  int group_points = 3;
   /// Trust region: scale the columns of the Jacobian by their norms (Ceres' default). Off:
   /// every parameter is a control-point coordinate in metres, so there is nothing to
   /// equalise, and Levenberg-Marquardt damps with diag(J^T J) either way. On the map1
