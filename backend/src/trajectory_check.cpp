@@ -1,11 +1,57 @@
 #include "stwp/backend/trajectory_check.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
 namespace stwp::backend {
+
+namespace {
+
+/// Position and velocity of a spline at increasing times. A cubic (every refined spline)
+/// is turned into one power-basis polynomial per segment, evaluated by Horner's rule: the
+/// same values as UniformBspline::Evaluate / Velocity up to rounding, at a fraction of the
+/// cost of locating the segment and running the basis for every sample.
+class SplineSampler {
+ public:
+  explicit SplineSampler(const UniformBspline& spline) : spline_(spline) {
+    cubic_ = spline.degree() == 3 && spline.num_control_points() >= 4;
+    if (!cubic_) return;
+    const Eigen::Matrix2Xd& q = spline.control_points();
+    const int segments = spline.num_control_points() - 3;
+    coeff_.resize(segments);
+    for (int k = 0; k < segments; ++k) {
+      const Vec2 p0 = q.col(k), p1 = q.col(k + 1), p2 = q.col(k + 2), p3 = q.col(k + 3);
+      coeff_[k] = {(p0 + 4.0 * p1 + p2) / 6.0, (p2 - p0) / 2.0, (p0 - 2.0 * p1 + p2) / 2.0,
+                   (p3 - p0) / 6.0 + (p1 - p2) / 2.0};
+    }
+    inv_ts_ = 1.0 / spline.ts();
+  }
+  void At(double t, Vec2* x, Vec2* v) const {
+    if (!cubic_) {
+      *x = spline_.Evaluate(t);
+      *v = spline_.Velocity(t);
+      return;
+    }
+    const int segments = static_cast<int>(coeff_.size());
+    const double s = std::clamp(t * inv_ts_, 0.0, static_cast<double>(segments));
+    const int k = std::min(static_cast<int>(s), segments - 1);
+    const double u = s - k;
+    const std::array<Vec2, 4>& c = coeff_[k];
+    *x = c[0] + u * (c[1] + u * (c[2] + u * c[3]));
+    *v = (c[1] + u * (2.0 * c[2] + u * 3.0 * c[3])) * inv_ts_;
+  }
+
+ private:
+  const UniformBspline& spline_;
+  bool cubic_ = false;
+  double inv_ts_ = 0.0;
+  std::vector<std::array<Vec2, 4>> coeff_;
+};
+
+}  // namespace
 
 std::string TrajectoryCheck::Describe() const {
   if (!checked) return "not checked";
@@ -50,9 +96,11 @@ TrajectoryCheck CheckTrajectory(const UniformBspline& spline, const RefineProble
   // While the start overlaps something, collisions are ignored until it is first left.
   bool wall_escaping = false;
   std::vector<char> obstacle_escaping(num_obs, 0);
+  const SplineSampler sampler(spline);
+  Vec2 x, velocity;
   for (int k = 0; k <= steps; ++k) {
     const double t = std::min(duration, k * (duration / steps));
-    const Vec2 x = spline.Evaluate(t);
+    sampler.At(t, &x, &velocity);
     ++check.samples;
     const double wall = map.esdf.Distance(x) - r;
     const bool wall_hit = !(wall >= options.wall_margin);  // NaN counts as a hit
@@ -84,7 +132,7 @@ TrajectoryCheck CheckTrajectory(const UniformBspline& spline, const RefineProble
         check.first_obstacle_hit_time = t;
       }
     }
-    check.max_speed = std::max(check.max_speed, spline.Velocity(t).norm());
+    check.max_speed = std::max(check.max_speed, velocity.norm());
   }
   // The acceleration of a cubic is piecewise linear: its norm peaks at the knots.
   const int knots = static_cast<int>(std::round(duration / spline.ts()));
