@@ -6,9 +6,12 @@
 //     a grid detour at most 1.2 times as long (so it fits the 3 s at v_max), 0 / 10 / 20
 //     moving obstacles (0.3-1.0 m/s) within 3.5 m. 50 seeded problems, cycled.
 //   Map1/<solver>: the 200 EGO-Planner-style problems on map1 (4-7 m, straight line through
-//     obstacles, v_max = a_max = 1, clearance 0.5, robot radius 0.3), the same ones
+//     obstacles, v_max = a_max = 1, clearance 0.5, robot radius 0.3, control points 0.4 m
+//     apart as EGO-Planner's own), the same ones
 //     `stwp-refine --generate DIR --count 200 --seed 1 --map map1/map.yaml` writes. Skipped
 //     without the shared data.
+//   Map1Fine/<solver>: the same 200 lines at a 0.4 s knot span (`--spacing 0 --ts 0.4`):
+//     control points 0.17 m apart on average, twice as many.
 //   StWpCycle/<backend>/<obstacles>: SpatioTemporalWaypoints::PlanMid plus the subgoal on
 //     the office map, robot in a random free spot, mid target 5 m away, 0 / 10 / 20 observed
 //     obstacles. 100 seeded scenes, cycled.
@@ -67,6 +70,7 @@ const std::vector<RefineProblem>& HorizonProblems(int obstacles) {
   o.rest_to_rest = false;
   o.speed_fraction = 0.6;
   o.min_length = o.max_length = 1.8;  // 3 s at 0.6 m/s: room for a detour within v_max
+  o.control_point_spacing = 0.0;  // the knot span below
   o.ts = 0.1;
   o.max_detour_ratio = 1.2;  // the detour fits the fixed 3 s at v_max
   o.obstacles = obstacles;
@@ -75,20 +79,21 @@ const std::vector<RefineProblem>& HorizonProblems(int obstacles) {
   return cache[obstacles] = problems;
 }
 
-const std::vector<RefineProblem>* Map1Problems() {
-  static bool tried = false;
-  static std::vector<RefineProblem> problems;
-  if (!tried) {
-    tried = true;
+const std::vector<RefineProblem>* Map1Problems(bool fine) {
+  static std::map<bool, std::vector<RefineProblem>> cache;
+  auto it = cache.find(fine);
+  if (it == cache.end()) {
+    std::vector<RefineProblem> problems;
     if (std::filesystem::exists(Map1Path())) {
-      StaticMapCache cache;
-      const auto map = cache.Get(Map1Path(), 0.3);
-      for (int i = 0; i < 200; ++i) {
-        problems.push_back(GenerateLineProblem(map, LineProblemOptions(), 1, i));
-      }
+      StaticMapCache maps;
+      const auto map = maps.Get(Map1Path(), 0.3);
+      LineProblemOptions o;
+      if (fine) o.control_point_spacing = 0.0;  // o.ts = 0.4 s
+      for (int i = 0; i < 200; ++i) problems.push_back(GenerateLineProblem(map, o, 1, i));
     }
+    it = cache.emplace(fine, std::move(problems)).first;
   }
-  return problems.empty() ? nullptr : &problems;
+  return it->second.empty() ? nullptr : &it->second;
 }
 
 std::unique_ptr<BsplineRefiner> MakeRefiner(const std::string& name) {
@@ -153,8 +158,8 @@ void BM_Horizon(benchmark::State& state, const std::string& solver) {
   RunRefinements(state, HorizonProblems(static_cast<int>(state.range(0))), solver);
 }
 
-void BM_Map1(benchmark::State& state, const std::string& solver) {
-  const std::vector<RefineProblem>* problems = Map1Problems();
+void BM_Map1(benchmark::State& state, const std::string& solver, bool fine) {
+  const std::vector<RefineProblem>* problems = Map1Problems(fine);
   if (problems == nullptr) {
     state.SkipWithError(("shared data absent at " + Map1Path()).c_str());
     return;
@@ -257,12 +262,15 @@ void RegisterAll() {
         ->Arg(10)
         ->Arg(20)
         ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark((std::string("Map1/") + solver).c_str(), BM_Map1, solver)
-        ->Iterations(solver == std::string("dense_qr") || solver == std::string("ipopt") ||
-                             solver == std::string("ipopt_lbfgs")
-                         ? 200
-                         : 1000)
-        ->Unit(benchmark::kMillisecond);
+    for (bool fine : {false, true}) {
+      benchmark::RegisterBenchmark(
+          (std::string(fine ? "Map1Fine/" : "Map1/") + solver).c_str(), BM_Map1, solver, fine)
+          ->Iterations(solver == std::string("dense_qr") || solver == std::string("ipopt") ||
+                               solver == std::string("ipopt_lbfgs")
+                           ? 200
+                           : 1000)
+          ->Unit(benchmark::kMillisecond);
+    }
   }
 #ifdef STWP_BACKEND_HAS_STWP
   for (const char* backend : {"ceres", "ipopt", "none"}) {

@@ -34,6 +34,7 @@ bool LineProblemOptions::IsValid(std::string* error) const {
          Positive(a_max, "LineProblemOptions::a_max", error) &&
          Positive(clearance, "LineProblemOptions::clearance", error) &&
          Positive(ts, "LineProblemOptions::ts", error) &&
+         NonNegative(control_point_spacing, "LineProblemOptions::control_point_spacing", error) &&
          NonNegative(end_clearance, "LineProblemOptions::end_clearance", error) &&
          AtLeast(obstacles, 0, "LineProblemOptions::obstacles", error) &&
          Positive(obstacle_range, "LineProblemOptions::obstacle_range", error) &&
@@ -86,8 +87,13 @@ RefineProblem GenerateLineProblem(std::shared_ptr<const StaticMap> map,
 
     RefineProblem problem;
     problem.map = map;
-    problem.initial = options.rest_to_rest ? RestToRestLine(start, goal, options.ts, peak)
-                                           : ConstantSpeedLine(start, goal, options.ts, peak);
+    // A rest-to-rest quintic averages peak / 1.875; a constant-speed line moves at peak.
+    const double mean_speed = options.rest_to_rest ? peak / 1.875 : peak;
+    const double ts = options.control_point_spacing > 0.0
+                          ? options.control_point_spacing / mean_speed
+                          : options.ts;
+    problem.initial = options.rest_to_rest ? RestToRestLine(start, goal, ts, peak)
+                                           : ConstantSpeedLine(start, goal, ts, peak);
     problem.limits.v_max = options.v_max;
     problem.limits.a_max = options.a_max;
     problem.clearance = options.clearance;

@@ -242,7 +242,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--min-length", gen.problem.min_length, "generated start-goal distance [m]")
       ->capture_default_str();
-  app.add_option("--ts", gen.problem.ts, "generated knot span [s]")->capture_default_str();
+  app.add_option("--spacing", gen.problem.control_point_spacing,
+                 "generated mean control-point distance [m] (sets the knot span; 0: use --ts)")
+      ->capture_default_str();
+  app.add_option("--ts", gen.problem.ts, "generated knot span [s] when --spacing is 0")
+      ->capture_default_str();
   app.add_option("--speed-fraction", gen.problem.speed_fraction,
                  "generated initial speed (peak or constant) / v_max")
       ->capture_default_str();

@@ -183,6 +183,39 @@ TEST(ProblemGenerator, SameSeedSameProblemAndTheLineHitsAnObstacle) {
                GenerateLineProblem(map, o, 12, 0).initial.control_points());
 }
 
+TEST(ProblemGenerator, ControlPointSpacingSetsTheKnotSpan) {
+  auto map = testing::MakeRoom(14.0, 8.0, {{Vec2(6.0, 2.0), Vec2(8.0, 6.0)}});
+  for (bool rest_to_rest : {true, false}) {
+    LineProblemOptions o;
+    o.rest_to_rest = rest_to_rest;
+    o.min_length = 5.0;
+    o.max_length = 7.0;
+    for (double spacing : {0.2, 0.4}) {
+      o.control_point_spacing = spacing;
+      const RefineProblem p = GenerateLineProblem(map, o, 5, 0);
+      const Eigen::Matrix2Xd& q = p.initial.control_points();
+      double length = 0.0;
+      for (int j = 0; j + 1 < q.cols(); ++j) length += (q.col(j + 1) - q.col(j)).norm();
+      const double mean = length / (q.cols() - 1);
+      // Whole segments round the spacing down a little, and the fixed end points of a
+      // rest-to-rest start add three short gaps at each end.
+      EXPECT_LE(mean, spacing + 1e-9) << "rest_to_rest " << rest_to_rest;
+      EXPECT_GE(mean, (rest_to_rest ? 0.6 : 0.85) * spacing) << "rest_to_rest " << rest_to_rest;
+    }
+    // Spacing 0: the knot span as given (up to whole segments).
+    o.control_point_spacing = 0.0;
+    o.ts = 0.3;
+    const RefineProblem p = GenerateLineProblem(map, o, 5, 0);
+    EXPECT_LE(p.initial.ts(), 0.3 + 1e-12);
+    EXPECT_GT(p.initial.ts(), 0.25);
+  }
+  LineProblemOptions bad;
+  bad.control_point_spacing = -0.1;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("control_point_spacing"), std::string::npos) << error;
+}
+
 // The stwp-refine binary, when it has been built in this build tree.
 std::string RefineBinary() { return std::string(STWP_BINARY_DIR) + "/bin/stwp-refine"; }
 

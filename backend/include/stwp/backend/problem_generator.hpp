@@ -19,7 +19,12 @@ struct LineProblemOptions {
   double v_max = 1.0;  ///< limits of the problem; > 0
   double a_max = 1.0;
   double clearance = 0.5;  ///< s_f of the problem [m]; > 0
-  double ts = 0.4;         ///< knot span [s] (0.4 m control point distance / v_max)
+  /// Mean distance between consecutive control points of the initial spline [m]; > 0
+  /// sets the knot span to spacing / mean speed. 0.4 m is EGO-Planner's own
+  /// manager/control_points_distance, so its optimiser and ours see problems of the same
+  /// size (a 5.5 m line: 17 control points). 0: use `ts` as given.
+  double control_point_spacing = 0.4;
+  double ts = 0.4;  ///< knot span [s] when control_point_spacing is 0; > 0
   /// true: rest-to-rest quintic along the line, peak speed speed_fraction * v_max (the
   /// EGO-Planner benchmark); false: constant speed speed_fraction * v_max from the start
   /// (a receding-horizon piece of a longer motion).
