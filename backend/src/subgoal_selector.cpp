@@ -102,10 +102,18 @@ Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot,
   // plus the margin (or a disc as large as the robot's own clearance, when smaller).
   const double clearance = std::max(
       0.0, std::min(map->robot_radius + options_.line_of_sight_margin, map->esdf.Distance(robot)));
+  // A look never has to keep more clearance than the trajectory itself keeps up to the
+  // sample: a refined path may pass a wall closer than robot radius + margin (it only has to
+  // keep the robot's disc off it), and demanding more of the look along it froze the robot on
+  // a subgoal at its own position.
+  // It still keeps the robot's disc off the walls (unless the robot itself is closer).
+  const double floor = std::min(map->robot_radius, clearance);
+  double path_clearance = clearance;
   int best = -1, last_visible = -1;
   for (int k = first; k <= steps; ++k) {
     const Vec2 p = spline.Evaluate(time_of(k));
-    if (!LineOfSight(*map, robot, p, clearance)) break;
+    path_clearance = std::min(path_clearance, map->esdf.Distance(p));
+    if (!LineOfSight(*map, robot, p, std::max(floor, path_clearance))) break;
     last_visible = k;
     if (in_annulus(p)) best = k;
   }

@@ -90,6 +90,40 @@ TEST(SubgoalSelector, SkipsSamplesHiddenByWalls) {
   EXPECT_TRUE(ignored.point == blind.point);
 }
 
+TEST(SubgoalSelector, AlongAPathCloseToAWallTheSubgoalMovesAhead) {
+  // A wall along y = 0.9 (raw cells y >= 0.9); the path runs along y = 0.55, 0.35 m from it:
+  // closer than robot radius + margin (0.4 m), as a refined path may be.
+  OccupancyGrid grid(240, 60, 0.05, Vec2(-1.0, -1.5));
+  grid.FillPolygon({Vec2(-1.0, 0.9), Vec2(11.0, 0.9), Vec2(11.0, 1.5), Vec2(-1.0, 1.5)});
+  const auto map = StaticMap::Build(std::move(grid), 0.3);
+  std::vector<Vec2> points;
+  std::vector<double> times;
+  for (int k = 0; k <= 80; ++k) {
+    points.emplace_back(0.1 * k, 0.55);
+    times.push_back(0.1 * k);
+  }
+  const UniformBspline path = SplineFromTimedPath(points, times, 0.2, Vec2(1, 0), Vec2::Zero());
+  const Vec2 robot(0.0, 0.55), goal(30.0, 0.55);
+  ASSERT_LT(map->esdf.Distance(Vec2(4.0, 0.55)), 0.4);
+  ASSERT_GT(map->esdf.Distance(Vec2(4.0, 0.55)), 0.3);
+  const Subgoal s = SubgoalSelector().Select(path, robot, goal, 0.0, map.get());
+  EXPECT_EQ(s.reason, SubgoalReason::kAnnulus);
+  EXPECT_GT((s.point - robot).norm(), 2.0) << s.point.transpose();
+  // A look that cuts through the wall is still refused: the same path bent over the wall.
+  std::vector<Vec2> bent;
+  for (int k = 0; k <= 80; ++k) {
+    const double x = 0.1 * k;
+    bent.emplace_back(x, x < 1.0 ? 0.55 : std::min(0.55 + 2.0 * (x - 1.0), 3.0));
+  }
+  const UniformBspline over = SplineFromTimedPath(bent, times, 0.2, Vec2(1, 0), Vec2::Zero());
+  const Subgoal t = SubgoalSelector().Select(over, robot, goal, 0.0, map.get());
+  // The path runs into the wall, so it no longer lowers what the look must keep below the
+  // robot's radius.
+  for (double u = 0.0; u <= 1.0; u += 0.01) {
+    EXPECT_GT(map->esdf.Distance(robot + u * (t.point - robot)), 0.29) << t.point.transpose();
+  }
+}
+
 TEST(SubgoalSelector, RejectsBadOptions) {
   SubgoalOptions o;
   o.horizon = 0.5;  // <= tolerance

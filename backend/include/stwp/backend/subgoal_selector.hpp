@@ -24,7 +24,10 @@ struct SubgoalOptions {
   /// A sample is visible when the robot's disc, swept along the segment robot -> sample,
   /// keeps this margin from the raw map [m], >= 0: the raw ESDF along the segment is at
   /// least map.robot_radius + line_of_sight_margin (0.3 + 0.1 = 0.4 m by default), or the
-  /// robot's own ESDF distance when that is smaller. (As SH-WP's rule.)
+  /// robot's own ESDF distance when that is smaller (as SH-WP's rule), or the smallest raw
+  /// ESDF of the trajectory's samples up to this one when that is smaller still (a look
+  /// along a path that passes a wall closely asks no more than the path keeps) but never
+  /// below map.robot_radius (the robot's disc stays off the walls) unless the robot is.
   double line_of_sight_margin = 0.1;
 
   bool IsValid(std::string* error) const;
