@@ -40,21 +40,31 @@ int BlockedCells(const OccupancyGrid& grid) {
   return n;
 }
 
-TEST(MainExperimentTest, TracePicturesShowTheScenarioStaticObstacles) {
-  const fs::path arena = fs::path(STWP_SHARED_DATA_DIR) / "arena";
-  const fs::path map = arena / "map1" / "map.yaml";
-  const fs::path scenario = arena / "scenarios" / "obstacle_map1_obs05.json";
-  if (!fs::exists(map) || !fs::exists(scenario)) GTEST_SKIP() << "shared data absent at " << arena;
+const fs::path kArena = fs::path(STWP_SHARED_DATA_DIR) / "arena";
+const fs::path kMap1 = kArena / "map1" / "map.yaml";
+const fs::path kScenario = kArena / "scenarios" / "obstacle_map1_obs05.json";
 
+bool HaveArenaData() { return fs::exists(kMap1) && fs::exists(kScenario); }
+
+// A short SUB-WP + straight-driver run of the map1 scenario file, `copies` times as separate
+// files, writing into a fresh directory named `out` under the test temp dir.
+ExperimentConfig ArenaConfig(int copies, int episodes, double time_limit, const std::string& out) {
   ExperimentConfig config;
-  config.map = map.string();
-  config.scenario_files = {scenario.string()};
+  config.map = kMap1.string();
+  config.scenario_files.assign(copies, kScenario.string());
   config.generators = {"sub-wp"};
   config.local = "straight";
-  config.episodes = 1;
-  config.sim.time_limit = 5.0;  // a short trace is enough
-  config.out = (fs::path(::testing::TempDir()) / "stwp_main_experiment_test").string();
+  config.episodes = episodes;
+  config.sim.time_limit = time_limit;
+  config.out = (fs::path(::testing::TempDir()) / out).string();
   fs::remove_all(config.out);
+  return config;
+}
+
+TEST(MainExperimentTest, TracePicturesShowTheScenarioStaticObstacles) {
+  if (!HaveArenaData()) GTEST_SKIP() << "shared data absent at " << kArena;
+  // A short trace is enough.
+  const ExperimentConfig config = ArenaConfig(1, 1, 5.0, "stwp_main_experiment_test");
 
   const ExperimentResult result = RunExperiment(config);
   ASSERT_EQ(result.records.size(), 1u);
@@ -62,7 +72,7 @@ TEST(MainExperimentTest, TracePicturesShowTheScenarioStaticObstacles) {
   ASSERT_NE(r.map, nullptr);
   ASSERT_FALSE(r.result.trace.empty());
   // The record keeps the map the episode ran on: the base map plus the static obstacles.
-  const OccupancyGrid base = LoadRosMap(map.string());
+  const OccupancyGrid base = LoadRosMap(kMap1.string());
   EXPECT_GT(BlockedCells(r.map->raw), BlockedCells(base));
 
   WriteReport(config, result);
@@ -134,20 +144,10 @@ TEST(MainExperimentTest, PhaseJitterIsSeededAndBounded) {
 }
 
 TEST(MainExperimentTest, FileScenarioEpisodesDifferAndTracesDoNotOverwriteEachOther) {
-  const fs::path arena = fs::path(STWP_SHARED_DATA_DIR) / "arena";
-  const fs::path map = arena / "map1" / "map.yaml";
-  const fs::path scenario = arena / "scenarios" / "obstacle_map1_obs05.json";
-  if (!fs::exists(map) || !fs::exists(scenario)) GTEST_SKIP() << "shared data absent at " << arena;
-  ExperimentConfig config;
-  config.map = map.string();
-  config.scenario_files = {scenario.string(), scenario.string()};  // same scene name twice
-  config.generators = {"sub-wp"};
-  config.local = "straight";
-  config.episodes = 2;
+  if (!HaveArenaData()) GTEST_SKIP() << "shared data absent at " << kArena;
+  // The same scene name twice.
+  ExperimentConfig config = ArenaConfig(2, 2, 2.0, "stwp_main_experiment_jitter");
   config.traces_per_cell = 2;
-  config.sim.time_limit = 2.0;
-  config.out = (fs::path(::testing::TempDir()) / "stwp_main_experiment_jitter").string();
-  fs::remove_all(config.out);
 
   const ExperimentResult jittered = RunExperiment(config);
   ASSERT_EQ(jittered.records.size(), 4u);
