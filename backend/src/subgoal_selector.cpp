@@ -19,6 +19,9 @@ bool SubgoalOptions::IsValid(std::string* error) const {
       !NonNegative(line_of_sight_margin, "SubgoalOptions::line_of_sight_margin", error)) {
     return false;
   }
+  if (!(max_lead_time > 0.0)) {
+    return Fail(error, "SubgoalOptions::max_lead_time", Str(max_lead_time), "> 0 (inf: no limit)");
+  }
   if (!(std::isfinite(horizon) && horizon > tolerance)) {
     return Fail(error, "SubgoalOptions::horizon", Str(horizon), "> tolerance");
   }
@@ -72,7 +75,7 @@ Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot,
     return out;
   }
   const double duration = spline.duration();
-  const int steps = static_cast<int>(std::ceil(duration / options_.sample_dt - 1e-9));
+  const int all_steps = static_cast<int>(std::ceil(duration / options_.sample_dt - 1e-9));
   const double lo = options_.horizon - options_.tolerance;
   const double hi = options_.horizon + options_.tolerance;
   auto time_of = [&](int k) { return std::min(k * options_.sample_dt, duration); };
@@ -81,7 +84,11 @@ Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot,
     return d > lo && d < hi;
   };
   int first = 0;
-  while (first < steps && time_of(first) < from_time) ++first;
+  while (first < all_steps && time_of(first) < from_time) ++first;
+  // Candidates end at the trajectory's end, or max_lead_time ahead of the robot's place on it.
+  int steps = all_steps;
+  while (steps > first && time_of(steps) > from_time + options_.max_lead_time + 1e-9) --steps;
+  const bool capped = steps < all_steps;
   if (map == nullptr || !options_.require_line_of_sight) {
     // Walk backwards: the first sample in the annulus is the furthest one.
     for (int k = steps; k >= first; --k) {
@@ -93,9 +100,9 @@ Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot,
         return out;
       }
     }
-    out.point = spline.Evaluate(duration);
-    out.time = duration;
-    out.reason = SubgoalReason::kLastSample;
+    out.time = time_of(steps);
+    out.point = spline.Evaluate(out.time);
+    out.reason = capped ? SubgoalReason::kVisible : SubgoalReason::kLastSample;
     return out;
   }
   // The visible prefix from the robot's current place on the trajectory, for the robot's disc
@@ -121,7 +128,7 @@ Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot,
   out.time = time_of(pick);
   out.point = spline.Evaluate(out.time);
   out.reason = best >= 0                                    ? SubgoalReason::kAnnulus
-               : last_visible == steps && last_visible >= 0 ? SubgoalReason::kLastSample
+               : !capped && last_visible == steps && last_visible >= 0 ? SubgoalReason::kLastSample
                                                             : SubgoalReason::kVisible;
   return out;
 }

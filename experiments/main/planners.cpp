@@ -51,6 +51,11 @@ std::unique_ptr<WaypointGenerator> MakeGenerator(const std::string& name,
     }
     o.use_frontend = settings.use_frontend;
     o.landmarks.final_goal_only = settings.landmarks_final_goal_only;
+    if (!(settings.subgoal_lead >= 0.0)) {
+      throw InputError("<flags>", "--subgoal-lead", std::to_string(settings.subgoal_lead),
+                       ">= 0 (0: no limit)");
+    }
+    if (settings.subgoal_lead > 0.0) o.subgoal.max_lead_time = settings.subgoal_lead;
     return std::make_unique<backend::SpatioTemporalWaypoints>(o);
   }
   throw InputError("<flags>", "--generators", name, "unknown generator; known: st-wp, sh-wp, sub-wp");

@@ -199,7 +199,8 @@ void WriteReport(const ExperimentConfig& config, const ExperimentResult& result)
                        {"phase_jitter", config.phase_jitter},
                        {"backend", config.planners.backend},
                        {"use_frontend", config.planners.use_frontend},
-                       {"landmarks_final_goal_only", config.planners.landmarks_final_goal_only}};
+                       {"landmarks_final_goal_only", config.planners.landmarks_final_goal_only},
+                       {"subgoal_lead", config.planners.subgoal_lead}};
   summary["wall_seconds"] = result.wall_seconds;
   for (const Row& r : rows) summary["rows"].push_back(RowJson(r));
   std::ofstream(fs::path(config.out) / "summary.json") << summary.dump(2) << "\n";

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "stwp/backend/initial_path.hpp"
 
 namespace stwp::backend {
@@ -135,6 +137,41 @@ TEST(SubgoalSelector, RejectsBadOptions) {
   o.sample_dt = 0.0;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("sample_dt"), std::string::npos) << error;
+  for (double lead : {0.0, -1.0, std::nan("")}) {
+    o = SubgoalOptions();
+    o.max_lead_time = lead;
+    EXPECT_FALSE(o.IsValid(&error)) << lead;
+    EXPECT_NE(error.find("max_lead_time"), std::string::npos) << error;
+  }
+}
+
+TEST(SubgoalSelector, LeadTimeKeepsTheSubgoalInStepWithTheTrajectory) {
+  const UniformBspline line = Line(8.0);  // 1 m/s along x
+  const Vec2 goal(20.0, 0.0);
+  SubgoalOptions o;
+  o.max_lead_time = 1.5;
+  const SubgoalSelector selector(o);
+  // Robot at the start: nothing within 1.5 s lies in the (2, 4) m annulus, so the subgoal is
+  // the last sample within the lead, not the SPEC pick 4 m ahead.
+  const Subgoal near = selector.Select(line, Vec2(0.0, 0.0), goal);
+  EXPECT_EQ(near.reason, SubgoalReason::kVisible);
+  EXPECT_LE(near.time, 1.5 + 1e-9);
+  EXPECT_NEAR(near.point.x(), line.Evaluate(1.5).x(), 1e-9);
+  EXPECT_GT(SubgoalSelector().Select(line, Vec2(0.0, 0.0), goal).point.x(), 3.0);
+  // The lead counts from the robot's place on the trajectory (from_time), and a robot that
+  // fell behind its trajectory gets a subgoal in the annulus again.
+  const Subgoal later = selector.Select(line, Vec2(2.0, 0.0), goal, 3.0);
+  EXPECT_LE(later.time, 4.5 + 1e-9);
+  EXPECT_GE(later.time, 3.0);
+  const Subgoal behind = selector.Select(line, Vec2(0.0, 0.0), goal, 2.0);
+  EXPECT_EQ(behind.reason, SubgoalReason::kAnnulus);
+  EXPECT_LE(behind.time, 3.5 + 1e-9);
+  // With the map (line of sight on) the same cap applies.
+  OccupancyGrid grid(240, 80, 0.05, Vec2(-1.0, -2.0));
+  const auto map = StaticMap::Build(std::move(grid), 0.3);
+  const Subgoal seen = selector.Select(line, Vec2(0.0, 0.0), goal, 0.0, map.get());
+  EXPECT_EQ(seen.reason, SubgoalReason::kVisible);
+  EXPECT_LE(seen.time, 1.5 + 1e-9);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // sample_dt; the subgoal is the furthest sample (latest in time) whose distance from the
 // robot lies in (horizon - tolerance, horizon + tolerance); the goal itself when it is within
 // goal_radius of the robot; the last sample when no sample qualifies.
+#include <limits>
 #include <string>
 
 #include "stwp/core/bspline.hpp"
@@ -29,6 +30,12 @@ struct SubgoalOptions {
   /// along a path that passes a wall closely asks no more than the path keeps) but never
   /// below map.robot_radius (the robot's disc stays off the walls) unless the robot is.
   double line_of_sight_margin = 0.1;
+  /// Only samples at most this long after `from_time` (the robot's place on the trajectory)
+  /// are candidates [s], > 0; infinity (SPEC §4, the default): the whole trajectory. A few
+  /// seconds keep the local planner in step with the trajectory's timing — where it slows
+  /// down or waits for a predicted obstacle, the subgoal does too — instead of sending it to
+  /// the furthest point 2–4 m away at once (docs/backend.md, `stwp-experiment --subgoal-lead`).
+  double max_lead_time = std::numeric_limits<double>::infinity();
 
   bool IsValid(std::string* error) const;
 };
