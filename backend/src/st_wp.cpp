@@ -46,6 +46,10 @@ SpatioTemporalWaypointsOptions::SpatioTemporalWaypointsOptions()
     r->max_weight_doublings = 2;
     r->max_rebounds = 5;
   }
+  // The trajectory is timed against the obstacles' predictions: a subgoal at most 3 s ahead
+  // on it keeps the local planner in step with that timing (SPEC §4 takes the furthest
+  // sample 2-4 m away; docs/backend.md has both measured).
+  subgoal.max_lead_time = 3.0;
 }
 
 bool SpatioTemporalWaypointsOptions::IsValid(std::string* error) const {

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   app.add_flag("--final-goal-only", config.planners.landmarks_final_goal_only,
                "ablation: mid target is the final goal, not the next landmark");
   app.add_option("--subgoal-lead", config.planners.subgoal_lead,
-                 "ST-WP: subgoal at most this far ahead in trajectory time [s]; 0 = no limit (SPEC)");
+                 "ST-WP: subgoal at most this far ahead in trajectory time [s] (default 3); 0 = no limit (SPEC)");
   app.add_option("--cadrl-weights", config.planners.cadrl_weights, "CADRL weight file");
   CLI11_PARSE(app, argc, argv);
 

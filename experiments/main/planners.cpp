@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "stwp/backend/st_wp.hpp"
 #include "stwp/global/waypoint_generators.hpp"
@@ -51,11 +52,15 @@ std::unique_ptr<WaypointGenerator> MakeGenerator(const std::string& name,
     }
     o.use_frontend = settings.use_frontend;
     o.landmarks.final_goal_only = settings.landmarks_final_goal_only;
-    if (!(settings.subgoal_lead >= 0.0)) {
+    if (std::isnan(settings.subgoal_lead) || std::isinf(settings.subgoal_lead)) {
       throw InputError("<flags>", "--subgoal-lead", std::to_string(settings.subgoal_lead),
-                       ">= 0 (0: no limit)");
+                       "finite: > 0 seconds, 0 = no limit, < 0 = ST-WP's default");
     }
-    if (settings.subgoal_lead > 0.0) o.subgoal.max_lead_time = settings.subgoal_lead;
+    if (settings.subgoal_lead == 0.0) {
+      o.subgoal.max_lead_time = std::numeric_limits<double>::infinity();
+    } else if (settings.subgoal_lead > 0.0) {
+      o.subgoal.max_lead_time = settings.subgoal_lead;
+    }
     return std::make_unique<backend::SpatioTemporalWaypoints>(o);
   }
   throw InputError("<flags>", "--generators", name, "unknown generator; known: st-wp, sh-wp, sub-wp");

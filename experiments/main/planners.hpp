@@ -14,9 +14,9 @@ struct PlannerSettings {
   std::string ceres_solver = "";          ///< empty = the refiner's default
   bool use_frontend = true;               ///< ST-WP: false = straight initial path
   bool landmarks_final_goal_only = false; ///< paper Alg. 1 off: the mid target is the goal
-  /// ST-WP: subgoal candidates at most this far ahead in trajectory time [s]; 0 = no limit
-  /// (SPEC §4). SubgoalOptions::max_lead_time.
-  double subgoal_lead = 0.0;
+  /// ST-WP: subgoal candidates at most this far ahead in trajectory time [s]
+  /// (SubgoalOptions::max_lead_time); 0 = no limit (SPEC §4); negative = ST-WP's default (3 s).
+  double subgoal_lead = -1.0;
   std::string cadrl_weights;              ///< empty = the committed model
 };
 

@@ -41,7 +41,9 @@ struct SpatioTemporalWaypointsOptions {
   /// rebounds (the next cycle comes within replan_interval anyway).
   CeresRefinerOptions ceres;
   IpoptRefinerOptions ipopt;
-  SubgoalOptions subgoal;  ///< on the final trajectory
+  /// On the final trajectory; max_lead_time 3 s here (a deviation from SPEC §4, whose rule
+  /// is max_lead_time = infinity).
+  SubgoalOptions subgoal;
   /// false: the initial spline is a straight line to the mid target (ablation).
   bool use_frontend = true;
   double control_point_distance = 0.4;      ///< knot span ts = this / v_max (SPEC §4) [m]; > 0
