@@ -20,7 +20,9 @@ struct ExperimentConfig {
   std::string local = "cadrl";
   std::vector<int> obstacles = {20};          ///< crowd sizes of generated scenarios
   std::vector<double> speeds = {0.3, 0.5, 1.0};  ///< obstacle speeds [m/s]
-  int episodes = 10;                          ///< episodes per (size, speed) cell, >= 1
+  /// Episodes per (size, speed) cell, >= 1. 50: with 10 a success rate is ±15 %, and the
+  /// ordering of the arms changed between runs of 10.
+  int episodes = 50;
   std::uint64_t seed = 1;
   int jobs = 1;                               ///< worker threads; results do not depend on it
   std::string out = "out/main";
