@@ -8,6 +8,8 @@
 #include <string>
 #include <utility>
 
+#include "validation.hpp"
+
 namespace stwp::backend {
 
 std::vector<PointGroup> MakePointGroups(int n, int first_free, int last_free, int group_points) {
@@ -126,8 +128,12 @@ void SetFixedPointsConstant(const std::vector<char>& present, const ControlLayou
 void AddWindowBlocks(const TermList& terms, const ControlLayout& layout, double* base, int n,
                      ceres::Problem* problem) {
   std::vector<char> present(n, 0);
-  std::vector<std::unique_ptr<WindowCostFunction>> windows;
-  for (int w = 0; w + 3 < n; ++w) windows.push_back(std::make_unique<WindowCostFunction>(w));
+  // A window is a group block over four one-point groups.
+  std::vector<std::unique_ptr<GroupCostFunction>> windows;
+  for (int w = 0; w + 3 < n; ++w) {
+    windows.push_back(std::make_unique<GroupCostFunction>(
+        std::vector<PointGroup>{{w, 1}, {w + 1, 1}, {w + 2, 1}, {w + 3, 1}}));
+  }
   auto window_of = [&](int first) { return std::min(first, n - 4); };
   for (const auto& t : terms.smoothness) windows[window_of(t.index[0])]->Add(t);
   for (const auto& t : terms.velocity) windows[window_of(t.index[0])]->Add(t);
@@ -226,14 +232,9 @@ const char* ToString(CeresBlockLayout layout) {
 }
 
 bool CeresBlockLayoutFromString(const std::string& name, CeresBlockLayout* layout) {
-  for (CeresBlockLayout l :
-       {CeresBlockLayout::kPerTerm, CeresBlockLayout::kPerWindow, CeresBlockLayout::kPerGroup}) {
-    if (name == ToString(l)) {
-      *layout = l;
-      return true;
-    }
-  }
-  return false;
+  return internal::FromName(
+      name, {CeresBlockLayout::kPerTerm, CeresBlockLayout::kPerWindow, CeresBlockLayout::kPerGroup},
+      layout);
 }
 
 }  // namespace stwp::backend

@@ -38,15 +38,11 @@ const char* ToString(CeresMethod method) {
 }
 
 bool CeresMethodFromString(const std::string& name, CeresMethod* method) {
-  for (CeresMethod m : {CeresMethod::kDenseQr, CeresMethod::kDenseNormalCholesky,
-                        CeresMethod::kSparseNormalCholesky, CeresMethod::kLineSearchLbfgs,
-                        CeresMethod::kGradientLbfgs}) {
-    if (name == ToString(m)) {
-      *method = m;
-      return true;
-    }
-  }
-  return false;
+  return internal::FromName(name,
+                            {CeresMethod::kDenseQr, CeresMethod::kDenseNormalCholesky,
+                             CeresMethod::kSparseNormalCholesky, CeresMethod::kLineSearchLbfgs,
+                             CeresMethod::kGradientLbfgs},
+                            method);
 }
 
 bool CeresRefinerOptions::IsValid(std::string* error) const {

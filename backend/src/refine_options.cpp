@@ -24,14 +24,8 @@ const char* ToString(StaticCollisionModel model) {
 }
 
 bool StaticCollisionModelFromString(const std::string& name, StaticCollisionModel* model) {
-  if (name == "pairs") {
-    *model = StaticCollisionModel::kPairs;
-  } else if (name == "esdf") {
-    *model = StaticCollisionModel::kEsdf;
-  } else {
-    return false;
-  }
-  return true;
+  return internal::FromName(name, {StaticCollisionModel::kPairs, StaticCollisionModel::kEsdf},
+                            model);
 }
 
 bool CostWeights::IsValid(std::string* error) const {

@@ -28,13 +28,8 @@ const char* ToString(StwpBackend backend) {
 }
 
 bool StwpBackendFromString(const std::string& name, StwpBackend* backend) {
-  for (StwpBackend b : {StwpBackend::kCeres, StwpBackend::kIpopt, StwpBackend::kNone}) {
-    if (name == ToString(b)) {
-      *backend = b;
-      return true;
-    }
-  }
-  return false;
+  return internal::FromName(name, {StwpBackend::kCeres, StwpBackend::kIpopt, StwpBackend::kNone},
+                            backend);
 }
 
 SpatioTemporalWaypointsOptions::SpatioTemporalWaypointsOptions()

@@ -107,8 +107,8 @@ Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot,
   }
   // The visible prefix from the robot's current place on the trajectory, for the robot's disc
   // plus the margin (or a disc as large as the robot's own clearance, when smaller).
-  const double clearance = std::max(
-      0.0, std::min(map->robot_radius + options_.line_of_sight_margin, map->esdf.Distance(robot)));
+  const double clearance =
+      map->SightClearance(robot, map->robot_radius + options_.line_of_sight_margin);
   // A look never has to keep more clearance than the trajectory itself keeps up to the
   // sample: a refined path may pass a wall closer than robot radius + margin (it only has to
   // keep the robot's disc off it), and demanding more of the look along it froze the robot on

@@ -33,7 +33,9 @@ TEST(MakePointGroups, PartitionsFixedAndFreePoints) {
         // differ in size by at most one.
         const bool free = layout.IsFree(group.first);
         EXPECT_EQ(layout.IsFree(group.first + group.size - 1), free);
-        if (free) EXPECT_LE(group.size, g);
+        if (free) {
+          EXPECT_LE(group.size, g);
+        }
       }
       EXPECT_EQ(next, n);
       int lo = n, hi = 0;
@@ -42,7 +44,9 @@ TEST(MakePointGroups, PartitionsFixedAndFreePoints) {
         lo = std::min(lo, group.size);
         hi = std::max(hi, group.size);
       }
-      if (layout.num_free() > 0) EXPECT_LE(hi - lo, 1);
+      if (layout.num_free() > 0) {
+        EXPECT_LE(hi - lo, 1);
+      }
     }
   }
   EXPECT_THROW(MakePointGroups(10, 3, 6, 0), std::invalid_argument);
