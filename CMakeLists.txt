@@ -98,6 +98,7 @@ function(stwp_add_test name source)
   add_executable(${name} ${source})
   target_compile_options(${name} PRIVATE ${STWP_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/common)
   target_compile_definitions(${name} PRIVATE
     STWP_SHARED_DATA_DIR="${STWP_SHARED_DATA_DIR}" STWP_SOURCE_DATA_DIR="${STWP_SOURCE_DATA_DIR}"
     STWP_BINARY_DIR="${CMAKE_BINARY_DIR}")

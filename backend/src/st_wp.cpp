@@ -6,6 +6,7 @@
 #include "stwp/backend/initial_path.hpp"
 #include "stwp/backend/trajectory_check.hpp"
 #include "stwp/core/budget.hpp"
+#include "stwp/global/obstacle_layer.hpp"
 #include "stwp/global/waypoint_generators.hpp"
 #include "validation.hpp"
 
@@ -50,7 +51,7 @@ SpatioTemporalWaypointsOptions::SpatioTemporalWaypointsOptions()
 bool SpatioTemporalWaypointsOptions::IsValid(std::string* error) const {
   const std::string p = "SpatioTemporalWaypointsOptions::";
   if (!robot.IsValid(error) || !global.IsValid(error) || !landmarks.IsValid(error) ||
-      !frontend.IsValid(error) || !subgoal.IsValid(error)) {
+      !frontend.IsValid(error) || !subgoal.IsValid(error) || !layer.IsValid(error)) {
     return false;
   }
   if (backend == StwpBackend::kCeres && !ceres.IsValid(error)) return false;
@@ -119,7 +120,12 @@ void SpatioTemporalWaypoints::Reset(std::shared_ptr<const StaticMap> map, const 
                                     const Vec2& goal) {
   if (map == nullptr) throw InputError("<input>", "map", "null", "ST-WP needs a static map");
   map_ = std::move(map);
-  planner_ = std::make_unique<GlobalPlanner>(map_, options_.global);
+  if (planner_ == nullptr) {
+    planner_ = std::make_unique<LayeredGlobalPlanner>(options_.global, options_.layer);
+  }
+  planner_->Reset(map_);
+  caps_ = 0;
+  pending_reason_.clear();
   goal_ = goal;
   has_episode_ = true;
   global_replans_ = 0;
@@ -141,7 +147,8 @@ void SpatioTemporalWaypoints::Reset(std::shared_ptr<const StaticMap> map, const 
 
 void SpatioTemporalWaypoints::PlanGlobal(const Vec2& from, const Vec2& velocity, double time) {
   plan_ = planner_->Plan(from, goal_, velocity,
-                         Budget(options_.global_budget_s, options_.global_max_expansions));
+                         Budget(options_.global_budget_s, options_.global_max_expansions),
+                         nullptr, &caps_);
   if (plan_.HasPath() && !plan_.trajectory.empty()) {
     landmarks_ = ComputeLandmarks(plan_.trajectory, goal_, options_.landmarks);
   } else {
@@ -173,7 +180,9 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
     fq.target = target;
     fq.obstacles = query.obstacles;
     fq.map = map_.get();
-    frontend_ = PlanFrontend(fq, options_.frontend, Budget(options_.frontend_budget_s));
+    const Budget budget(options_.frontend_budget_s);
+    frontend_ = PlanFrontend(fq, options_.frontend, budget);
+    CountWallClockCap(budget, &caps_);
     mid_.frontend_status = frontend_.status;
     if (frontend_.IsUsable()) {
       for (const TimedPoint& tp : frontend_.path) {
@@ -228,8 +237,9 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
     ok = check.collision_free();
     if (!ok) reason += (reason.empty() ? "" : "; ") + ("unrefined path: " + check.Describe());
   } else {
-    refine_ = refiner_->Refine(problem,
-                               Budget(options_.backend_budget_s, options_.backend_max_iterations));
+    const Budget budget(options_.backend_budget_s, options_.backend_max_iterations);
+    refine_ = refiner_->Refine(problem, budget);
+    CountWallClockCap(budget, &caps_);
     mid_.refine_status = refine_.status;
     mid_.refine_iterations = refine_.iterations;
     if (refine_.usable()) {
@@ -276,6 +286,27 @@ WaypointReport SpatioTemporalWaypoints::Update(const WaypointQuery& query) {
     report.global_time_s = pending_global_time_s_;
     reason = "initial global plan";
     report_global_ = false;
+  }
+  if (!pending_reason_.empty()) {
+    report.global_replanned = true;
+    reason += (reason.empty() ? "" : "; ") + pending_reason_;
+    pending_reason_.clear();
+  }
+  if (planner_->Observe(query)) {
+    // The layer changed: replan when it blocks the plan, when the plan went round parked
+    // obstacles (one may have left), or when there is no plan.
+    const bool detoured = planner_->map() != planner_->base();
+    if (planner_->layer().Blocks(plan_.path, robot) || detoured || !plan_.ok()) {
+      const Stopwatch global_watch;
+      PlanGlobal(robot, query.robot.velocity, query.time);
+      ++global_replans_;
+      report.global_replanned = true;
+      report.global_time_s += global_watch.Seconds();
+      reason += (reason.empty() ? "" : "; ") +
+                ("obstacle layer changed (" + planner_->layer().Describe() + "): global replan");
+      mid_failures_ = 0;
+      last_mid_time_ = -1e300;  // plan the mid term towards the new landmarks now
+    }
   }
 
   // Mid target: advance when it is reached, or passed (the robot is nearer the next
@@ -345,8 +376,27 @@ WaypointReport SpatioTemporalWaypoints::Update(const WaypointQuery& query) {
     report.planned_path = SampleSpline(trajectory_, query.time - trajectory_time_, 0.1);
   }
   report.reason = reason;
+  report.wall_clock_caps = caps_;
+  caps_ = 0;
   report.planning_time_s = watch.Seconds();
   return report;
+}
+
+std::string SpatioTemporalWaypoints::OnNoProgress(const WaypointQuery& query) {
+  if (!has_episode_) return "none: no episode";
+  PlanGlobal(query.robot.position, query.robot.velocity, query.time);
+  ++global_replans_;
+  mid_failures_ = 0;
+  last_mid_time_ = -1e300;  // the next Update plans the mid term on the new landmarks
+  const Vec2& p = query.robot.position;
+  std::string reaction = "global replan from (" + FormatNumber(std::round(p.x() * 100) / 100) +
+                         ", " + FormatNumber(std::round(p.y() * 100) / 100) + "): " +
+                         (plan_.ok() ? FormatNumber(std::round(plan_.length * 10) / 10) + " m, " +
+                                           std::to_string(landmarks_.size()) + " landmarks"
+                                     : "failed (" + plan_.message + ")");
+  if (planner_->map() != planner_->base()) reaction += "; around " + planner_->layer().Describe();
+  pending_reason_ = "no progress: " + reaction;
+  return reaction;
 }
 
 }  // namespace stwp::backend

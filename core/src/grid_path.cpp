@@ -33,6 +33,23 @@ double Octile(int dx, int dy) {
   return std::max(dx, dy) + (kSqrt2 - 1.0) * std::min(dx, dy);
 }
 
+// The 8-connected moves: four straight, then four diagonal.
+constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+
+/// Calls visit(neighbour index, step length in cells) for every free neighbour of (x, y)
+/// that a move reaches without cutting a blocked corner.
+template <typename Visit>
+void ForEachMove(const OccupancyGrid& grid, int x, int y, Visit&& visit) {
+  for (int k = 0; k < 8; ++k) {
+    const int nx = x + kDx[k];
+    const int ny = y + kDy[k];
+    if (grid.IsBlocked(nx, ny)) continue;
+    if (k >= 4 && (grid.IsBlocked(nx, y) || grid.IsBlocked(x, ny))) continue;
+    visit(grid.Index(nx, ny), k >= 4 ? kSqrt2 : 1.0);
+  }
+}
+
 struct QueueEntry {
   double f;
   std::int64_t order;  // insertion counter: deterministic tie-break
@@ -71,8 +88,6 @@ GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const 
   const int goal_index = grid.Index(g.x(), g.y());
   cost[start_index] = 0.0;
   open.push({Octile(s.x() - g.x(), s.y() - g.y()), order++, start_index});
-  static const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-  static const int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   bool found = false;
   while (!open.empty()) {
     const QueueEntry top = open.top();
@@ -93,20 +108,15 @@ GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const 
     ++result.expansions;
     const int x = top.index % width;
     const int y = top.index / width;
-    for (int k = 0; k < 8; ++k) {
-      const int nx = x + kDx[k];
-      const int ny = y + kDy[k];
-      if (grid.IsBlocked(nx, ny)) continue;
-      if (k >= 4 && (grid.IsBlocked(nx, y) || grid.IsBlocked(x, ny))) continue;
-      const int ni = grid.Index(nx, ny);
-      if (closed[ni]) continue;
-      const double c = cost[top.index] + (k >= 4 ? kSqrt2 : 1.0);
+    ForEachMove(grid, x, y, [&](int ni, double step) {
+      if (closed[ni]) return;
+      const double c = cost[top.index] + step;
       if (c < cost[ni]) {
         cost[ni] = c;
         parent[ni] = top.index;
-        open.push({c + Octile(nx - g.x(), ny - g.y()), order++, ni});
+        open.push({c + Octile(ni % width - g.x(), ni / width - g.y()), order++, ni});
       }
-    }
+    });
   }
   result.seconds = watch.Seconds();
   if (!found) {
@@ -127,6 +137,61 @@ GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const 
   result.status = GridPathStatus::kFound;
   result.message = "path of " + std::to_string(result.cells.size()) + " cells";
   return result;
+}
+
+GridDistanceField::GridDistanceField(const OccupancyGrid& grid, const Vec2& goal,
+                                     double goal_radius)
+    : grid_(grid), dist_(grid.cells().size(), std::numeric_limits<float>::infinity()) {
+  if (grid.empty() || !goal.allFinite() || !(goal_radius >= 0.0)) return;
+  const double res = grid.resolution();
+  // Distances in cells while searching, metres when stored.
+  std::vector<double> cost(dist_.size(), std::numeric_limits<double>::infinity());
+  std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<QueueEntry>> open;
+  std::int64_t order = 0;
+  const Vec2i c = grid.WorldToCell(goal);
+  const int reach = static_cast<int>(std::ceil(goal_radius / res)) + 1;
+  for (int y = c.y() - reach; y <= c.y() + reach; ++y) {
+    for (int x = c.x() - reach; x <= c.x() + reach; ++x) {
+      if (grid.IsBlocked(x, y)) continue;
+      const double d = (grid.CellToWorld(x, y) - goal).norm();
+      if (d > goal_radius && !(x == c.x() && y == c.y())) continue;
+      const int i = grid.Index(x, y);
+      cost[i] = d / res;
+      open.push({cost[i], order++, i});
+      has_seed_ = true;
+    }
+  }
+  const int width = grid.width();
+  while (!open.empty()) {
+    const QueueEntry top = open.top();
+    open.pop();
+    if (top.f > cost[top.index]) continue;  // stale entry
+    dist_[top.index] = static_cast<float>(top.f * res);
+    ForEachMove(grid, top.index % width, top.index / width, [&](int ni, double step) {
+      const double nc = top.f + step;
+      if (nc < cost[ni]) {
+        cost[ni] = nc;
+        open.push({nc, order++, ni});
+      }
+    });
+  }
+}
+
+double GridDistanceField::At(const Vec2& p, double search_radius) const {
+  double best = std::numeric_limits<double>::infinity();
+  if (dist_.empty() || !p.allFinite()) return best;
+  const double res = grid_.resolution();
+  const Vec2i c = grid_.WorldToCell(p);
+  const int reach = static_cast<int>(std::ceil(std::max(0.0, search_radius) / res));
+  for (int y = c.y() - reach; y <= c.y() + reach; ++y) {
+    for (int x = c.x() - reach; x <= c.x() + reach; ++x) {
+      if (grid_.IsBlocked(x, y)) continue;
+      const double off = (grid_.CellToWorld(x, y) - p).norm();
+      if (off > search_radius && !(x == c.x() && y == c.y())) continue;
+      best = std::min(best, static_cast<double>(dist_[grid_.Index(x, y)]) + off);
+    }
+  }
+  return best;
 }
 
 }  // namespace stwp

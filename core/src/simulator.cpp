@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "stwp/core/budget.hpp"
+#include "stwp/core/grid_path.hpp"
 #include "stwp/core/random.hpp"
 #include "stwp/core/validation.hpp"
 
@@ -52,6 +53,14 @@ const char* ToString(EpisodeStatus s) {
       return "stopped_on_collision";
     case EpisodeStatus::kInvalidScenario:
       return "invalid_scenario";
+    case EpisodeStatus::kInvalidStart:
+      return "invalid_start";
+    case EpisodeStatus::kInvalidGoal:
+      return "invalid_goal";
+    case EpisodeStatus::kUnreachable:
+      return "unreachable";
+    case EpisodeStatus::kBlocked:
+      return "blocked";
     case EpisodeStatus::kInvalidCommand:
       return "invalid_command";
     case EpisodeStatus::kPlannerError:
@@ -84,6 +93,13 @@ bool SimOptions::IsValid(std::string* error) const {
     return fail("stop_after_collisions", stop_after_collisions, ">= 0");
   }
   if (trace_every < 1) return fail("trace_every", trace_every, ">= 1");
+  if (!IsNonNegative(stuck_after_s)) return fail("stuck_after_s", stuck_after_s, "finite and >= 0");
+  if (!IsPositive(progress_epsilon)) {
+    return fail("progress_epsilon", progress_epsilon, "finite and > 0");
+  }
+  if (!IsNonNegative(still_speed)) return fail("still_speed", still_speed, "finite and >= 0");
+  if (!IsPositive(frozen_after_s)) return fail("frozen_after_s", frozen_after_s, "finite and > 0");
+  if (blocked_after_stuck < 0) return fail("blocked_after_stuck", blocked_after_stuck, ">= 0");
   const struct {
     const char* name;
     const std::optional<double>& value;
@@ -143,6 +159,7 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
   robot_.position = scenario_.start;
   robot_.yaw = WrapAngle(scenario_.start_yaw);
   v_ = 0.0;
+  still_s_ = 0.0;
   subgoal_ = scenario_.goal;
   subgoal_is_goal_ = true;
   have_subgoal_ = false;
@@ -273,6 +290,7 @@ void Simulator::ApplyWaypointReport(const WaypointReport& report) {
   if (report.global_replanned) ++result_.global_replans;
   if (report.mid_replanned) ++result_.mid_replans;
   if (!report.ok) ++result_.generator_failures;
+  result_.wall_clock_caps += report.wall_clock_caps;
   t_global_.push_back(report.global_time_s);
   t_frontend_.push_back(report.frontend_time_s);
   t_backend_.push_back(report.backend_time_s);
@@ -372,6 +390,7 @@ const LocalObservation& Simulator::Observe() {
 const WaypointQuery& Simulator::ObserveForGenerator() {
   query_.time = time();
   query_.robot = robot_;
+  query_.sensing_range = params_.sensing_range;
   Sense(&query_.obstacles);
   return query_;
 }
@@ -523,6 +542,12 @@ void Simulator::StepPhysics(const VelocityCommand& command) {
   ++step_;
   ++result_.physics_steps;
   result_.path_length += (robot_.position - before).norm();
+  if (robot_.velocity.norm() < options_.still_speed) {
+    still_s_ += dt;
+    result_.max_still_s = std::max(result_.max_still_s, still_s_);
+  } else {
+    still_s_ = 0.0;
+  }
   clock_->Update(time(), robot_.position);
   UpdateObstacles();
   CheckCollisions();
@@ -544,6 +569,9 @@ void Simulator::Finish(EpisodeStatus status, const std::string& message) {
   result_.status = status;
   result_.message = message;
   result_.success = status == EpisodeStatus::kSuccess;
+  result_.success_lt3 = result_.reached_goal && result_.collisions < 3;
+  result_.frozen =
+      status == EpisodeStatus::kTimeout && result_.max_still_s >= options_.frozen_after_s - 1e-9;
   result_.time = time();
   result_.final_distance_to_goal = (robot_.position - scenario_.goal).norm();
   result_.timings.global = Summarize(t_global_);
@@ -584,19 +612,92 @@ EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticM
   const std::string generator_name = generator ? generator->name() : "none";
   const std::string local_name = local_planner->name();
 
-  Simulator sim(options);
-  try {
-    sim.Reset(scenario, map, seed);
-  } catch (const InputError& e) {
+  const auto ended_at_start = [&](EpisodeStatus status, const std::string& message) {
     EpisodeResult r;
-    r.status = EpisodeStatus::kInvalidScenario;
-    r.message = e.what();
+    r.status = status;
+    r.message = message;
     r.scenario = scenario.name;
     r.generator = generator_name;
     r.local_planner = local_name;
     r.seed = seed;
+    r.final_distance_to_goal = (scenario.goal - scenario.start).norm();
     return r;
+  };
+  Simulator sim(options);
+  try {
+    sim.Reset(scenario, map, seed);
+  } catch (const InputError& e) {
+    const std::string field = e.field();
+    const EpisodeStatus status = field.rfind("robot.start_pos", 0) == 0 ? EpisodeStatus::kInvalidStart
+                                 : field.rfind("robot.goal_pos", 0) == 0
+                                     ? EpisodeStatus::kInvalidGoal
+                                     : EpisodeStatus::kInvalidScenario;
+    return ended_at_start(status, e.what());
   }
+  // Path distance to the goal: whether the goal can be reached at all, and the progress the
+  // no-progress detector watches.
+  GridDistanceField to_goal;
+  if (options.check_reachable || options.stuck_after_s > 0.0) {
+    to_goal = GridDistanceField(sim.map()->inflated, scenario.goal, sim.goal_tolerance());
+  }
+  const double look = sim.robot_params().radius + sim.map()->raw.resolution();
+  if (options.check_reachable && !std::isfinite(to_goal.At(scenario.start, look))) {
+    return ended_at_start(
+        EpisodeStatus::kUnreachable,
+        "no path from the start (" + FormatNumber(scenario.start.x()) + ", " +
+            FormatNumber(scenario.start.y()) + ") to within " +
+            FormatNumber(sim.goal_tolerance()) + " m of the goal (" +
+            FormatNumber(scenario.goal.x()) + ", " + FormatNumber(scenario.goal.y()) +
+            ") on the static map inflated by the robot radius " +
+            FormatNumber(sim.robot_params().radius) + " m");
+  }
+  std::vector<StuckEvent> stuck_events;
+  double best_distance = std::numeric_limits<double>::infinity();
+  double best_time = 0.0;
+  int stuck_in_a_row = 0;
+  double progress_time = 0.0;  // last time the path distance fell by progress_epsilon
+  // True when the obstacles standing still right now close every way from p to the goal.
+  const auto blocked_by_still_obstacles = [&](const Vec2& p) {
+    OccupancyGrid raw = sim.map()->raw;
+    bool any = false;
+    for (const ObservedObstacle& o : sim.AllObstacles()) {
+      if (o.velocity.squaredNorm() > 0.0) continue;
+      raw.FillCircle(o.position, o.radius);
+      any = true;
+    }
+    if (!any) return false;
+    const GridDistanceField around(raw.Inflated(sim.robot_params().radius), scenario.goal,
+                                   sim.goal_tolerance());
+    return !std::isfinite(around.At(p, look));
+  };
+  const auto watch_progress = [&](const WaypointQuery& query) {
+    const double d = to_goal.At(query.robot.position, look);
+    if (!std::isfinite(d)) return;
+    if (d < best_distance - options.progress_epsilon) {
+      best_distance = d;
+      best_time = query.time;
+      progress_time = query.time;
+      stuck_in_a_row = 0;
+      return;
+    }
+    const double since = query.time - best_time;
+    if (since < options.stuck_after_s - 1e-9) return;
+    StuckEvent event;
+    event.time = query.time;
+    event.position = query.robot.position;
+    event.distance_to_goal = d;
+    event.since_progress_s = since;
+    event.reaction = generator ? generator->OnNoProgress(query) : "no waypoint generator";
+    stuck_events.push_back(event);
+    best_time = query.time;  // the next event only after another stuck_after_s
+    ++stuck_in_a_row;
+    if (options.blocked_after_stuck > 0 && stuck_in_a_row >= options.blocked_after_stuck &&
+        blocked_by_still_obstacles(query.robot.position)) {
+      sim.Abort(EpisodeStatus::kBlocked,
+                "no progress for " + FormatNumber(std::round(query.time - progress_time)) +
+                    " s, and the obstacles standing still close every way to the goal");
+    }
+  };
 
   const int waypoint_every = StepsPerPeriod(options.waypoint_period, options.physics_dt);
   const int local_every = StepsPerPeriod(options.local_period, options.physics_dt);
@@ -614,7 +715,10 @@ EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticM
     while (!sim.done()) {
       const int k = sim.step_index();
       if (generator && k % waypoint_every == 0) {
-        sim.ApplyWaypointReport(generator->Update(sim.ObserveForGenerator()));
+        const WaypointQuery& query = sim.ObserveForGenerator();
+        if (options.stuck_after_s > 0.0) watch_progress(query);
+        if (sim.done()) break;
+        sim.ApplyWaypointReport(generator->Update(query));
         if (sim.done()) break;
       }
       if (k % local_every == 0) {
@@ -639,6 +743,7 @@ EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticM
   result.local_planner = local_name;
   result.timings.generator_reset_s = generator_reset_s;
   result.timings.episode_wall_s = episode_watch.Seconds();
+  result.stuck_events = std::move(stuck_events);
   if (options.record_trace) result.trace.global_path = std::move(global_path);
   return result;
 }
@@ -677,6 +782,7 @@ std::string EpisodeResultToJson(const EpisodeResult& r, bool include_timings, in
   j["status"] = ToString(r.status);
   j["message"] = r.message;
   j["success"] = r.success;
+  j["success_lt3"] = r.success_lt3;
   j["reached_goal"] = r.reached_goal;
   j["collisions"] = r.collisions;
   j["wall_collisions"] = r.wall_collisions;
@@ -707,6 +813,21 @@ std::string EpisodeResultToJson(const EpisodeResult& r, bool include_timings, in
     events.push_back(ev);
   }
   j["collision_events"] = events;
+  nlohmann::ordered_json stuck = nlohmann::ordered_json::array();
+  for (const StuckEvent& e : r.stuck_events) {
+    nlohmann::ordered_json ev;
+    ev["time"] = e.time;
+    ev["x"] = e.position.x();
+    ev["y"] = e.position.y();
+    ev["distance_to_goal"] = e.distance_to_goal;
+    ev["since_progress_s"] = e.since_progress_s;
+    ev["reaction"] = e.reaction;
+    stuck.push_back(ev);
+  }
+  j["stuck_events"] = stuck;
+  j["max_still_s"] = r.max_still_s;
+  j["frozen"] = r.frozen;
+  j["wall_clock_caps"] = r.wall_clock_caps;
   if (include_timings) {
     nlohmann::ordered_json t;
     t["global"] = SummaryJson(r.timings.global);

@@ -7,7 +7,10 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <fstream>
 #include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "stwp/core/budget.hpp"
@@ -34,7 +37,12 @@ bool ExperimentConfig::IsValid(std::string* error) const {
   if (!(phase_jitter >= 0.0) || !std::isfinite(phase_jitter)) {
     return fail("phase_jitter", phase_jitter, "finite and >= 0");
   }
-  if (scenario_files.empty()) {
+  if (!suite.empty() && !scenario_files.empty()) {
+    return fail("suite", suite, "not together with scenario_files");
+  }
+  for (double v : scenario_speeds)
+    if (!IsPositive(v)) return fail("scenario_speeds", v, "> 0");
+  if (scenario_files.empty() && suite.empty()) {
     if (obstacles.empty()) return fail("obstacles", "[]", "non-empty");
     if (speeds.empty()) return fail("speeds", "[]", "non-empty");
     for (int n : obstacles)
@@ -56,7 +64,9 @@ namespace {
 struct Cell {
   int num_obstacles = 0;
   double speed = 0.0;
+  std::string speed_label;
   std::string label;
+  std::string group;
   std::vector<Scenario> scenarios;  ///< one per episode
   std::vector<std::shared_ptr<const StaticMap>> maps;
 };
@@ -72,17 +82,98 @@ std::shared_ptr<const StaticMap> MapFor(const OccupancyGrid& base, const Scenari
   return StaticMap::Build(std::move(grid), scenario.robot.radius);
 }
 
-std::vector<Cell> MakeCells(const ExperimentConfig& config, const OccupancyGrid& base) {
+/// "0.3", or "0.2-0.8" when the scene's obstacles move at different speeds; "-" without any.
+void DescribeSpeeds(const Scenario& s, double* mean, std::string* label) {
+  if (s.dynamic_obstacles.empty()) {
+    *mean = 0.0;
+    *label = "-";
+    return;
+  }
+  double lo = s.dynamic_obstacles.front().speed, hi = lo, sum = 0.0;
+  for (const DynamicObstacle& o : s.dynamic_obstacles) {
+    lo = std::min(lo, o.speed);
+    hi = std::max(hi, o.speed);
+    sum += o.speed;
+  }
+  *mean = sum / static_cast<double>(s.dynamic_obstacles.size());
+  *label = lo == hi ? FormatNumber(lo) : FormatNumber(lo) + "-" + FormatNumber(hi);
+}
+
+/// One scene to run: a scenario file on a base map, in a report group.
+struct SceneSource {
+  std::string file, label, group;
+  std::shared_ptr<const OccupancyGrid> base;
+};
+
+/// The scenes of a suite directory: every sub-directory holding scenario.json and map.yaml,
+/// in name order; the kind from index.json ("scenes": [{"name", "kind"}, ...]) when present.
+std::vector<SceneSource> SuiteScenes(const std::string& dir) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(dir)) throw InputError(dir, "--suite", dir, "not a directory");
+  std::map<std::string, std::string> kinds;
+  const fs::path index = fs::path(dir) / "index.json";
+  if (fs::exists(index)) {
+    std::ifstream in(index);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const std::exception& e) {
+      throw InputError(index.string(), "<json>", "", e.what());
+    }
+    if (!j.contains("scenes") || !j["scenes"].is_array()) {
+      throw InputError(index.string(), "scenes", "", "must be an array of {name, kind}");
+    }
+    for (const auto& e : j["scenes"]) {
+      if (!e.is_object() || !e.contains("name") || !e["name"].is_string() ||
+          !e.contains("kind") || !e["kind"].is_string()) {
+        throw InputError(index.string(), "scenes[]", e.dump(), "needs string name and kind");
+      }
+      kinds[e["name"].get<std::string>()] = e["kind"].get<std::string>();
+    }
+  }
+  std::vector<fs::path> subdirs;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.is_directory() && fs::exists(entry.path() / "scenario.json") &&
+        fs::exists(entry.path() / "map.yaml")) {
+      subdirs.push_back(entry.path());
+    }
+  }
+  std::sort(subdirs.begin(), subdirs.end());
+  if (subdirs.empty()) {
+    throw InputError(dir, "--suite", dir, "no <scene>/scenario.json with <scene>/map.yaml in it");
+  }
+  std::vector<SceneSource> out;
+  for (const fs::path& d : subdirs) {
+    SceneSource src;
+    src.file = (d / "scenario.json").string();
+    src.label = d.filename().string();
+    const auto kind = kinds.find(src.label);
+    src.group = kind != kinds.end() ? kind->second : "scenes";
+    src.base = std::make_shared<const OccupancyGrid>(LoadRosMap((d / "map.yaml").string()));
+    out.push_back(std::move(src));
+  }
+  return out;
+}
+
+std::vector<Cell> FileCells(const ExperimentConfig& config, const std::vector<SceneSource>& scenes) {
   std::vector<Cell> cells;
-  if (!config.scenario_files.empty()) {
-    for (const std::string& file : config.scenario_files) {
-      Scenario s = LoadScenario(file);
+  for (const SceneSource& src : scenes) {
+    const Scenario file = LoadScenario(src.file);
+    auto map = MapFor(*src.base, file);
+    ValidateScenario(file, map->raw);
+    std::vector<std::optional<double>> speeds;
+    if (config.scenario_speeds.empty()) speeds.push_back(std::nullopt);
+    for (double v : config.scenario_speeds) speeds.push_back(v);
+    for (const std::optional<double>& v : speeds) {
+      Scenario s = file;
+      if (v) {
+        for (DynamicObstacle& o : s.dynamic_obstacles) o.speed = *v;
+      }
       Cell cell;
-      cell.label = std::filesystem::path(file).stem().string();
+      cell.label = src.label + (v ? "_v" + FormatNumber(*v) : "");
+      cell.group = src.group;
       cell.num_obstacles = static_cast<int>(s.dynamic_obstacles.size());
-      cell.speed = s.dynamic_obstacles.empty() ? 0.0 : s.dynamic_obstacles.front().speed;
-      auto map = MapFor(base, s);
-      ValidateScenario(s, map->raw);
+      DescribeSpeeds(s, &cell.speed, &cell.speed_label);
       for (int e = 0; e < config.episodes; ++e) {
         Scenario copy = JitterPhases(
             s, config.phase_jitter,
@@ -94,8 +185,23 @@ std::vector<Cell> MakeCells(const ExperimentConfig& config, const OccupancyGrid&
       }
       cells.push_back(std::move(cell));
     }
-    return cells;
   }
+  return cells;
+}
+
+std::vector<Cell> MakeCells(const ExperimentConfig& config, const OccupancyGrid& base) {
+  if (!config.suite.empty()) return FileCells(config, SuiteScenes(config.suite));
+  if (!config.scenario_files.empty()) {
+    const auto shared_base = std::make_shared<const OccupancyGrid>(base);
+    const std::string group =
+        config.map == "builtin:office" ? "office" : std::filesystem::path(config.map).stem().string();
+    std::vector<SceneSource> scenes;
+    for (const std::string& file : config.scenario_files) {
+      scenes.push_back({file, std::filesystem::path(file).stem().string(), group, shared_base});
+    }
+    return FileCells(config, scenes);
+  }
+  std::vector<Cell> cells;
   const auto shared_map = StaticMap::Build(base, RobotParams().radius);
   const Vec2 start = config.map == "builtin:office" ? OfficeStart() : Vec2::Zero();
   const Vec2 goal = config.map == "builtin:office" ? OfficeGoal() : Vec2::Zero();
@@ -118,6 +224,8 @@ std::vector<Cell> MakeCells(const ExperimentConfig& config, const OccupancyGrid&
       Cell cell;
       cell.num_obstacles = n;
       cell.speed = v;
+      cell.speed_label = FormatNumber(v);
+      cell.group = "office";
       cell.label = "office_n" + std::to_string(n) + "_v" + FormatNumber(v);
       for (int e = 0; e < config.episodes; ++e) {
         CrowdOptions crowd = defaults;
@@ -209,7 +317,7 @@ ExperimentResult RunExperiment(const ExperimentConfig& config) {
   MakeLocalPlanner(config.local, config.planners);
 
   const Stopwatch wall;
-  const OccupancyGrid base = LoadBaseMap(config.map);
+  const OccupancyGrid base = config.suite.empty() ? LoadBaseMap(config.map) : OccupancyGrid();
   const std::vector<Cell> cells = MakeCells(config, base);
 
   struct Task {
@@ -244,6 +352,8 @@ ExperimentResult RunExperiment(const ExperimentConfig& config) {
         r.num_obstacles = cell.num_obstacles;
         r.obstacles_placed = static_cast<int>(cell.scenarios[t.episode].dynamic_obstacles.size());
         r.speed = cell.speed;
+        r.speed_label = cell.speed_label;
+        r.group = cell.group;
         r.scenario = cell.scenarios[t.episode].name;
         r.label = cell.label;
         r.map = cell.maps[t.episode];

@@ -16,7 +16,16 @@ namespace stwp::experiments {
 struct ExperimentConfig {
   std::string map = "builtin:office";         ///< "builtin:office" or a map_server YAML
   std::vector<std::string> scenario_files;    ///< arena/stwp scenario files; empty = generate
-  std::vector<std::string> generators = {"st-wp", "sh-wp", "sub-wp"};
+  /// A directory of scenes (stwp-scenes: <scene>/map.yaml + <scene>/scenario.json, and
+  /// index.json naming each scene's kind): every scene is a cell on its own map, and the
+  /// report has one table per kind. Excludes map and scenario_files.
+  std::string suite;
+  /// Scenario files and suites: run every file once per speed here, with every dynamic
+  /// obstacle at that speed [m/s]; empty = the speeds the files give.
+  std::vector<double> scenario_speeds;
+  /// Scenario files: unknown keys are errors instead of warnings.
+  bool strict = false;
+  std::vector<std::string> generators = {"st-wp", "sh-wp", "sub-wp", "goal-only"};
   std::string local = "cadrl";
   std::vector<int> obstacles = {20};          ///< crowd sizes of generated scenarios
   std::vector<double> speeds = {0.3, 0.5, 1.0};  ///< obstacle speeds [m/s]
@@ -53,7 +62,11 @@ struct EpisodeRecord {
   std::string generator;
   int num_obstacles = 0;    ///< requested (generated crowds) or in the file
   int obstacles_placed = 0; ///< dynamic obstacles the episode really had
-  double speed = 0.0;
+  double speed = 0.0;       ///< the cell's obstacle speed (the mean when they differ) [m/s]
+  /// The obstacle speeds as the scene has them: "0.3", or "0.2-0.8" when they differ.
+  std::string speed_label;
+  /// The table the cell belongs to: the scene kind of a suite, else the map's name.
+  std::string group;
   std::string scenario;
   /// The cell's name in file names: the scenario file's stem, or office_n<N>_v<v>.
   std::string label;

@@ -17,10 +17,17 @@ int main(int argc, char** argv) {
   app.add_option("--map", config.map, "builtin:office or a map_server YAML (needs --scenario)");
   app.add_option("--scenario", config.scenario_files,
                  "arena-rosnav or stwp scenario files (instead of generated crowds)");
-  app.add_option("--generators", config.generators, "st-wp, sh-wp, sub-wp")->delimiter(',');
+  app.add_option("--suite", config.suite,
+                 "a directory of scenes from stwp-scenes (<scene>/map.yaml + scenario.json): "
+                 "every scene on its own map, one table per scene kind");
+  app.add_flag("--strict", config.strict, "scenario files: unknown keys are errors, not warnings");
+  app.add_option("--generators", config.generators, "st-wp, sh-wp, sub-wp, goal-only")->delimiter(',');
   app.add_option("--local", config.local, "local planner: cadrl | orca | straight");
   app.add_option("--obstacles", config.obstacles, "crowd sizes, e.g. 5,10,20")->delimiter(',');
-  app.add_option("--speeds", config.speeds, "obstacle speeds [m/s], e.g. 0.3,0.5,1.0")->delimiter(',');
+  auto* speeds = app.add_option("--speeds", config.speeds,
+                                "obstacle speeds [m/s], e.g. 0.3,0.5,1.0; with --scenario or "
+                                "--suite every dynamic obstacle of a file runs at each speed")
+                     ->delimiter(',');
   app.add_option("--episodes", config.episodes, "episodes per (size, speed) cell");
   app.add_option("--seed", config.seed, "master seed");
   app.add_option("--jobs", config.jobs, "worker threads (results do not depend on it)");
@@ -37,6 +44,11 @@ int main(int argc, char** argv) {
   app.add_option("--time-limit", config.sim.time_limit, "episode time limit [s] (default 180)");
   app.add_option("--goal-tolerance", config.sim.goal_tolerance, "goal tolerance [m]");
   app.add_flag("--occlusion", config.sim.occlusion, "walls hide dynamic obstacles");
+  app.add_option("--stuck-after", config.sim.stuck_after_s,
+                 "no-progress detector: seconds without getting 0.25 m closer to the goal (along "
+                 "the map) before the generator is told (default 10); 0 = off");
+  app.add_flag("!--no-obstacle-layer", config.planners.obstacle_layer,
+               "parked obstacles do not join the global planners' map (the paper's set-up)");
   app.add_option("--backend", config.planners.backend, "ST-WP back-end: ceres | ipopt | none");
   app.add_option("--ceres-solver", config.planners.ceres_solver, "Ceres solver by name");
   app.add_flag("!--no-frontend", config.planners.use_frontend,
@@ -47,6 +59,9 @@ int main(int argc, char** argv) {
                  "ST-WP: subgoal at most this far ahead in trajectory time [s] (default 3); 0 = no limit (SPEC)");
   app.add_option("--cadrl-weights", config.planners.cadrl_weights, "CADRL weight file");
   CLI11_PARSE(app, argc, argv);
+  if (speeds->count() > 0 && (!config.scenario_files.empty() || !config.suite.empty())) {
+    config.scenario_speeds = config.speeds;
+  }
 
   try {
     const auto result = stwp::experiments::RunExperiment(config);

@@ -32,15 +32,25 @@ class StraightToSubgoal : public LocalPlanner {
 
 }  // namespace
 
-std::vector<std::string> GeneratorNames() { return {"st-wp", "sh-wp", "sub-wp"}; }
+std::vector<std::string> GeneratorNames() { return {"st-wp", "sh-wp", "sub-wp", "goal-only"}; }
 std::vector<std::string> LocalPlannerNames() { return {"cadrl", "orca", "straight"}; }
 
 std::unique_ptr<WaypointGenerator> MakeGenerator(const std::string& name,
                                                  const PlannerSettings& settings) {
-  if (name == "sub-wp") return std::make_unique<SubsamplingWaypoints>();
-  if (name == "sh-wp") return std::make_unique<SpatialHorizonWaypoints>();
+  if (name == "goal-only") return std::make_unique<GoalOnly>();
+  if (name == "sub-wp") {
+    SubsamplingWaypointsOptions o;
+    o.layer.enabled = settings.obstacle_layer;
+    return std::make_unique<SubsamplingWaypoints>(o);
+  }
+  if (name == "sh-wp") {
+    SpatialHorizonWaypointsOptions o;
+    o.layer.enabled = settings.obstacle_layer;
+    return std::make_unique<SpatialHorizonWaypoints>(o);
+  }
   if (name == "st-wp") {
     backend::SpatioTemporalWaypointsOptions o;
+    o.layer.enabled = settings.obstacle_layer;
     if (!backend::StwpBackendFromString(settings.backend, &o.backend)) {
       throw InputError("<flags>", "--backend", settings.backend, "unknown; known: ceres, ipopt, none");
     }
@@ -63,7 +73,7 @@ std::unique_ptr<WaypointGenerator> MakeGenerator(const std::string& name,
     }
     return std::make_unique<backend::SpatioTemporalWaypoints>(o);
   }
-  throw InputError("<flags>", "--generators", name, "unknown generator; known: st-wp, sh-wp, sub-wp");
+  throw InputError("<flags>", "--generators", name, "unknown generator; known: st-wp, sh-wp, sub-wp, goal-only");
 }
 
 std::unique_ptr<LocalPlanner> MakeLocalPlanner(const std::string& name,

@@ -18,9 +18,13 @@ struct PlannerSettings {
   /// (SubgoalOptions::max_lead_time); 0 = no limit (SPEC §4); negative = ST-WP's default (3 s).
   double subgoal_lead = -1.0;
   std::string cadrl_weights;              ///< empty = the committed model
+  /// Parked obstacles become temporary static obstacles of every generator's global plan
+  /// (ObstacleLayerOptions::enabled); false = the paper's set-up.
+  bool obstacle_layer = true;
 };
 
-/// Known generator names: "st-wp", "sh-wp", "sub-wp". Throws InputError for others.
+/// Known generator names: "st-wp", "sh-wp", "sub-wp", "goal-only". Throws InputError for
+/// others.
 std::unique_ptr<WaypointGenerator> MakeGenerator(const std::string& name,
                                                  const PlannerSettings& settings);
 /// Known local planners: "cadrl", "orca", "straight". Throws InputError for others.

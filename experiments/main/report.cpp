@@ -17,15 +17,48 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-/// Aggregate over the episodes of one (generator, cell).
+/// Aggregate over the episodes of one (generator, cell), or of one generator over a group.
 struct Row {
   std::string generator;
+  std::string group;
+  std::string label;  ///< the cell's label; empty for a group's total
   int num_obstacles = 0;
   double speed = 0.0;
-  int episodes = 0, successes = 0, reached = 0, timeouts = 0, collisions = 0;
+  std::string speed_label;
+  int episodes = 0, successes = 0, successes_lt3 = 0, reached = 0, timeouts = 0,
+      frozen_timeouts = 0, collisions = 0, stuck_events = 0, stuck_episodes = 0,
+      wall_clock_caps = 0, ended_at_start = 0;
   int obstacles_placed = 0;  ///< summed over the episodes
   std::vector<double> time_to_goal, path_length, min_clearance, generator_p95, subgoals;
   double sim_time = 0.0, wall_time = 0.0;
+
+  void Add(const EpisodeRecord& r) {
+    ++episodes;
+    obstacles_placed += r.obstacles_placed;
+    const EpisodeResult& e = r.result;
+    successes += e.success ? 1 : 0;
+    successes_lt3 += e.success_lt3 ? 1 : 0;
+    reached += e.reached_goal ? 1 : 0;
+    timeouts += e.status == EpisodeStatus::kTimeout ? 1 : 0;
+    frozen_timeouts += e.frozen ? 1 : 0;
+    collisions += e.collisions;
+    stuck_events += static_cast<int>(e.stuck_events.size());
+    stuck_episodes += e.stuck_events.empty() ? 0 : 1;
+    wall_clock_caps += e.wall_clock_caps;
+    ended_at_start += (e.status == EpisodeStatus::kUnreachable ||
+                       e.status == EpisodeStatus::kInvalidStart ||
+                       e.status == EpisodeStatus::kInvalidGoal ||
+                       e.status == EpisodeStatus::kInvalidScenario)
+                          ? 1
+                          : 0;
+    if (e.time_to_goal) time_to_goal.push_back(*e.time_to_goal);
+    if (e.reached_goal) path_length.push_back(e.path_length);
+    if (std::isfinite(e.min_clearance)) min_clearance.push_back(e.min_clearance);
+    generator_p95.push_back(e.timings.generator.p95 * 1e3);
+    subgoals.push_back(e.subgoal_count);
+    sim_time += e.time;
+    wall_time += e.timings.episode_wall_s;
+  }
 };
 
 double Mean(const std::vector<double>& v) {
@@ -42,70 +75,163 @@ std::string Fixed(double x, int digits) {
   return os.str();
 }
 
+/// Wilson score interval of k successes in n trials at 95 % (z = 1.96).
+std::pair<double, double> Wilson(int k, int n) {
+  if (n <= 0) return {0.0, 1.0};
+  const double z = 1.959963984540054, p = static_cast<double>(k) / n, z2n = z * z / n;
+  const double centre = (p + z2n / 2.0) / (1.0 + z2n);
+  const double half = z * std::sqrt(p * (1.0 - p) / n + z2n / (4.0 * n)) / (1.0 + z2n);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+int GeneratorIndex(const ExperimentConfig& config, const std::string& g) {
+  return static_cast<int>(std::find(config.generators.begin(), config.generators.end(), g) -
+                          config.generators.begin());
+}
+
+/// One row per (cell, generator), in cell order.
 std::vector<Row> Aggregate(const ExperimentConfig& config, const ExperimentResult& result) {
   std::map<std::tuple<int, int>, Row> rows;  // (cell, generator index)
   for (const auto& r : result.records) {
-    const int g = static_cast<int>(
-        std::find(config.generators.begin(), config.generators.end(), r.generator) -
-        config.generators.begin());
-    Row& row = rows[{r.cell, g}];
+    Row& row = rows[{r.cell, GeneratorIndex(config, r.generator)}];
     row.generator = r.generator;
+    row.group = r.group;
+    row.label = r.label;
     row.num_obstacles = r.num_obstacles;
     row.speed = r.speed;
-    ++row.episodes;
-    row.obstacles_placed += r.obstacles_placed;
-    const EpisodeResult& e = r.result;
-    row.successes += e.success ? 1 : 0;
-    row.reached += e.reached_goal ? 1 : 0;
-    row.timeouts += e.status == EpisodeStatus::kTimeout ? 1 : 0;
-    row.collisions += e.collisions;
-    if (e.time_to_goal) row.time_to_goal.push_back(*e.time_to_goal);
-    if (e.reached_goal) row.path_length.push_back(e.path_length);
-    row.min_clearance.push_back(e.min_clearance);
-    row.generator_p95.push_back(e.timings.generator.p95 * 1e3);
-    row.subgoals.push_back(e.subgoal_count);
-    row.sim_time += e.time;
-    row.wall_time += e.timings.episode_wall_s;
+    row.speed_label = r.speed_label;
+    row.Add(r);
   }
   std::vector<Row> out;
   for (auto& [key, row] : rows) out.push_back(std::move(row));
   return out;
 }
 
+/// The groups in order of first appearance.
+std::vector<std::string> Groups(const ExperimentResult& result) {
+  std::vector<std::string> groups;
+  for (const auto& r : result.records)
+    if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
+  return groups;
+}
+
+/// One row per generator over every episode of `group` ("" = all).
+std::vector<Row> Totals(const ExperimentConfig& config, const ExperimentResult& result,
+                        const std::string& group) {
+  std::map<int, Row> rows;
+  for (const auto& r : result.records) {
+    if (!group.empty() && r.group != group) continue;
+    Row& row = rows[GeneratorIndex(config, r.generator)];
+    row.generator = r.generator;
+    row.group = group.empty() ? "all" : group;
+    row.Add(r);
+  }
+  std::vector<Row> out;
+  for (auto& [key, row] : rows) out.push_back(std::move(row));
+  return out;
+}
+
+json Optional(double x) { return std::isfinite(x) ? json(x) : json(); }
+
 json RowJson(const Row& r) {
-  return json{{"generator", r.generator},
-              {"num_obstacles", r.num_obstacles},
-              {"speed", r.speed},
-              {"episodes", r.episodes},
-              {"obstacles_placed_mean", static_cast<double>(r.obstacles_placed) / r.episodes},
-              {"success_rate", static_cast<double>(r.successes) / r.episodes},
-              {"reached_rate", static_cast<double>(r.reached) / r.episodes},
-              {"timeouts", r.timeouts},
-              {"collisions_total", r.collisions},
-              {"collisions_mean", static_cast<double>(r.collisions) / r.episodes},
-              {"time_to_goal_mean_s", std::isfinite(Mean(r.time_to_goal)) ? json(Mean(r.time_to_goal)) : json()},
-              {"path_length_mean_m", std::isfinite(Mean(r.path_length)) ? json(Mean(r.path_length)) : json()},
-              {"min_clearance_mean_m", Mean(r.min_clearance)},
-              {"generator_p95_ms_mean", Mean(r.generator_p95)},
-              {"real_time_factor", r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0}};
+  const auto ci = Wilson(r.successes, r.episodes);
+  const auto ci3 = Wilson(r.successes_lt3, r.episodes);
+  json j{{"generator", r.generator},
+         {"group", r.group},
+         {"episodes", r.episodes},
+         {"success_rate", static_cast<double>(r.successes) / r.episodes},
+         {"success_rate_ci95", {ci.first, ci.second}},
+         {"success_rate_lt3", static_cast<double>(r.successes_lt3) / r.episodes},
+         {"success_rate_lt3_ci95", {ci3.first, ci3.second}},
+         {"reached_rate", static_cast<double>(r.reached) / r.episodes},
+         {"timeouts", r.timeouts},
+         {"frozen_timeouts", r.frozen_timeouts},
+         {"ended_at_start", r.ended_at_start},
+         {"stuck_events", r.stuck_events},
+         {"stuck_episodes", r.stuck_episodes},
+         {"wall_clock_caps", r.wall_clock_caps},
+         {"collisions_total", r.collisions},
+         {"collisions_mean", static_cast<double>(r.collisions) / r.episodes},
+         {"obstacles_placed_mean", static_cast<double>(r.obstacles_placed) / r.episodes},
+         {"time_to_goal_mean_s", Optional(Mean(r.time_to_goal))},
+         {"path_length_mean_m", Optional(Mean(r.path_length))},
+         {"min_clearance_mean_m", Optional(Mean(r.min_clearance))},
+         {"generator_p95_ms_mean", Optional(Mean(r.generator_p95))},
+         {"real_time_factor", r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0}};
+  if (!r.label.empty()) {
+    j["cell"] = r.label;
+    j["num_obstacles"] = r.num_obstacles;
+    j["speed"] = r.speed;
+    j["speeds"] = r.speed_label;
+  }
+  return j;
+}
+
+std::string Percent(int k, int n) { return Fixed(100.0 * k / std::max(n, 1), 0) + " %"; }
+
+std::string PercentWithInterval(int k, int n) {
+  const auto ci = Wilson(k, n);
+  return Percent(k, n) + " [" + Fixed(100 * ci.first, 0) + ", " + Fixed(100 * ci.second, 0) + "]";
 }
 
 std::string MarkdownTable(const std::vector<Row>& rows) {
   std::ostringstream md;
-  md << "| generator | obstacles | placed (mean) | speed [m/s] | episodes | success | "
-        "collisions (total) | collisions / episode | timeouts | time to goal [s] | "
-        "path length [m] | min clearance [m] | generator p95 [ms] | real-time factor |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const bool cells = !rows.empty() && !rows.front().label.empty();
+  md << "| generator | " << (cells ? "cell | obstacles | placed (mean) | speed [m/s] | " : "")
+     << "episodes | success (< 2 coll.) [95 % CI] | success (< 3 coll.) | collisions (total) | "
+        "collisions / episode | timeouts (frozen) | stuck events (episodes) | "
+        "time to goal [s] | path length [m] | min clearance [m] | generator p95 [ms] | "
+        "real-time factor |\n";
+  md << "|---|" << (cells ? "---|---|---|---|" : "") << "---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows) {
-    md << "| " << r.generator << " | " << r.num_obstacles << " | "
-       << Fixed(static_cast<double>(r.obstacles_placed) / r.episodes, 1) << " | "
-       << Fixed(r.speed, 2) << " | " << r.episodes << " | "
-       << Fixed(100.0 * r.successes / r.episodes, 0) << " % | " << r.collisions << " | "
-       << Fixed(static_cast<double>(r.collisions) / r.episodes, 2) << " | " << r.timeouts << " | "
+    md << "| " << r.generator << " | ";
+    if (cells) {
+      md << r.label << " | " << r.num_obstacles << " | "
+         << Fixed(static_cast<double>(r.obstacles_placed) / r.episodes, 1) << " | "
+         << r.speed_label << " | ";
+    }
+    md << r.episodes << " | " << PercentWithInterval(r.successes, r.episodes) << " | "
+       << Percent(r.successes_lt3, r.episodes) << " | " << r.collisions << " | "
+       << Fixed(static_cast<double>(r.collisions) / r.episodes, 2) << " | " << r.timeouts << " ("
+       << r.frozen_timeouts << ") | " << r.stuck_events << " (" << r.stuck_episodes << ") | "
        << Fixed(Mean(r.time_to_goal), 1) << " | " << Fixed(Mean(r.path_length), 1) << " | "
        << Fixed(Mean(r.min_clearance), 2) << " | " << Fixed(Mean(r.generator_p95), 2) << " | "
        << Fixed(r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0, 0) << "× |\n";
   }
+  return md.str();
+}
+
+/// summary.md: per group the cells' table and the group's totals, then the totals over all
+/// groups when there are several; notes on what ended at t = 0 and on wall-clock caps.
+std::string SummaryText(const ExperimentConfig& config, const ExperimentResult& result) {
+  const std::vector<Row> rows = Aggregate(config, result);
+  const std::vector<std::string> groups = Groups(result);
+  std::ostringstream md;
+  for (const std::string& g : groups) {
+    std::vector<Row> in_group;
+    for (const Row& r : rows)
+      if (r.group == g) in_group.push_back(r);
+    if (groups.size() > 1) md << "### " << g << "\n\n";
+    md << MarkdownTable(in_group);
+    if (in_group.size() > config.generators.size()) {
+      md << "\n" << MarkdownTable(Totals(config, result, g));
+    }
+    md << "\n";
+  }
+  if (groups.size() > 1) md << "### all kinds\n\n" << MarkdownTable(Totals(config, result, "")) << "\n";
+  int caps = 0, at_start = 0;
+  for (const auto& r : result.records) {
+    caps += r.result.wall_clock_caps;
+    at_start += r.result.time == 0.0 && r.result.status != EpisodeStatus::kSuccess ? 1 : 0;
+  }
+  md << "Success: the paper's rule (goal reached with < 2 collisions) is the headline; "
+        "\"< 3 coll.\" is the authors' evaluation script's rule. Frozen: a timeout with the "
+        "robot below " << FormatNumber(config.sim.still_speed) << " m/s for >= "
+     << FormatNumber(config.sim.frozen_after_s) << " s. Obstacle layer: "
+     << (config.planners.obstacle_layer ? "on" : "off (the paper's set-up)") << ".\n";
+  md << "Planning calls stopped by a wall-clock safety cap: " << caps
+     << (caps == 0 ? " (every outcome was decided by work budgets)" : " (outcomes may depend on load)")
+     << ". Episodes ended at t = 0 (unreachable / invalid start or goal): " << at_start << ".\n";
   return md.str();
 }
 
@@ -115,11 +241,20 @@ const char* GeneratorColor(int i) {
 }
 
 /// Grouped bar chart: success rate per (cell) for each generator.
+/// The bar group a row belongs to in the chart: its cell, or its group for a total.
+std::string ChartLabel(const Row& r) {
+  if (r.label.empty()) return r.group;
+  if (r.group == "office" && r.label.rfind("office_n", 0) == 0) {
+    return std::to_string(r.num_obstacles) + " obs, " + Fixed(r.speed, 1) + " m/s";
+  }
+  return r.label;
+}
+
 void WriteSuccessChart(const ExperimentConfig& config, const std::vector<Row>& rows,
                        const std::string& path) {
-  std::vector<std::pair<int, double>> cells;
+  std::vector<std::string> cells;
   for (const Row& r : rows) {
-    const std::pair<int, double> c{r.num_obstacles, r.speed};
+    const std::string c = ChartLabel(r);
     if (std::find(cells.begin(), cells.end(), c) == cells.end()) cells.push_back(c);
   }
   const int ng = static_cast<int>(config.generators.size());
@@ -139,9 +274,7 @@ void WriteSuccessChart(const ExperimentConfig& config, const std::vector<Row>& r
   for (std::size_t c = 0; c < cells.size(); ++c) {
     for (int g = 0; g < ng; ++g) {
       for (const Row& r : rows) {
-        if (r.generator != config.generators[g] || r.num_obstacles != cells[c].first ||
-            r.speed != cells[c].second)
-          continue;
+        if (r.generator != config.generators[g] || ChartLabel(r) != cells[c]) continue;
         const double x0 = static_cast<double>(c) * group_w + g + 0.5;
         const double h = static_cast<double>(r.successes) / r.episodes;
         svg.Rect(Vec2(x0, 0), Vec2(x0 + 0.9, std::max(h, 0.004) * kTall),
@@ -151,8 +284,7 @@ void WriteSuccessChart(const ExperimentConfig& config, const std::vector<Row>& r
       }
     }
     svg.Text(Vec2(static_cast<double>(c) * group_w + group_w / 2, -0.09 * kTall),
-             std::to_string(cells[c].first) + " obs, " + Fixed(cells[c].second, 1) + " m/s", 12,
-             "black", "middle");
+             cells[c], 12, "black", "middle");
   }
   for (int g = 0; g < ng; ++g) {
     const double y = (0.95 - 0.1 * g) * kTall;
@@ -165,47 +297,110 @@ void WriteSuccessChart(const ExperimentConfig& config, const std::vector<Row>& r
   svg.Save(path);
 }
 
+
+/// The configuration that the run used: options that did not apply are left out.
+json ConfigJson(const ExperimentConfig& config) {
+  json c{{"generators", config.generators},
+         {"local", config.local},
+         {"episodes", config.episodes},
+         {"seed", config.seed},
+         {"obstacle_layer", config.planners.obstacle_layer},
+         {"time_limit", config.sim.time_limit ? json(*config.sim.time_limit) : json("scenario")},
+         {"goal_tolerance",
+          config.sim.goal_tolerance ? json(*config.sim.goal_tolerance) : json("scenario")},
+         {"occlusion", config.sim.occlusion},
+         {"stuck_after_s", config.sim.stuck_after_s},
+         {"check_reachable", config.sim.check_reachable}};
+  if (!config.suite.empty() || !config.scenario_files.empty()) {
+    if (!config.suite.empty()) {
+      c["suite"] = config.suite;
+    } else {
+      c["map"] = config.map;
+      c["scenario_files"] = config.scenario_files;
+    }
+    c["scenario_speeds"] = config.scenario_speeds.empty() ? json("as in the files")
+                                                           : json(config.scenario_speeds);
+    c["phase_jitter"] = config.phase_jitter;
+    c["strict"] = config.strict;
+  } else {
+    c["map"] = config.map;
+    c["obstacles"] = config.obstacles;
+    c["speeds"] = config.speeds;
+    c["door_keep_out"] = config.door_keep_out;
+    c["trigger_range"] = config.trigger_range;
+  }
+  if (std::find(config.generators.begin(), config.generators.end(), "st-wp") !=
+      config.generators.end()) {
+    c["st_wp"] = {{"backend", config.planners.backend},
+                  {"ceres_solver", config.planners.ceres_solver.empty()
+                                       ? json("default")
+                                       : json(config.planners.ceres_solver)},
+                  {"use_frontend", config.planners.use_frontend},
+                  {"landmarks_final_goal_only", config.planners.landmarks_final_goal_only},
+                  {"subgoal_lead", config.planners.subgoal_lead < 0.0
+                                       ? json("default (3 s)")
+                                       : json(config.planners.subgoal_lead)}};
+  }
+  if (config.local == "cadrl") {
+    c["cadrl_weights"] =
+        config.planners.cadrl_weights.empty() ? json("committed model") : json(config.planners.cadrl_weights);
+  }
+  return c;
+}
+
 }  // namespace
 
 void WriteReport(const ExperimentConfig& config, const ExperimentResult& result) {
   fs::create_directories(config.out);
   fs::create_directories(fs::path(config.out) / "traces");
   {
+    // episodes.jsonl holds what the same flags and seed reproduce bit for bit; the wall-clock
+    // timings go to timings.jsonl, line for line.
     std::ofstream f(fs::path(config.out) / "episodes.jsonl");
+    std::ofstream t(fs::path(config.out) / "timings.jsonl");
     for (const auto& r : result.records) {
-      json j = json::parse(EpisodeResultToJson(r.result, /*include_timings=*/true, -1));
+      json j = json::parse(EpisodeResultToJson(r.result, /*include_timings=*/false, -1));
       j["cell"] = r.cell;
       j["episode"] = r.episode;
+      j["group"] = r.group;
       j["num_obstacles"] = r.num_obstacles;
       j["obstacles_placed"] = r.obstacles_placed;
       j["label"] = r.label;
       j["obstacle_speed"] = r.speed;
+      j["obstacle_speeds"] = r.speed_label;
       f << j.dump() << "\n";
+      json timed = json::parse(EpisodeResultToJson(r.result, /*include_timings=*/true, -1));
+      t << json{{"cell", r.cell},
+                {"episode", r.episode},
+                {"generator", r.generator},
+                {"timings", timed["timings"]}}
+               .dump()
+        << "\n";
     }
   }
   const std::vector<Row> rows = Aggregate(config, result);
   json summary;
   summary["stwp_version"] = "0.1.0";
-  summary["config"] = {{"map", config.map},
-                       {"scenario_files", config.scenario_files},
-                       {"generators", config.generators},
-                       {"local", config.local},
-                       {"obstacles", config.obstacles},
-                       {"speeds", config.speeds},
-                       {"episodes", config.episodes},
-                       {"seed", config.seed},
-                       {"door_keep_out", config.door_keep_out},
-                       {"trigger_range", config.trigger_range},
-                       {"phase_jitter", config.phase_jitter},
-                       {"backend", config.planners.backend},
-                       {"use_frontend", config.planners.use_frontend},
-                       {"landmarks_final_goal_only", config.planners.landmarks_final_goal_only},
-                       {"subgoal_lead", config.planners.subgoal_lead}};
+  summary["config"] = ConfigJson(config);
   summary["wall_seconds"] = result.wall_seconds;
+  summary["success_rule"] = "paper: goal reached with < 2 collisions (headline); *_lt3: the "
+                            "authors' evaluation script, < 3 collisions";
   for (const Row& r : rows) summary["rows"].push_back(RowJson(r));
+  for (const std::string& g : Groups(result)) {
+    for (const Row& r : Totals(config, result, g)) summary["groups"].push_back(RowJson(r));
+  }
+  for (const Row& r : Totals(config, result, "")) summary["overall"].push_back(RowJson(r));
   std::ofstream(fs::path(config.out) / "summary.json") << summary.dump(2) << "\n";
-  std::ofstream(fs::path(config.out) / "summary.md") << MarkdownTable(rows);
-  WriteSuccessChart(config, rows, (fs::path(config.out) / "success.svg").string());
+  std::ofstream(fs::path(config.out) / "summary.md") << SummaryText(config, result);
+  // One bar group per cell; per kind when a suite has too many cells to read.
+  const std::size_t cells = rows.size() / std::max<std::size_t>(config.generators.size(), 1);
+  std::vector<Row> chart = rows;
+  if (cells > 24) {
+    chart.clear();
+    for (const std::string& g : Groups(result))
+      for (const Row& r : Totals(config, result, g)) chart.push_back(r);
+  }
+  WriteSuccessChart(config, chart, (fs::path(config.out) / "success.svg").string());
 
   // Trace pictures, over the map the episode ran on (with the scenario's static obstacles).
   for (const auto& r : result.records) {
@@ -221,7 +416,7 @@ void WriteReport(const ExperimentConfig& config, const ExperimentResult& result)
 }
 
 std::string SummaryMarkdown(const ExperimentConfig& config, const ExperimentResult& result) {
-  return MarkdownTable(Aggregate(config, result));
+  return SummaryText(config, result);
 }
 
 }  // namespace stwp::experiments

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "stwp/core/budget.hpp"
 #include "stwp/core/validation.hpp"
 #include "stwp/global/polyline.hpp"
 
@@ -35,7 +36,7 @@ GlobalPlannerOptions DefaultBaselinePlannerOptions() {
 // SUB-WP
 
 bool SubsamplingWaypointsOptions::IsValid(std::string* error) const {
-  if (!planner.IsValid(error)) return false;
+  if (!planner.IsValid(error) || !layer.IsValid(error)) return false;
   const PrefixedFail fail(error, "SubsamplingWaypointsOptions::");
   if (!IsPositive(spacing)) return fail("spacing", spacing, "> 0");
   if (!IsPositive(reach_radius)) return fail("reach_radius", reach_radius, "> 0");
@@ -50,19 +51,14 @@ bool SubsamplingWaypointsOptions::IsValid(std::string* error) const {
 }
 
 SubsamplingWaypoints::SubsamplingWaypoints(const SubsamplingWaypointsOptions& options)
-    : options_(options) {
-  ValidateOrThrow(options_, "<input>", "SubsamplingWaypointsOptions", "invalid");
-}
+    : options_(ValidateOrThrow(options, "<input>", "SubsamplingWaypointsOptions", "invalid")),
+      planner_(options_.planner, options_.layer) {}
 
-void SubsamplingWaypoints::Reset(std::shared_ptr<const StaticMap> map, const Vec2& start,
-                                 const Vec2& goal) {
-  if (planner_ == nullptr || planner_->map() != map) {
-    planner_ = std::make_unique<GlobalPlanner>(map, options_.planner);
-  }
-  goal_ = goal;
-  plan_ = planner_->Plan(start, goal, Vec2::Zero(),
-                         Budget(options_.planning_budget_s, options_.planning_max_expansions));
-  reset_planning_time_s_ = plan_.total_time_s;
+std::string SubsamplingWaypoints::Replan(const Vec2& from) {
+  std::string note;
+  plan_ = planner_.Plan(from, goal_, Vec2::Zero(),
+                        Budget(options_.planning_budget_s, options_.planning_max_expansions),
+                        &note, &pending_caps_);
   waypoints_.clear();
   if (plan_.ok()) {
     // Every `spacing` metres along the path, then the goal; the start itself is not one.
@@ -71,9 +67,33 @@ void SubsamplingWaypoints::Reset(std::shared_ptr<const StaticMap> map, const Vec
   }
   waypoints_.push_back(goal_);
   current_ = 0;
+  return note;
+}
+
+void SubsamplingWaypoints::Reset(std::shared_ptr<const StaticMap> map, const Vec2& start,
+                                 const Vec2& goal) {
+  planner_.Reset(map);
+  goal_ = goal;
+  pending_caps_ = 0;
+  pending_reason_.clear();
+  pending_time_s_ = 0.0;
+  Replan(start);
+  reset_planning_time_s_ = plan_.total_time_s;
   has_episode_ = true;
   planned_in_reset_ = true;
   has_previous_ = false;
+}
+
+std::string SubsamplingWaypoints::OnNoProgress(const WaypointQuery& query) {
+  if (!has_episode_) return "none: no episode";
+  const std::string note = Replan(query.robot.position);
+  pending_time_s_ += plan_.total_time_s;
+  std::string reaction = "global replan from " + PointText(query.robot.position) + ": " +
+                         (plan_.ok() ? FormatNumber(std::round(plan_.length * 10.0) / 10.0) + " m"
+                                     : "failed (" + plan_.message + ")");
+  if (!note.empty()) reaction += "; " + note;
+  pending_reason_ = "no progress: " + reaction;
+  return reaction;
 }
 
 WaypointReport SubsamplingWaypoints::Update(const WaypointQuery& query) {
@@ -95,8 +115,29 @@ WaypointReport SubsamplingWaypoints::Update(const WaypointQuery& query) {
                                  : "initial global plan failed: " + plan_.message);
     planned_in_reset_ = false;
   }
-  report.ok = plan_.ok();
   const Vec2& robot = query.robot.position;
+  if (!pending_reason_.empty()) {
+    report.global_replanned = true;
+    report.global_time_s += pending_time_s_;
+    reasons.push_back(pending_reason_);
+    pending_reason_.clear();
+    pending_time_s_ = 0.0;
+  }
+  if (planner_.Observe(query)) {
+    // Replan when the layer now blocks the plan, or when the plan went round parked
+    // obstacles (one may have left), or when there is no plan.
+    const bool detoured = planner_.map() != planner_.base();
+    if (planner_.layer().Blocks(plan_.path, robot) || detoured || !plan_.ok()) {
+      const std::string note = Replan(robot);
+      report.global_replanned = true;
+      report.global_time_s += plan_.total_time_s;
+      reasons.push_back("obstacle layer changed (" + planner_.layer().Describe() +
+                        "): replanned" + (note.empty() ? "" : "; " + note));
+    }
+  }
+  report.wall_clock_caps = pending_caps_;
+  pending_caps_ = 0;
+  report.ok = plan_.ok();
   const int last = static_cast<int>(waypoints_.size()) - 1;
   if ((robot - goal_).norm() <= options_.goal_radius) {
     if (current_ != last) reasons.push_back("within goal_radius of the goal");
@@ -123,7 +164,7 @@ WaypointReport SubsamplingWaypoints::Update(const WaypointQuery& query) {
 // SH-WP
 
 bool SpatialHorizonWaypointsOptions::IsValid(std::string* error) const {
-  if (!planner.IsValid(error)) return false;
+  if (!planner.IsValid(error) || !layer.IsValid(error)) return false;
   const PrefixedFail fail(error, "SpatialHorizonWaypointsOptions::");
   if (!IsPositive(tolerance)) return fail("tolerance", tolerance, "> 0");
   if (!(std::isfinite(horizon) && horizon > tolerance)) {
@@ -149,29 +190,49 @@ bool SpatialHorizonWaypointsOptions::IsValid(std::string* error) const {
 }
 
 SpatialHorizonWaypoints::SpatialHorizonWaypoints(const SpatialHorizonWaypointsOptions& options)
-    : options_(options) {
-  ValidateOrThrow(options_, "<input>", "SpatialHorizonWaypointsOptions", "invalid");
-}
+    : options_(ValidateOrThrow(options, "<input>", "SpatialHorizonWaypointsOptions", "invalid")),
+      planner_(options_.planner, options_.layer) {}
 
-void SpatialHorizonWaypoints::Replan(const Vec2& from, const Vec2& velocity, double time) {
-  plan_ = planner_->Plan(from, goal_, velocity,
-                         Budget(options_.planning_budget_s, options_.planning_max_expansions));
+std::string SpatialHorizonWaypoints::Replan(const Vec2& from, const Vec2& velocity, double time) {
+  std::string note;
+  plan_ = planner_.Plan(from, goal_, velocity,
+                        Budget(options_.planning_budget_s, options_.planning_max_expansions),
+                        &note, &caps_);
+  map_ = planner_.map();
   progress_ = 0;
   last_replan_time_ = time;
   ++replans_;
+  return note;
+}
+
+std::string SpatialHorizonWaypoints::OnNoProgress(const WaypointQuery& query) {
+  if (!has_episode_) return "none: no episode";
+  const std::string note = Replan(query.robot.position, Vec2::Zero(), query.time);
+  pending_time_s_ += plan_.total_time_s;
+  pending_caps_ += caps_;
+  caps_ = 0;
+  std::string reaction = "global replan from " + PointText(query.robot.position) + ": " +
+                         (plan_.ok() ? FormatNumber(std::round(plan_.length * 10.0) / 10.0) + " m"
+                                     : "failed (" + plan_.message + ")");
+  if (!note.empty()) reaction += "; " + note;
+  pending_reason_ = "no progress: " + reaction;
+  return reaction;
 }
 
 void SpatialHorizonWaypoints::Reset(std::shared_ptr<const StaticMap> map, const Vec2& start,
                                     const Vec2& goal) {
-  if (planner_ == nullptr || planner_->map() != map) {
-    planner_ = std::make_unique<GlobalPlanner>(map, options_.planner);
-  }
-  map_ = map;
+  planner_.Reset(map);
+  pending_reason_.clear();
+  pending_time_s_ = 0.0;
+  pending_caps_ = 0;
+  caps_ = 0;
   goal_ = goal;
   replans_ = 0;
   last_replan_time_ = -std::numeric_limits<double>::infinity();
   Replan(start, Vec2::Zero(), last_replan_time_);
   replans_ = 0;  // the initial plan is not a replan
+  pending_caps_ = caps_;
+  caps_ = 0;
   reset_planning_time_s_ = plan_.total_time_s;
   has_episode_ = true;
   pending_reset_plan_ = true;
@@ -261,6 +322,24 @@ WaypointReport SpatialHorizonWaypoints::Update(const WaypointQuery& query) {
     last_replan_time_ = query.time;
   }
   const Vec2& robot = query.robot.position;
+  if (!pending_reason_.empty()) {
+    report.global_replanned = true;
+    report.global_time_s += pending_time_s_;
+    reset_time_reported += pending_time_s_;
+    reasons.push_back(pending_reason_);
+    pending_reason_.clear();
+    pending_time_s_ = 0.0;
+  }
+  if (planner_.Observe(query)) {
+    const bool detoured = map_ != planner_.base();  // see SUB-WP
+    if (planner_.layer().Blocks(plan_.path, robot) || detoured || !plan_.ok()) {
+      const std::string note = Replan(robot, Vec2::Zero(), query.time);
+      report.global_replanned = true;
+      report.global_time_s += plan_.total_time_s;
+      reasons.push_back("obstacle layer changed (" + planner_.layer().Describe() +
+                        "): replanned" + (note.empty() ? "" : "; " + note));
+    }
+  }
   if ((robot - goal_).norm() <= options_.goal_radius) {
     report.subgoal = goal_;
     report.subgoal_is_goal = true;
@@ -308,8 +387,32 @@ WaypointReport SpatialHorizonWaypoints::Update(const WaypointQuery& query) {
     report.reason += (i > 0 ? "; " : "") + reasons[i];
   }
   report.planned_path = plan_.path;
-  // Wall time of this call, plus the initial plan made in Reset when it is reported here.
+  report.wall_clock_caps = pending_caps_ + caps_;
+  pending_caps_ = 0;
+  caps_ = 0;
+  // Wall time of this call, plus the plans made in Reset / OnNoProgress reported here.
   report.planning_time_s = watch.Seconds() + reset_time_reported;
+  return report;
+}
+
+// --------------------------------------------------------------------------------------------
+// goal-only
+
+void GoalOnly::Reset(std::shared_ptr<const StaticMap> map, const Vec2& start, const Vec2& goal) {
+  (void)map;
+  (void)start;
+  goal_ = goal;
+  first_ = true;
+}
+
+WaypointReport GoalOnly::Update(const WaypointQuery& query) {
+  (void)query;
+  WaypointReport report;
+  report.subgoal = goal_;
+  report.subgoal_is_goal = true;
+  report.subgoal_changed = first_;
+  if (first_) report.reason = "the final goal";
+  first_ = false;
   return report;
 }
 

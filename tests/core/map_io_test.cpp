@@ -1,6 +1,8 @@
 #include "stwp/core/map_io.hpp"
 
 #include <gtest/gtest.h>
+
+#include "shared_data.hpp"
 #include <unistd.h>
 
 #include <filesystem>
@@ -228,7 +230,7 @@ TEST_F(MapIoTest, BadImages) {
 
 TEST(MapIoRealMapTest, LoadsArenaMap1) {
   const std::string path = std::string(STWP_SHARED_DATA_DIR) + "/arena/map1/map.yaml";
-  if (!fs::exists(path)) GTEST_SKIP() << "shared data absent at " << path;
+  if (!fs::exists(path)) STWP_REQUIRE_SHARED_DATA(path);
   RosMapMetadata meta;
   const OccupancyGrid g = LoadRosMap(path, &meta);
   EXPECT_EQ(g.width(), 666);

@@ -1,6 +1,8 @@
 #include "stwp/core/scenario.hpp"
 
 #include <gtest/gtest.h>
+
+#include "shared_data.hpp"
 #include <unistd.h>
 
 #include <cmath>
@@ -26,7 +28,7 @@ std::string ArenaFile(const char* name) { return ArenaDir() + "/" + name; }
 #define SKIP_WITHOUT_SHARED_DATA()                            \
   do {                                                        \
     if (!std::filesystem::exists(ArenaDir())) {               \
-      GTEST_SKIP() << "shared data absent at " << ArenaDir(); \
+      STWP_REQUIRE_SHARED_DATA(ArenaDir()); \
     }                                                         \
   } while (0)
 
@@ -165,7 +167,7 @@ TEST(ArenaScenarioTest, TriggeredYoyoMotionOnRealFile) {
 TEST(ArenaScenarioTest, StartAndGoalAreValidOnMap1WithStaticObstacles) {
   SKIP_WITHOUT_SHARED_DATA();
   const std::string yaml = std::string(STWP_SHARED_DATA_DIR) + "/arena/map1/map.yaml";
-  if (!std::filesystem::exists(yaml)) GTEST_SKIP() << "map absent at " << yaml;
+  if (!std::filesystem::exists(yaml)) STWP_REQUIRE_SHARED_DATA(yaml);
   const OccupancyGrid map = LoadRosMap(yaml);
   for (const char* f :
        {"obstacle_map1_obs05.json", "obstacle_map1_obs10.json", "obstacle_map1_obs20.json"}) {

@@ -490,7 +490,7 @@ TEST(RunEpisode, BadInputsAreTypedStatuses) {
   // Start inside the wall.
   Scenario s = MakeScenario(Vec2(0.01, 5.0), Vec2(9.0, 7.0));
   EpisodeResult r = RunEpisode(s, map, nullptr, &planner, SimOptions(), 1);
-  EXPECT_EQ(r.status, EpisodeStatus::kInvalidScenario);
+  EXPECT_EQ(r.status, EpisodeStatus::kInvalidStart);
   EXPECT_FALSE(r.message.empty());
   // Null map.
   s = MakeScenario(Vec2(2.0, 5.0), Vec2(9.0, 7.0));

@@ -1,6 +1,8 @@
 // The main experiment's report: trace pictures are drawn over the map each episode ran on.
 #include <gtest/gtest.h>
 
+#include "shared_data.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -62,7 +64,7 @@ ExperimentConfig ArenaConfig(int copies, int episodes, double time_limit, const 
 }
 
 TEST(MainExperimentTest, TracePicturesShowTheScenarioStaticObstacles) {
-  if (!HaveArenaData()) GTEST_SKIP() << "shared data absent at " << kArena;
+  if (!HaveArenaData()) STWP_REQUIRE_SHARED_DATA(kArena);
   // A short trace is enough.
   const ExperimentConfig config = ArenaConfig(1, 1, 5.0, "stwp_main_experiment_test");
 
@@ -123,7 +125,7 @@ TEST(MainExperimentTest, AdvanceAlongCycleIsATimeShiftOfTheMotion) {
 TEST(MainExperimentTest, PhaseJitterIsSeededAndBounded) {
   const fs::path file =
       fs::path(STWP_SHARED_DATA_DIR) / "arena" / "scenarios" / "obstacle_map1_obs20.json";
-  if (!fs::exists(file)) GTEST_SKIP() << "shared data absent at " << file;
+  if (!fs::exists(file)) STWP_REQUIRE_SHARED_DATA(file);
   const Scenario s = LoadScenario(file.string());
   ASSERT_FALSE(s.dynamic_obstacles.empty());
   EXPECT_EQ(SerializeScenario(JitterPhases(s, 0.0, 1)), SerializeScenario(s));
@@ -144,7 +146,7 @@ TEST(MainExperimentTest, PhaseJitterIsSeededAndBounded) {
 }
 
 TEST(MainExperimentTest, FileScenarioEpisodesDifferAndTracesDoNotOverwriteEachOther) {
-  if (!HaveArenaData()) GTEST_SKIP() << "shared data absent at " << kArena;
+  if (!HaveArenaData()) STWP_REQUIRE_SHARED_DATA(kArena);
   // The same scene name twice.
   ExperimentConfig config = ArenaConfig(2, 2, 2.0, "stwp_main_experiment_jitter");
   config.traces_per_cell = 2;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.hpp"
+
 #include <cmath>
 
 #include "stwp/core/office_map.hpp"
@@ -68,7 +70,7 @@ TEST(GlobalPlannerOptions, Validation) {
 
 TEST(GlobalPlanner, Map1AcrossTheMap) {
   auto map = LoadMap1();
-  if (map == nullptr) GTEST_SKIP() << "shared data absent at " << testing::Map1Path();
+  if (map == nullptr) STWP_REQUIRE_SHARED_DATA(testing::Map1Path());
   GlobalPlannerOptions o;
   GlobalPlanner planner(map, o);
   const Vec2 start(-3.0, 12.0), goal(23.0, 1.0);
@@ -107,7 +109,7 @@ void RandomPairs(const std::shared_ptr<const StaticMap>& map, std::uint64_t seed
 
 TEST(GlobalPlanner, Map1RandomPairs) {
   auto map = LoadMap1();
-  if (map == nullptr) GTEST_SKIP() << "shared data absent at " << testing::Map1Path();
+  if (map == nullptr) STWP_REQUIRE_SHARED_DATA(testing::Map1Path());
   RandomPairs(map, 11, 8);
 }
 

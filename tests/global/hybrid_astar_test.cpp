@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.hpp"
+
 #include <cmath>
 
 #include "stwp/core/office_map.hpp"
@@ -78,7 +80,7 @@ TEST(HybridAStar, RejectsInvalidOptionsAndEmptyMap) {
 
 TEST(HybridAStar, Map1AcrossTheMap) {
   auto map = LoadMap1();
-  if (map == nullptr) GTEST_SKIP() << "shared data absent at " << testing::Map1Path();
+  if (map == nullptr) STWP_REQUIRE_SHARED_DATA(testing::Map1Path());
   HybridAStarOptions o;
   HybridAStar planner(map, o);
   const Vec2 start(-3.0, 12.0), goal(23.0, 1.0);
@@ -114,7 +116,7 @@ void RandomPairs(const std::shared_ptr<const StaticMap>& map, std::uint64_t seed
 
 TEST(HybridAStar, Map1RandomPairsSucceed) {
   auto map = LoadMap1();
-  if (map == nullptr) GTEST_SKIP() << "shared data absent at " << testing::Map1Path();
+  if (map == nullptr) STWP_REQUIRE_SHARED_DATA(testing::Map1Path());
   RandomPairs(map, 7, 12, 5.0);
 }
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.hpp"
+
 #include <cmath>
 
 #include "stwp/global/global_planner.hpp"
@@ -101,7 +103,7 @@ TEST(Landmarks, StraightCorridorHasOnlyTheGoal) {
 
 TEST(Landmarks, Map1AndFinalGoalOnlyAblation) {
   auto map = testing::LoadMap1();
-  if (map == nullptr) GTEST_SKIP() << "shared data absent at " << testing::Map1Path();
+  if (map == nullptr) STWP_REQUIRE_SHARED_DATA(testing::Map1Path());
   GlobalPlanner planner(map);
   const Vec2 start(-3.0, 12.0), goal(23.0, 1.0);
   const GlobalPlan plan = planner.Plan(start, goal);

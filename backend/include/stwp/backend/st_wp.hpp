@@ -8,7 +8,9 @@
 // Replanning (SPEC §5): the mid planner runs at least every replan_interval and whenever the
 // robot comes within landmark_reach_radius of the mid target (which then advances to the
 // next landmark); the global plan is recomputed on a new goal (Reset) or after
-// max_mid_failures consecutive mid-planner failures.
+// max_mid_failures consecutive mid-planner failures, when the obstacle layer (parked
+// obstacles as temporary static obstacles, global/obstacle_layer.hpp) blocks the plan or
+// loses an obstacle the plan went round, and on OnNoProgress.
 #include <memory>
 #include <string>
 #include <vector>
@@ -54,10 +56,14 @@ struct SpatioTemporalWaypointsOptions {
   double min_global_replan_interval = 2.0;  ///< simulated seconds between global replans; >= 0
   /// A failed mid plan keeps the previous trajectory this long [s]; >= 0.
   double keep_trajectory_s = 2.0;
-  double global_budget_s = 1.0;                 ///< wall clock of one global plan [s]; > 0
+  /// Wall-clock safety caps [s]; > 0. The work budgets decide (global_max_expansions, the
+  /// front-end's max_expansions, backend_max_iterations), so that results do not depend on
+  /// the machine's load; a cap that fires is counted (WaypointReport::wall_clock_caps).
+  double global_budget_s = 5.0;                 ///< one global plan
   std::int64_t global_max_expansions = 200000;  ///< of one global plan; >= 1
-  double frontend_budget_s = 0.05;              ///< wall clock of one front-end call [s]; > 0
-  double backend_budget_s = 0.05;               ///< wall clock of one refinement [s]; > 0
+  double frontend_budget_s = 0.5;               ///< one front-end call
+  double backend_budget_s = 0.5;                ///< one refinement
+  ObstacleLayerOptions layer;                   ///< parked obstacles (on by default)
   /// Solver iterations of one refinement; >= 1. Bounds the cycle deterministically: a
   /// hopeless refinement stops here and the fallbacks take over.
   std::int64_t backend_max_iterations = 60;
@@ -94,6 +100,8 @@ class SpatioTemporalWaypoints : public WaypointGenerator {
   void Reset(std::shared_ptr<const StaticMap> map, const Vec2& start, const Vec2& goal) override;
   WaypointReport Update(const WaypointQuery& query) override;
   std::vector<Vec2> GlobalPath() const override { return plan_.path; }
+  std::string OnNoProgress(const WaypointQuery& query) override;
+  const ObstacleLayer& layer() const { return planner_->layer(); }
 
   const SpatioTemporalWaypointsOptions& options() const { return options_; }
   const GlobalPlan& plan() const { return plan_; }
@@ -117,7 +125,7 @@ class SpatioTemporalWaypoints : public WaypointGenerator {
 
   SpatioTemporalWaypointsOptions options_;
   std::shared_ptr<const StaticMap> map_;
-  std::unique_ptr<GlobalPlanner> planner_;
+  std::unique_ptr<LayeredGlobalPlanner> planner_;
   std::unique_ptr<BsplineRefiner> refiner_;
   SubgoalSelector selector_;
   GlobalPlan plan_;
@@ -139,6 +147,8 @@ class SpatioTemporalWaypoints : public WaypointGenerator {
   FrontendResult frontend_;
   bool has_previous_subgoal_ = false;
   Vec2 previous_subgoal_ = Vec2::Zero();
+  int caps_ = 0;                // wall-clock caps since the last report
+  std::string pending_reason_;  // set by OnNoProgress, reported by the next Update
 };
 
 }  // namespace stwp::backend

@@ -32,4 +32,27 @@ struct GridPathResult {
 GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal,
                             const Budget& budget = Budget());
 
+/// Path distance to a goal from every free cell of a grid: Dijkstra over the same 8-connected
+/// moves as FindGridPath (no corner cutting), seeded with every free cell within
+/// `goal_radius` of the goal at its straight distance. Cost O(cells log cells) once; a query
+/// is O(1) plus a small window. Used to measure progress along the map, not as the crow flies.
+class GridDistanceField {
+ public:
+  GridDistanceField() = default;
+  /// Pass the inflated grid for a robot of non-zero radius. No seed (the goal region is
+  /// blocked or outside the grid) leaves every distance infinite.
+  GridDistanceField(const OccupancyGrid& grid, const Vec2& goal, double goal_radius);
+
+  /// Distance [m] from p to the goal: the smallest field value + offset over the free cells
+  /// within `search_radius` of p (a robot close to a wall stands in an inflated cell);
+  /// +infinity when none reaches the goal.
+  double At(const Vec2& p, double search_radius = 0.5) const;
+  bool has_seed() const { return has_seed_; }
+
+ private:
+  OccupancyGrid grid_;
+  std::vector<float> dist_;
+  bool has_seed_ = false;
+};
+
 }  // namespace stwp

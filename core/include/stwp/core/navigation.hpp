@@ -31,6 +31,7 @@ struct WaypointQuery {
   double time = 0.0;  ///< simulated time [s]
   RobotState robot;
   std::vector<ObservedObstacle> obstacles;  ///< within sensing range only
+  double sensing_range = 3.5;               ///< [m]: what is not in `obstacles` is not here
 };
 
 /// What a generator returns each time it is asked.
@@ -43,6 +44,9 @@ struct WaypointReport {
   bool ok = true;                 ///< false when planning failed and a fallback was used
   std::string reason;             ///< why the subgoal changed / why a replan happened
   double planning_time_s = 0.0;   ///< wall time spent in this call
+  /// Planning stages of this call stopped by their wall-clock safety cap instead of their
+  /// work budget (expansions, iterations): only then can the machine's load change the plan.
+  int wall_clock_caps = 0;
   double global_time_s = 0.0, frontend_time_s = 0.0, backend_time_s = 0.0;
   std::vector<Vec2> planned_path;  ///< current mid-term (or global) plan, for pictures
 };
@@ -57,6 +61,13 @@ class WaypointGenerator {
   virtual WaypointReport Update(const WaypointQuery& query) = 0;
   /// The global path of the current plan (for pictures and SH-WP/SUB-WP), may be empty.
   virtual std::vector<Vec2> GlobalPath() const { return {}; }
+  /// The robot has made no progress towards the goal for a while (RunEpisode's detector):
+  /// the generator does something about it (replans, picks a detour) and says what, for the
+  /// episode's stuck_events. The next Update() reports the new subgoal.
+  virtual std::string OnNoProgress(const WaypointQuery& query) {
+    (void)query;
+    return "none";
+  }
 };
 
 /// What a local planner sees each control step. It is fed the subgoal, never the far goal.

@@ -40,6 +40,23 @@ struct SimOptions {
   int trace_every = 1;               ///< physics steps per trace frame; >= 1
   bool catch_planner_exceptions = true;  ///< a throwing planner ends the episode with
                                          ///< kPlannerError instead of propagating
+  /// RunEpisode's no-progress detector: when the robot's path distance to the goal (on the
+  /// inflated static map) has not fallen by progress_epsilon for this long, a stuck event is
+  /// recorded and the generator's OnNoProgress() reacts [s]; 0 = off; >= 0.
+  double stuck_after_s = 10.0;
+  double progress_epsilon = 0.25;  ///< [m]; > 0
+  /// Below this speed the robot counts as standing still (EpisodeResult::max_still_s) [m/s].
+  double still_speed = 0.05;
+  /// A timeout whose longest standstill lasted at least this long is a frozen timeout
+  /// (EpisodeResult::frozen) [s]; > 0.
+  double frozen_after_s = 30.0;
+  /// RunEpisode ends at t = 0 with kUnreachable when no path joins start and goal on the
+  /// inflated static map.
+  bool check_reachable = true;
+  /// After this many stuck events in a row (no progress in between), RunEpisode ends the
+  /// episode with kBlocked when no path joins the robot and the goal around the obstacles
+  /// that stand still at that moment; 0 = never; >= 0.
+  int blocked_after_stuck = 3;
   // Overrides of the scenario's values; unset = take them from the Scenario.
   std::optional<double> time_limit;      ///< episode limit [s] (SPEC: 180); > 0
   std::optional<double> goal_tolerance;  ///< [m] (SPEC: 0.5-1.0); > 0
@@ -57,6 +74,10 @@ enum class EpisodeStatus {
   kTimeout,             ///< time limit reached before the goal
   kStoppedOnCollision,  ///< SimOptions::stop_after_collisions reached
   kInvalidScenario,     ///< bad scenario / map / robot parameters (see message)
+  kInvalidStart,        ///< the start is outside the map, in a wall or in a static obstacle
+  kInvalidGoal,         ///< the goal is outside the map, in a wall or in a static obstacle
+  kUnreachable,         ///< no path joins start and goal on the inflated static map
+  kBlocked,             ///< stuck, and obstacles standing still close every way to the goal
   kInvalidCommand,      ///< the local planner returned a non-finite command
   kPlannerError,        ///< a planner threw (see message)
 };
@@ -74,6 +95,15 @@ struct StageTimings {
   double simulator_wall_s = 0.0;   ///< physics + sensing + bookkeeping only
 };
 
+/// One firing of RunEpisode's no-progress detector.
+struct StuckEvent {
+  double time = 0.0;              ///< simulated time [s]
+  Vec2 position = Vec2::Zero();   ///< robot centre
+  double distance_to_goal = 0.0;  ///< path distance on the inflated map [m]
+  double since_progress_s = 0.0;  ///< seconds without progress when it fired
+  std::string reaction;           ///< what the generator did (WaypointGenerator::OnNoProgress)
+};
+
 struct EpisodeResult {
   EpisodeStatus status = EpisodeStatus::kRunning;
   std::string message;
@@ -82,7 +112,9 @@ struct EpisodeResult {
   std::string local_planner;  ///< LocalPlanner::name(), "external" for the step-wise API
   std::uint64_t seed = 0;
 
-  bool success = false;       ///< SPEC §6 success
+  bool success = false;       ///< SPEC §6 / the paper: goal reached with < 2 collisions
+  /// The authors' evaluation script's rule: goal reached with < 3 collisions.
+  bool success_lt3 = false;
   bool reached_goal = false;  ///< within goal tolerance before the limit (any collisions)
   int collisions = 0;         ///< collision events (all sources)
   int wall_collisions = 0;
@@ -103,6 +135,12 @@ struct EpisodeResult {
   int local_calls = 0;
   int physics_steps = 0;
   std::vector<CollisionEvent> collision_events;
+  std::vector<StuckEvent> stuck_events;  ///< RunEpisode's no-progress detector
+  double max_still_s = 0.0;  ///< longest time below SimOptions::still_speed [s]
+  bool frozen = false;       ///< a timeout with max_still_s >= SimOptions::frozen_after_s
+  /// Planning calls whose wall-clock safety cap was reached (WaypointReport::wall_clock_caps):
+  /// the outcome may then depend on the machine's load.
+  int wall_clock_caps = 0;
 
   StageTimings timings;  ///< wall-clock; excluded from the deterministic JSON
   EpisodeTrace trace;    ///< filled when SimOptions::record_trace
@@ -201,6 +239,7 @@ class Simulator {
   bool started_ = false;  ///< the t = 0 state has been checked and recorded
   RobotState robot_;
   double v_ = 0.0;  ///< signed forward speed (differential drive)
+  double still_s_ = 0.0;  ///< current run below still_speed [s]
   Vec2 subgoal_ = Vec2::Zero();
   bool subgoal_is_goal_ = true;
   bool have_subgoal_ = false;
@@ -224,7 +263,9 @@ std::shared_ptr<const StaticMap> BuildEpisodeMap(const OccupancyGrid& base,
 /// Runs one episode: the generator (if any) every waypoint_period, the local planner every
 /// local_period, physics every physics_dt, until goal / time limit / abort. `generator` may
 /// be null: the subgoal is then the goal. The local planner is Reset with a seed derived
-/// from `seed`. Never throws for a bad scenario: the result has kInvalidScenario.
+/// from `seed`. Never throws for a bad scenario: the result has kInvalidStart, kInvalidGoal,
+/// kUnreachable (SimOptions::check_reachable) or kInvalidScenario, at t = 0. With
+/// SimOptions::stuck_after_s > 0 the no-progress detector runs at every generator call.
 /// Throws std::invalid_argument for invalid options or a null local planner.
 EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticMap> map,
                          WaypointGenerator* generator, LocalPlanner* local_planner,

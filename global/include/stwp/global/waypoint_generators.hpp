@@ -11,12 +11,19 @@
 // along it whose distance from the robot lies in (horizon - tolerance, horizon + tolerance);
 // the goal within `goal_radius`. When no point qualifies the global path is replanned from
 // the robot's position (at most once per min_replan_interval).
+//
+// Both plan on the static map plus the obstacle layer (obstacle_layer.hpp: parked obstacles
+// as temporary static obstacles), replan when a parked obstacle blocks the plan or leaves,
+// and replan from the robot's position on OnNoProgress.
+//
+// GoalOnly: the final goal and nothing else (the reference arm "are waypoints needed?").
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "stwp/core/navigation.hpp"
 #include "stwp/global/global_planner.hpp"
+#include "stwp/global/obstacle_layer.hpp"
 
 namespace stwp {
 
@@ -29,8 +36,11 @@ struct SubsamplingWaypointsOptions {
   double spacing = 3.0;            ///< waypoint spacing along the path [m], > 0
   double reach_radius = 1.2;       ///< advance when this close to the current waypoint [m], > 0
   double goal_radius = 3.0;        ///< the goal becomes the subgoal within this distance [m], >= 0
-  double planning_budget_s = 1.0;  ///< wall-clock limit of one global plan [s], > 0
+  /// Wall-clock safety cap of one global plan [s], > 0; the expansion limit is the budget
+  /// that decides (the cap fires only on an overloaded machine, and is counted).
+  double planning_budget_s = 5.0;
   std::int64_t planning_max_expansions = 200000;  ///< expansion limit of one plan, > 0
+  ObstacleLayerOptions layer;                     ///< parked obstacles (on by default)
 
   bool IsValid(std::string* error) const;
 };
@@ -44,14 +54,19 @@ class SubsamplingWaypoints : public WaypointGenerator {
   void Reset(std::shared_ptr<const StaticMap> map, const Vec2& start, const Vec2& goal) override;
   WaypointReport Update(const WaypointQuery& query) override;
   std::vector<Vec2> GlobalPath() const override { return plan_.path; }
+  std::string OnNoProgress(const WaypointQuery& query) override;
 
   const GlobalPlan& plan() const { return plan_; }
   const std::vector<Vec2>& waypoints() const { return waypoints_; }
   int current_index() const { return current_; }
+  const ObstacleLayer& layer() const { return planner_.layer(); }
 
  private:
+  // Plans from `from` and lays the waypoints along the new path; returns a reason text.
+  std::string Replan(const Vec2& from);
+
   SubsamplingWaypointsOptions options_;
-  std::unique_ptr<GlobalPlanner> planner_;
+  LayeredGlobalPlanner planner_;
   GlobalPlan plan_;
   Vec2 goal_ = Vec2::Zero();
   std::vector<Vec2> waypoints_;
@@ -61,6 +76,9 @@ class SubsamplingWaypoints : public WaypointGenerator {
   double reset_planning_time_s_ = 0.0;
   bool has_previous_ = false;
   Vec2 previous_subgoal_ = Vec2::Zero();
+  std::string pending_reason_;  // set by OnNoProgress, reported by the next Update
+  double pending_time_s_ = 0.0;
+  int pending_caps_ = 0;
 };
 
 struct SpatialHorizonWaypointsOptions {
@@ -88,8 +106,10 @@ struct SpatialHorizonWaypointsOptions {
   /// close to a wall still sees along it). A thin ray would let the subgoal be seen past a
   /// door jamb that the robot cannot drive past in a straight line.
   double line_of_sight_margin = 0.1;
-  double planning_budget_s = 1.0;                 ///< wall-clock limit of one global plan [s], > 0
+  /// Wall-clock safety cap of one global plan [s], > 0 (see SubsamplingWaypointsOptions).
+  double planning_budget_s = 5.0;
   std::int64_t planning_max_expansions = 200000;  ///< expansion limit of one plan, > 0
+  ObstacleLayerOptions layer;                     ///< parked obstacles (on by default)
 
   bool IsValid(std::string* error) const;
 };
@@ -103,19 +123,22 @@ class SpatialHorizonWaypoints : public WaypointGenerator {
   void Reset(std::shared_ptr<const StaticMap> map, const Vec2& start, const Vec2& goal) override;
   WaypointReport Update(const WaypointQuery& query) override;
   std::vector<Vec2> GlobalPath() const override { return plan_.path; }
+  std::string OnNoProgress(const WaypointQuery& query) override;
 
   const GlobalPlan& plan() const { return plan_; }
   int replans() const { return replans_; }
+  const ObstacleLayer& layer() const { return planner_.layer(); }
 
  private:
   enum class Pick { kNone, kAnnulus, kVisibleFallback };
   // The subgoal's path index and how it was chosen (index -1 with kNone).
   Pick FindSubgoal(const Vec2& robot, int* index);
-  void Replan(const Vec2& from, const Vec2& velocity, double time);
+  // Returns the planner's note (what the obstacle layer did), may be empty.
+  std::string Replan(const Vec2& from, const Vec2& velocity, double time);
 
   SpatialHorizonWaypointsOptions options_;
-  std::unique_ptr<GlobalPlanner> planner_;
-  std::shared_ptr<const StaticMap> map_;
+  LayeredGlobalPlanner planner_;
+  std::shared_ptr<const StaticMap> map_;  // the map the current plan was made on
   GlobalPlan plan_;
   Vec2 goal_ = Vec2::Zero();
   int progress_ = 0;
@@ -126,6 +149,22 @@ class SpatialHorizonWaypoints : public WaypointGenerator {
   double reset_planning_time_s_ = 0.0;
   bool has_previous_ = false;
   Vec2 previous_subgoal_ = Vec2::Zero();
+  std::string pending_reason_;  // set by OnNoProgress, reported by the next Update
+  double pending_time_s_ = 0.0;
+  int pending_caps_ = 0;
+  int caps_ = 0;  // wall-clock caps of the plans made in this call
+};
+
+/// The final goal as the only subgoal: the local planner alone finds the way.
+class GoalOnly : public WaypointGenerator {
+ public:
+  std::string name() const override { return "goal-only"; }
+  void Reset(std::shared_ptr<const StaticMap> map, const Vec2& start, const Vec2& goal) override;
+  WaypointReport Update(const WaypointQuery& query) override;
+
+ private:
+  Vec2 goal_ = Vec2::Zero();
+  bool first_ = true;
 };
 
 }  // namespace stwp
