@@ -1,10 +1,13 @@
 #include "stwp/core/scenario.hpp"
 
+#include "stwp/core/validation.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -102,9 +105,44 @@ Json ParseJsonText(const std::string& text, const std::string& file) {
 // Typed field access with JSON-path error messages.
 // ---------------------------------------------------------------------------------------------
 
+// Warnings of one file, each (key) once; in strict mode the first one throws instead.
+class Warnings {
+ public:
+  Warnings(std::string file, bool strict) : file_(std::move(file)), strict_(strict) {}
+
+  void Add(const std::string& key, const std::string& field, const std::string& value,
+           const std::string& message) {
+    if (strict_) throw InputError(file_, field, value, message + " [strict mode]");
+    if (!seen_.insert(key).second) return;
+    list_.push_back(ScenarioWarning{file_, field, value, key, message});
+  }
+  std::vector<ScenarioWarning>& list() { return list_; }
+
+ private:
+  std::string file_;
+  bool strict_;
+  std::set<std::string> seen_;
+  std::vector<ScenarioWarning> list_;
+};
+
+std::string ListKeys(std::initializer_list<const char*> keys) {
+  std::string list;
+  for (const char* a : keys) list += (list.empty() ? "" : ", ") + std::string(a);
+  return list;
+}
+
 class Reader {
  public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
+  /// `warnings` null: unknown keys are errors (the stwp format); else they are warnings.
+  explicit Reader(std::string file, Warnings* warnings = nullptr)
+      : file_(std::move(file)), warnings_(warnings) {}
+
+  /// A warning (an error in strict mode), reported once per `key` and file.
+  void Warn(const std::string& key, const std::string& field, const std::string& value,
+            const std::string& message) const {
+    if (warnings_ == nullptr) Fail(field, value, message);
+    warnings_->Add(key, field, value, message);
+  }
 
   [[noreturn]] void Fail(const std::string& field, const std::string& value,
                          const std::string& reason) const {
@@ -121,17 +159,20 @@ class Reader {
       Fail(RootName(path), Show(j), std::string("must be a JSON array, not ") + j.type_name());
     }
   }
-  void CheckKeys(const Json& obj, const std::string& path,
+  /// Unknown keys of `obj`: errors without a warning sink, else one warning per key of this
+  /// `kind` (the path with names left out, e.g. "scenarios[].dynamic_obstacles.*").
+  void CheckKeys(const Json& obj, const std::string& path, const std::string& kind,
                  std::initializer_list<const char*> allowed) const {
     for (auto it = obj.begin(); it != obj.end(); ++it) {
       const bool known =
           std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return it.key() == a; });
-      if (!known) {
-        std::string list;
-        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-        Fail(Join(path, it.key()), Show(it.value()),
-             "unknown field (expected one of: " + list + ")");
+      if (known) continue;
+      const std::string field = Join(path, it.key());
+      if (warnings_ == nullptr) {
+        Fail(field, Show(it.value()), "unknown field (expected one of: " + ListKeys(allowed) + ")");
       }
+      warnings_->Add(Join(kind, it.key()), field, Show(it.value()),
+                     "unknown field, ignored (known here: " + ListKeys(allowed) + ")");
     }
   }
   const Json& Required(const Json& obj, const std::string& path, const char* key) const {
@@ -159,22 +200,27 @@ class Reader {
     if (x <= 0.0) Fail(path, Show(j), "must be > 0");
     return x;
   }
-  int PositiveInt(const Json& j, const std::string& path) const {
+  /// Any integer literal that fits an int.
+  int Int(const Json& j, const std::string& path) const {
     if (!j.is_number_integer()) {
       Fail(path, Show(j), std::string("must be an integer, not ") + j.type_name());
     }
     if (j.is_number_unsigned()) {
-      const auto u = j.get<std::uint64_t>();
-      if (u > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+      if (j.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
         Fail(path, Show(j), "too large");
       }
-      if (u == 0) Fail(path, Show(j), "must be >= 1");
-      return static_cast<int>(u);
+      return static_cast<int>(j.get<std::uint64_t>());
     }
     const auto v = j.get<std::int64_t>();
-    if (v < 1) Fail(path, Show(j), "must be >= 1");
-    if (v > std::numeric_limits<int>::max()) Fail(path, Show(j), "too large");
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
+      Fail(path, Show(j), "out of range");
+    }
     return static_cast<int>(v);
+  }
+  int PositiveInt(const Json& j, const std::string& path) const {
+    const int v = Int(j, path);
+    if (v < 1) Fail(path, Show(j), "must be >= 1");
+    return v;
   }
   std::uint64_t Seed(const Json& j, const std::string& path) const {
     if (j.is_number_unsigned()) return j.get<std::uint64_t>();
@@ -205,9 +251,11 @@ class Reader {
   }
 
   const std::string& file() const { return file_; }
+  bool lenient() const { return warnings_ != nullptr; }
 
  private:
   std::string file_;
+  Warnings* warnings_;
 };
 
 double SignedArea(const std::vector<Vec2>& v) {
@@ -235,11 +283,11 @@ bool InsidePolygon(const std::vector<Vec2>& v, const Vec2& p) {
 void ParseRobot(const Reader& r, const Json& j, const std::string& path, bool stwp, Scenario* s) {
   r.ExpectObject(j, path);
   if (stwp) {
-    r.CheckKeys(j, path,
+    r.CheckKeys(j, path, "robot",
                 {"start_pos", "goal_pos", "radius", "v_max", "a_max", "omega_max", "alpha_max",
                  "sensing_range", "holonomic"});
   } else {
-    r.CheckKeys(j, path, {"start_pos", "goal_pos"});
+    r.CheckKeys(j, path, "scenarios[].robot", {"start_pos", "goal_pos"});
   }
   s->start = r.Point(r.Required(j, path, "start_pos"), Join(path, "start_pos"), &s->start_yaw);
   double goal_yaw = 0.0;  // read and checked, unused: the task is to reach a position
@@ -265,7 +313,7 @@ void ParseWatchers(const Reader& r, const Json& j, const std::string& path, Scen
     const std::string p = Join(path, it.key());
     if (it.key().empty()) r.Fail(p, "\"\"", "watcher name must be non-empty");
     r.ExpectObject(it.value(), p);
-    r.CheckKeys(it.value(), p, {"pos", "range"});
+    r.CheckKeys(it.value(), p, "scenarios[].watchers.*", {"pos", "range"});
     Watcher w;
     w.name = it.key();
     w.pos = r.Point(r.Required(it.value(), p, "pos"), Join(p, "pos"));
@@ -283,7 +331,7 @@ void ParseStatic(const Reader& r, const Json& j, const std::string& path, Scenar
     r.ExpectObject(o, p);
     const std::string shape = r.String(r.Required(o, p, "shape"), Join(p, "shape"));
     if (shape == "circle") {
-      r.CheckKeys(o, p, {"shape", "x", "y", "radius"});
+      r.CheckKeys(o, p, "scenarios[].static_obstacles.*(circle)", {"shape", "x", "y", "radius"});
       StaticCircle c;
       c.name = it.key();
       c.center = Vec2(r.Number(r.Required(o, p, "x"), Join(p, "x")),
@@ -291,7 +339,7 @@ void ParseStatic(const Reader& r, const Json& j, const std::string& path, Scenar
       c.radius = r.Positive(r.Required(o, p, "radius"), Join(p, "radius"));
       s->static_circles.push_back(std::move(c));
     } else if (shape == "polygon") {
-      r.CheckKeys(o, p, {"shape", "vertices"});
+      r.CheckKeys(o, p, "scenarios[].static_obstacles.*(polygon)", {"shape", "vertices"});
       const std::string vp = Join(p, "vertices");
       const Json& v = r.Required(o, p, "vertices");
       r.ExpectArray(v, vp);
@@ -318,11 +366,26 @@ void ParseDynamic(const Reader& r, const Json& j, const std::string& path, Scena
     const Json& o = it.value();
     if (it.key().empty()) r.Fail(p, "\"\"", "obstacle name must be non-empty");
     r.ExpectObject(o, p);
-    r.CheckKeys(o, p,
-                {"obstacle_radius", "linear_velocity", "start_pos", "waypoints",
-                 "is_waypoint_relative", "mode", "triggers"});
+    if (r.lenient()) {
+      r.CheckKeys(o, p, "scenarios[].dynamic_obstacles.*",
+                  {"obstacle_radius", "linear_velocity", "type", "start_pos", "waypoints",
+                   "is_waypoint_relative", "mode", "triggers"});
+    } else {  // stwp's own format has no body type
+      r.CheckKeys(o, p, "",
+                  {"obstacle_radius", "linear_velocity", "start_pos", "waypoints",
+                   "is_waypoint_relative", "mode", "triggers"});
+    }
     DynamicObstacle d;
     d.name = it.key();
+    if (const Json* t = Reader::Optional(o, "type")) {
+      // arena-rosnav's body type; its loader only builds circles (a disc of obstacle_radius).
+      const std::string type = r.String(*t, Join(p, "type"));
+      if (type != "circle") {
+        r.Warn("scenarios[].dynamic_obstacles.*.type=" + type, Join(p, "type"), Show(*t),
+               "body type is not supported (only \"circle\"); approximated by a disc of "
+               "obstacle_radius");
+      }
+    }
     d.radius = r.Positive(r.Required(o, p, "obstacle_radius"), Join(p, "obstacle_radius"));
     d.speed = r.Positive(r.Required(o, p, "linear_velocity"), Join(p, "linear_velocity"));
     double z = 0.0;  // arena-rosnav writes [x, y, z]; z is ignored in 2-D
@@ -361,20 +424,23 @@ void ParseDynamic(const Reader& r, const Json& j, const std::string& path, Scena
 Scenario ParseScenarioObject(const Reader& r, const Json& j, const std::string& path, bool stwp) {
   r.ExpectObject(j, path);
   if (stwp) {
-    r.CheckKeys(j, path,
+    r.CheckKeys(j, path, "",
                 {"format", "scene_name", "map", "seed", "repeats", "time_limit", "goal_tolerance",
                  "robot", "dynamic_obstacles", "static_obstacles", "watchers"});
   } else {
-    r.CheckKeys(
-        j, path,
-        {"scene_name", "repeats", "robot", "dynamic_obstacles", "static_obstacles", "watchers"});
+    r.CheckKeys(j, path, "scenarios[]",
+                {"scene_name", "repeats", "lin_v", "robot", "dynamic_obstacles",
+                 "static_obstacles", "watchers"});
   }
   Scenario s;
   s.source = r.file();
   s.name = r.String(r.Required(j, path, "scene_name"), Join(path, "scene_name"));
   if (const Json* v = Reader::Optional(j, "repeats")) {
-    s.repeats = r.PositiveInt(*v, Join(path, "repeats"));
+    // arena-rosnav runs a scenario with repeats <= 0 zero times; the caller drops it (0 here).
+    s.repeats = stwp ? r.PositiveInt(*v, Join(path, "repeats"))
+                     : std::max(0, r.Int(*v, Join(path, "repeats")));
   }
+  if (const Json* v = Reader::Optional(j, "lin_v")) r.Number(*v, Join(path, "lin_v"));
   ParseRobot(r, r.Required(j, path, "robot"), Join(path, "robot"), stwp, &s);
   // Watchers first: triggers refer to them wherever they appear in the file.
   if (const Json* v = Reader::Optional(j, "watchers")) {
@@ -394,6 +460,239 @@ Scenario ParseScenarioObject(const Reader& r, const Json& j, const std::string& 
       s.goal_tolerance = r.Positive(*v, Join(path, "goal_tolerance"));
     }
   }
+  return s;
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// The newer Arena-Rosnav formats: the task generator's ("obstacles", "robots") and the
+// arena-tools editor's ("pedsim_agents", "robot_position", "robot_goal"). Both describe one
+// scene with pedsim agents and model-based obstacles.
+// ---------------------------------------------------------------------------------------------
+
+// Pedsim's social behaviour: read by the pedestrian simulator, not representable here.
+constexpr std::initializer_list<const char*> kPedsimBehaviourKeys = {
+    "number_of_peds", "start_up_mode", "wait_time", "trigger_zone_radius",
+    "chatting_probability", "tell_story_probability", "group_talking_probability",
+    "talking_and_walking_probability", "requesting_service_probability",
+    "requesting_guide_probability", "requesting_follower_probability", "max_talking_distance",
+    "max_servicing_radius", "talking_base_time", "tell_story_base_time", "group_talking_base_time",
+    "talking_and_walking_base_time", "receiving_service_base_time", "requesting_service_base_time",
+    "force_factor_desired", "force_factor_obstacle", "force_factor_social", "force_factor_robot"};
+
+bool IsOneOf(const std::string& key, std::initializer_list<const char*> keys) {
+  return std::any_of(keys.begin(), keys.end(), [&](const char* k) { return key == k; });
+}
+
+// Agent name: a string or an integer (both occur); empty or missing -> "agent_<i>".
+std::string AgentName(const Reader& r, const Json& o, const std::string& p, std::size_t i) {
+  const Json* n = Reader::Optional(o, "name");
+  if (n == nullptr) return "agent_" + std::to_string(i);
+  if (n->is_number_integer()) return n->dump();
+  const std::string name = r.String(*n, Join(p, "name"));
+  return name.empty() ? "agent_" + std::to_string(i) : name;
+}
+
+DynamicObstacle ParseAgent(const Reader& r, const Json& o, const std::string& p,
+                           const std::string& kind, std::size_t i,
+                           const ScenarioLoadOptions& opt) {
+  r.ExpectObject(o, p);
+  for (auto it = o.begin(); it != o.end(); ++it) {
+    const std::string& k = it.key();
+    if (IsOneOf(k, {"name", "pos", "waypoints", "vmax", "waypoint_mode"})) continue;
+    if (IsOneOf(k, {"id", "type", "model", "yaml_file"})) continue;  // identity and looks
+    if (IsOneOf(k, kPedsimBehaviourKeys)) {
+      r.Warn(kind + ".<pedsim behaviour>", Join(p, k), Show(it.value()),
+             "pedsim social-force / interaction parameters are ignored: the agent follows its "
+             "waypoints at constant speed and does not react to the robot or to other agents");
+      continue;
+    }
+    r.Warn(Join(kind, k), Join(p, k), Show(it.value()), "unknown field, ignored");
+  }
+  DynamicObstacle d;
+  d.name = AgentName(r, o, p, i);
+  d.radius = opt.agent_radius;
+  r.Warn(kind + ".<radius>", p, "",
+         "the format gives agents no size; each is a disc of radius " +
+             FormatNumber(opt.agent_radius) + " m (ScenarioLoadOptions::agent_radius)");
+  if (const Json* v = Reader::Optional(o, "vmax")) {
+    d.speed = r.Positive(*v, Join(p, "vmax"));
+  } else {
+    d.speed = opt.agent_speed;
+    r.Warn(kind + ".<vmax>", Join(p, "vmax"), "",
+           "missing; the agent moves at " + FormatNumber(opt.agent_speed) +
+               " m/s (ScenarioLoadOptions::agent_speed)");
+  }
+  if (const Json* n = Reader::Optional(o, "number_of_peds")) {
+    if (r.PositiveInt(*n, Join(p, "number_of_peds")) > 1) {
+      r.Warn(kind + ".number_of_peds", Join(p, "number_of_peds"), Show(*n),
+             "a group of pedestrians is loaded as one agent");
+    }
+  }
+  double third = 0.0;  // the orientation of pos, the reach radius of a waypoint: unused
+  d.path.push_back(r.Point(r.Required(o, p, "pos"), Join(p, "pos"), &third));
+  const std::string wp = Join(p, "waypoints");
+  const Json* w = Reader::Optional(o, "waypoints");
+  if (w != nullptr) {
+    r.ExpectArray(*w, wp);
+    for (std::size_t k = 0; k < w->size(); ++k) d.path.push_back(r.Point((*w)[k], At(wp, k), &third));
+  }
+  if (d.path.size() < 2) {
+    r.Warn(kind + ".<no waypoints>", wp, w ? Show(*w) : "",
+           "an agent without waypoints stands still at pos");
+    d.path.push_back(d.path.front());
+  }
+  // Pedsim: 0 visits the waypoints in order and starts over; 1 picks them at random.
+  d.mode = MotionMode::kLoop;
+  if (const Json* m = Reader::Optional(o, "waypoint_mode")) {
+    const int mode = r.Int(*m, Join(p, "waypoint_mode"));
+    if (mode != 0) {
+      r.Warn(kind + ".waypoint_mode=" + std::to_string(mode), Join(p, "waypoint_mode"), Show(*m),
+             mode == 1 ? "random waypoint order is not supported; replayed in file order (loop)"
+                       : "unknown pedsim waypoint mode (0 = loop, 1 = random); replayed as loop");
+    }
+  }
+  return d;
+}
+
+// Model-based obstacles ("model", "yaml_path", "model_path"): their shape lives in model files
+// that the scenario does not contain, so they are checked and reported, not loaded.
+void SkipModelObstacles(const Reader& r, const Json& list, const std::string& path,
+                        const std::string& kind) {
+  r.ExpectArray(list, path);
+  std::set<std::string> models;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string p = At(path, i);
+    const Json& o = list[i];
+    r.ExpectObject(o, p);
+    r.CheckKeys(o, p, kind, {"name", "pos", "model", "yaml_path", "model_path", "angle"});
+    double yaw = 0.0;
+    if (const Json* v = Reader::Optional(o, "pos")) r.Point(*v, Join(p, "pos"), &yaw);
+    if (const Json* v = Reader::Optional(o, "angle")) r.Number(*v, Join(p, "angle"));
+    for (const char* key : {"model", "yaml_path", "model_path"}) {
+      if (const Json* v = Reader::Optional(o, key)) models.insert(r.String(*v, Join(p, key)));
+    }
+  }
+  if (list.empty()) return;
+  std::string names;
+  for (const std::string& m : models) names += (names.empty() ? "" : ", ") + m;
+  r.Warn(kind + ".<model>", path, "",
+         std::to_string(list.size()) + " obstacle(s) given by model (" + names +
+             ") not loaded: the file holds no geometry for them; draw them into the map or use "
+             "the classic format's circle / polygon static obstacles");
+}
+
+void ParseArenaRobot(const Reader& r, const Json& start, const std::string& start_path,
+                     const Json& goal, const std::string& goal_path, Scenario* s) {
+  s->start = r.Point(start, start_path, &s->start_yaw);
+  double goal_yaw = 0.0;  // checked, unused
+  s->goal = r.Point(goal, goal_path, &goal_yaw);
+}
+
+void ParseArenaMapAndResets(const Reader& r, const Json& root, const char* map_key, Scenario* s) {
+  if (const Json* m = Reader::Optional(root, map_key)) {
+    r.Warn(map_key, map_key, Show(*m),
+           std::string(map_key) == "map"
+               ? "names an Arena-Rosnav world (arena_simulation_setup/worlds/<map>); not loaded, "
+                 "the caller supplies the map"
+               : "a path on the machine that wrote the file; not loaded, the caller supplies the "
+                 "map");
+    r.String(*m, map_key);
+  }
+  if (const Json* v = Reader::Optional(root, "resets")) {
+    const int resets = r.Int(*v, "resets");
+    if (resets >= 1) {
+      s->repeats = resets;
+    } else {
+      r.Warn("resets<=0", "resets", Show(*v),
+             "means the task generator's default number of resets; repeats = 1");
+    }
+  }
+}
+
+std::string StemName(const std::string& source) {
+  const std::string stem = std::filesystem::path(source).stem().string();
+  return stem.empty() ? "scenario" : stem;
+}
+
+// Newer agents have no unique names guaranteed: a repeated name gets a "#<n>" suffix.
+void MakeNamesUnique(const Reader& r, const std::string& path, Scenario* s) {
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < s->dynamic_obstacles.size(); ++i) {
+    DynamicObstacle& d = s->dynamic_obstacles[i];
+    if (seen.insert(d.name).second) continue;
+    const std::string old = d.name;
+    for (int n = 2; !seen.insert(d.name = old + "#" + std::to_string(n)).second; ++n) {
+    }
+    r.Warn(path + "[].name(duplicate)", Join(At(path, i), "name"), "\"" + old + "\"",
+           "duplicate agent name; renamed " + d.name);
+  }
+}
+
+Scenario ParseArenaTasks(const Reader& r, const Json& root, const ScenarioLoadOptions& opt) {
+  r.CheckKeys(root, "", "", {"format", "obstacles", "robots", "map", "resets"});
+  Scenario s;
+  s.source = r.file();
+  s.name = StemName(r.file());
+  const Json& robots = r.Required(root, "", "robots");
+  r.ExpectArray(robots, "robots");
+  if (robots.empty()) r.Fail("robots", "[]", "needs at least one robot");
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    const std::string p = At("robots", i);
+    r.ExpectObject(robots[i], p);
+    r.CheckKeys(robots[i], p, "robots[]", {"start", "goal"});
+    if (i > 0) continue;
+    ParseArenaRobot(r, r.Required(robots[i], p, "start"), Join(p, "start"),
+                    r.Required(robots[i], p, "goal"), Join(p, "goal"), &s);
+  }
+  if (robots.size() > 1) {
+    r.Warn("robots", "robots", std::to_string(robots.size()) + " robots",
+           "multi-robot scenes are not supported; robots[0] is the robot, the others are "
+           "ignored");
+  }
+  if (const Json* obs = Reader::Optional(root, "obstacles")) {
+    r.ExpectObject(*obs, "obstacles");
+    r.CheckKeys(*obs, "obstacles", "obstacles", {"dynamic", "static", "interactive"});
+    if (const Json* dyn = Reader::Optional(*obs, "dynamic")) {
+      r.ExpectArray(*dyn, "obstacles.dynamic");
+      for (std::size_t i = 0; i < dyn->size(); ++i) {
+        s.dynamic_obstacles.push_back(ParseAgent(r, (*dyn)[i], At("obstacles.dynamic", i),
+                                                 "obstacles.dynamic[]", i, opt));
+      }
+    }
+    for (const char* group : {"static", "interactive"}) {
+      if (const Json* v = Reader::Optional(*obs, group)) {
+        const std::string p = Join("obstacles", group);
+        SkipModelObstacles(r, *v, p, p + "[]");
+      }
+    }
+  }
+  ParseArenaMapAndResets(r, root, "map", &s);
+  MakeNamesUnique(r, "obstacles.dynamic", &s);
+  return s;
+}
+
+Scenario ParseArenaTools(const Reader& r, const Json& root, const ScenarioLoadOptions& opt) {
+  r.CheckKeys(root, "", "",
+              {"format", "map_path", "resets", "robot_position", "robot_goal", "pedsim_agents",
+               "static_obstacles"});
+  Scenario s;
+  s.source = r.file();
+  s.name = StemName(r.file());
+  ParseArenaRobot(r, r.Required(root, "", "robot_position"), "robot_position",
+                  r.Required(root, "", "robot_goal"), "robot_goal", &s);
+  if (const Json* dyn = Reader::Optional(root, "pedsim_agents")) {
+    r.ExpectArray(*dyn, "pedsim_agents");
+    for (std::size_t i = 0; i < dyn->size(); ++i) {
+      s.dynamic_obstacles.push_back(
+          ParseAgent(r, (*dyn)[i], At("pedsim_agents", i), "pedsim_agents[]", i, opt));
+    }
+  }
+  if (const Json* v = Reader::Optional(root, "static_obstacles")) {
+    SkipModelObstacles(r, *v, "static_obstacles", "static_obstacles[]");
+  }
+  ParseArenaMapAndResets(r, root, "map_path", &s);
+  MakeNamesUnique(r, "pedsim_agents", &s);
   return s;
 }
 
@@ -671,46 +970,139 @@ double DynamicObstacle::CycleLength() const {
   return L;
 }
 
-std::vector<Scenario> ParseScenarios(const std::string& json_text, const std::string& source) {
-  const std::string file = SourceName(source);
-  const Json root = ParseJsonText(json_text, file);
-  const Reader r(file);
-  r.ExpectObject(root, "");
-  std::vector<Scenario> out;
-  if (root.contains("format")) {
-    const std::string tag = r.String(root["format"], "format");
-    if (tag != kFormatTag) {
-      r.Fail("format", Show(root["format"]),
-             std::string("unknown format (this reader knows ") + kFormatTag + ")");
-    }
-    out.push_back(ParseScenarioObject(r, root, "", true));
-  } else if (root.contains("scenarios")) {
-    r.CheckKeys(root, "", {"scenarios"});
-    const Json& list = root["scenarios"];
-    r.ExpectArray(list, "scenarios");
-    if (list.empty()) r.Fail("scenarios", "[]", "the file holds no scenario");
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      out.push_back(ParseScenarioObject(r, list[i], At("scenarios", i), false));
-    }
-  } else {
-    r.Fail("<root>", Show(root),
-           std::string("neither an arena-rosnav scenario file (top-level \"scenarios\") nor an "
-                       "stwp scenario (\"format\": \"") +
-               kFormatTag + "\")");
+std::string ScenarioWarning::ToString() const {
+  return InputError(file, field, value, message).what();  // the same "file: field ..." layout
+}
+
+bool ScenarioLoadOptions::IsValid(std::string* error) const {
+  const PrefixedFail fail(error, "ScenarioLoadOptions::");
+  if (!IsPositive(agent_radius)) return fail("agent_radius", agent_radius, "finite and > 0");
+  if (!IsPositive(agent_speed)) return fail("agent_speed", agent_speed, "finite and > 0");
+  return true;
+}
+
+const char* ToString(ScenarioFormat f) {
+  switch (f) {
+    case ScenarioFormat::kStwp:
+      return "stwp-scenario-1";
+    case ScenarioFormat::kArenaClassic:
+      return "arena-rosnav classic";
+    case ScenarioFormat::kArenaTasks:
+      return "arena-rosnav tasks";
+    case ScenarioFormat::kArenaTools:
+      return "arena-tools";
   }
-  for (Scenario& s : out) {
+  return "unknown";
+}
+
+namespace {
+// Parses and collects the warnings (nobody is told of them yet).
+ScenarioFile ParseCollect(const std::string& json_text, const std::string& source,
+                          const ScenarioLoadOptions& options) {
+  const std::string file = SourceName(source);
+  ValidateOrThrow(options, file, "<options>");
+  const Json root = ParseJsonText(json_text, file);
+  Warnings warnings(file, options.strict);
+  const Reader strict(file);
+  const Reader r(file, &warnings);
+  strict.ExpectObject(root, "");
+  ScenarioFile out;
+  // "arena-tools" is the tag of files written by Arena-Rosnav's scenario editor.
+  const bool stwp_tag = root.contains("format") && !(root["format"].is_string() &&
+                                                     root["format"] == "arena-tools");
+  const char* list_key = root.contains("scenarios") ? "scenarios" : "scenerios";
+  if (stwp_tag) {
+    const std::string tag = strict.String(root["format"], "format");
+    if (tag != kFormatTag) {
+      strict.Fail("format", Show(root["format"]),
+                  std::string("unknown format (this reader knows ") + kFormatTag +
+                      " and arena-tools)");
+    }
+    out.format = ScenarioFormat::kStwp;
+    out.scenarios.push_back(ParseScenarioObject(strict, root, "", true));
+  } else if (root.contains(list_key)) {
+    out.format = ScenarioFormat::kArenaClassic;
+    if (std::string(list_key) == "scenerios") {
+      r.Warn("scenerios", "scenerios", "", "read as \"scenarios\" (a misspelling that arena-rosnav's "
+             "example generator writes)");
+    }
+    r.CheckKeys(root, "", "", {list_key});
+    const Json& list = root[list_key];
+    r.ExpectArray(list, list_key);
+    if (list.empty()) r.Fail(list_key, "[]", "the file holds no scenario");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      Scenario s = ParseScenarioObject(r, list[i], At(list_key, i), false);
+      if (s.repeats == 0) {
+        r.Warn(At(list_key, i) + ".repeats<=0", Join(At(list_key, i), "repeats"),
+               Show(list[i]["repeats"]), "repeats <= 0 disables the scenario; it is skipped");
+        continue;
+      }
+      out.scenarios.push_back(std::move(s));
+    }
+    if (out.scenarios.empty()) {  // list[0] has repeats <= 0
+      const std::string field = Join(At(list_key, 0), "repeats");
+      r.Fail(field, Show(list[0]["repeats"]),
+             "every scenario of the file is disabled (repeats <= 0)");
+    }
+  } else if (root.contains("obstacles") || root.contains("robots")) {
+    out.format = ScenarioFormat::kArenaTasks;
+    out.scenarios.push_back(ParseArenaTasks(r, root, options));
+  } else if (root.contains("pedsim_agents") || root.contains("robot_position")) {
+    out.format = ScenarioFormat::kArenaTools;
+    out.scenarios.push_back(ParseArenaTools(r, root, options));
+  } else {
+    strict.Fail("<root>", Show(root),
+                std::string("not a scenario: expected an stwp scenario (\"format\": \"") +
+                    kFormatTag +
+                    "\"), an arena-rosnav file (top-level \"scenarios\"), an Arena-Rosnav task "
+                    "scenario (\"obstacles\" / \"robots\") or an arena-tools one "
+                    "(\"pedsim_agents\" / \"robot_position\")");
+  }
+  for (Scenario& s : out.scenarios) {
     s.source = source;
     CheckStructure(s, file);  // the parser already enforced all of it; a safety net
   }
+  out.warnings = std::move(warnings.list());
   return out;
 }
 
-std::vector<Scenario> LoadScenarios(const std::string& path) {
-  return ParseScenarios(ReadFile(path), path);
+// Hands the collected warnings to options.on_warning, or prints them to stderr.
+std::vector<Scenario> Deliver(ScenarioFile f, const ScenarioLoadOptions& options) {
+  for (const ScenarioWarning& w : f.warnings) {
+    if (options.on_warning) {
+      options.on_warning(w);
+    } else {
+      std::cerr << "warning: " << w.ToString() << "\n";
+    }
+  }
+  return std::move(f.scenarios);
+}
+}  // namespace
+
+ScenarioFile ParseScenarioFile(const std::string& json_text, const std::string& source,
+                               const ScenarioLoadOptions& options) {
+  ScenarioFile f = ParseCollect(json_text, source, options);
+  if (options.on_warning) {
+    for (const ScenarioWarning& w : f.warnings) options.on_warning(w);
+  }
+  return f;
 }
 
-Scenario LoadScenario(const std::string& path, int index) {
-  std::vector<Scenario> all = LoadScenarios(path);
+std::vector<Scenario> ParseScenarios(const std::string& json_text, const std::string& source,
+                                     const ScenarioLoadOptions& options) {
+  return Deliver(ParseCollect(json_text, source, options), options);
+}
+
+ScenarioFile LoadScenarioFile(const std::string& path, const ScenarioLoadOptions& options) {
+  return ParseScenarioFile(ReadFile(path), path, options);
+}
+
+std::vector<Scenario> LoadScenarios(const std::string& path, const ScenarioLoadOptions& options) {
+  return Deliver(ParseCollect(ReadFile(path), path, options), options);
+}
+
+Scenario LoadScenario(const std::string& path, int index, const ScenarioLoadOptions& options) {
+  std::vector<Scenario> all = LoadScenarios(path, options);
   if (index < 0 || index >= static_cast<int>(all.size())) {
     throw InputError(
         path, "scenarios", std::to_string(index),

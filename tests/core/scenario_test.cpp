@@ -535,16 +535,20 @@ struct BadCase {
   const char* reason;   // expected substring of what()
 };
 
-void ExpectBad(Json doc, const BadCase& c) {
+std::string Modified(Json doc, const BadCase& c) {
   const Json::json_pointer ptr(c.pointer);
   if (c.value == nullptr) {
     doc[ptr.parent_pointer()].erase(ptr.back());
   } else {
     doc[ptr] = Json::parse(c.value);
   }
-  const std::string text = doc.dump();
+  return doc.dump();
+}
+
+void ExpectBad(const Json& doc, const BadCase& c, const ScenarioLoadOptions& options = {}) {
+  const std::string text = Modified(doc, c);
   try {
-    ParseScenarios(text, "bad.json");
+    ParseScenarios(text, "bad.json", options);
     ADD_FAILURE() << c.pointer << " = " << (c.value ? c.value : "<removed>") << " accepted";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), "bad.json");
@@ -595,15 +599,6 @@ TEST(ScenarioInputTest, ArenaFieldErrors) {
        "scenarios[0].static_obstacles.poly.vertices", "missing"},
       {"/scenarios/0/static_obstacles/poly/shape", nullptr,
        "scenarios[0].static_obstacles.poly.shape", "missing"},
-      // extra (unknown) fields, including stwp-only ones in an arena file
-      {o + "/colour", "\"red\"", of + ".colour", "unknown field"},
-      {"/scenarios/0/seed", "3", "scenarios[0].seed", "unknown field"},
-      {"/scenarios/0/robot/v_max", "1.0", "scenarios[0].robot.v_max", "unknown field"},
-      {"/scenarios/0/watchers/watcher_0/z", "1", "scenarios[0].watchers.watcher_0.z",
-       "unknown field"},
-      {"/scenarios/0/static_obstacles/static_obs_0/vertices", "[]",
-       "scenarios[0].static_obstacles.static_obs_0.vertices", "unknown field"},
-      {"/version", "1", "version", "unknown field"},
       // mistyped
       {o + "/obstacle_radius", "\"nan\"", of + ".obstacle_radius", "must be a number"},
       {o + "/linear_velocity", "\"0.3\"", of + ".linear_velocity", "must be a number"},
@@ -621,8 +616,9 @@ TEST(ScenarioInputTest, ArenaFieldErrors) {
       {o + "/triggers/0", "0", of + ".triggers[0]", "must be a string"},
       {"/scenarios/0/repeats", "1.5", "scenarios[0].repeats", "must be an integer"},
       {"/scenarios/0/repeats", "\"15\"", "scenarios[0].repeats", "must be an integer"},
-      {"/scenarios/0/repeats", "0", "scenarios[0].repeats", ">= 1"},
-      {"/scenarios/0/repeats", "-3", "scenarios[0].repeats", ">= 1"},
+      // repeats <= 0 disables a scenario (arena-rosnav's rule): none left is an error
+      {"/scenarios/0/repeats", "0", "scenarios[0].repeats", "every scenario of the file is disabled"},
+      {"/scenarios/0/repeats", "-3", "scenarios[0].repeats", "every scenario of the file is disabled"},
       {"/scenarios/0/dynamic_obstacles", "[]", "scenarios[0].dynamic_obstacles",
        "must be a JSON object"},
       {"/scenarios/0/robot", "null", "scenarios[0].robot", "must be a JSON object"},
@@ -665,6 +661,53 @@ TEST(ScenarioInputTest, ArenaFieldErrors) {
     SCOPED_TRACE(r.pointer);
     ExpectBad(ArenaBase(), BadCase{r.pointer.c_str(), r.value, r.field.c_str(), r.reason});
   }
+}
+
+// Unknown keys of an arena file, including stwp-only ones: one warning each by default, an
+// error in strict mode. The rest of the scenario loads unchanged.
+TEST(ScenarioInputTest, ArenaUnknownFieldsWarnByDefaultAndFailWhenStrict) {
+  const std::string o = "/scenarios/0/dynamic_obstacles/dynamic_obs_0";
+  const std::string of = "scenarios[0].dynamic_obstacles.dynamic_obs_0";
+  struct Row {
+    std::string pointer;
+    const char* value;
+    std::string field;
+  };
+  const std::vector<Row> rows = {
+      {o + "/colour", "\"red\"", of + ".colour"},
+      {"/scenarios/0/seed", "3", "scenarios[0].seed"},
+      {"/scenarios/0/robot/v_max", "1.0", "scenarios[0].robot.v_max"},
+      {"/scenarios/0/watchers/watcher_0/z", "1", "scenarios[0].watchers.watcher_0.z"},
+      {"/scenarios/0/static_obstacles/static_obs_0/vertices", "[]",
+       "scenarios[0].static_obstacles.static_obs_0.vertices"},
+      {"/version", "1", "version"},
+  };
+  const Scenario plain = ParseScenarios(ArenaBase().dump(), "bad.json").at(0);
+  for (const Row& r : rows) {
+    SCOPED_TRACE(r.pointer);
+    const BadCase c{r.pointer.c_str(), r.value, r.field.c_str(), "unknown field"};
+    ScenarioLoadOptions strict;
+    strict.strict = true;
+    ExpectBad(ArenaBase(), c, strict);
+    const ScenarioFile f = ParseScenarioFile(Modified(ArenaBase(), c), "bad.json");
+    ASSERT_EQ(f.warnings.size(), 1u);
+    EXPECT_EQ(f.warnings[0].file, "bad.json");
+    EXPECT_EQ(f.warnings[0].field, r.field);
+    EXPECT_EQ(f.warnings[0].value, Json::parse(r.value).dump());
+    EXPECT_NE(f.warnings[0].message.find("unknown field"), std::string::npos);
+    ASSERT_EQ(f.scenarios.size(), 1u);
+    EXPECT_EQ(f.scenarios[0].dynamic_obstacles[0].path, plain.dynamic_obstacles[0].path);
+    EXPECT_EQ(f.scenarios[0].watchers.size(), plain.watchers.size());
+    EXPECT_EQ(f.scenarios[0].start, plain.start);
+  }
+}
+
+TEST(ScenarioInputTest, ArenaRepeatsZeroIsAnErrorInStrictMode) {
+  ScenarioLoadOptions strict;
+  strict.strict = true;
+  ExpectBad(ArenaBase(), BadCase{"/scenarios/0/repeats", "0", "scenarios[0].repeats",
+                                 "disables the scenario"},
+            strict);
 }
 
 TEST(ScenarioInputTest, StwpFieldErrors) {

@@ -3,6 +3,7 @@
 // moving along waypoints (yoyo / loop / once), watchers whose trigger latches the first time
 // the robot comes within range.
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <string>
@@ -75,17 +76,70 @@ struct Scenario {
   std::vector<StaticPolygon> static_polygons;
 };
 
-/// Reads either format, detected by content: arena-rosnav (top-level "scenarios" array; the
-/// first, or `index`, scenario) or stwp's own (top-level "format": "stwp-scenario-1").
-/// Throws InputError naming file, field (a JSON path such as
-/// scenarios[0].dynamic_obstacles.dynamic_obs_3.obstacle_radius) and value for every
-/// missing, unknown, duplicated, mistyped, non-finite or out-of-range field.
-/// docs/scenario-format.md describes both formats.
-Scenario LoadScenario(const std::string& path, int index = 0);
-/// All scenarios of an arena-rosnav file (or the single one of an stwp file).
-std::vector<Scenario> LoadScenarios(const std::string& path);
+/// One warning of the lenient loader: something in the file was ignored or approximated.
+struct ScenarioWarning {
+  std::string file;
+  std::string field;    ///< JSON path of the first occurrence, e.g. scenarios[0].robot.color
+  std::string value;    ///< the offending value as JSON (may be empty)
+  std::string key;      ///< what it is deduplicated on within one file (path without names)
+  std::string message;  ///< what was ignored or approximated, and why
+  /// "<file>: field '<field>' = <value>: <message>" (" = <value>" only when there is one)
+  std::string ToString() const;
+};
+
+/// How scenario files are read (docs/scenario-format.md). The stwp format is always strict.
+struct ScenarioLoadOptions {
+  /// Every warning becomes an InputError (unknown keys, unsupported body types, anything the
+  /// arena readers would approximate or skip).
+  bool strict = false;
+  /// Newer arena formats give pedestrians no size and often no speed: the disc radius [m] and
+  /// the speed [m/s] used for them (each use is reported once per file).
+  double agent_radius = 0.3;
+  double agent_speed = 0.3;
+  /// Receives each warning once per (key, file). Unset: LoadScenario / LoadScenarios /
+  /// ParseScenarios print "warning: " + ToString() to stderr; LoadScenarioFile and
+  /// ParseScenarioFile return them in ScenarioFile::warnings (and call this too when set).
+  std::function<void(const ScenarioWarning&)> on_warning;
+
+  bool IsValid(std::string* error) const;
+};
+
+enum class ScenarioFormat {
+  kStwp,          ///< "format": "stwp-scenario-1"
+  kArenaClassic,  ///< arena-rosnav 1: top-level "scenarios" array
+  kArenaTasks,    ///< Arena-Rosnav task generator: "obstacles" {"dynamic", "static", ...}, "robots"
+  kArenaTools,    ///< arena-tools editor: "pedsim_agents", "robot_position", "robot_goal"
+};
+const char* ToString(ScenarioFormat f);
+
+/// Everything one file gave: its scenarios, the format detected, and the warnings.
+struct ScenarioFile {
+  ScenarioFormat format = ScenarioFormat::kStwp;
+  std::vector<Scenario> scenarios;
+  std::vector<ScenarioWarning> warnings;  ///< one per (key, file), in file order
+};
+
+/// Reads any of the formats, detected by content: stwp's own (top-level "format":
+/// "stwp-scenario-1"), arena-rosnav classic (top-level "scenarios"; the first, or `index`,
+/// scenario), the newer Arena-Rosnav task format ("obstacles" / "robots") or arena-tools'
+/// ("pedsim_agents"). Throws InputError naming file, field (a JSON path such as
+/// scenarios[0].dynamic_obstacles.dynamic_obs_3.obstacle_radius) and value for every missing,
+/// duplicated, mistyped, non-finite or out-of-range field. Unknown keys of the arena formats
+/// are warnings (errors with options.strict); of the stwp format, errors.
+/// docs/scenario-format.md describes the formats.
+Scenario LoadScenario(const std::string& path, int index = 0,
+                      const ScenarioLoadOptions& options = {});
+/// All scenarios of a file (the single one of an stwp or newer-format file).
+std::vector<Scenario> LoadScenarios(const std::string& path,
+                                    const ScenarioLoadOptions& options = {});
+/// LoadScenarios, returning the warnings as data instead of printing them.
+ScenarioFile LoadScenarioFile(const std::string& path, const ScenarioLoadOptions& options = {});
 /// Parses from a JSON string; `source` is used in messages and as Scenario::source.
-std::vector<Scenario> ParseScenarios(const std::string& json_text, const std::string& source);
+std::vector<Scenario> ParseScenarios(const std::string& json_text, const std::string& source,
+                                     const ScenarioLoadOptions& options = {});
+/// ParseScenarios, returning the warnings as data instead of printing them.
+ScenarioFile ParseScenarioFile(const std::string& json_text, const std::string& source,
+                               const ScenarioLoadOptions& options = {});
 /// stwp's own format as a JSON string (what SaveScenario writes); ParseScenarios of it gives
 /// back an equal scenario (every double exact). Throws InputError for a scenario that fails
 /// the structural checks of ValidateScenario (including empty or duplicate names).
