@@ -245,7 +245,8 @@ class Reader {
            std::string("must have ") + (third ? "2 or 3" : "2") + " numbers, not " +
                std::to_string(j.size()));
     }
-    const Vec2 p(Number(j[0], At(path, 0)), Number(j[1], At(path, 1)));
+    const double x = Number(j[0], At(path, 0));  // x first: errors name the first bad one
+    const Vec2 p(x, Number(j[1], At(path, 1)));
     if (third) *third = j.size() == 3 ? Number(j[2], At(path, 2)) : 0.0;
     return p;
   }
@@ -530,7 +531,12 @@ DynamicObstacle ParseAgent(const Reader& r, const Json& o, const std::string& p,
     }
   }
   double third = 0.0;  // the orientation of pos, the reach radius of a waypoint: unused
-  d.path.push_back(r.Point(r.Required(o, p, "pos"), Join(p, "pos"), &third));
+  if (const Json* pos = Reader::Optional(o, "pos")) {
+    d.path.push_back(r.Point(*pos, Join(p, "pos"), &third));
+  } else {  // the task generator places such an agent at the origin
+    r.Warn(kind + ".<no pos>", Join(p, "pos"), "", "missing; the agent starts at (0, 0)");
+    d.path.push_back(Vec2::Zero());
+  }
   const std::string wp = Join(p, "waypoints");
   const Json* w = Reader::Optional(o, "waypoints");
   if (w != nullptr) {
