@@ -473,7 +473,7 @@ Scenario ParseScenarioObject(const Reader& r, const Json& j, const std::string& 
 
 // Pedsim's social behaviour: read by the pedestrian simulator, not representable here.
 constexpr std::initializer_list<const char*> kPedsimBehaviourKeys = {
-    "number_of_peds", "start_up_mode", "wait_time", "trigger_zone_radius",
+    "start_up_mode", "wait_time", "trigger_zone_radius",
     "chatting_probability", "tell_story_probability", "group_talking_probability",
     "talking_and_walking_probability", "requesting_service_probability",
     "requesting_guide_probability", "requesting_follower_probability", "max_talking_distance",
@@ -500,7 +500,9 @@ DynamicObstacle ParseAgent(const Reader& r, const Json& o, const std::string& p,
   r.ExpectObject(o, p);
   for (auto it = o.begin(); it != o.end(); ++it) {
     const std::string& k = it.key();
-    if (IsOneOf(k, {"name", "pos", "waypoints", "vmax", "waypoint_mode"})) continue;
+    if (IsOneOf(k, {"name", "pos", "waypoints", "vmax", "waypoint_mode", "number_of_peds"})) {
+      continue;
+    }
     if (IsOneOf(k, {"id", "type", "model", "yaml_file"})) continue;  // identity and looks
     if (IsOneOf(k, kPedsimBehaviourKeys)) {
       r.Warn(kind + ".<pedsim behaviour>", Join(p, k), Show(it.value()),

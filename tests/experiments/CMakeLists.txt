@@ -8,3 +8,17 @@ target_sources(experiments_main_experiment_test PRIVATE
 target_include_directories(experiments_main_experiment_test PRIVATE ${STWP_MAIN_EXPERIMENT_DIR})
 # The whole stack on the office map with 0 obstacles (no experiment sources needed).
 stwp_add_test(experiments_zero_obstacle_test zero_obstacle_test.cpp stwp::stwp)
+# stwp-scenario-check on its two example files.
+if(TARGET stwp-scenario-check)
+  set(examples ${CMAKE_SOURCE_DIR}/experiments/scenario_check/examples)
+  # Both arena formats load (with the newer format's warnings) ...
+  add_test(NAME experiments_scenario_check_smoke
+    COMMAND stwp-scenario-check ${examples}/classic.json ${examples}/tasks.json)
+  set_tests_properties(experiments_scenario_check_smoke PROPERTIES
+    PASS_REGULAR_EXPRESSION "ok .*classic.json: arena-rosnav classic, 2 scene\\(s\\), 0 warning.*ok .*tasks.json: arena-rosnav tasks, 1 scene\\(s\\).*2 loaded, 0 failed")
+  # ... and in strict mode the newer file's approximations are errors (exit 1).
+  add_test(NAME experiments_scenario_check_strict
+    COMMAND stwp-scenario-check --strict ${examples}/tasks.json)
+  set_tests_properties(experiments_scenario_check_strict PROPERTIES
+    PASS_REGULAR_EXPRESSION "FAILED .*tasks.json: field .*strict mode.*0 loaded, 1 failed")
+endif()
