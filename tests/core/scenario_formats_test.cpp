@@ -12,11 +12,8 @@
 namespace stwp {
 namespace {
 
-ScenarioLoadOptions Strict() {
-  ScenarioLoadOptions o;
-  o.strict = true;
-  return o;
-}
+// The one-liner a caller with a --strict flag writes.
+ScenarioLoadOptions Strict() { return ScenarioLoadOptions{true}; }
 
 std::vector<std::string> Fields(const ScenarioFile& f) {
   std::vector<std::string> out;

@@ -99,7 +99,7 @@ struct ScenarioLoadOptions {
   /// Receives each warning once per (key, file). Unset: LoadScenario / LoadScenarios /
   /// ParseScenarios print "warning: " + ToString() to stderr; LoadScenarioFile and
   /// ParseScenarioFile return them in ScenarioFile::warnings (and call this too when set).
-  std::function<void(const ScenarioWarning&)> on_warning;
+  std::function<void(const ScenarioWarning&)> on_warning = nullptr;
 
   bool IsValid(std::string* error) const;
 };
