@@ -666,15 +666,14 @@ TEST(ScenarioInputTest, ArenaFieldErrors) {
 // Unknown keys of an arena file, including stwp-only ones: one warning each by default, an
 // error in strict mode. The rest of the scenario loads unchanged.
 TEST(ScenarioInputTest, ArenaUnknownFieldsWarnByDefaultAndFailWhenStrict) {
-  const std::string o = "/scenarios/0/dynamic_obstacles/dynamic_obs_0";
-  const std::string of = "scenarios[0].dynamic_obstacles.dynamic_obs_0";
   struct Row {
     std::string pointer;
     const char* value;
     std::string field;
   };
   const std::vector<Row> rows = {
-      {o + "/colour", "\"red\"", of + ".colour"},
+      {"/scenarios/0/dynamic_obstacles/dynamic_obs_0/colour", "\"red\"",
+       "scenarios[0].dynamic_obstacles.dynamic_obs_0.colour"},
       {"/scenarios/0/seed", "3", "scenarios[0].seed"},
       {"/scenarios/0/robot/v_max", "1.0", "scenarios[0].robot.v_max"},
       {"/scenarios/0/watchers/watcher_0/z", "1", "scenarios[0].watchers.watcher_0.z"},
