@@ -157,8 +157,10 @@ std::vector<SceneSource> SuiteScenes(const std::string& dir) {
 
 std::vector<Cell> FileCells(const ExperimentConfig& config, const std::vector<SceneSource>& scenes) {
   std::vector<Cell> cells;
+  ScenarioLoadOptions load;
+  load.strict = config.strict;
   for (const SceneSource& src : scenes) {
-    const Scenario file = LoadScenario(src.file);
+    const Scenario file = LoadScenario(src.file, 0, load);
     auto map = MapFor(*src.base, file);
     ValidateScenario(file, map->raw);
     std::vector<std::optional<double>> speeds;

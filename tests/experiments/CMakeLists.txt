@@ -14,3 +14,17 @@ target_sources(experiments_experiment_runs_test PRIVATE
   ${STWP_MAIN_EXPERIMENT_DIR}/experiment.cpp ${STWP_MAIN_EXPERIMENT_DIR}/report.cpp
   ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
 target_include_directories(experiments_experiment_runs_test PRIVATE ${STWP_MAIN_EXPERIMENT_DIR})
+# stwp-scenario-check on its two example files.
+if(TARGET stwp-scenario-check)
+  set(examples ${CMAKE_SOURCE_DIR}/experiments/scenario_check/examples)
+  # Both arena formats load (with the newer format's warnings) ...
+  add_test(NAME experiments_scenario_check_smoke
+    COMMAND stwp-scenario-check ${examples}/classic.json ${examples}/tasks.json)
+  set_tests_properties(experiments_scenario_check_smoke PROPERTIES
+    PASS_REGULAR_EXPRESSION "ok .*classic.json: arena-rosnav classic, 2 scene\\(s\\), 0 warning.*ok .*tasks.json: arena-rosnav tasks, 1 scene\\(s\\).*2 loaded, 0 failed")
+  # ... and in strict mode the newer file's approximations are errors (exit 1).
+  add_test(NAME experiments_scenario_check_strict
+    COMMAND stwp-scenario-check --strict ${examples}/tasks.json)
+  set_tests_properties(experiments_scenario_check_strict PROPERTIES
+    PASS_REGULAR_EXPRESSION "FAILED .*tasks.json: field .*strict mode.*0 loaded, 1 failed")
+endif()
