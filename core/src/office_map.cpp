@@ -217,31 +217,6 @@ double SegmentPointDistance(const Vec2& a, const Vec2& b, const Vec2& p) {
   return (a + t * ab - p).norm();
 }
 
-// No blocked cell centre lies within `radius` of the segment [a, b]. The interpolated ESDF
-// overestimates the centre distance minus half a cell by at most (sqrt(2) - 1) / 2 cells, and
-// samples a quarter cell apart miss at most 1/8 cell between them, so requiring
-// radius + res / 2 at the samples is sufficient.
-bool LegIsFree(const Esdf& esdf, const Vec2& a, const Vec2& b, double radius) {
-  const double res = esdf.resolution();
-  const double margin = radius + 0.5 * res;
-  const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.25 * res))));
-  for (int i = 0; i <= steps; ++i) {
-    const Vec2 p = a + (b - a) * (static_cast<double>(i) / steps);
-    if (!(esdf.Distance(p) >= margin)) return false;
-  }
-  return true;
-}
-
-// How far the disc can move from p along the unit vector dir (up to `limit`) while
-// LegIsFree would accept the segment: marched in quarter-cell steps.
-double FreeExtent(const Esdf& esdf, const Vec2& p, const Vec2& dir, double radius, double limit) {
-  const double step = 0.25 * esdf.resolution();
-  const double margin = radius + 0.5 * esdf.resolution();
-  double t = 0.0;
-  while (t + step <= limit && esdf.Distance(p + (t + step) * dir) >= margin) t += step;
-  return esdf.Distance(p) >= margin ? t : 0.0;
-}
-
 std::string Point(const Vec2& p) { return FormatNumber(p.x()) + ", " + FormatNumber(p.y()); }
 
 // The route the legs are placed across: on the map inflated by robot_radius + route_clearance
@@ -378,8 +353,9 @@ CrowdScenario MakeCrowd(const OccupancyGrid& map, const Vec2& start, const Vec2&
     const double tilt = UniformReal(rng, -kMaxTilt, kMaxTilt);
     const Vec2 dir = std::cos(tilt) * normal + std::sin(tilt) * tangent;
     // Free extent of the obstacle's disc from the anchor both ways along dir.
-    const double behind_free = FreeExtent(esdf, anchor, -dir, options.radius, options.max_travel);
-    const double ahead_free = FreeExtent(esdf, anchor, dir, options.radius, options.max_travel);
+    const double behind_free =
+        FreeDiscExtent(esdf, anchor, -dir, options.radius, options.max_travel);
+    const double ahead_free = FreeDiscExtent(esdf, anchor, dir, options.radius, options.max_travel);
     const double length = std::min(UniformReal(rng, options.min_travel, options.max_travel),
                                    behind_free + ahead_free);
     if (length < options.min_travel) return false;
@@ -391,7 +367,7 @@ CrowdScenario MakeCrowd(const OccupancyGrid& map, const Vec2& start, const Vec2&
     const double back = UniformReal(rng, lo, hi);
     const Vec2 a = anchor - back * dir;
     const Vec2 b = anchor + (length - back) * dir;
-    if (!LegIsFree(esdf, a, b, options.radius)) return false;
+    if (!SweptDiscFree(esdf, a, b, options.radius)) return false;
     if (SegmentPointDistance(a, b, start) < options.clear_of_start + options.radius ||
         SegmentPointDistance(a, b, goal) < options.clear_of_start + options.radius) {
       return false;
