@@ -449,6 +449,16 @@ class ObstaclePlacer {
   std::string NextName(ObstacleRole role) {
     return std::string(ToString(role)) + "_" + TwoDigits(count_[static_cast<int>(role)]++);
   }
+  // An obstacle of `role` parked at the spot, with a yoyo leg to `end`.
+  DynamicObstacle SpotObstacle(ObstacleRole role, const OfficeDoor& spot, const Vec2& end) {
+    DynamicObstacle d;
+    d.name = NextName(role);
+    d.radius = o_.obstacle_radius;
+    d.speed = Speed();
+    d.path = {spot.center, end};
+    d.mode = MotionMode::kYoyo;
+    return d;
+  }
   // A short free yoyo leg from a parking spot through its door (either way, `prefer` first).
   bool SpotLeg(const OfficeDoor& spot, double prefer, double max_len, Vec2* end) {
     for (double sign : {prefer, -prefer}) {
@@ -507,16 +517,10 @@ class ObstaclePlacer {
           on_route_parked = true;  // the shortest route changes
         }
         blocked_inflated_ = std::move(test);
-        DynamicObstacle d;
-        d.name = NextName(ObstacleRole::kParked);
-        d.radius = o_.obstacle_radius;
-        d.speed = Speed();
-        d.path = {spot.center, end};
-        d.mode = MotionMode::kYoyo;
-        d.triggers = {"watch_" + d.name};  // the watcher is placed when the route is final
-        s_->scenario.dynamic_obstacles.push_back(d);
-        s_->roles.push_back(ObstacleRole::kParked);
-        ++s_->summary.placed[static_cast<int>(ObstacleRole::kParked)];
+        Add(ObstacleRole::kParked, SpotObstacle(ObstacleRole::kParked, spot, end), nullptr);
+        // Its watcher is placed when the route is final (PlaceParkedWatchers).
+        DynamicObstacle& d = s_->scenario.dynamic_obstacles.back();
+        d.triggers = {"watch_" + d.name};
         used_spots_.push_back(spot.name);
         keep_out_.emplace_back(spot.center, 2.0 * o_.obstacle_radius + 0.5);
         placed = true;
@@ -573,12 +577,7 @@ class ObstaclePlacer {
         const double toward = (w.pos - spot.center).dot(spot.across) >= 0.0 ? 1.0 : -1.0;
         Vec2 end;
         if (!SpotLeg(spot, Index(2) ? toward : -toward, 4.0, &end)) continue;
-        DynamicObstacle d;
-        d.name = NextName(ObstacleRole::kDoor);
-        d.radius = o_.obstacle_radius;
-        d.speed = Speed();
-        d.path = {spot.center, end};
-        d.mode = MotionMode::kYoyo;
+        const DynamicObstacle d = SpotObstacle(ObstacleRole::kDoor, spot, end);
         w.name = "watch_" + d.name;
         Add(ObstacleRole::kDoor, d, &w);
         used_spots_.push_back(spot.name);

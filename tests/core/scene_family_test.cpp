@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -268,30 +267,16 @@ TEST(SceneFamilyTest, WrittenFilesLoadBackToTheSameScene) {
     EXPECT_TRUE(map.cells() == s.grid.cells());
 
     const Scenario back = LoadScenario((d / "scenario.json").string());
-    const Scenario& sc = s.scenario;
-    EXPECT_EQ(back.name, sc.name);
-    EXPECT_EQ(back.start, sc.start);
-    EXPECT_EQ(back.start_yaw, sc.start_yaw);
-    EXPECT_EQ(back.goal, sc.goal);
     EXPECT_TRUE(back.static_circles.empty() && back.static_polygons.empty());
-    ASSERT_EQ(back.dynamic_obstacles.size(), sc.dynamic_obstacles.size());
-    for (std::size_t k = 0; k < sc.dynamic_obstacles.size(); ++k) {
-      const DynamicObstacle &x = back.dynamic_obstacles[k], &y = sc.dynamic_obstacles[k];
-      EXPECT_EQ(x.name, y.name);
-      EXPECT_EQ(x.radius, y.radius);
-      EXPECT_EQ(x.speed, y.speed);
-      EXPECT_EQ(x.path, y.path);
-      EXPECT_EQ(x.mode, y.mode);
-      EXPECT_EQ(x.triggers, y.triggers);
-    }
-    ASSERT_EQ(back.watchers.size(), sc.watchers.size());
-    std::map<std::string, Watcher> by_name;
-    for (const Watcher& w : sc.watchers) by_name[w.name] = w;
-    for (const Watcher& w : back.watchers) {
-      ASSERT_EQ(by_name.count(w.name), 1u) << w.name;
-      EXPECT_EQ(w.pos, by_name[w.name].pos);
-      EXPECT_EQ(w.range, by_name[w.name].range);
-    }
+    // The arena format carries no map, seed or robot parameters; everything else must come
+    // back exactly (stwp's own serialisation prints every double exactly).
+    Scenario same = back;
+    same.map = s.scenario.map;
+    same.seed = s.scenario.seed;
+    same.robot = s.scenario.robot;
+    EXPECT_EQ(SerializeScenario(same), SerializeScenario(s.scenario));
+    EXPECT_FALSE(back.dynamic_obstacles.empty());
+    EXPECT_FALSE(back.watchers.empty());
     EXPECT_NO_THROW(ValidateScenario(back, map));
     // Only arena-rosnav keys (LoadScenario rejects others): no stwp "format" tag.
     EXPECT_EQ(ReadAll(d / "scenario.json").find("\"format\""), std::string::npos);
