@@ -24,7 +24,9 @@ void WriteText(const std::string& text, const std::string& path) {
   if (!out) throw InputError(path, "<file>", "", "write failed");
 }
 
-const char* RoleColor(ObstacleRole role) {
+}  // namespace
+
+const char* SceneRoleColor(ObstacleRole role) {
   switch (role) {
     case ObstacleRole::kCross:
       return "#e07000";
@@ -39,8 +41,6 @@ const char* RoleColor(ObstacleRole role) {
   }
   return "#808080";
 }
-
-}  // namespace
 
 std::string ArenaScenarioJson(const Scenario& s) {
   ValidateScenarioStructure(s);
@@ -80,7 +80,8 @@ std::string ArenaScenarioJson(const Scenario& s) {
   return top.dump(2) + "\n";
 }
 
-std::string SceneSvg(const GeneratedScene& scene, const std::string& title, double width_px) {
+std::string SceneSvg(const GeneratedScene& scene, const std::string& title, double width_px,
+                     bool legend) {
   const OccupancyGrid& g = scene.grid;
   SvgWriter svg(g.min_corner(), g.max_corner(), width_px, 10.0);
   // Coarse map cells: about 500 across, never finer than the grid.
@@ -109,18 +110,18 @@ std::string SceneSvg(const GeneratedScene& scene, const std::string& title, doub
     const DynamicObstacle& d = sc.dynamic_obstacles[i];
     const ObstacleRole role = i < scene.roles.size() ? scene.roles[i] : ObstacleRole::kCross;
     SvgStyle path;
-    path.stroke = RoleColor(role);
+    path.stroke = SceneRoleColor(role);
     path.stroke_width = 1.5;
     std::vector<Vec2> pts = d.path;
     if (d.mode == MotionMode::kLoop) pts.push_back(d.path.front());
     svg.Polyline(pts, path);
     SvgStyle disc;
     disc.stroke = "none";
-    disc.fill = RoleColor(role);
+    disc.fill = SceneRoleColor(role);
     disc.opacity = 0.8;
     svg.Circle(d.path.front(), d.radius, disc);
     SvgStyle watch;
-    watch.stroke = RoleColor(role);
+    watch.stroke = SceneRoleColor(role);
     watch.dash = "3 3";
     watch.opacity = 0.6;
     for (const std::string& t : d.triggers) {
@@ -131,16 +132,16 @@ std::string SceneSvg(const GeneratedScene& scene, const std::string& title, doub
   }
   svg.Dot(sc.start, 5.0, "#1b9e3a");
   svg.Dot(sc.goal, 5.0, "#c62828");
-  std::vector<SvgLegendEntry> legend;
-  legend.push_back({"route", route_style, true});
+  std::vector<SvgLegendEntry> entries;
+  entries.push_back({"route", route_style, true});
   for (int r = 0; r < kNumObstacleRoles; ++r) {
     SvgStyle s;
-    s.stroke = RoleColor(static_cast<ObstacleRole>(r));
+    s.stroke = SceneRoleColor(static_cast<ObstacleRole>(r));
     s.stroke_width = 2.0;
-    legend.push_back({ToString(static_cast<ObstacleRole>(r)), s, true});
+    entries.push_back({ToString(static_cast<ObstacleRole>(r)), s, true});
   }
-  legend.push_back({"door", door_style, true});
-  svg.Legend(legend, 11.0);
+  entries.push_back({"door", door_style, true});
+  if (legend) svg.Legend(entries, 11.0);
   if (!title.empty()) {
     svg.TextPx(Vec2(0.5 * svg.width_px(), svg.height_px() - 14.0), title, 13.0, "#000000",
                "middle");

@@ -14,23 +14,22 @@
 
 namespace {
 
-// Up to `count` scene pictures side by side in `columns` columns, as one SVG (each scene's
-// own SVG nested at its place).
+// The scene pictures side by side in `columns` columns, as one SVG (each scene's own SVG,
+// without its legend, nested at its place) under one legend line.
 std::string Overview(const std::vector<stwp::GeneratedScene>& scenes, int columns) {
-  constexpr double kCell = 420.0, kMargin = 10.0;
+  constexpr double kCell = 420.0, kMargin = 10.0, kLegend = 24.0;
   std::ostringstream body;
-  double x = 0.0, y = 0.0, row_h = 0.0, total_w = 0.0;
+  double x = 0.0, y = kLegend, row_h = 0.0, total_w = 0.0;
   int col = 0;
   for (const stwp::GeneratedScene& s : scenes) {
-    const double w = s.grid.width() * s.grid.resolution(),
-                 h = s.grid.height() * s.grid.resolution();
-    const double px_h = kCell * h / w + 2 * kMargin;
-    std::string svg =
-        stwp::SceneSvg(s, s.scenario.name + " (" + stwp::ToString(s.kind) + ")", kCell);
+    const double w = s.grid.width() * s.grid.resolution();
+    const double h = s.grid.height() * s.grid.resolution();
+    std::string svg = stwp::SceneSvg(s, s.scenario.name + " (" + stwp::ToString(s.kind) + ")",
+                                     kCell, /*legend=*/false);
     svg = svg.substr(svg.find("<svg"));
     svg.replace(0, 4, "<svg x=\"" + std::to_string(x) + "\" y=\"" + std::to_string(y) + "\"");
     body << svg << "\n";
-    row_h = std::max(row_h, px_h);
+    row_h = std::max(row_h, kCell * h / w + 2 * kMargin);
     x += kCell + 2 * kMargin;
     total_w = std::max(total_w, x);
     if (++col == columns) {
@@ -41,12 +40,23 @@ std::string Overview(const std::vector<stwp::GeneratedScene>& scenes, int column
     }
   }
   const double total_h = y + row_h;
+  std::ostringstream legend;
+  legend << "<text x=\"" << kMargin << "\" y=\"17\" font-family=\"sans-serif\" font-size=\"13\">"
+         << "<tspan fill=\"#1e64c8\">route</tspan> (dashed: detour)  "
+         << "<tspan fill=\"#2e7d32\">door</tspan>  start <tspan fill=\"#1b9e3a\">&#9679;</tspan> "
+         << "goal <tspan fill=\"#c62828\">&#9679;</tspan>  obstacles:";
+  for (int r = 0; r < stwp::kNumObstacleRoles; ++r) {
+    const auto role = static_cast<stwp::ObstacleRole>(r);
+    legend << " <tspan fill=\"" << stwp::SceneRoleColor(role) << "\">" << stwp::ToString(role)
+           << "</tspan>";
+  }
+  legend << "  (dashed circles: watchers)</text>\n";
   std::ostringstream out;
   out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << total_w << "\" height=\""
       << total_h << "\" viewBox=\"0 0 " << total_w << " " << total_h << "\">\n"
       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      << body.str() << "</svg>\n";
+      << legend.str() << body.str() << "</svg>\n";
   return out.str();
 }
 

@@ -1,6 +1,7 @@
 // Smoke test of the stwp-scenes binary: a tiny family, its layout on disk, the files read
 // back by the loaders, the same bytes for the same seed, and a clear error for a bad kind.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>

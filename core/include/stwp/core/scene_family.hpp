@@ -153,10 +153,13 @@ std::vector<StaticCircle> NeverTriggeredDiscs(const GeneratedScene& scene);
 /// to the same scenario (doubles exact). Throws InputError for a scenario that fails
 /// ValidateScenarioStructure.
 std::string ArenaScenarioJson(const Scenario& scenario);
-/// A picture of the scene: map, route, doors, obstacle paths by role, parking spots,
-/// watchers, start and goal.
-std::string SceneSvg(const GeneratedScene& scene, const std::string& title,
-                     double width_px = 900.0);
+/// A picture of the scene: map, route (and detour), doors, obstacle paths and start discs
+/// by role, watchers, start and goal; a legend in the top-left corner unless `legend` is
+/// false.
+std::string SceneSvg(const GeneratedScene& scene, const std::string& title, double width_px = 900.0,
+                     bool legend = true);
+/// The SVG colour of a role in SceneSvg.
+const char* SceneRoleColor(ObstacleRole role);
 
 /// Writes `dir`/map.yaml + map.pgm (SaveRosMap), scenario.json (ArenaScenarioJson, scene_name
 /// = scene.scenario.name) and scene.svg (SceneSvg, unless svg is false), creating `dir`.
