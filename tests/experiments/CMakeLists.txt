@@ -27,6 +27,7 @@ if(TARGET stwp-scenario-check)
     COMMAND stwp-scenario-check --strict ${examples}/tasks.json)
   set_tests_properties(experiments_scenario_check_strict PROPERTIES
     PASS_REGULAR_EXPRESSION "FAILED .*tasks.json: field .*strict mode.*0 loaded, 1 failed")
+endif()
 # stwp-scenes end to end: a tiny family written, read back, and written again identically.
 if(TARGET stwp-scenes)
   stwp_add_test(experiments_scenes_binary_test scenes_binary_test.cpp stwp::core)
