@@ -125,6 +125,31 @@ foreach(module core global frontend backend local)
 endforeach()
 install(TARGETS stwp_stwp EXPORT stwpTargets)
 
+# What built the experiment binaries (their manifests): version, git commit and dirty flag at
+# configure time ("unknown" outside a git checkout), compiler and build type.
+set(STWP_GIT_DESCRIBE unknown)
+set(STWP_GIT_COMMIT unknown)
+set(STWP_GIT_DIRTY 0)
+find_package(Git QUIET)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE describe RESULT_VARIABLE describe_rc
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse HEAD
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE commit RESULT_VARIABLE commit_rc
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(describe_rc EQUAL 0 AND commit_rc EQUAL 0)
+    set(STWP_GIT_DESCRIBE ${describe})
+    set(STWP_GIT_COMMIT ${commit})
+    if(describe MATCHES "-dirty$")
+      set(STWP_GIT_DIRTY 1)
+    endif()
+  endif()
+endif()
+set(STWP_GENERATED_INCLUDE_DIR ${CMAKE_BINARY_DIR}/generated)
+configure_file(${CMAKE_SOURCE_DIR}/cmake/stwp_build_info.hpp.in
+  ${STWP_GENERATED_INCLUDE_DIR}/stwp_build_info.hpp @ONLY)
+
 if(STWP_BUILD_EXPERIMENTS)
   add_subdirectory(experiments)
 endif()

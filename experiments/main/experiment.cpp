@@ -19,6 +19,7 @@
 #include "stwp/core/random.hpp"
 #include "stwp/core/scenario.hpp"
 #include "stwp/core/validation.hpp"
+#include "records.hpp"
 
 namespace stwp::experiments {
 
@@ -27,6 +28,10 @@ bool ExperimentConfig::IsValid(std::string* error) const {
   if (generators.empty()) return fail("generators", "[]", "at least one");
   if (episodes < 1) return fail("episodes", episodes, ">= 1");
   if (jobs < 1) return fail("jobs", jobs, ">= 1");
+  if (shard_count < 1) return fail("shard_count", shard_count, ">= 1");
+  if (shard_index < 1 || shard_index > shard_count) {
+    return fail("shard_index", shard_index, "in [1, shard_count = " + std::to_string(shard_count) + "]");
+  }
   if (traces_per_cell < 0) return fail("traces_per_cell", traces_per_cell, ">= 0");
   if (!(door_keep_out >= 0.0) || !std::isfinite(door_keep_out)) {
     return fail("door_keep_out", door_keep_out, "finite and >= 0");
@@ -312,6 +317,29 @@ std::string TraceFileName(const EpisodeRecord& record) {
          std::to_string(record.episode) + "_" + record.generator + ".svg";
 }
 
+void ParseShard(const std::string& text, ExperimentConfig* config) {
+  const std::size_t slash = text.find('/');
+  auto whole = [](const std::string& part, long* value) {
+    if (part.empty() || part.size() > 9 ||
+        part.find_first_not_of("0123456789") != std::string::npos)
+      return false;
+    *value = std::stol(part);
+    return true;
+  };
+  long k = 0, n = 0;
+  if (slash == std::string::npos || !whole(text.substr(0, slash), &k) ||
+      !whole(text.substr(slash + 1), &n) || n < 1 || k < 1 || k > n) {
+    throw InputError("<flags>", "--shard", text, "must be K/N with whole numbers 1 <= K <= N");
+  }
+  config->shard_index = static_cast<int>(k);
+  config->shard_count = static_cast<int>(n);
+}
+
+bool InShard(const ExperimentConfig& config, std::size_t pair) {
+  return pair % static_cast<std::size_t>(config.shard_count) ==
+         static_cast<std::size_t>(config.shard_index - 1);
+}
+
 ExperimentResult RunExperiment(const ExperimentConfig& config) {
   ValidateOrThrow(config, "<flags>", "config");
   // Fail early on unknown names, before any episode runs.
@@ -326,20 +354,94 @@ ExperimentResult RunExperiment(const ExperimentConfig& config) {
     int cell, episode;
     std::string generator;
   };
+  // The sweep's tasks in canonical order; the shard keeps whole (cell, episode) pairs.
   std::vector<Task> tasks;
+  std::size_t pair = 0, sweep_tasks = 0;
   for (int c = 0; c < static_cast<int>(cells.size()); ++c)
-    for (int e = 0; e < static_cast<int>(cells[c].scenarios.size()); ++e)
-      for (const auto& g : config.generators) tasks.push_back({c, e, g});
+    for (int e = 0; e < static_cast<int>(cells[c].scenarios.size()); ++e, ++pair)
+      for (const auto& g : config.generators) {
+        ++sweep_tasks;
+        if (InShard(config, pair)) tasks.push_back({c, e, g});
+      }
 
   ExperimentResult result;
-  result.records.resize(tasks.size());
+  result.sweep_tasks = sweep_tasks;
+  result.shard_tasks = tasks.size();
+
+  // Records: refuse a directory of another run, drop the temporaries a killed run left, and
+  // skip the tasks whose record is complete.
+  namespace fs = std::filesystem;
+  const fs::path out(config.out), records_dir = out / "records";
+  std::string identity_hash;
+  nlohmann::json manifest;
+  if (config.write_records) {
+    std::vector<std::string> labels;
+    for (const Cell& c : cells) labels.push_back(c.label);
+    const nlohmann::json identity = RunIdentity(config, labels);
+    identity_hash = IdentityHash(identity);
+    const fs::path manifest_path = out / "manifest.json";
+    if (fs::exists(manifest_path)) {
+      const nlohmann::json old = ReadManifest(out);
+      ThrowOnDifference(manifest_path.string(), "identity", old["identity"], identity,
+                        "stored vs this run: refusing to resume into a run of another "
+                        "configuration; use another --out");
+      const nlohmann::json run = RunSettingsJson(config);
+      ThrowOnDifference(manifest_path.string(), "run.shard", old["run"].value("shard", nlohmann::json()),
+                        run["shard"], "stored vs this run: another shard's directory");
+    } else if (fs::is_directory(records_dir) && !fs::is_empty(records_dir)) {
+      throw InputError(records_dir.string(), "manifest.json", "",
+                       "records without a manifest: cannot tell which run wrote them");
+    }
+    fs::create_directories(records_dir);
+    for (const auto& entry : fs::directory_iterator(records_dir)) {
+      if (entry.path().filename().string().find(".tmp-") != std::string::npos)
+        fs::remove(entry.path());
+    }
+    manifest = MakeManifest(identity, config);
+    WriteFileAtomically(manifest_path, manifest.dump(2) + "\n");
+    std::vector<Task> todo;
+    for (const Task& t : tasks) {
+      const fs::path path = records_dir / RecordFileName({t.cell, t.episode, t.generator});
+      if (fs::exists(path)) {
+        EpisodeRecord done;
+        std::string why;
+        if (ReadRecordFile(path, identity_hash, &done, &why)) {
+          ++result.skipped;
+          continue;
+        }
+        std::fprintf(stderr, "stwp-experiment: re-running %s: %s\n", path.string().c_str(),
+                     why.c_str());
+      }
+      todo.push_back(t);
+    }
+    tasks = std::move(todo);
+  }
+  std::size_t to_run = tasks.size();
+  if (config.max_episodes_this_run > 0)
+    to_run = std::min(to_run, static_cast<std::size_t>(config.max_episodes_this_run));
+  result.complete = to_run == tasks.size();
+
+  result.records.resize(to_run);
   std::atomic<std::size_t> next{0};
-  std::mutex error_mutex;
+  std::mutex error_mutex, progress_mutex;
   std::string first_error;
+  std::size_t finished = 0;
+  const Stopwatch run_clock;
+  auto report_progress = [&]() {
+    if (!config.progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    ++finished;
+    const double elapsed = run_clock.Seconds();
+    const double rate = elapsed > 0.0 ? static_cast<double>(finished) / elapsed : 0.0;
+    const std::size_t done = result.skipped + finished;
+    const double eta = rate > 0.0 ? static_cast<double>(result.shard_tasks - done) / rate : 0.0;
+    std::fprintf(stderr, "\r%s", ProgressLine(done, result.shard_tasks, rate, eta).c_str());
+    std::fflush(stderr);
+  };
   auto worker = [&]() {
     for (;;) {
       const std::size_t i = next.fetch_add(1);
-      if (i >= tasks.size()) return;
+      if (i >= to_run) return;
       const Task& t = tasks[i];
       const Cell& cell = cells[t.cell];
       try {
@@ -361,6 +463,13 @@ ExperimentResult RunExperiment(const ExperimentConfig& config) {
         r.map = cell.maps[t.episode];
         r.result = RunEpisode(cell.scenarios[t.episode], cell.maps[t.episode], generator.get(),
                               local.get(), sim, cell.scenarios[t.episode].seed);
+        if (config.write_records) {
+          // The trace first: a record on disk means everything of its episode is there.
+          WriteTrace(config, r);
+          WriteFileAtomically(records_dir / RecordFileName({t.cell, t.episode, t.generator}),
+                              RecordFileText(r, identity_hash));
+        }
+        report_progress();
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (first_error.empty()) first_error = e.what();
@@ -371,9 +480,26 @@ ExperimentResult RunExperiment(const ExperimentConfig& config) {
   for (int j = 1; j < config.jobs; ++j) threads.emplace_back(worker);
   worker();
   for (auto& th : threads) th.join();
+  if (config.progress && finished > 0) std::fprintf(stderr, "\n");
   if (!first_error.empty()) throw std::runtime_error(first_error);
   result.wall_seconds = wall.Seconds();
+  if (config.write_records) {
+    manifest["end_time"] = NowIso8601();
+    manifest["complete"] = result.complete;
+    manifest["episodes"] = {{"in_shard", result.shard_tasks},
+                            {"resumed", result.skipped},
+                            {"run", result.records.size()}};
+    manifest["wall_seconds"] = result.wall_seconds;
+    WriteFileAtomically(out / "manifest.json", manifest.dump(2) + "\n");
+  }
   return result;
+}
+
+std::string ProgressLine(std::size_t done, std::size_t total, double rate, double eta_seconds) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "stwp-experiment: %zu/%zu episodes, %.2f/s, ETA %.0f s   ",
+                done, total, rate, eta_seconds);
+  return buf;
 }
 
 }  // namespace stwp::experiments

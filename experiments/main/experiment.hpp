@@ -34,6 +34,20 @@ struct ExperimentConfig {
   int episodes = 50;
   std::uint64_t seed = 1;
   int jobs = 1;                               ///< worker threads; results do not depend on it
+  /// Run only shard shard_index of shard_count (--shard K/N): the (cell, episode) pairs of
+  /// the sweep, numbered in sweep order p = 0, 1, ..., go to shard p % N + 1, with every
+  /// generator of a pair in the same shard. An episode's record does not depend on N.
+  int shard_index = 1;
+  int shard_count = 1;
+  /// Write every finished episode to <out>/records/ at once (atomically, with a checksum) and
+  /// <out>/manifest.json; skip the episodes whose record is already complete (resume).
+  /// Refuses an out directory whose manifest names another configuration.
+  bool write_records = false;
+  /// Test hook standing in for a kill: stop taking new episodes after this many finished in
+  /// this run (in-flight ones complete); 0 = run all.
+  int max_episodes_this_run = 0;
+  /// A progress line on stderr (done / total, rate, ETA), rewritten in place.
+  bool progress = false;
   std::string out = "out/main";
   int traces_per_cell = 1;                    ///< episodes per cell whose trace is drawn
   /// Generated crowds keep their yoyo legs this far from the office doors the route goes
@@ -55,6 +69,12 @@ struct ExperimentConfig {
   bool IsValid(std::string* error) const;
 };
 
+/// Parses "K/N" (whole numbers, 1 <= K <= N) into config->shard_index / shard_count.
+/// Throws InputError naming --shard and the text otherwise.
+void ParseShard(const std::string& text, ExperimentConfig* config);
+/// Whether the (cell, episode) pair numbered `pair` in sweep order belongs to the shard.
+bool InShard(const ExperimentConfig& config, std::size_t pair);
+
 /// One (scenario, generator) run.
 struct EpisodeRecord {
   int cell = 0;            ///< index into the cells
@@ -73,11 +93,18 @@ struct EpisodeRecord {
   /// The map the episode ran on: the base map with the scenario's static obstacles.
   std::shared_ptr<const StaticMap> map;
   EpisodeResult result;
+  /// A record read back from a record file: its episodes.jsonl / timings.jsonl lines as
+  /// stored (map and trace are then empty). Empty for a record this process ran.
+  std::string episode_line, timings_line;
 };
 
 struct ExperimentResult {
   std::vector<EpisodeRecord> records;
   double wall_seconds = 0.0;
+  std::size_t sweep_tasks = 0;  ///< (cell, episode, generator) runs of the whole sweep
+  std::size_t shard_tasks = 0;  ///< of them in this shard
+  std::size_t skipped = 0;      ///< write_records: shard tasks whose record was complete already
+  bool complete = true;         ///< false when max_episodes_this_run stopped the run
 };
 
 /// The same motion as `obstacle` (yoyo or loop) advanced by `distance` metres along its cycle
@@ -92,8 +119,15 @@ Scenario JitterPhases(const Scenario& scenario, double max_seconds, std::uint64_
 /// traces/ file name of a record: <label>_c<cell>_e<episode>_<generator>.svg.
 std::string TraceFileName(const EpisodeRecord& record);
 
-/// Runs the whole grid. Throws InputError for bad files or names.
+/// Draws a record's trace over its map into <out>/traces/ (nothing without trace or map).
+void WriteTrace(const ExperimentConfig& config, const EpisodeRecord& record);
+
+/// Runs the whole grid (the shard's part of it). With write_records, `records` holds only
+/// the episodes run in this call. Throws InputError for bad files or names.
 ExperimentResult RunExperiment(const ExperimentConfig& config);
+
+/// The progress line (without "\r"): done / total episodes, rate [1/s], ETA [s].
+std::string ProgressLine(std::size_t done, std::size_t total, double rate, double eta_seconds);
 
 /// Writes episodes.jsonl, summary.json, summary.md and the figures into config.out; the trace
 /// pictures are drawn over each record's own map.

@@ -1,10 +1,13 @@
 // stwp-experiment: the paper's main experiment (SUB-WP vs SH-WP vs ST-WP guiding a local
 // planner through crowds), with flags for sweeps and ablations. See docs/experiments.md.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
 
 #include "experiment.hpp"
+#include "records.hpp"
 
 namespace stwp::experiments {
 std::string SummaryMarkdown(const ExperimentConfig& config, const ExperimentResult& result);
@@ -32,6 +35,10 @@ int main(int argc, char** argv) {
   app.add_option("--seed", config.seed, "master seed");
   app.add_option("--jobs", config.jobs, "worker threads (results do not depend on it)");
   app.add_option("--out", config.out, "output directory");
+  std::string shard;
+  app.add_option("--shard", shard,
+                 "run only shard K of N (K/N, 1 <= K <= N): (cell, episode) pair p goes to shard "
+                 "p % N + 1; merge the shards' directories with `merge`");
   app.add_option("--traces", config.traces_per_cell, "episodes per cell drawn as SVG");
   app.add_option("--door-keep-out", config.door_keep_out,
                  "generated obstacle legs keep this far from the doors on the route [m]; 0 = off");
@@ -58,18 +65,58 @@ int main(int argc, char** argv) {
   app.add_option("--subgoal-lead", config.planners.subgoal_lead,
                  "ST-WP: subgoal at most this far ahead in trajectory time [s] (default 3); 0 = no limit (SPEC)");
   app.add_option("--cadrl-weights", config.planners.cadrl_weights, "CADRL weight file");
+  app.add_option("--max-episodes", config.max_episodes_this_run,
+                 "stop after this many episodes finished in this run (the rest on a restart); "
+                 "0 = all");
+  stwp::experiments::MergeOptions merge;
+  CLI::App* merge_cmd = app.add_subcommand(
+      "merge", "merge run directories (shards) into one report: stwp-experiment merge DIR... --out OUT");
+  merge_cmd->add_option("dirs", merge.dirs, "run directories with manifest.json and records/")
+      ->required();
+  merge_cmd->add_option("--out", merge.out, "output directory of the merged report")->required();
+  merge_cmd->add_flag("--allow-partial", merge.allow_partial,
+                      "write the report even though episodes are missing");
+  app.require_subcommand(0, 1);
   CLI11_PARSE(app, argc, argv);
+  if (merge_cmd->parsed()) {
+    try {
+      const auto merged = stwp::experiments::MergeRuns(merge);
+      std::cout << stwp::experiments::SummaryMarkdown(merged.config, merged.result);
+      std::printf("\nmerged %zu of %zu episodes from %zu directories; report in %s/\n",
+                  merged.result.records.size(), merged.expected, merge.dirs.size(),
+                  merge.out.c_str());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "stwp-experiment merge: %s\n", e.what());
+      return 1;
+    }
+    return 0;
+  }
+  config.write_records = true;
+  config.progress = ::isatty(STDERR_FILENO) == 1;
   if (speeds->count() > 0 && (!config.scenario_files.empty() || !config.suite.empty())) {
     config.scenario_speeds = config.speeds;
   }
 
   try {
-    const auto result = stwp::experiments::RunExperiment(config);
+    if (!shard.empty()) stwp::experiments::ParseShard(shard, &config);
+    const auto run = stwp::experiments::RunExperiment(config);
+    if (!run.complete) {
+      std::printf("stopped after %zu episodes (--max-episodes); %zu of %zu in %s/records/, "
+                  "run again to finish\n",
+                  run.records.size(), run.skipped + run.records.size(), run.shard_tasks,
+                  config.out.c_str());
+      return 0;
+    }
+    // The report is built from the records, whichever run wrote them: a restarted run gives
+    // the same bytes as an uninterrupted one.
+    const auto result = stwp::experiments::ReportFromRecords(config);
     stwp::experiments::WriteReport(config, result);
     std::cout << stwp::experiments::SummaryMarkdown(config, result);
-    std::printf("\n%zu episodes in %.1f s; report in %s/ (summary.md, summary.json, "
-                "episodes.jsonl, success.svg, traces/)\n",
-                result.records.size(), result.wall_seconds, config.out.c_str());
+    std::printf("\n%zu episodes (%zu run now, %zu resumed; shard %d/%d of a sweep of %zu) in "
+                "%.1f s; report in %s/ (manifest.json, summary.md, summary.json, episodes.jsonl, "
+                "timings.jsonl, success.svg, records/, traces/)\n",
+                result.records.size(), run.records.size(), run.skipped, config.shard_index,
+                config.shard_count, run.sweep_tasks, run.wall_seconds, config.out.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "stwp-experiment: %s\n", e.what());
     return 1;

@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include "experiment.hpp"
+#include "records.hpp"
+#include "stwp_build_info.hpp"
 #include "stwp/core/stats.hpp"
 #include "stwp/core/svg.hpp"
 
@@ -359,28 +361,13 @@ void WriteReport(const ExperimentConfig& config, const ExperimentResult& result)
     std::ofstream f(fs::path(config.out) / "episodes.jsonl");
     std::ofstream t(fs::path(config.out) / "timings.jsonl");
     for (const auto& r : result.records) {
-      json j = json::parse(EpisodeResultToJson(r.result, /*include_timings=*/false, -1));
-      j["cell"] = r.cell;
-      j["episode"] = r.episode;
-      j["group"] = r.group;
-      j["num_obstacles"] = r.num_obstacles;
-      j["obstacles_placed"] = r.obstacles_placed;
-      j["label"] = r.label;
-      j["obstacle_speed"] = r.speed;
-      j["obstacle_speeds"] = r.speed_label;
-      f << j.dump() << "\n";
-      json timed = json::parse(EpisodeResultToJson(r.result, /*include_timings=*/true, -1));
-      t << json{{"cell", r.cell},
-                {"episode", r.episode},
-                {"generator", r.generator},
-                {"timings", timed["timings"]}}
-               .dump()
-        << "\n";
+      f << EpisodeLine(r) << "\n";
+      t << TimingsLine(r) << "\n";
     }
   }
   const std::vector<Row> rows = Aggregate(config, result);
   json summary;
-  summary["stwp_version"] = "0.1.0";
+  summary["stwp_version"] = STWP_VERSION_STRING;
   summary["config"] = ConfigJson(config);
   summary["wall_seconds"] = result.wall_seconds;
   summary["success_rule"] = "paper: goal reached with < 2 collisions (headline); *_lt3: the "
@@ -403,16 +390,18 @@ void WriteReport(const ExperimentConfig& config, const ExperimentResult& result)
   WriteSuccessChart(config, chart, (fs::path(config.out) / "success.svg").string());
 
   // Trace pictures, over the map the episode ran on (with the scenario's static obstacles).
-  for (const auto& r : result.records) {
-    if (r.result.trace.empty() || r.map == nullptr) continue;
-    EpisodeSvgOptions options;
-    options.title = r.generator + " + " + config.local + ": " + r.scenario + " — " +
-                    ToString(r.result.status) + ", " + std::to_string(r.result.collisions) +
-                    " collisions";
-    const std::string name = TraceFileName(r);
-    std::ofstream(fs::path(config.out) / "traces" / name)
-        << RenderEpisodeSvg(r.result.trace, r.map->raw, options);
-  }
+  for (const auto& r : result.records) WriteTrace(config, r);
+}
+
+void WriteTrace(const ExperimentConfig& config, const EpisodeRecord& r) {
+  if (r.result.trace.empty() || r.map == nullptr) return;
+  fs::create_directories(fs::path(config.out) / "traces");
+  EpisodeSvgOptions options;
+  options.title = r.generator + " + " + config.local + ": " + r.scenario + " — " +
+                  ToString(r.result.status) + ", " + std::to_string(r.result.collisions) +
+                  " collisions";
+  WriteFileAtomically(fs::path(config.out) / "traces" / TraceFileName(r),
+                      RenderEpisodeSvg(r.result.trace, r.map->raw, options));
 }
 
 std::string SummaryMarkdown(const ExperimentConfig& config, const ExperimentResult& result) {
