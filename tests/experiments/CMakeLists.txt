@@ -4,16 +4,18 @@ stwp_add_test(experiments_main_experiment_test main_experiment_test.cpp
   stwp::stwp nlohmann_json::nlohmann_json Threads::Threads)
 target_sources(experiments_main_experiment_test PRIVATE
   ${STWP_MAIN_EXPERIMENT_DIR}/experiment.cpp ${STWP_MAIN_EXPERIMENT_DIR}/report.cpp
-  ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
-target_include_directories(experiments_main_experiment_test PRIVATE ${STWP_MAIN_EXPERIMENT_DIR})
+  ${STWP_MAIN_EXPERIMENT_DIR}/records.cpp ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
+target_include_directories(experiments_main_experiment_test PRIVATE ${STWP_MAIN_EXPERIMENT_DIR}
+  ${STWP_GENERATED_INCLUDE_DIR})
 # The whole stack on the office map with 0 obstacles (no experiment sources needed).
 stwp_add_test(experiments_zero_obstacle_test zero_obstacle_test.cpp stwp::stwp)
 stwp_add_test(experiments_experiment_runs_test experiment_runs_test.cpp
   stwp::stwp nlohmann_json::nlohmann_json Threads::Threads)
 target_sources(experiments_experiment_runs_test PRIVATE
   ${STWP_MAIN_EXPERIMENT_DIR}/experiment.cpp ${STWP_MAIN_EXPERIMENT_DIR}/report.cpp
-  ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
-target_include_directories(experiments_experiment_runs_test PRIVATE ${STWP_MAIN_EXPERIMENT_DIR})
+  ${STWP_MAIN_EXPERIMENT_DIR}/records.cpp ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
+target_include_directories(experiments_experiment_runs_test PRIVATE ${STWP_MAIN_EXPERIMENT_DIR}
+  ${STWP_GENERATED_INCLUDE_DIR})
 # stwp-scenario-check on its two example files.
 if(TARGET stwp-scenario-check)
   set(examples ${CMAKE_SOURCE_DIR}/experiments/scenario_check/examples)
@@ -27,4 +29,23 @@ if(TARGET stwp-scenario-check)
     COMMAND stwp-scenario-check --strict ${examples}/tasks.json)
   set_tests_properties(experiments_scenario_check_strict PROPERTIES
     PASS_REGULAR_EXPRESSION "FAILED .*tasks.json: field .*strict mode.*0 loaded, 1 failed")
+endif()
+# Shards, resume after a stop or a SIGKILL, merge and manifests (experiments/main/records.cpp).
+stwp_add_test(experiments_scale_out_test scale_out_test.cpp
+  stwp::stwp nlohmann_json::nlohmann_json Threads::Threads)
+target_sources(experiments_scale_out_test PRIVATE
+  ${STWP_MAIN_EXPERIMENT_DIR}/experiment.cpp ${STWP_MAIN_EXPERIMENT_DIR}/report.cpp
+  ${STWP_MAIN_EXPERIMENT_DIR}/records.cpp ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
+target_include_directories(experiments_scale_out_test PRIVATE ${STWP_MAIN_EXPERIMENT_DIR}
+  ${STWP_GENERATED_INCLUDE_DIR})
+# The local shard driver: 2 shards of a tiny sweep, run as processes and merged.
+if(TARGET stwp-experiment)
+  add_test(NAME experiments_local_shards_smoke
+    COMMAND bash ${CMAKE_SOURCE_DIR}/experiments/cluster/run_local_shards.sh 2
+      ${CMAKE_CURRENT_BINARY_DIR}/local_shards_smoke
+      --obstacles 2 --speeds 0.5 --episodes 2 --generators goal-only,sh-wp --local straight
+      --time-limit 20 --traces 0)
+  set_tests_properties(experiments_local_shards_smoke PROPERTIES
+    ENVIRONMENT "STWP_EXPERIMENT=$<TARGET_FILE:stwp-experiment>"
+    PASS_REGULAR_EXPRESSION "merged 4 of 4 episodes from 2 directories")
 endif()
