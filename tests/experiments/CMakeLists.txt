@@ -1,21 +1,18 @@
 # Tests of the experiment code (experiments/main), compiled from its sources without main.cpp.
 set(STWP_MAIN_EXPERIMENT_DIR ${CMAKE_SOURCE_DIR}/experiments/main)
-stwp_add_test(experiments_main_experiment_test main_experiment_test.cpp
-  stwp::stwp nlohmann_json::nlohmann_json Threads::Threads)
-target_sources(experiments_main_experiment_test PRIVATE
-  ${STWP_MAIN_EXPERIMENT_DIR}/experiment.cpp ${STWP_MAIN_EXPERIMENT_DIR}/report.cpp
-  ${STWP_MAIN_EXPERIMENT_DIR}/records.cpp ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
-target_include_directories(experiments_main_experiment_test PRIVATE ${STWP_MAIN_EXPERIMENT_DIR}
-  ${STWP_GENERATED_INCLUDE_DIR})
+# stwp_add_experiment_test(<name> <source>): a test linked with the experiment's sources.
+function(stwp_add_experiment_test name source)
+  stwp_add_test(${name} ${source} stwp::stwp nlohmann_json::nlohmann_json Threads::Threads)
+  target_sources(${name} PRIVATE
+    ${STWP_MAIN_EXPERIMENT_DIR}/experiment.cpp ${STWP_MAIN_EXPERIMENT_DIR}/report.cpp
+    ${STWP_MAIN_EXPERIMENT_DIR}/records.cpp ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
+  target_include_directories(${name} PRIVATE ${STWP_MAIN_EXPERIMENT_DIR}
+    ${STWP_GENERATED_INCLUDE_DIR})
+endfunction()
+stwp_add_experiment_test(experiments_main_experiment_test main_experiment_test.cpp)
 # The whole stack on the office map with 0 obstacles (no experiment sources needed).
 stwp_add_test(experiments_zero_obstacle_test zero_obstacle_test.cpp stwp::stwp)
-stwp_add_test(experiments_experiment_runs_test experiment_runs_test.cpp
-  stwp::stwp nlohmann_json::nlohmann_json Threads::Threads)
-target_sources(experiments_experiment_runs_test PRIVATE
-  ${STWP_MAIN_EXPERIMENT_DIR}/experiment.cpp ${STWP_MAIN_EXPERIMENT_DIR}/report.cpp
-  ${STWP_MAIN_EXPERIMENT_DIR}/records.cpp ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
-target_include_directories(experiments_experiment_runs_test PRIVATE ${STWP_MAIN_EXPERIMENT_DIR}
-  ${STWP_GENERATED_INCLUDE_DIR})
+stwp_add_experiment_test(experiments_experiment_runs_test experiment_runs_test.cpp)
 # stwp-scenario-check on its two example files.
 if(TARGET stwp-scenario-check)
   set(examples ${CMAKE_SOURCE_DIR}/experiments/scenario_check/examples)
@@ -31,13 +28,7 @@ if(TARGET stwp-scenario-check)
     PASS_REGULAR_EXPRESSION "FAILED .*tasks.json: field .*strict mode.*0 loaded, 1 failed")
 endif()
 # Shards, resume after a stop or a SIGKILL, merge and manifests (experiments/main/records.cpp).
-stwp_add_test(experiments_scale_out_test scale_out_test.cpp
-  stwp::stwp nlohmann_json::nlohmann_json Threads::Threads)
-target_sources(experiments_scale_out_test PRIVATE
-  ${STWP_MAIN_EXPERIMENT_DIR}/experiment.cpp ${STWP_MAIN_EXPERIMENT_DIR}/report.cpp
-  ${STWP_MAIN_EXPERIMENT_DIR}/records.cpp ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
-target_include_directories(experiments_scale_out_test PRIVATE ${STWP_MAIN_EXPERIMENT_DIR}
-  ${STWP_GENERATED_INCLUDE_DIR})
+stwp_add_experiment_test(experiments_scale_out_test scale_out_test.cpp)
 # The local shard driver: 2 shards of a tiny sweep, run as processes and merged.
 if(TARGET stwp-experiment)
   add_test(NAME experiments_local_shards_smoke

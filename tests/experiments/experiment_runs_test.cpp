@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "experiment.hpp"
+#include "experiment_files.hpp"
 #include "stwp/core/map_io.hpp"
 #include "stwp/core/office_map.hpp"
 #include "stwp/core/scenario.hpp"
@@ -23,19 +24,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-fs::path FreshDir(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using testing::FreshDir;
+using testing::ReadFile;
 
 /// Keeps every core busy while alive.
 class BusyCores {

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "experiment.hpp"
+#include "experiment_files.hpp"
 #include "records.hpp"
 
 namespace stwp::experiments {
@@ -27,19 +28,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-fs::path FreshDir(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using testing::FreshDir;
+using testing::ReadFile;
 
 std::size_t Lines(const std::string& text) {
   return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
@@ -353,12 +343,15 @@ TEST(ScaleOut, ARunKilledWithSigkillAndRestartedEqualsTheUninterruptedRun) {
   const fs::path records = root / "killed" / "records";
   if (fs::exists(root / "killed" / "manifest.json")) {
     const std::string hash = ReadManifest(root / "killed")["identity_hash"].get<std::string>();
+    int survived = 0;
     for (const auto& entry : fs::directory_iterator(records)) {
       if (entry.path().extension() != ".jsonl") continue;
+      ++survived;
       EpisodeRecord r;
       std::string why;
       EXPECT_TRUE(ReadRecordFile(entry.path(), hash, &r, &why)) << entry.path() << ": " << why;
     }
+    std::printf("%d of 8 records were complete when the kill came\n", survived);
   }
   const int again = Wait(Spawn(BinaryArgs(root / "killed"), root / "again.log"));
   ASSERT_TRUE(WIFEXITED(again) && WEXITSTATUS(again) == 0) << ReadFile(root / "again.log");
