@@ -393,9 +393,12 @@ ExperimentResult RunExperiment(const ExperimentConfig& config) {
                        "records without a manifest: cannot tell which run wrote them");
     }
     fs::create_directories(records_dir);
-    for (const auto& entry : fs::directory_iterator(records_dir)) {
-      if (entry.path().filename().string().find(".tmp-") != std::string::npos)
-        fs::remove(entry.path());
+    for (const fs::path& dir : {out, records_dir, out / "traces"}) {
+      if (!fs::is_directory(dir)) continue;
+      for (const auto& entry : fs::directory_iterator(dir)) {
+        if (entry.path().filename().string().find(".tmp-") != std::string::npos)
+          fs::remove(entry.path());
+      }
     }
     manifest = MakeManifest(identity, config);
     WriteFileAtomically(manifest_path, manifest.dump(2) + "\n");

@@ -182,7 +182,6 @@ EpisodeRecord RecordFromLines(const std::string& episode_line, const std::string
   EpisodeRecord r;
   r.cell = e.Get<int>("cell");
   r.episode = e.Get<int>("episode");
-  r.generator = e.Get<std::string>("generator");
   r.group = e.Get<std::string>("group");
   r.num_obstacles = e.Get<int>("num_obstacles");
   r.obstacles_placed = e.Get<int>("obstacles_placed");
@@ -195,7 +194,7 @@ EpisodeRecord RecordFromLines(const std::string& episode_line, const std::string
   x.status = StatusFrom(e.Get<std::string>("status"), source);
   x.message = e.Get<std::string>("message");
   x.scenario = r.scenario;
-  x.generator = r.generator;
+  x.generator = e.Get<std::string>("generator");  // the generator's own name()
   x.local_planner = e.Get<std::string>("local_planner");
   x.seed = e.Get<std::uint64_t>("seed");
   x.success = e.Get<bool>("success");
@@ -242,9 +241,10 @@ EpisodeRecord RecordFromLines(const std::string& episode_line, const std::string
   x.frozen = e.Get<bool>("frozen");
   x.wall_clock_caps = e.Get<int>("wall_clock_caps");
 
+  // The task's generator name (as in --generators) is on the timings line.
   const Fields t(tj, source);
-  if (t.Get<int>("cell") != r.cell || t.Get<int>("episode") != r.episode ||
-      t.Get<std::string>("generator") != r.generator) {
+  r.generator = t.Get<std::string>("generator");
+  if (t.Get<int>("cell") != r.cell || t.Get<int>("episode") != r.episode) {
     throw InputError(source, "timings", timings_line.substr(0, 80), "belongs to another episode");
   }
   const Fields timings = t.Sub("timings");
