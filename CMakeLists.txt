@@ -21,11 +21,35 @@ option(STWP_BUILD_TESTS "Build the test suite" ON)
 option(STWP_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(STWP_BUILD_EXPERIMENTS "Build the experiment binaries" ON)
 option(STWP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(STWP_BUILD_FUZZERS "Build the libFuzzer harnesses of the input readers (needs clang)" OFF)
+option(STWP_FUZZ_COVERAGE "Add source-based coverage instrumentation to the fuzz build" OFF)
 
 set(STWP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # clang has no -Wshadow=local; its -Wshadow is the nearest (locals and globals, not fields).
+  list(TRANSFORM STWP_WARNINGS REPLACE "^-Wshadow=local$" "-Wshadow")
+endif()
 if(STWP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(STWP_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "STWP_BUILD_FUZZERS needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure with -DCMAKE_CXX_COMPILER=clang++ (tests/fuzz/run.sh does)")
+  endif()
+  if(STWP_SANITIZE)
+    message(FATAL_ERROR "STWP_BUILD_FUZZERS already builds with ASan + UBSan; leave STWP_SANITIZE OFF")
+  endif()
+  # Everything (the libraries the harnesses link included) gets libFuzzer's coverage
+  # instrumentation and the sanitizers; only the harnesses link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  if(STWP_FUZZ_COVERAGE)
+    add_compile_options(-fprofile-instr-generate -fcoverage-mapping)
+    add_link_options(-fprofile-instr-generate)
+  endif()
 endif()
 
 # ---------------------------------------------------------------------------
@@ -131,6 +155,10 @@ if(STWP_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(STWP_BUILD_FUZZERS)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 # ---------------------------------------------------------------------------

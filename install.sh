@@ -5,7 +5,8 @@ PKGS=(build-essential cmake pkg-config git
       libeigen3-dev libceres-dev libgoogle-glog-dev libgflags-dev libsuitesparse-dev
       libcgal-dev libgmp-dev libmpfr-dev coinor-libipopt-dev
       libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
-      libyaml-cpp-dev libpng-dev zlib1g-dev librsvg2-bin)
+      libyaml-cpp-dev libpng-dev zlib1g-dev librsvg2-bin
+      clang libclang-rt-14-dev llvm)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -33,8 +33,11 @@ void RgbImage::Set(int x, int y, std::uint8_t r, std::uint8_t g, std::uint8_t b)
 
 namespace {
 
-// Largest image side we accept; guards against absurd headers allocating gigabytes.
+// Largest image side and pixel count we accept; guards against absurd headers allocating
+// gigabytes before the (missing) pixel data is found out. 2^26 pixels is a 410 m x 410 m map
+// at 5 cm per cell.
 constexpr long kMaxSide = 1 << 16;
+constexpr long long kMaxPixels = 1LL << 26;
 
 std::uint8_t Luminance(int r, int g, int b) {
   return static_cast<std::uint8_t>(std::lround(0.299 * r + 0.587 * g + 0.114 * b));
@@ -58,17 +61,25 @@ class PgmParser {
       throw InputError(path_, "image size", std::to_string(width) + "x" + std::to_string(height),
                        "empty image (width and height must be > 0)");
     }
-    if (width > kMaxSide || height > kMaxSide) {
+    if (width > kMaxSide || height > kMaxSide || width * height > kMaxPixels) {
       throw InputError(path_, "image size", std::to_string(width) + "x" + std::to_string(height),
-                       "too large (max " + std::to_string(kMaxSide) + " per side)");
+                       "too large (max " + std::to_string(kMaxSide) + " per side and " +
+                           std::to_string(kMaxPixels) + " pixels)");
     }
     if (maxval <= 0 || maxval > 65535) {
       throw InputError(path_, "maxval", std::to_string(maxval), "must be in [1, 65535]");
     }
+    const std::size_t n = static_cast<std::size_t>(width) * height;
+    // Every pixel needs at least one byte of the file (a digit in P2): a header promising more
+    // than the file holds is truncated, and is rejected before the raster is allocated.
+    if (bytes_.size() - pos_ < n) {
+      throw InputError(path_, "raster", std::to_string(bytes_.size() - pos_) + " bytes",
+                       "truncated: the header promises " + std::to_string(width) + "x" +
+                           std::to_string(height) + " pixels");
+    }
     GrayImage image;
     image.width = static_cast<int>(width);
     image.height = static_cast<int>(height);
-    const std::size_t n = static_cast<std::size_t>(width) * height;
     image.pixels.resize(n);
     auto scale = [&](long v, std::size_t i) {
       if (v > maxval) {
@@ -171,8 +182,11 @@ bool ReadPngRows(std::FILE* file, PngRead* out, PngStage* stage, std::vector<png
   png_read_info(stage->png, stage->info);
   const png_uint_32 w = png_get_image_width(stage->png, stage->info);
   const png_uint_32 h = png_get_image_height(stage->png, stage->info);
-  if (w == 0 || h == 0 || w > kMaxSide || h > kMaxSide) {
-    std::snprintf(out->error, sizeof(out->error), "unsupported image size %ux%u", w, h);
+  if (w == 0 || h == 0 || w > kMaxSide || h > kMaxSide ||
+      static_cast<long long>(w) * h > kMaxPixels) {
+    std::snprintf(out->error, sizeof(out->error),
+                  "unsupported image size %ux%u (max %ld per side and %lld pixels)", w, h,
+                  kMaxSide, kMaxPixels);
     return false;
   }
   // Normalise to 8-bit gray / gray+alpha / RGB / RGBA.

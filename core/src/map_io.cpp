@@ -293,7 +293,9 @@ OccupancyGrid LoadMovingAiMap(const std::string& path, double resolution, const 
   if (!NextLine(in, &line, &line_no) || line != "map") {
     throw InputError(path, LineField(line_no, "map"), "'" + line + "'", "expected 'map'");
   }
-  OccupancyGrid grid(width, height, resolution, origin, Cell::kOccupied);
+  // The rows are read and checked before the grid is allocated, so a header declaring a
+  // huge map costs no more memory than the file itself.
+  std::vector<std::string> rows;
   for (int r = 0; r < height; ++r) {
     if (!NextLine(in, &line, &line_no)) {
       throw InputError(path, "map rows", std::to_string(r),
@@ -304,16 +306,21 @@ OccupancyGrid LoadMovingAiMap(const std::string& path, double resolution, const 
                        std::to_string(line.size()) + " characters",
                        "expected width = " + std::to_string(width));
     }
-    const int iy = height - 1 - r;  // file row 0 is the top
-    for (int ix = 0; ix < width; ++ix) {
-      const char c = line[ix];
-      if (c == '.' || c == 'G' || c == 'S') grid.set(ix, iy, Cell::kFree);
-    }
+    rows.push_back(line);
   }
   while (NextLine(in, &line, &line_no)) {
     if (line.find_first_not_of(" \t") != std::string::npos) {
       throw InputError(path, LineField(line_no, "map"), "'" + line.substr(0, 40) + "'",
                        "extra row after the " + std::to_string(height) + " declared");
+    }
+  }
+  OccupancyGrid grid(width, height, resolution, origin, Cell::kOccupied);
+  for (int r = 0; r < height; ++r) {
+    const int iy = height - 1 - r;  // file row 0 is the top
+    const std::string& row = rows[static_cast<std::size_t>(r)];
+    for (int ix = 0; ix < width; ++ix) {
+      const char c = row[static_cast<std::size_t>(ix)];
+      if (c == '.' || c == 'G' || c == 'S') grid.set(ix, iy, Cell::kFree);
     }
   }
   return grid;

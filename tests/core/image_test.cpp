@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "memory_cap.hpp"
 #include "stwp/core/types.hpp"
 
 namespace stwp {
@@ -181,6 +182,29 @@ TEST_F(ImageTest, BadFiles) {
   ExpectError(Write("u.pgm", std::string("P2\n3 1\n255\n1 x 2\n")), "x");
   ExpectError(Write("v.pgm", std::string("P2\n3 1\n0\n")), "maxval");
   ExpectError(Write("w.pgm", std::string("P2\n99999999 99999999\n255\n")), "too large");
+}
+
+// Headers promising far more pixels than the file holds are rejected before the raster is
+// allocated (found by fuzzing: 20-byte files made the reader allocate 4 GiB).
+TEST_F(ImageTest, HugeHeadersAreRejectedBeforeAllocating) {
+  using testing_support::RunWithMemoryCap;
+  constexpr std::size_t kCap = 32u << 20;  // below every allocation the headers promise
+  const std::string p5 = Write("p5.pgm", std::string("P5 8192 8192 255\n"));
+  const std::string p2 = Write("p2.pgm", std::string("P2 8192 8192 255\n0 0 0\n"));
+  const std::string side = Write("side.pgm", std::string("P5 65536 65536 255\n"));
+  const std::string png = Write("big.png", EncodePng(65536, 2048, 8, 6, {}));
+  for (const std::string& path : {p5, p2, side, png}) {
+    EXPECT_EQ(RunWithMemoryCap(kCap, [&] { ReadImage(path); }), testing_support::kInputError)
+        << path;
+  }
+  ExpectError(p5, "truncated: the header promises 8192x8192 pixels");
+  ExpectError(p2, "truncated: the header promises 8192x8192 pixels");
+  ExpectError(side, "too large (max 65536 per side and 67108864 pixels)");
+  ExpectError(png, "unsupported image size 65536x2048");
+  // A large header with its pixels present is within the limits.
+  std::string ok = "P5 4096 2 255\n";
+  ok += std::string(4096 * 2, '\x7f');
+  EXPECT_EQ(ReadImage(Write("ok.pgm", ok)).pixels.size(), 8192u);
 }
 
 TEST_F(ImageTest, WriteAndReadBack) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "memory_cap.hpp"
 #include "stwp/core/image.hpp"
 
 namespace stwp {
@@ -312,6 +313,40 @@ TEST_F(MapIoTest, MovingAiMapErrors) {
   EXPECT_THROW(LoadMovingAiMap(Path("nope.map")), InputError);
   const std::string ok = Write("ok.map", "type octile\nheight 1\nwidth 1\nmap\n.\n");
   EXPECT_THROW(LoadMovingAiMap(ok, 0.0), InputError);
+}
+
+// A header declaring a huge map is checked against the rows before the grid is allocated
+// (found by fuzzing: a 40-byte file made the reader allocate 4 GiB before noticing that the
+// rows were missing).
+TEST_F(MapIoTest, MovingAiHugeHeaderWithoutRowsDoesNotAllocate) {
+  const std::string path = Write("huge.map", "type octile\nheight 65536\nwidth 65536\nmap\n..\n");
+  EXPECT_EQ(testing_support::RunWithMemoryCap(32u << 20, [&] { LoadMovingAiMap(path); }),
+            testing_support::kInputError);
+  try {
+    LoadMovingAiMap(path);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected width = 65536"), std::string::npos) << e.what();
+  }
+}
+
+// The map_server reader passes the image limits on with the YAML file and field named.
+TEST_F(MapIoTest, HugeImageHeaderNamesYamlAndImage) {
+  Write("huge.pgm", "P5 65536 65536 255\n");
+  const std::string yaml = Write("m.yaml", "image: huge.pgm\nresolution: 0.1\n"
+                                           "origin: [0, 0, 0]\nnegate: 0\n"
+                                           "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  EXPECT_EQ(testing_support::RunWithMemoryCap(32u << 20, [&] { LoadRosMap(yaml); }),
+            testing_support::kInputError);
+  try {
+    LoadRosMap(yaml);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(yaml), std::string::npos) << what;
+    EXPECT_NE(what.find("'image'"), std::string::npos) << what;
+    EXPECT_NE(what.find("65536x65536"), std::string::npos) << what;
+  }
 }
 
 TEST_F(MapIoTest, MovingAiScen) {
