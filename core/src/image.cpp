@@ -70,9 +70,20 @@ class PgmParser {
       throw InputError(path_, "maxval", std::to_string(maxval), "must be in [1, 65535]");
     }
     const std::size_t n = static_cast<std::size_t>(width) * height;
-    // Every pixel needs at least one byte of the file (a digit in P2): a header promising more
-    // than the file holds is truncated, and is rejected before the raster is allocated.
-    if (bytes_.size() - pos_ < n) {
+    // The raster is checked against what the file holds before it is allocated, so a header
+    // promising more pixels than the file has costs no memory.
+    const std::size_t bpp = maxval > 255 ? 2 : 1;
+    if (binary) {
+      // Exactly one whitespace byte separates the header from the raster.
+      if (pos_ >= bytes_.size() || !std::isspace(static_cast<unsigned char>(bytes_[pos_]))) {
+        throw InputError(path_, "header", "", "truncated PGM header");
+      }
+      ++pos_;
+      if (bytes_.size() - pos_ < n * bpp) {
+        throw InputError(path_, "raster", std::to_string(bytes_.size() - pos_) + " bytes",
+                         "truncated: expected " + std::to_string(n * bpp) + " bytes");
+      }
+    } else if (bytes_.size() - pos_ < n) {  // every P2 pixel needs at least one digit
       throw InputError(path_, "raster", std::to_string(bytes_.size() - pos_) + " bytes",
                        "truncated: the header promises " + std::to_string(width) + "x" +
                            std::to_string(height) + " pixels");
@@ -89,16 +100,6 @@ class PgmParser {
       return static_cast<std::uint8_t>((v * 255 + maxval / 2) / maxval);
     };
     if (binary) {
-      // Exactly one whitespace byte separates the header from the raster.
-      if (pos_ >= bytes_.size() || !std::isspace(static_cast<unsigned char>(bytes_[pos_]))) {
-        throw InputError(path_, "header", "", "truncated PGM header");
-      }
-      ++pos_;
-      const std::size_t bpp = maxval > 255 ? 2 : 1;
-      if (bytes_.size() - pos_ < n * bpp) {
-        throw InputError(path_, "raster", std::to_string(bytes_.size() - pos_) + " bytes",
-                         "truncated: expected " + std::to_string(n * bpp) + " bytes");
-      }
       const auto* data = reinterpret_cast<const unsigned char*>(bytes_.data() + pos_);
       for (std::size_t i = 0; i < n; ++i) {
         const long v = bpp == 2 ? (data[2 * i] << 8) | data[2 * i + 1] : data[i];

@@ -197,7 +197,7 @@ TEST_F(ImageTest, HugeHeadersAreRejectedBeforeAllocating) {
     EXPECT_EQ(RunWithMemoryCap(kCap, [&] { ReadImage(path); }), testing_support::kInputError)
         << path;
   }
-  ExpectError(p5, "truncated: the header promises 8192x8192 pixels");
+  ExpectError(p5, "truncated: expected 67108864 bytes");
   ExpectError(p2, "truncated: the header promises 8192x8192 pixels");
   ExpectError(side, "too large (max 65536 per side and 67108864 pixels)");
   ExpectError(png, "unsupported image size 65536x2048");
