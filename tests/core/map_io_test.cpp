@@ -322,12 +322,8 @@ TEST_F(MapIoTest, MovingAiHugeHeaderWithoutRowsDoesNotAllocate) {
   const std::string path = Write("huge.map", "type octile\nheight 65536\nwidth 65536\nmap\n..\n");
   EXPECT_EQ(testing_support::RunWithMemoryCap(32u << 20, [&] { LoadMovingAiMap(path); }),
             testing_support::kInputError);
-  try {
-    LoadMovingAiMap(path);
-    ADD_FAILURE() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("expected width = 65536"), std::string::npos) << e.what();
-  }
+  const std::string what = testing_support::InputErrorMessage([&] { LoadMovingAiMap(path); });
+  EXPECT_NE(what.find("expected width = 65536"), std::string::npos) << what;
 }
 
 // The map_server reader passes the image limits on with the YAML file and field named.
@@ -338,15 +334,10 @@ TEST_F(MapIoTest, HugeImageHeaderNamesYamlAndImage) {
                                            "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
   EXPECT_EQ(testing_support::RunWithMemoryCap(32u << 20, [&] { LoadRosMap(yaml); }),
             testing_support::kInputError);
-  try {
-    LoadRosMap(yaml);
-    ADD_FAILURE() << "no error";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find(yaml), std::string::npos) << what;
-    EXPECT_NE(what.find("'image'"), std::string::npos) << what;
-    EXPECT_NE(what.find("65536x65536"), std::string::npos) << what;
-  }
+  const std::string what = testing_support::InputErrorMessage([&] { LoadRosMap(yaml); });
+  EXPECT_NE(what.find(yaml), std::string::npos) << what;
+  EXPECT_NE(what.find("'image'"), std::string::npos) << what;
+  EXPECT_NE(what.find("65536x65536"), std::string::npos) << what;
 }
 
 TEST_F(MapIoTest, MovingAiScen) {

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <functional>
 #include <new>
+#include <string>
 
 #include "stwp/core/types.hpp"
 
@@ -47,6 +48,16 @@ inline int RunWithMemoryCap(std::size_t cap_bytes, const std::function<void()>& 
   if (::waitpid(pid, &status, 0) != pid) return kOtherError;
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   return kOutOfMemory;
+}
+
+/// The message of the InputError `fn` throws ("" when it throws none).
+inline std::string InputErrorMessage(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace stwp::testing_support

@@ -6,15 +6,17 @@ set(STWP_FUZZ_TIMEOUT 10 CACHE STRING "Seconds one input may take before it coun
 set(STWP_FUZZ_RSS_LIMIT_MB 2048 CACHE STRING "Memory limit of a fuzz run (-rss_limit_mb)")
 
 add_custom_target(stwp_fuzzers)
+add_library(stwp_fuzz_util STATIC fuzz_util.cpp)
+target_compile_options(stwp_fuzz_util PRIVATE ${STWP_WARNINGS})
 
 # stwp_add_fuzzer(<name> SOURCES ... DEPS ...): binary build/bin/fuzz_<name> and ctest fuzz_<name>.
 function(stwp_add_fuzzer name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;INCLUDES" ${ARGN})
   set(target fuzz_${name})
-  add_executable(${target} ${ARG_SOURCES} fuzz_util.cpp)
+  add_executable(${target} ${ARG_SOURCES})
   target_compile_options(${target} PRIVATE ${STWP_WARNINGS})
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${ARG_INCLUDES})
-  target_link_libraries(${target} PRIVATE ${ARG_DEPS})
+  target_link_libraries(${target} PRIVATE ${ARG_DEPS} stwp_fuzz_util)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   add_dependencies(stwp_fuzzers ${target})
   add_test(NAME ${target}
