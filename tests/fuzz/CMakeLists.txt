@@ -24,7 +24,8 @@ function(stwp_add_fuzzer name)
                    ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${STWP_FUZZ_SECONDS}
                    ${STWP_FUZZ_TIMEOUT} ${STWP_FUZZ_RSS_LIMIT_MB}
                    ${CMAKE_CURRENT_BINARY_DIR}/artifacts/${name})
-  set_tests_properties(${target} PROPERTIES LABELS fuzz TIMEOUT 900
+  math(EXPR budget "${STWP_FUZZ_SECONDS} + 300")  # corpus loading and the final merge
+  set_tests_properties(${target} PROPERTIES LABELS fuzz TIMEOUT ${budget}
                        ENVIRONMENT "TMPDIR=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 endfunction()
 
