@@ -28,6 +28,8 @@ std::shared_ptr<const StaticMap> StaticMapCache::Get(const std::string& yaml_pat
 
 namespace {
 
+constexpr int kMaxJsonDepth = 64;  // a problem file needs 3 levels
+
 std::string Shorten(const json& j) {
   std::string s = j.dump();
   if (s.size() > 60) s = s.substr(0, 57) + "...";
@@ -58,9 +60,18 @@ Vec2 Point(const json& j, const std::string& src, const std::string& field) {
 
 LoadedProblem ParseRefineProblem(const std::string& json_text, const std::string& source,
                                  const std::string& base_dir, StaticMapCache* cache) {
+  // Nesting is bounded while parsing: messages print values with the recursive json::dump,
+  // which a few hundred thousand nested brackets would take past the end of the stack.
+  const json::parser_callback_t depth_guard = [&](int depth, json::parse_event_t, json&) {
+    if (depth > kMaxJsonDepth) {
+      throw InputError(source, "<json>", std::to_string(depth),
+                       "nested too deeply (max " + std::to_string(kMaxJsonDepth) + ")");
+    }
+    return true;
+  };
   json root;
   try {
-    root = json::parse(json_text);
+    root = json::parse(json_text, depth_guard);
   } catch (const json::exception& e) {  // parse errors and number overflows alike
     throw InputError(source, "<json>", "", std::string("malformed JSON: ") + e.what());
   }

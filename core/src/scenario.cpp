@@ -62,7 +62,10 @@ Json ParseJsonText(const std::string& text, const std::string& file) {
   auto element_done = [&stack]() {
     if (!stack.empty() && stack.back().array) ++stack.back().index;
   };
-  Json::parser_callback_t cb = [&](int /*depth*/, Json::parse_event_t event, Json& parsed) {
+  Json::parser_callback_t cb = [&](int depth, Json::parse_event_t event, Json& parsed) {
+    if (depth > 64) {
+      throw InputError(file, path_of(), std::to_string(depth), "nested too deeply (max 64)");
+    }
     switch (event) {
       case Json::parse_event_t::object_start:
         stack.push_back(Frame{});

@@ -136,6 +136,11 @@ TEST_F(ProblemFiles, BadFieldsNameFileFieldAndValue) {
   ExpectError(Problem("limits", "{\"a_max\": -2}"), "limits.a_max", "-2");
   ExpectError(Problem("clearance", "0"), "clearance", "0");
   ExpectError(Problem("clearance", "1e999"), "<json>", "malformed");
+  // Deep nesting is rejected while parsing (200 000 brackets used to crash the reader: the
+  // message's json::dump recursed past the end of the stack).
+  const std::string deep = std::string(200000, '[') + std::string(200000, ']');
+  ExpectError(Problem("ts", deep), "<json>", "nested too deeply (max 64)");
+  ExpectError(Problem("ts", "[[[[[[[[[[1]]]]]]]]]]"), "ts", "[[[[[[[[[[1]]]]]]]]]]");
   StaticMapCache cache;
   EXPECT_THROW(LoadRefineProblem((dir_ / "missing.json").string(), &cache), InputError);
 }
