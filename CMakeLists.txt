@@ -21,6 +21,9 @@ option(STWP_BUILD_TESTS "Build the test suite" ON)
 option(STWP_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(STWP_BUILD_EXPERIMENTS "Build the experiment binaries" ON)
 option(STWP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The optional ROS 1 bridge stwp_ros_waypoints and its integration test (ctest -L ros); needs
+# the Debian ROS packages of experiments/ros_waypoints/install_ros.sh. The library never does.
+option(STWP_BUILD_ROS "Build the ROS 1 node stwp_ros_waypoints and its ros-labelled test" OFF)
 
 set(STWP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
 if(STWP_SANITIZE)
@@ -46,6 +49,26 @@ if(STWP_BUILD_EXPERIMENTS OR STWP_BUILD_TESTS)
 endif()
 if(STWP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
+endif()
+if(STWP_BUILD_ROS)
+  if(NOT STWP_BUILD_EXPERIMENTS)
+    message(FATAL_ERROR "STWP_BUILD_ROS=ON needs STWP_BUILD_EXPERIMENTS=ON (the node lives in experiments/)")
+  endif()
+  # roscpp's CMake config works from plain CMake. The message packages' configs pull in
+  # catkin (and its Python), so only their generated headers are looked up.
+  find_package(roscpp REQUIRED)
+  foreach(msg std_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs)
+    find_path(STWP_ROS_${msg}_INCLUDE ${msg}/Header.h ${msg}/Pose.h ${msg}/Path.h
+      ${msg}/MarkerArray.h ${msg}/DiagnosticArray.h)
+    if(NOT STWP_ROS_${msg}_INCLUDE)
+      message(FATAL_ERROR "ROS message headers of ${msg} not found; run experiments/ros_waypoints/install_ros.sh")
+    endif()
+  endforeach()
+  add_library(stwp_ros_deps INTERFACE)
+  target_include_directories(stwp_ros_deps SYSTEM INTERFACE ${roscpp_INCLUDE_DIRS}
+    ${STWP_ROS_std_msgs_INCLUDE} ${STWP_ROS_geometry_msgs_INCLUDE} ${STWP_ROS_nav_msgs_INCLUDE}
+    ${STWP_ROS_visualization_msgs_INCLUDE} ${STWP_ROS_diagnostic_msgs_INCLUDE})
+  target_link_libraries(stwp_ros_deps INTERFACE ${roscpp_LIBRARIES} Threads::Threads)
 endif()
 
 include(GNUInstallDirs)

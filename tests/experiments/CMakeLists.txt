@@ -28,3 +28,10 @@ if(TARGET stwp-scenario-check)
   set_tests_properties(experiments_scenario_check_strict PROPERTIES
     PASS_REGULAR_EXPRESSION "FAILED .*tasks.json: field .*strict mode.*0 loaded, 1 failed")
 endif()
+# The ROS-free half of stwp_ros_waypoints (experiments/ros_waypoints), built without ROS.
+set(STWP_ROS_WAYPOINTS_DIR ${CMAKE_SOURCE_DIR}/experiments/ros_waypoints)
+stwp_add_test(experiments_ros_node_core_test ros_node_core_test.cpp stwp::stwp)
+target_sources(experiments_ros_node_core_test PRIVATE
+  ${STWP_ROS_WAYPOINTS_DIR}/node_core.cpp ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
+target_include_directories(experiments_ros_node_core_test PRIVATE
+  ${STWP_ROS_WAYPOINTS_DIR} ${STWP_MAIN_EXPERIMENT_DIR})
