@@ -57,9 +57,10 @@ if(STWP_BUILD_ROS)
   # roscpp's CMake config works from plain CMake. The message packages' configs pull in
   # catkin (and its Python), so only their generated headers are looked up.
   find_package(roscpp REQUIRED)
-  foreach(msg std_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs)
-    find_path(STWP_ROS_${msg}_INCLUDE ${msg}/Header.h ${msg}/Pose.h ${msg}/Path.h
-      ${msg}/MarkerArray.h ${msg}/DiagnosticArray.h)
+  foreach(header std_msgs/Header.h geometry_msgs/PoseStamped.h nav_msgs/OccupancyGrid.h
+                 visualization_msgs/MarkerArray.h diagnostic_msgs/DiagnosticArray.h)
+    get_filename_component(msg ${header} DIRECTORY)
+    find_path(STWP_ROS_${msg}_INCLUDE NAMES ${header})
     if(NOT STWP_ROS_${msg}_INCLUDE)
       message(FATAL_ERROR "ROS message headers of ${msg} not found; run experiments/ros_waypoints/install_ros.sh")
     endif()

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <utility>
 
 #include "stwp/backend/st_wp.hpp"
@@ -74,6 +76,13 @@ GridMessage ToGridMessage(const OccupancyGrid& grid) {
     m.data[i] = c == Cell::kFree ? 0 : c == Cell::kOccupied ? 100 : -1;
   }
   return m;
+}
+
+double ResolutionFromFloat(float resolution) {
+  if (!std::isfinite(resolution) || resolution <= 0.0f) return resolution;
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.7g", static_cast<double>(resolution));
+  return std::strtod(text, nullptr);
 }
 
 double YawFromQuaternion(double x, double y, double z, double w, const std::string& source) {

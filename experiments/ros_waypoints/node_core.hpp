@@ -46,6 +46,11 @@ OccupancyGrid ToOccupancyGrid(const GridMessage& message, const GridThresholds& 
 /// The reverse, for publishers: free 0, occupied 100, unknown -1.
 GridMessage ToGridMessage(const OccupancyGrid& grid);
 
+/// nav_msgs/MapMetaData stores the resolution as float32: 0.05 arrives as 0.0500000007. The
+/// value back as the decimal with 7 significant digits it was written as (0.05), so that the
+/// node's grid is the publisher's.
+double ResolutionFromFloat(float resolution);
+
 /// Yaw of the quaternion (x, y, z, w) about z. Throws InputError for a non-finite or zero one.
 double YawFromQuaternion(double x, double y, double z, double w, const std::string& source);
 

@@ -193,7 +193,7 @@ class RosWaypointNode {
       GridMessage g;
       g.width = static_cast<int>(map->info.width);
       g.height = static_cast<int>(map->info.height);
-      g.resolution = map->info.resolution;
+      g.resolution = ResolutionFromFloat(map->info.resolution);
       g.origin = Vec2(map->info.origin.position.x, map->info.origin.position.y);
       const auto& q = map->info.origin.orientation;
       g.origin_yaw = (q.x == 0 && q.y == 0 && q.z == 0 && q.w == 0)

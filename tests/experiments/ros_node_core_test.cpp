@@ -96,6 +96,14 @@ TEST(RosGridConversion, BadMessagesNameTheField) {
   EXPECT_EQ(ErrorField(m), "info.width");
 }
 
+TEST(RosGridConversion, FloatResolutionReadsBackAsWritten) {
+  for (const double r : {0.05, 0.1, 0.025, 0.3333333}) {
+    EXPECT_NE(static_cast<double>(static_cast<float>(r)), r);
+    EXPECT_EQ(ResolutionFromFloat(static_cast<float>(r)), r);
+  }
+  EXPECT_EQ(ResolutionFromFloat(0.5f), 0.5);
+}
+
 TEST(RosGridConversion, YawFromQuaternion) {
   for (const double yaw : {0.0, 1.0, -2.5, 3.0}) {
     EXPECT_NEAR(YawFromQuaternion(0, 0, std::sin(yaw / 2), std::cos(yaw / 2), "q"), yaw, 1e-12);
