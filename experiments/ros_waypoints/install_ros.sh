@@ -11,16 +11,15 @@ packages=(
   libvisualization-msgs-dev
   libdiagnostic-msgs-dev
 )
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "install_ros.sh: all ROS packages present"
-  exit 0
+# apt-get's dry run lists what it would install: nothing means everything is present.
+if ! apt-get install -s --no-install-recommends "${packages[@]}" 2>/dev/null | grep -q '^Inst '; then
+  if dpkg-query -W "${packages[@]}" > /dev/null 2>&1; then
+    echo "install_ros.sh: all ${#packages[@]} ROS packages present"
+    exit 0
+  fi
 fi
 sudo=""
 [ "$(id -u)" -eq 0 ] || sudo="sudo"
-echo "install_ros.sh: installing ${missing[*]}"
+echo "install_ros.sh: installing ${packages[*]} (and what they need)"
 $sudo apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y --no-install-recommends "${missing[@]}"
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y --no-install-recommends "${packages[@]}"
