@@ -23,6 +23,9 @@ option(STWP_BUILD_EXPERIMENTS "Build the experiment binaries" ON)
 option(STWP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(STWP_BUILD_FUZZERS "Build the libFuzzer harnesses of the input readers (needs clang)" OFF)
 option(STWP_FUZZ_COVERAGE "Add source-based coverage instrumentation to the fuzz build" OFF)
+# The optional ROS 1 bridge stwp_ros_waypoints and its integration test (ctest -L ros); needs
+# the Debian ROS packages of experiments/ros_waypoints/install_ros.sh. The library never does.
+option(STWP_BUILD_ROS "Build the ROS 1 node stwp_ros_waypoints and its ros-labelled test" OFF)
 
 set(STWP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -70,6 +73,27 @@ if(STWP_BUILD_EXPERIMENTS OR STWP_BUILD_TESTS)
 endif()
 if(STWP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
+endif()
+if(STWP_BUILD_ROS)
+  if(NOT STWP_BUILD_EXPERIMENTS)
+    message(FATAL_ERROR "STWP_BUILD_ROS=ON needs STWP_BUILD_EXPERIMENTS=ON (the node lives in experiments/)")
+  endif()
+  # roscpp's CMake config works from plain CMake. The message packages' configs pull in
+  # catkin (and its Python), so only their generated headers are looked up.
+  find_package(roscpp REQUIRED)
+  foreach(header std_msgs/Header.h geometry_msgs/PoseStamped.h nav_msgs/OccupancyGrid.h
+                 visualization_msgs/MarkerArray.h diagnostic_msgs/DiagnosticArray.h)
+    get_filename_component(msg ${header} DIRECTORY)
+    find_path(STWP_ROS_${msg}_INCLUDE NAMES ${header})
+    if(NOT STWP_ROS_${msg}_INCLUDE)
+      message(FATAL_ERROR "ROS message headers of ${msg} not found; run experiments/ros_waypoints/install_ros.sh")
+    endif()
+  endforeach()
+  add_library(stwp_ros_deps INTERFACE)
+  target_include_directories(stwp_ros_deps SYSTEM INTERFACE ${roscpp_INCLUDE_DIRS}
+    ${STWP_ROS_std_msgs_INCLUDE} ${STWP_ROS_geometry_msgs_INCLUDE} ${STWP_ROS_nav_msgs_INCLUDE}
+    ${STWP_ROS_visualization_msgs_INCLUDE} ${STWP_ROS_diagnostic_msgs_INCLUDE})
+  target_link_libraries(stwp_ros_deps INTERFACE ${roscpp_LIBRARIES} Threads::Threads)
 endif()
 
 include(GNUInstallDirs)
