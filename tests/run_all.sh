@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds stwp and runs the whole test suite twice: the Release build
-# and an AddressSanitizer + UndefinedBehaviorSanitizer build. Exits non-zero on any failure.
+# Installs what is missing, builds stwp and runs the whole test suite: the Release build, the
+# ROS 1 bridge added to it (its own install step brings Debian's ROS 1 core), an
+# AddressSanitizer + UndefinedBehaviorSanitizer build, and the fuzz harnesses (clang).
+# Exits non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${STWP_JOBS:-$(nproc)}
@@ -10,6 +12,9 @@ echo "== Release build and tests"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs" --timeout 900
+
+echo "== ROS 1 bridge (installs Debian's ROS 1 core; the library and the main experiment need none)"
+STWP_ROS_BUILD_DIR=build ./tests/ros/run.sh
 
 echo "== Sanitizer (ASan + UBSan) build and tests"
 # -O1 keeps the instrumented build quick to compile and still fast enough to run.
