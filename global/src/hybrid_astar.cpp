@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "stwp/core/grid_path.hpp"
 #include "stwp/core/validation.hpp"
 
 namespace stwp {
@@ -65,10 +66,16 @@ bool HybridAStarOptions::IsValid(std::string* error) const {
   if (!(IsPositive(heuristic_speed_fraction) && heuristic_speed_fraction <= 1.0)) {
     return fail("heuristic_speed_fraction", heuristic_speed_fraction, "in (0, 1]");
   }
-  if (!IsPositive(obstacle_heuristic_resolution)) {
-    return fail("obstacle_heuristic_resolution", obstacle_heuristic_resolution, "> 0");
+  if (!IsNonNegative(obstacle_heuristic_resolution)) {
+    return fail("obstacle_heuristic_resolution", obstacle_heuristic_resolution, ">= 0");
   }
-  if (!IsPositive(resolution)) return fail("resolution", resolution, "> 0");
+  if (max_coarse_cells <= 0) {
+    return fail("max_coarse_cells", static_cast<double>(max_coarse_cells), "> 0");
+  }
+  if (!IsNonNegative(resolution)) return fail("resolution", resolution, ">= 0");
+  if (max_hash_cells <= 0) {
+    return fail("max_hash_cells", static_cast<double>(max_hash_cells), "> 0");
+  }
   if (velocity_bins < 0) return fail("velocity_bins", velocity_bins, ">= 0");
   if (!(std::isfinite(clearance) && clearance >= 0.0)) {
     return fail("clearance", clearance, ">= 0");
@@ -88,7 +95,10 @@ bool HybridAStarOptions::IsValid(std::string* error) const {
   if (!IsPositive(nudge_max_distance)) {
     return fail("nudge_max_distance", nudge_max_distance, "> 0");
   }
-  if (max_nodes <= 0) return fail("max_nodes", static_cast<double>(max_nodes), "> 0");
+  if (max_nodes < 0) return fail("max_nodes", static_cast<double>(max_nodes), ">= 0");
+  if (fallback_expansions < 0) {
+    return fail("fallback_expansions", static_cast<double>(fallback_expansions), ">= 0");
+  }
   return true;
 }
 
@@ -112,6 +122,7 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
   sample_spacing_ = options_.max_sample_spacing_cells * esdf.resolution();
   map_min_ = map_->inflated.min_corner();
   map_max_ = map_->inflated.max_corner();
+  ResolveDerivedOptions();
   hash_origin_ = map_->inflated.min_corner();
   const Vec2 extent = map_->inflated.max_corner() - hash_origin_;
   hash_width_ = std::max(1, static_cast<int>(std::ceil(extent.x() / options_.resolution)));
@@ -125,26 +136,67 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
   key_closed_.assign(keys, 0);
   if (options_.connectivity_check) LabelComponents();
   if (options_.obstacle_heuristic) BuildCoarseGrid();
+  if (options_.grid_fallback) {
+    const OccupancyGrid& grid = map_->inflated;
+    free_centres_ = OccupancyGrid(grid.width(), grid.height(), grid.resolution(), grid.origin(),
+                                  Cell::kOccupied);
+    for (int iy = 0; iy < grid.height(); ++iy) {
+      for (int ix = 0; ix < grid.width(); ++ix) {
+        if (esdf.data()[static_cast<std::size_t>(iy) * esdf.width() + ix] >= options_.clearance) {
+          free_centres_.set(ix, iy, Cell::kFree);
+        }
+      }
+    }
+  }
+}
+
+void HybridAStar::ResolveDerivedOptions() {
+  const double cell = map_->inflated.resolution();
+  const Vec2 extent = map_max_ - map_min_;
+  const double area = extent.x() * extent.y();
+  const double radius = map_->robot_radius;
+  // Coarse heuristic grid: a whole number of map cells per side.
+  if (options_.obstacle_heuristic_resolution > 0.0) {
+    coarse_factor_ =
+        std::max(1, static_cast<int>(std::lround(options_.obstacle_heuristic_resolution / cell)));
+  } else {
+    const double bound = std::sqrt(area / static_cast<double>(options_.max_coarse_cells));
+    coarse_factor_ = std::max({1, static_cast<int>(std::lround(2.0 * radius / 3.0 / cell)),
+                               static_cast<int>(std::ceil(bound / cell - 1e-9))});
+  }
+  options_.obstacle_heuristic_resolution = coarse_factor_ * cell;
+  // Hash grid.
+  if (options_.resolution <= 0.0) {
+    const double base = radius > 0.0 ? radius / 3.0 : 2.0 * cell;
+    options_.resolution =
+        std::max(base, std::sqrt(area / static_cast<double>(options_.max_hash_cells)));
+  }
+  const double hash_cells = std::ceil(extent.x() / options_.resolution) *
+                            std::ceil(extent.y() / options_.resolution) *
+                            (options_.velocity_bins > 0 ? options_.velocity_bins * options_.velocity_bins : 1);
+  if (options_.max_nodes <= 0) {
+    options_.max_nodes = static_cast<std::int64_t>(std::clamp(2.0 * hash_cells, 2.0e5, 4.0e6));
+  }
 }
 
 void HybridAStar::BuildCoarseGrid() {
   const Esdf& esdf = map_->esdf_inflated;
-  const double res = options_.obstacle_heuristic_resolution;
-  const Vec2 extent = map_max_ - map_min_;
-  coarse_width_ = std::max(1, static_cast<int>(std::ceil(extent.x() / res)));
-  coarse_height_ = std::max(1, static_cast<int>(std::ceil(extent.y() / res)));
+  const int w = esdf.width(), h = esdf.height(), m = coarse_factor_;
+  coarse_width_ = (w + m - 1) / m;
+  coarse_height_ = (h + m - 1) / m;
   coarse_free_.assign(static_cast<std::size_t>(coarse_width_) * coarse_height_, 0);
   coarse_distance_.assign(coarse_free_.size(), std::numeric_limits<float>::infinity());
-  // A coarse cell is free when the centre of any ESDF cell inside it is free.
-  for (int iy = 0; iy < esdf.height(); ++iy) {
-    for (int ix = 0; ix < esdf.width(); ++ix) {
-      if (esdf.data()[static_cast<std::size_t>(iy) * esdf.width() + ix] < options_.clearance) {
-        continue;
+  // A free point lies in a map cell that is, or is 8-adjacent to, a cell whose centre is free
+  // (one corner of its bilinear cell is free). A coarse cell is free when it holds such a
+  // cell, so every free point lies in a free coarse cell and the distances stay lower bounds.
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) {
+      if (esdf.data()[static_cast<std::size_t>(iy) * w + ix] < options_.clearance) continue;
+      for (int y = std::max(0, iy - 1); y <= std::min(h - 1, iy + 1); ++y) {
+        for (int x = std::max(0, ix - 1); x <= std::min(w - 1, ix + 1); ++x) {
+          coarse_free_[static_cast<std::size_t>(y / m) * coarse_width_ + x / m] = 1;
+        }
       }
-      const Vec2 c = esdf.origin() + esdf.resolution() * Vec2(ix + 0.5, iy + 0.5);
-      const int cx = std::min(coarse_width_ - 1, static_cast<int>((c.x() - map_min_.x()) / res));
-      const int cy = std::min(coarse_height_ - 1, static_cast<int>((c.y() - map_min_.y()) / res));
-      if (cx >= 0 && cy >= 0) coarse_free_[static_cast<std::size_t>(cy) * coarse_width_ + cx] = 1;
     }
   }
 }
@@ -512,7 +564,17 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
   }
   int best_node = 0;
   double best_distance = (nodes_[0].p - goal_).norm();
-  bool pool_full = false;
+  bool pool_full = false, capped = false;
+  std::int64_t fallback_limit = options_.fallback_expansions;
+  if (fallback_limit <= 0) {
+    double route = best_distance;
+    if (options_.obstacle_heuristic) {
+      const double d = GoalDistanceBound(nodes_[0].p);
+      if (std::isfinite(d)) route = std::max(route, d);
+    }
+    const double steps = route / (options_.v_max * options_.tau);
+    fallback_limit = std::max<std::int64_t>(10000, static_cast<std::int64_t>(20.0 * steps));
+  }
 
   while (!heap_.empty()) {
     if (budget.Exhausted(result.expansions)) {
@@ -523,6 +585,10 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
                     "budget exhausted after " + std::to_string(result.expansions) +
                         " expansions; trajectory ends " + FormatNumber(best_distance) +
                         " m from the goal" + notes);
+    }
+    if (options_.grid_fallback && result.expansions >= fallback_limit) {
+      capped = true;
+      break;
     }
     const HeapEntry entry = heap_pop();
     const Node node = nodes_[entry.node];
@@ -598,17 +664,138 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
   }
 
   result.nodes_generated = static_cast<std::int64_t>(nodes_.size());
+  const std::string why = capped      ? "fallback expansion limit " + std::to_string(fallback_limit)
+                          : pool_full ? std::string("node pool full")
+                                      : std::string("search space exhausted");
+  if (options_.grid_fallback) {
+    PolynomialTrajectory fallback;
+    double fallback_cost = 0.0;
+    if (GridFallback(result.start_used, start_velocity, goal_, &fallback, &fallback_cost)) {
+      result.trajectory = std::move(fallback);
+      result.cost = fallback_cost;
+      result.grid_fallback = true;
+      return finish(HybridAStarStatus::kExact, "reached the goal by the grid fallback (" + why +
+                                                   " after " + std::to_string(result.expansions) +
+                                                   " expansions)" + notes);
+    }
+  }
   if (best_node == 0) {
-    return finish(HybridAStarStatus::kNoPath,
-                  std::string(pool_full ? "node pool full" : "search space exhausted") +
-                      " without leaving the start" + notes);
+    return finish(HybridAStarStatus::kNoPath, why + " without leaving the start" + notes);
   }
   result.trajectory = Reconstruct(best_node);
   result.cost = nodes_[best_node].g;
   return finish(HybridAStarStatus::kApproximate,
-                std::string(pool_full ? "node pool full" : "search space exhausted") + " after " +
-                    std::to_string(result.expansions) + " expansions; trajectory ends " +
-                    FormatNumber(best_distance) + " m from the goal" + notes);
+                why + " after " + std::to_string(result.expansions) +
+                    " expansions; trajectory ends " + FormatNumber(best_distance) +
+                    " m from the goal" + notes);
+}
+
+bool HybridAStar::GridFallback(const Vec2& start_point, const Vec2& start_velocity,
+                               const Vec2& goal, PolynomialTrajectory* trajectory,
+                               double* cost) const {
+  if (free_centres_.empty()) return false;
+  *trajectory = PolynomialTrajectory();
+  *cost = 0.0;
+  Vec2 start = start_point;
+  const double v_inf = start_velocity.lpNorm<Eigen::Infinity>();
+  if (v_inf > 0.0) {
+    // Brake first: u = -v0 a_max / |v0|_inf until rest, a straight line of |v0| T / 2.
+    const Vec2 u = -start_velocity * (options_.a_max / v_inf);
+    const double T = v_inf / options_.a_max;
+    const TrajectorySegment brake = TrajectorySegment::ConstantInput(start, start_velocity, u, T);
+    if (!IsSegmentFree(brake, start_velocity.norm())) return false;
+    trajectory->Append(brake);
+    *cost += (u.squaredNorm() + options_.rho) * T;
+    start = brake.Position(T);
+  }
+  const double res = free_centres_.resolution();
+  auto rest_to_rest = [&](const Vec2& a, const Vec2& b) {
+    // p(s) = a + (b - a)(3s^2 - 2s^3): peak speed 1.5 L / T, peak input 6 L / T^2 (per axis
+    // at most the norm).
+    const double length = (b - a).norm();
+    const double T = std::max({1.5 * length / options_.v_max,
+                               std::sqrt(6.0 * length / options_.a_max), options_.min_shot_duration});
+    return BoundaryValueCubic(a, Vec2::Zero(), b, Vec2::Zero(), T);
+  };
+  auto straight_free = [&](const Vec2& a, const Vec2& b) {
+    if ((b - a).norm() == 0.0) return true;
+    const TrajectorySegment s = rest_to_rest(a, b);
+    return IsSegmentFree(s, 1.5 * (b - a).norm() / s.duration);
+  };
+  // A free cell centre joined to p by a free straight segment, nearest first, among the
+  // corners of p's bilinear cell (one of them is free by the search's rule) and p's cell.
+  auto anchor = [&](const Vec2& p, Vec2* centre) {
+    const int bx = static_cast<int>(std::floor((p.x() - free_centres_.origin().x()) / res - 0.5));
+    const int by = static_cast<int>(std::floor((p.y() - free_centres_.origin().y()) / res - 0.5));
+    std::vector<std::pair<double, Vec2>> candidates;
+    for (int dy = -1; dy <= 2; ++dy) {
+      for (int dx = -1; dx <= 2; ++dx) {
+        const int x = bx + dx, y = by + dy;
+        if (free_centres_.IsBlocked(x, y)) continue;
+        const Vec2 c = free_centres_.CellToWorld(x, y);
+        candidates.push_back({(c - p).norm(), c});
+      }
+    }
+    std::sort(candidates.begin(), candidates.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [d, c] : candidates) {
+      if (straight_free(p, c)) {
+        *centre = c;
+        return true;
+      }
+    }
+    return false;
+  };
+  Vec2 a, b;
+  if (!anchor(start, &a) || !anchor(goal, &b)) return false;
+  const GridPathResult cells = FindGridPath(free_centres_, a, b);
+  if (!cells.found()) return false;
+  std::vector<Vec2> route = {start};
+  for (const Vec2i& c : cells.cells) route.push_back(free_centres_.CellToWorld(c.x(), c.y()));
+  route.push_back(goal);
+  // String pulling: from each anchor, the furthest route point found by galloping (1, 2, 4,
+  // ... points ahead) and bisection whose straight rest-to-rest move is free.
+  std::vector<Vec2> corners = {route.front()};
+  std::size_t i = 0;
+  const std::size_t last = route.size() - 1;
+  while (i < last) {
+    std::size_t good = i, bad = last + 1;
+    for (std::size_t step = 1; i + step <= last; step *= 2) {
+      if (!straight_free(route[i], route[i + step])) {
+        bad = i + step;
+        break;
+      }
+      good = i + step;
+    }
+    if (bad == last + 1 && good < last) {
+      if (straight_free(route[i], route[last])) {
+        good = last;
+      } else {
+        bad = last;
+      }
+    }
+    while (bad - good > 1) {
+      const std::size_t mid = good + (bad - good) / 2;
+      if (straight_free(route[i], route[mid])) {
+        good = mid;
+      } else {
+        bad = mid;
+      }
+    }
+    if (good == i) return false;  // not expected: neighbouring centres on the cell graph
+    corners.push_back(route[good]);
+    i = good;
+  }
+  for (std::size_t k = 1; k < corners.size(); ++k) {
+    if ((corners[k] - corners[k - 1]).norm() == 0.0) continue;
+    const TrajectorySegment s = rest_to_rest(corners[k - 1], corners[k]);
+    const Vec2 a0 = s.Acceleration(0.0), a1 = s.Acceleration(s.duration);
+    const Vec2 am = s.Acceleration(0.5 * s.duration);
+    *cost += s.duration / 6.0 * (a0.squaredNorm() + 4.0 * am.squaredNorm() + a1.squaredNorm()) +
+             options_.rho * s.duration;
+    trajectory->Append(s);
+  }
+  return true;
 }
 
 }  // namespace stwp

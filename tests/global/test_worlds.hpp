@@ -9,6 +9,7 @@
 #include <memory>
 #include <queue>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -188,6 +189,128 @@ inline double FirstCollision(const OccupancyGrid& inflated, const std::function<
     if (inflated.IsBlockedWorld(at(t))) return t;
   }
   return -1.0;
+}
+
+/// A perfect maze in MovingAI text form (`type octile` ...): (2 cols + 1) x (2 rows + 1)
+/// characters, corridors one character wide ('.'), walls '@'. Seeded recursive backtracker.
+inline std::string MovingAiMazeText(std::uint64_t seed, int cols, int rows) {
+  const int w = 2 * cols + 1, h = 2 * rows + 1;
+  std::vector<std::string> rows_text(h, std::string(w, '@'));
+  std::vector<char> seen(static_cast<std::size_t>(cols) * rows, 0);
+  std::mt19937_64 rng = MakeRng(seed, 0, "movingai-maze");
+  std::vector<int> stack = {0};
+  seen[0] = 1;
+  rows_text[1][1] = '.';
+  while (!stack.empty()) {
+    const int c = stack.back();
+    const int x = c % cols, y = c / cols;
+    int next[4], n = 0;
+    if (x + 1 < cols && !seen[c + 1]) next[n++] = c + 1;
+    if (x > 0 && !seen[c - 1]) next[n++] = c - 1;
+    if (y + 1 < rows && !seen[c + cols]) next[n++] = c + cols;
+    if (y > 0 && !seen[c - cols]) next[n++] = c - cols;
+    if (n == 0) {
+      stack.pop_back();
+      continue;
+    }
+    const int m = next[UniformIndex(rng, n)];
+    const int mx = m % cols, my = m / cols;
+    rows_text[1 + y + my][1 + x + mx] = '.';  // the wall between c and m
+    rows_text[1 + 2 * my][1 + 2 * mx] = '.';
+    seen[m] = 1;
+    stack.push_back(m);
+  }
+  std::string text = "type octile\nheight " + std::to_string(h) + "\nwidth " +
+                     std::to_string(w) + "\nmap\n";
+  for (const std::string& r : rows_text) text += r + "\n";
+  return text;
+}
+
+/// A room map in MovingAI text form: rooms_x x rooms_y square rooms of `room` free cells,
+/// one-cell walls ('T'), and one-cell doors: those of a seeded spanning tree (so every free
+/// cell is connected) plus each other wall with probability 1/3, at a random place.
+inline std::string MovingAiRoomsText(std::uint64_t seed, int rooms_x, int rooms_y, int room) {
+  const int w = rooms_x * (room + 1) + 1, h = rooms_y * (room + 1) + 1;
+  std::vector<std::string> rows_text(h, std::string(w, 'T'));
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (x % (room + 1) != 0 && y % (room + 1) != 0) rows_text[y][x] = '.';
+    }
+  }
+  // The tree is the maze of the rooms; its passages become doors.
+  const std::string maze = MovingAiMazeText(seed, rooms_x, rooms_y);
+  std::vector<std::string> maze_rows;
+  {
+    std::istringstream in(maze);
+    std::string line;
+    for (int i = 0; i < 4; ++i) std::getline(in, line);
+    while (std::getline(in, line)) maze_rows.push_back(line);
+  }
+  std::mt19937_64 rng = MakeRng(seed, 1, "movingai-rooms");
+  for (int ry = 0; ry < rooms_y; ++ry) {
+    for (int rx = 0; rx < rooms_x; ++rx) {
+      if (rx + 1 < rooms_x) {  // wall to the east
+        const bool tree = maze_rows[1 + 2 * ry][2 + 2 * rx] == '.';
+        if (tree || UniformIndex(rng, 3) == 0) {
+          const int x = (rx + 1) * (room + 1), y = ry * (room + 1) + 1 + UniformIndex(rng, room);
+          rows_text[y][x] = '.';
+        }
+      }
+      if (ry + 1 < rooms_y) {  // wall to the south (file rows grow downwards)
+        const bool tree = maze_rows[2 + 2 * ry][1 + 2 * rx] == '.';
+        if (tree || UniformIndex(rng, 3) == 0) {
+          const int y = (ry + 1) * (room + 1), x = rx * (room + 1) + 1 + UniformIndex(rng, room);
+          rows_text[y][x] = '.';
+        }
+      }
+    }
+  }
+  std::string text = "type octile\nheight " + std::to_string(h) + "\nwidth " +
+                     std::to_string(w) + "\nmap\n";
+  for (const std::string& r : rows_text) text += r + "\n";
+  return text;
+}
+
+/// A MovingAI text map with every character repeated k x k times.
+inline std::string Painted(const std::string& text, int k) {
+  std::istringstream in(text);
+  std::string line, type, map;
+  std::getline(in, type);
+  std::vector<std::string> rows;
+  int h = 0, w = 0;
+  {
+    std::getline(in, line);
+    h = std::stoi(line.substr(7));
+    std::getline(in, line);
+    w = std::stoi(line.substr(6));
+    std::getline(in, map);
+  }
+  std::string out = type + "\nheight " + std::to_string(h * k) + "\nwidth " +
+                    std::to_string(w * k) + "\nmap\n";
+  while (std::getline(in, line)) {
+    std::string wide;
+    for (char c : line) wide += std::string(k, c);
+    for (int i = 0; i < k; ++i) out += wide + "\n";
+  }
+  return out;
+}
+
+/// Writes `text` to a file named `name` in the test's working directory; returns its path.
+inline std::string WriteTextFile(const std::string& name, const std::string& text) {
+  std::ofstream out(name);
+  out << text;
+  return name;
+}
+
+/// Centres of the free cells of `grid`.
+inline std::vector<Vec2> FreeCellCentres(const OccupancyGrid& grid) {
+  std::vector<Vec2> out;
+  for (int iy = 0; iy < grid.height(); ++iy) {
+    for (int ix = 0; ix < grid.width(); ++ix) {
+      if (!grid.IsBlocked(ix, iy)) out.push_back(grid.CellToWorld(ix, iy));
+    }
+  }
+  return out;
 }
 
 }  // namespace stwp::testing

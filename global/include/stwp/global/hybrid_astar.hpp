@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "stwp/core/budget.hpp"
+#include "stwp/core/occupancy_grid.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/types.hpp"
 #include "stwp/global/double_integrator.hpp"
@@ -49,8 +50,17 @@ struct HybridAStarOptions {
   /// 1.0824, its largest excess over the Euclidean, minus a cell diagonal). In rooms and
   /// mazes the straight-line heuristic leads into dead ends; this one does not.
   bool obstacle_heuristic = true;
-  double obstacle_heuristic_resolution = 0.2;  ///< coarse cell size [m], > 0
-  double resolution = 0.1;                     ///< position hash cell [m], > 0
+  /// Coarse cell size [m], >= 0; rounded to a whole number (>= 1) of map cells so coarse
+  /// cells are unions of map cells. 0 = derived: max(map cell, 2/3 robot radius,
+  /// sqrt(map area / max_coarse_cells)) (0.2 m on a 0.05 m map for a 0.3 m robot, one cell
+  /// on a 1 m map).
+  double obstacle_heuristic_resolution = 0.0;
+  std::int64_t max_coarse_cells = 1000000;  ///< bound of the derived coarse grid, > 0
+  /// Position hash cell [m], >= 0. 0 = derived: max(robot radius / 3, sqrt(map area /
+  /// max_hash_cells)), or two map cells for a point robot (0.1 m for a 0.3 m robot on maps
+  /// up to 40 000 m^2, 0.26 m on a 512 m x 512 m map).
+  double resolution = 0.0;
+  std::int64_t max_hash_cells = 4000000;  ///< bound of the derived hash grid, > 0
   int velocity_bins = 0;    ///< velocity hash bins per axis over [-v_max, v_max]; 0 = off
   double clearance = 0.05;  ///< required inflated-ESDF distance [m], >= 0 (>= one map cell
                             ///< guarantees the robot centre stays in free inflated cells)
@@ -71,7 +81,19 @@ struct HybridAStarOptions {
   /// ESDF (a conservative test: never rejects a reachable goal) and return NO_PATH at once
   /// when start and goal do not share one.
   bool connectivity_check = true;
-  std::int64_t max_nodes = 2000000;  ///< node pool limit, > 0
+  /// Node pool limit, >= 0. 0 = derived: twice the number of hash keys, within
+  /// [200 000, 4 000 000] (every key is closed at most once).
+  std::int64_t max_nodes = 0;
+  /// When the search has not reached the goal after this many expansions, or ends with the
+  /// node pool full or the open list empty, the grid fallback runs (if on). >= 0; 0 =
+  /// derived: max(10 000, 20 * (obstacle-heuristic distance start-goal) / (v_max tau)), i.e.
+  /// 20 expansions per primitive length of the shortest free route.
+  std::int64_t fallback_expansions = 0;
+  /// Grid fallback: a shortest 8-connected path over the map cells whose centres are free by
+  /// the search's rule (no corner cutting), string-pulled with the search's segment check and
+  /// followed by rest-to-rest cubics (a stop at every corner; smoothing removes the stops). It makes the search complete on the cell graph: when
+  /// start and goal are connected through free cell centres the result is EXACT.
+  bool grid_fallback = true;
   bool record_expansions = false;    ///< keep the expanded nodes for pictures
 
   /// Returns false and names the first bad field and the violated bound in *error.
@@ -104,6 +126,7 @@ struct HybridAStarResult {
   double time_s = 0.0;
   Vec2 start_requested = Vec2::Zero(), start_used = Vec2::Zero();
   Vec2 goal_requested = Vec2::Zero(), goal_used = Vec2::Zero();
+  bool grid_fallback = false;                   ///< the trajectory comes from the fallback
   bool start_adjusted = false;                  ///< kNearestFree moved the start
   bool goal_adjusted = false;                   ///< kNearestFree moved the goal
   std::vector<ExpansionRecord> expansions_log;  ///< when record_expansions
@@ -115,8 +138,9 @@ struct HybridAStarResult {
 
 class HybridAStar {
  public:
-  /// Throws InputError for a null/empty map or invalid options. Precomputes the
-  /// connectivity labels (one pass over the map).
+  /// Throws InputError for a null/empty map or invalid options. Resolves the derived
+  /// options (options() returns the resolved values) and precomputes, once per map, the
+  /// connectivity labels, the coarse grid and the fallback's cell grid (O(cells)).
   HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStarOptions& options = {});
 
   /// Plans from (start, start_velocity) to goal at rest. Not thread-safe (reuses buffers).
@@ -155,6 +179,10 @@ class HybridAStar {
   void LabelComponents();
   bool Connected(const Vec2& a, const Vec2& b) const;
   PolynomialTrajectory Reconstruct(int node) const;
+  // Grid fallback from start to goal (both free by IsFree); false when no cell path exists.
+  bool GridFallback(const Vec2& start, const Vec2& start_velocity, const Vec2& goal,
+                    PolynomialTrajectory* trajectory, double* cost) const;
+  void ResolveDerivedOptions();
 
   std::shared_ptr<const StaticMap> map_;
   HybridAStarOptions options_;
@@ -184,6 +212,9 @@ class HybridAStar {
   std::vector<std::uint8_t> coarse_free_;
   std::vector<float> coarse_distance_;
   int coarse_goal_cell_ = -1;  // goal cell of coarse_distance_ (it depends on nothing else)
+  int coarse_factor_ = 1;      // map cells per coarse cell side
+  // Map cells whose centres are free by the search's rule (free) or not (occupied).
+  OccupancyGrid free_centres_;
 };
 
 }  // namespace stwp

@@ -1,0 +1,146 @@
+// The hybrid A* on maps of any resolution: MovingAI-style text maps (1 m cells) generated
+// here, loaded with LoadMovingAiMap, searched with the default (map-derived) options.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "stwp/core/map_io.hpp"
+#include "stwp/global/hybrid_astar.hpp"
+#include "test_worlds.hpp"
+
+namespace stwp {
+namespace {
+
+using testing::FreeCellCentres;
+using testing::MakeMaze;
+using testing::MovingAiMazeText;
+using testing::MovingAiRoomsText;
+using testing::Painted;
+using testing::WriteTextFile;
+
+std::shared_ptr<const StaticMap> LoadText(const std::string& name, const std::string& text,
+                                          double resolution) {
+  return StaticMap::Build(LoadMovingAiMap(WriteTextFile(name, text), resolution), 0.3);
+}
+
+// Every point of the trajectory, 5 ms apart, keeps the search's clearance on the inflated
+// ESDF up to what its sampling can miss (the field's gradient is at most sqrt(2), samples at
+// most half a cell apart); |v| <= v_max; it starts at the start and ends at the goal at rest.
+void ExpectFollowsTheRule(HybridAStar& search, const HybridAStarResult& r) {
+  const PolynomialTrajectory& traj = r.trajectory;
+  ASSERT_FALSE(traj.empty());
+  const HybridAStarOptions& o = search.options();
+  const double res = search.map().esdf_inflated.resolution();
+  const double floor = o.clearance - std::sqrt(2.0) * 0.5 * o.max_sample_spacing_cells * res;
+  double min_distance = std::numeric_limits<double>::infinity(), max_speed = 0.0;
+  for (double t = 0.0; t <= traj.duration(); t += 0.005) {
+    min_distance = std::min(min_distance, search.map().esdf_inflated.Distance(traj.Position(t)));
+    max_speed = std::max(max_speed, traj.Velocity(t).norm());
+  }
+  EXPECT_GE(min_distance, floor - 1e-9);
+  EXPECT_LE(max_speed, o.v_max + 1e-6);
+  EXPECT_LT((traj.Position(0.0) - r.start_used).norm(), 1e-9);
+  EXPECT_LT((traj.Position(traj.duration()) - r.goal_used).norm(), 1e-9);
+  EXPECT_LT(traj.Velocity(traj.duration()).norm(), 1e-9);
+}
+
+// Random pairs of free cell centres, all connected by construction: every search is EXACT.
+void ExpectAllExact(const std::shared_ptr<const StaticMap>& map, int pairs, std::uint64_t seed,
+                    int* fallbacks) {
+  HybridAStar search(map);
+  const std::vector<Vec2> free = FreeCellCentres(map->inflated);
+  ASSERT_GT(free.size(), 2u);
+  std::mt19937_64 rng = MakeRng(seed, 0, "pairs");
+  *fallbacks = 0;
+  for (int k = 0; k < pairs; ++k) {
+    const Vec2 a = free[UniformIndex(rng, free.size())];
+    const Vec2 b = free[UniformIndex(rng, free.size())];
+    const HybridAStarResult r = search.Plan(a, Vec2::Zero(), b);
+    ASSERT_EQ(r.status, HybridAStarStatus::kExact)
+        << "pair " << k << " (" << a.transpose() << ") -> (" << b.transpose() << "): "
+        << r.message;
+    ExpectFollowsTheRule(search, r);
+    if (r.grid_fallback) ++*fallbacks;
+
+  }
+}
+
+TEST(AnyMap, DerivedOptionsFollowTheMap) {
+  const auto coarse = LoadText("derived_maze.map", MovingAiMazeText(1, 20, 20), 1.0);
+  const HybridAStar on_coarse(coarse);
+  // One map cell of heuristic grid on a 1 m map, a whole number of cells everywhere.
+  EXPECT_DOUBLE_EQ(on_coarse.options().obstacle_heuristic_resolution, 1.0);
+  EXPECT_DOUBLE_EQ(on_coarse.options().resolution, 0.1);
+  EXPECT_GE(on_coarse.options().max_nodes, 200000);
+
+  const auto fine = StaticMap::Build(MakeMaze(1, 4, 3), 0.3);  // 0.05 m cells
+  const HybridAStar on_fine(fine);
+  EXPECT_NEAR(on_fine.options().obstacle_heuristic_resolution, 0.2, 1e-12);
+  EXPECT_NEAR(on_fine.options().resolution, 0.1, 1e-12);
+
+  // A large map (for these bounds): the hash grid and the coarse grid stay within them.
+  const auto large = StaticMap::Build(OccupancyGrid(300, 300, 1.0, Vec2::Zero(), Cell::kFree), 0.3);
+  HybridAStarOptions bounded;
+  bounded.max_hash_cells = 40000;
+  bounded.max_coarse_cells = 5000;
+  const HybridAStar on_large(large, bounded);
+  const double hash = on_large.options().resolution;
+  EXPECT_GT(hash, 1.0);
+  EXPECT_LE(std::ceil(300.0 / hash) * std::ceil(300.0 / hash), 1.01 * 40000);
+  const double coarse_res = on_large.options().obstacle_heuristic_resolution;
+  EXPECT_DOUBLE_EQ(coarse_res, std::round(coarse_res));  // whole cells of 1 m
+  EXPECT_LE(std::pow(std::ceil(300.0 / coarse_res), 2), 5000.0);
+  EXPECT_EQ(on_large.options().max_nodes, 200000);  // the lower bound of the derived pool
+
+  HybridAStarOptions bad;
+  bad.fallback_expansions = -1;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("fallback_expansions"), std::string::npos) << error;
+}
+
+TEST(AnyMap, OneMetreMazeIsAlwaysExact) {
+  // Corridors one cell (1 m) wide: 0.4 m of free width for the robot centre.
+  int fallbacks = 0;
+  ExpectAllExact(LoadText("maze_1m.map", MovingAiMazeText(7, 16, 16), 1.0), 20, 7, &fallbacks);
+  RecordProperty("fallbacks", fallbacks);
+}
+
+TEST(AnyMap, OneMetreRoomsAreAlwaysExact) {
+  int fallbacks = 0;
+  ExpectAllExact(LoadText("rooms_1m.map", MovingAiRoomsText(3, 8, 8, 7), 1.0), 25, 3,
+                 &fallbacks);
+  RecordProperty("fallbacks", fallbacks);
+}
+
+TEST(AnyMap, FineMazeIsAlwaysExact) {
+  // The same kind of maze, each character painted as 5 x 5 cells of 0.2 m.
+  int fallbacks = 0;
+  ExpectAllExact(LoadText("maze_02m.map", Painted(MovingAiMazeText(11, 12, 12), 5), 0.2), 10,
+                 11, &fallbacks);
+}
+
+TEST(AnyMap, FallbackMakesTheSearchComplete) {
+  // A tiny node pool forces the fallback; the result is still EXACT and follows the rule.
+  const auto map = LoadText("maze_fallback.map", MovingAiMazeText(5, 10, 10), 1.0);
+  HybridAStarOptions o;
+  o.max_nodes = 50;
+  HybridAStar search(map, o);
+  const Vec2 a(1.5, 1.5), b(19.5, 19.5);  // opposite corners (file rows flipped: both free)
+  const HybridAStarResult r = search.Plan(a, Vec2(0.2, 0.0), b);
+  ASSERT_EQ(r.status, HybridAStarStatus::kExact) << r.message;
+  EXPECT_TRUE(r.grid_fallback);
+  ExpectFollowsTheRule(search, r);
+  EXPECT_LT((r.trajectory.Velocity(0.0) - Vec2(0.2, 0.0)).norm(), 1e-9);
+
+  // Without the fallback the same pool ends approximate.
+  o.grid_fallback = false;
+  HybridAStar without(map, o);
+  EXPECT_EQ(without.Plan(a, Vec2::Zero(), b).status, HybridAStarStatus::kApproximate);
+}
+
+}  // namespace
+}  // namespace stwp
