@@ -96,20 +96,20 @@ bool BsplineSmootherOptions::IsValid(std::string* error) const {
 }
 
 bool BsplineSmoother::SegmentClear(const Vec2& a, const Vec2& b, double clearance) const {
-  // Samples at most half a cell apart; a value d certifies (d - clearance) / sqrt(2) of the
-  // segment around it (gradient bound of the bilinear field), so those are skipped.
-  const Esdf& esdf = map_->esdf_inflated;
+  // Samples at most half a cell apart, each with the robot disc grown by `clearance` clear of
+  // the squares (exact); a sample with square distance d certifies d - threshold of the
+  // segment around it (the distance is 1-Lipschitz), so those are skipped.
+  const double threshold = map_->robot_radius + clearance;
   const double length = (b - a).norm();
-  const double step = 0.5 * esdf.resolution();
+  const double step = 0.5 * map_->raw.resolution();
   const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
   const double ds = length / n;
   int k = 0;
   while (k <= n) {
     const Vec2 p = a + (b - a) * (static_cast<double>(k) / n);
-    if (!map_->inflated.InBoundsWorld(p)) return false;
-    const double d = esdf.Distance(p);
-    if (d < clearance) return false;
-    k += 1 + (ds > 0.0 ? static_cast<int>((d - clearance) * 0.70710678118654752 / ds) : 0);
+    const double lower = map_->SquareDistanceLowerBound(p);
+    if (lower < threshold && !map_->DiscClear(p, threshold)) return false;
+    k += 1 + (ds > 0.0 ? static_cast<int>(std::max(0.0, lower - threshold) / ds) : 0);
   }
   return true;
 }
@@ -177,27 +177,30 @@ int BsplineSmoother::ShortcutSamples(const PolynomialTrajectory& trajectory,
   return static_cast<int>(polyline.size());
 }
 
-double MinSplineDistance(const StaticMap& map, const UniformBspline& spline) {
+double MinSplineDistance(const StaticMap& map, const UniformBspline& spline, double margin) {
   if (spline.empty()) return -std::numeric_limits<double>::infinity();
-  const double spacing = 0.5 * map.esdf_inflated.resolution();
+  // Points at most `spacing` apart along the curve (control-polygon speed bound); between two
+  // of them the exact clearance (1-Lipschitz) is at most spacing / 2 below the smaller value.
+  const double spacing = std::min(0.5 * map.raw.resolution(), std::max(margin, 0.01));
+  const double cutoff = map.robot_radius + std::max(margin, 0.0) + 0.5 * spacing;
   const double speed = std::max(spline.MaxVelocityControlNorm(), 1e-9);
   const double duration = spline.duration();
   const int n = std::max(1, static_cast<int>(std::ceil(duration * speed / spacing)));
   double min_distance = std::numeric_limits<double>::infinity();
   for (int k = 0; k <= n; ++k) {
     const Vec2 p = spline.Evaluate(duration * k / n);
-    if (!map.inflated.InBoundsWorld(p)) return -std::numeric_limits<double>::infinity();
-    min_distance = std::min(min_distance, map.esdf_inflated.Distance(p));
+    if (!map.raw.InBoundsWorld(p)) return -std::numeric_limits<double>::infinity();
+    min_distance = std::min(min_distance, map.SquareDistance(p, cutoff));
   }
-  return min_distance;
+  return min_distance - map.robot_radius - 0.5 * spacing;
 }
 
 BsplineSmoother::BsplineSmoother(std::shared_ptr<const StaticMap> map,
                                  const BsplineSmootherOptions& options)
     : map_(std::move(map)), options_(options) {
-  if (map_ == nullptr || map_->esdf_inflated.empty()) {
+  if (map_ == nullptr || map_->esdf.empty()) {
     throw InputError("<input>", "BsplineSmoother::map", "empty",
-                     "needs a StaticMap with an inflated ESDF");
+                     "needs a StaticMap with a raw grid and its ESDF");
   }
   ValidateOrThrow(options_, "<input>", "BsplineSmootherOptions", "invalid");
 }
@@ -265,13 +268,20 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
                                    block[i + 1], block[i + 2], block[i + 3]);
         }
       }
+      const bool fine = map_->raw.resolution() <= 0.25 * map_->robot_radius;
+      const Esdf* clearance_field = fine ? &map_->esdf_inflated : &map_->esdf;
+      const double clearance_offset = fine ? 0.0 : map_->robot_radius;
       const int m = options_.samples_per_span;
       for (int k = 0; k + 3 < n; ++k) {
         if (!any_free(k, 4)) continue;
         for (int j = 0; j < m; ++j) {
           const double u = (j + 0.5) / m;
-          problem.AddResidualBlock(new ClearanceResidual(&map_->esdf_inflated, u,
-                                                         options_.safe_distance, lambda_clearance),
+          // The cost only needs a smooth approximation of the disc's clearance (the check
+          // below is exact): the inflated ESDF where the inflation is faithful (>= 4 cells
+          // per robot radius), else the raw ESDF minus the radius.
+          problem.AddResidualBlock(new ClearanceResidual(clearance_field, u,
+                                                         options_.safe_distance + clearance_offset,
+                                                         lambda_clearance),
                                    nullptr, block[k], block[k + 1], block[k + 2], block[k + 3]);
         }
       }
@@ -324,14 +334,14 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
         break;
       }
       UniformBspline smoothed(x, 3, ts);
-      const double d = MinSplineDistance(*map_, smoothed);
+      const double d = MinSplineDistance(*map_, smoothed, options_.min_clearance);
       if (d >= options_.min_clearance) {
         s.min_distance = d;
         s.message = "smoothed in " + std::to_string(s.solves) + " solve(s), " +
                     std::to_string(s.iterations) + " iterations";
         return accept(smoothed, SmoothingOutcome::kSmoothed);
       }
-      s.message = "smoothed spline comes within " + FormatNumber(d) + " m of the inflated map";
+      s.message = "smoothed spline comes within " + FormatNumber(d) + " m of the walls (robot disc)";
       lambda_clearance *= 2.0;
     }
   } else if (!options_.optimize) {
@@ -339,7 +349,7 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
   }
 
   // Fallbacks.
-  const double d_fit = MinSplineDistance(*map_, fitted);
+  const double d_fit = MinSplineDistance(*map_, fitted, options_.min_clearance);
   if (d_fit >= options_.min_clearance) {
     s.min_distance = d_fit;
     s.message += (s.message.empty() ? "" : "; ") + std::string("kept the least-squares fit");
@@ -347,7 +357,7 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
                                                                      : SmoothingOutcome::kSmoothed);
   }
   // Dense control points: the curve stays within a few centimetres of the trajectory.
-  const double spacing = 0.5 * map_->esdf_inflated.resolution();
+  const double spacing = std::min(0.5 * map_->esdf.resolution(), 0.1);
   double speed_bound = 0.0;
   for (int k = 0; k <= 100; ++k) {
     speed_bound = std::max(speed_bound, trajectory.Velocity(duration * k / 100).norm());
@@ -363,7 +373,7 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
   qd.col(dense_segments + 2) = qd.col(dense_segments + 1);
   FixEnds(p0, v0, p1, v1, ts_dense, &qd);
   UniformBspline dense(qd, 3, ts_dense);
-  const double d_dense = MinSplineDistance(*map_, dense);
+  const double d_dense = MinSplineDistance(*map_, dense, options_.min_clearance);
   s.min_distance = d_dense;
   if (d_dense >= options_.min_clearance) {
     s.message += "; kept dense-sample control points";

@@ -12,8 +12,10 @@ namespace {
 GlobalPlannerOptions Harmonised(GlobalPlannerOptions o) {
   o.smoothing.v_max = o.search.v_max;
   o.smoothing.a_max = o.search.a_max;
-  o.smoothing.min_clearance = o.search.clearance;
-  // Clearances below the search's would make the smoother undo what the search guaranteed.
+  // The search keeps robot_radius + clearance at samples <= 2 clearance apart (so the disc
+  // itself everywhere); half of it, certified along the whole curve, is what the smoother must
+  // keep, so a spline close to the search's trajectory always passes.
+  o.smoothing.min_clearance = std::min(o.smoothing.min_clearance, 0.5 * o.search.clearance);
   o.smoothing.safe_distance = std::max(o.smoothing.safe_distance, o.smoothing.min_clearance);
   o.smoothing.shortcut_clearance =
       std::max(o.smoothing.shortcut_clearance, o.smoothing.min_clearance);

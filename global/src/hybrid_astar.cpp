@@ -77,9 +77,7 @@ bool HybridAStarOptions::IsValid(std::string* error) const {
     return fail("max_hash_cells", static_cast<double>(max_hash_cells), "> 0");
   }
   if (velocity_bins < 0) return fail("velocity_bins", velocity_bins, ">= 0");
-  if (!(std::isfinite(clearance) && clearance >= 0.0)) {
-    return fail("clearance", clearance, ">= 0");
-  }
+  if (!IsPositive(clearance)) return fail("clearance", clearance, "> 0");
   if (min_samples < 1) return fail("min_samples", min_samples, ">= 1");
   if (!(IsPositive(max_sample_spacing_cells) && max_sample_spacing_cells <= 1.0)) {
     return fail("max_sample_spacing_cells", max_sample_spacing_cells, "in (0, 1]");
@@ -104,9 +102,9 @@ bool HybridAStarOptions::IsValid(std::string* error) const {
 
 HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStarOptions& options)
     : map_(std::move(map)), options_(options) {
-  if (map_ == nullptr || map_->esdf_inflated.empty() || map_->inflated.empty()) {
+  if (map_ == nullptr || map_->esdf.empty() || map_->raw.empty()) {
     throw InputError("<input>", "HybridAStar::map", "empty",
-                     "needs a StaticMap with an inflated grid and its ESDF");
+                     "needs a StaticMap with a raw grid and its ESDF");
   }
   ValidateOrThrow(options_, "<input>", "HybridAStarOptions", "invalid");
   const int levels = options_.accel_levels;
@@ -118,13 +116,18 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
       input_costs_.push_back((u.squaredNorm() + options_.rho) * options_.tau);
     }
   }
-  const Esdf& esdf = map_->esdf_inflated;
-  sample_spacing_ = options_.max_sample_spacing_cells * esdf.resolution();
-  map_min_ = map_->inflated.min_corner();
-  map_max_ = map_->inflated.max_corner();
+  const Esdf& esdf = map_->esdf;
+  // Samples at most 2 clearance apart: each one keeps robot_radius + clearance from the
+  // squares, so the disc of radius clearance around it keeps robot_radius, and these discs
+  // cover the curve between samples.
+  sample_spacing_ =
+      std::min(options_.max_sample_spacing_cells * esdf.resolution(), 2.0 * options_.clearance);
+  threshold_ = map_->robot_radius + options_.clearance;
+  map_min_ = map_->raw.min_corner();
+  map_max_ = map_->raw.max_corner();
   ResolveDerivedOptions();
-  hash_origin_ = map_->inflated.min_corner();
-  const Vec2 extent = map_->inflated.max_corner() - hash_origin_;
+  hash_origin_ = map_->raw.min_corner();
+  const Vec2 extent = map_->raw.max_corner() - hash_origin_;
   hash_width_ = std::max(1, static_cast<int>(std::ceil(extent.x() / options_.resolution)));
   hash_height_ = std::max(1, static_cast<int>(std::ceil(extent.y() / options_.resolution)));
   num_velocity_keys_ =
@@ -135,23 +138,32 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
   key_node_.assign(keys, -1);
   key_closed_.assign(keys, 0);
   if (options_.connectivity_check) LabelComponents();
-  if (options_.obstacle_heuristic) BuildCoarseGrid();
-  if (options_.grid_fallback) {
-    const OccupancyGrid& grid = map_->inflated;
+  {
+    const OccupancyGrid& grid = map_->raw;
     free_centres_ = OccupancyGrid(grid.width(), grid.height(), grid.resolution(), grid.origin(),
                                   Cell::kOccupied);
     for (int iy = 0; iy < grid.height(); ++iy) {
       for (int ix = 0; ix < grid.width(); ++ix) {
-        if (esdf.data()[static_cast<std::size_t>(iy) * esdf.width() + ix] >= options_.clearance) {
+        if (MayHoldFreePoint(ix, iy) && IsFree(grid.CellToWorld(ix, iy))) {
           free_centres_.set(ix, iy, Cell::kFree);
         }
       }
     }
   }
+  if (options_.obstacle_heuristic) BuildCoarseGrid();
+}
+
+bool HybridAStar::MayHoldFreePoint(int ix, int iy) const {
+  // At a free centre the raw ESDF is >= the exact square distance, which grows by at most
+  // half a cell diagonal inside the cell; a blocked square holds no free point.
+  const OccupancyGrid& raw = map_->raw;
+  if (raw.IsBlocked(ix, iy)) return false;
+  const double f = map_->esdf.data()[static_cast<std::size_t>(iy) * raw.width() + ix];
+  return f + raw.resolution() * 0.70710678118654752 >= threshold_;
 }
 
 void HybridAStar::ResolveDerivedOptions() {
-  const double cell = map_->inflated.resolution();
+  const double cell = map_->raw.resolution();
   const Vec2 extent = map_max_ - map_min_;
   const double area = extent.x() * extent.y();
   const double radius = map_->robot_radius;
@@ -180,22 +192,21 @@ void HybridAStar::ResolveDerivedOptions() {
 }
 
 void HybridAStar::BuildCoarseGrid() {
-  const Esdf& esdf = map_->esdf_inflated;
-  const int w = esdf.width(), h = esdf.height(), m = coarse_factor_;
+  const OccupancyGrid& raw = map_->raw;
+  const int w = raw.width(), h = raw.height(), m = coarse_factor_;
   coarse_width_ = (w + m - 1) / m;
   coarse_height_ = (h + m - 1) / m;
   coarse_free_.assign(static_cast<std::size_t>(coarse_width_) * coarse_height_, 0);
   coarse_distance_.assign(coarse_free_.size(), std::numeric_limits<float>::infinity());
-  // A free point lies in a map cell that is, or is 8-adjacent to, a cell whose centre is free
-  // (one corner of its bilinear cell is free). A coarse cell is free when it holds such a
-  // cell, so every free point lies in a free coarse cell and the distances stay lower bounds.
+  // A coarse cell is free when it holds a map cell whose centre is free by the search's rule.
+  // (Every free point lies in a cell that MayHoldFreePoint, but marking those makes narrow
+  // gaps the robot cannot pass look open and the heuristic much weaker; a free point in a
+  // coarse cell without a free centre gets an infinite bound, and the grid fallback keeps
+  // the search complete.)
   for (int iy = 0; iy < h; ++iy) {
     for (int ix = 0; ix < w; ++ix) {
-      if (esdf.data()[static_cast<std::size_t>(iy) * w + ix] < options_.clearance) continue;
-      for (int y = std::max(0, iy - 1); y <= std::min(h - 1, iy + 1); ++y) {
-        for (int x = std::max(0, ix - 1); x <= std::min(w - 1, ix + 1); ++x) {
-          coarse_free_[static_cast<std::size_t>(y / m) * coarse_width_ + x / m] = 1;
-        }
+      if (!free_centres_.IsBlocked(ix, iy)) {
+        coarse_free_[static_cast<std::size_t>(iy / m) * coarse_width_ + ix / m] = 1;
       }
     }
   }
@@ -257,33 +268,33 @@ double HybridAStar::GoalDistanceBound(const Vec2& p) const {
 
 bool HybridAStar::IsFree(const Vec2& p) const {
   if (!InMap(p)) return false;
-  return map_->esdf_inflated.Distance(p) >= options_.clearance;
+  return map_->DiscClear(p, threshold_);
 }
 
 bool HybridAStar::IsSegmentFree(const TrajectorySegment& segment, double speed_bound) const {
-  // Samples at s_k = k T / n, k = 1..n, at most sample_spacing_ apart along the curve (the
-  // arc between two samples is at most speed_bound T / n). The bilinear field's gradient norm
-  // is at most sqrt(2) (neighbouring cell-centre values differ by at most one cell), so a
-  // sample with value d certifies every point within (d - clearance) / sqrt(2) of it: those
-  // samples are skipped, not looked up, with the same answer. The field counts the outside of
-  // the map as blocked, so certified points are inside the map.
+  // Samples at s_k = k T / n, k = 1..n, at most sample_spacing_ (<= 2 clearance) apart along
+  // the curve (the arc between two samples is at most speed_bound T / n). A sample passes
+  // when the disc of radius robot_radius + clearance around it is clear of the squares; then
+  // the discs of radius `clearance` around consecutive samples cover the arc between them, so
+  // the robot disc is clear everywhere on the curve. The exact square distance is
+  // 1-Lipschitz: a sample whose distance is at least d certifies every point within
+  // d - threshold of it, which are skipped, not looked up, with the same answer.
   const double length_bound = speed_bound * segment.duration;
   const int n =
       std::max(options_.min_samples, static_cast<int>(std::ceil(length_bound / sample_spacing_)));
   const double step = length_bound / n;  // arc-length bound between consecutive samples
-  const double clearance = options_.clearance;
-  constexpr double kInvSqrt2 = 0.70710678118654752;
   int k = options_.distance_certificate ? 0 : 1;  // k = 0: the start, for its certificate
   while (k <= n) {
     const Vec2 p = segment.Position(segment.duration * k / n);
     if (!InMap(p)) return false;
-    const double d = map_->esdf_inflated.Distance(p);
-    if (d < clearance) return false;
+    // The O(1) lower bound usually decides; in the band below it, the exact test.
+    const double lower = map_->SquareDistanceLowerBound(p);
+    if (lower < threshold_ && !map_->DiscClear(p, threshold_)) return false;
     if (!options_.distance_certificate || step <= 0.0) {
       ++k;
       continue;
     }
-    const double reach = (d - clearance) * kInvSqrt2;  // certified arc length from p
+    const double reach = std::max(0.0, lower - threshold_);  // certified arc length from p
     if (reach >= (n - k) * step) return true;
     k += 1 + static_cast<int>(reach / step);
   }
@@ -359,9 +370,9 @@ bool HybridAStar::TryShot(const Node& node, TrajectorySegment* shot, double* sho
 }
 
 bool HybridAStar::Nudge(const Vec2& p, Vec2* free_point) const {
-  // Nearest cell centre of the ESDF grid that is free by the search's rule (its centre
-  // distance equals the field there), searched over the disc of radius nudge_max_distance.
-  const Esdf& esdf = map_->esdf_inflated;
+  // Nearest map cell centre that is free by the search's rule, searched over the disc of
+  // radius nudge_max_distance.
+  const Esdf& esdf = map_->esdf;
   const double res = esdf.resolution();
   const int r = static_cast<int>(std::ceil(options_.nudge_max_distance / res));
   const int cx = static_cast<int>(std::floor((p.x() - esdf.origin().x()) / res));
@@ -382,15 +393,18 @@ bool HybridAStar::Nudge(const Vec2& p, Vec2* free_point) const {
 }
 
 void HybridAStar::LabelComponents() {
-  const Esdf& esdf = map_->esdf_inflated;
-  const int w = esdf.width(), h = esdf.height();
-  const std::vector<double>& dist = esdf.data();
+  const OccupancyGrid& raw = map_->raw;
+  const int w = raw.width(), h = raw.height();
   component_.assign(static_cast<std::size_t>(w) * h, -1);
+  std::vector<std::uint8_t> candidate(component_.size(), 0);
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) candidate[static_cast<std::size_t>(iy) * w + ix] = MayHoldFreePoint(ix, iy);
+  }
   std::vector<int> queue;
   queue.reserve(component_.size());
   int label = 0;
   for (int start = 0; start < w * h; ++start) {
-    if (component_[start] != -1 || dist[start] < options_.clearance) continue;
+    if (component_[start] != -1 || !candidate[start]) continue;
     component_[start] = label;
     queue.clear();
     queue.push_back(start);
@@ -402,7 +416,7 @@ void HybridAStar::LabelComponents() {
           const int nx = cx + dx, ny = cy + dy;
           if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
           const int n = ny * w + nx;
-          if (component_[n] != -1 || dist[n] < options_.clearance) continue;
+          if (component_[n] != -1 || !candidate[n]) continue;
           component_[n] = label;
           queue.push_back(n);
         }
@@ -414,33 +428,14 @@ void HybridAStar::LabelComponents() {
 
 bool HybridAStar::Connected(const Vec2& a, const Vec2& b) const {
   if (component_.empty()) return true;
-  // A free point's bilinear cell has at least one free corner among the cell centres around
-  // it; a continuous free path only passes between 8-adjacent free centres, so two points in
-  // different components of every such corner are disconnected.
-  const Esdf& esdf = map_->esdf_inflated;
-  const double res = esdf.resolution();
-  auto labels = [&](const Vec2& p, int* out) {
-    int n = 0;
-    const int bx = static_cast<int>(std::floor((p.x() - esdf.origin().x()) / res - 0.5));
-    const int by = static_cast<int>(std::floor((p.y() - esdf.origin().y()) / res - 0.5));
-    for (int dy = 0; dy <= 1; ++dy) {
-      for (int dx = 0; dx <= 1; ++dx) {
-        const int x = bx + dx, y = by + dy;
-        if (x < 0 || y < 0 || x >= esdf.width() || y >= esdf.height()) continue;
-        const int l = component_[y * esdf.width() + x];
-        if (l >= 0) out[n++] = l;
-      }
-    }
-    return n;
-  };
-  int la[4], lb[4];
-  const int na = labels(a, la), nb = labels(b, lb);
-  for (int i = 0; i < na; ++i) {
-    for (int j = 0; j < nb; ++j) {
-      if (la[i] == lb[j]) return true;
-    }
-  }
-  return false;
+  // A free point lies in a map cell that MayHoldFreePoint, and a continuous free path moves
+  // between 8-adjacent such cells, so free points in different components are disconnected.
+  const OccupancyGrid& raw = map_->raw;
+  const Vec2i ca = raw.WorldToCell(a), cb = raw.WorldToCell(b);
+  if (!raw.InBounds(ca.x(), ca.y()) || !raw.InBounds(cb.x(), cb.y())) return false;
+  const int la = component_[raw.Index(ca.x(), ca.y())];
+  const int lb = component_[raw.Index(cb.x(), cb.y())];
+  return la >= 0 && la == lb;
 }
 
 PolynomialTrajectory HybridAStar::Reconstruct(int node) const {
@@ -520,7 +515,7 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
   }
   if (options_.connectivity_check && !Connected(result.start_used, result.goal_used)) {
     return finish(HybridAStarStatus::kNoPath,
-                  "start and goal lie in different free components of the inflated map" + notes);
+                  "start and goal lie in different free components of the map" + notes);
   }
 
   // --- Search.

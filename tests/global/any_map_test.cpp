@@ -8,12 +8,14 @@
 #include <vector>
 
 #include "stwp/core/map_io.hpp"
+#include "stwp/global/global_planner.hpp"
 #include "stwp/global/hybrid_astar.hpp"
 #include "test_worlds.hpp"
 
 namespace stwp {
 namespace {
 
+using testing::BruteForceSquareDistance;
 using testing::FreeCellCentres;
 using testing::MakeMaze;
 using testing::MovingAiMazeText;
@@ -26,21 +28,19 @@ std::shared_ptr<const StaticMap> LoadText(const std::string& name, const std::st
   return StaticMap::Build(LoadMovingAiMap(WriteTextFile(name, text), resolution), 0.3);
 }
 
-// Every point of the trajectory, 5 ms apart, keeps the search's clearance on the inflated
-// ESDF up to what its sampling can miss (the field's gradient is at most sqrt(2), samples at
-// most half a cell apart); |v| <= v_max; it starts at the start and ends at the goal at rest.
+// Every point of the trajectory, 2 ms apart, keeps the robot disc clear of every blocked
+// square (brute force over all cells, not the library's query); |v| <= v_max; it starts at the
+// start and ends at the goal at rest.
 void ExpectFollowsTheRule(HybridAStar& search, const HybridAStarResult& r) {
   const PolynomialTrajectory& traj = r.trajectory;
   ASSERT_FALSE(traj.empty());
   const HybridAStarOptions& o = search.options();
-  const double res = search.map().esdf_inflated.resolution();
-  const double floor = o.clearance - std::sqrt(2.0) * 0.5 * o.max_sample_spacing_cells * res;
-  double min_distance = std::numeric_limits<double>::infinity(), max_speed = 0.0;
-  for (double t = 0.0; t <= traj.duration(); t += 0.005) {
-    min_distance = std::min(min_distance, search.map().esdf_inflated.Distance(traj.Position(t)));
+  double min_clearance = std::numeric_limits<double>::infinity(), max_speed = 0.0;
+  for (double t = 0.0; t <= traj.duration(); t += 0.002) {
+    min_clearance = std::min(min_clearance, BruteForceSquareDistance(search.map().raw, traj.Position(t), 1.0));
     max_speed = std::max(max_speed, traj.Velocity(t).norm());
   }
-  EXPECT_GE(min_distance, floor - 1e-9);
+  EXPECT_GE(min_clearance, search.map().robot_radius);
   EXPECT_LE(max_speed, o.v_max + 1e-6);
   EXPECT_LT((traj.Position(0.0) - r.start_used).norm(), 1e-9);
   EXPECT_LT((traj.Position(traj.duration()) - r.goal_used).norm(), 1e-9);
@@ -51,7 +51,10 @@ void ExpectFollowsTheRule(HybridAStar& search, const HybridAStarResult& r) {
 void ExpectAllExact(const std::shared_ptr<const StaticMap>& map, int pairs, std::uint64_t seed,
                     int* fallbacks) {
   HybridAStar search(map);
-  const std::vector<Vec2> free = FreeCellCentres(map->inflated);
+  std::vector<Vec2> free;
+  for (const Vec2& c : FreeCellCentres(map->raw)) {
+    if (search.IsFree(c)) free.push_back(c);
+  }
   ASSERT_GT(free.size(), 2u);
   std::mt19937_64 rng = MakeRng(seed, 0, "pairs");
   *fallbacks = 0;
@@ -141,6 +144,60 @@ TEST(AnyMap, FallbackMakesTheSearchComplete) {
   HybridAStar without(map, o);
   EXPECT_EQ(without.Plan(a, Vec2::Zero(), b).status, HybridAStarStatus::kApproximate);
 }
+
+class DiscClearanceAt : public ::testing::TestWithParam<double> {};
+
+// At every resolution from 0.01 m to 2 m per cell: whatever the search's segment check accepts
+// and every global plan keeps the robot disc clear of the blocked squares (brute force).
+TEST_P(DiscClearanceAt, AcceptedMovesAndPlansAreCollisionFree) {
+  const double res = GetParam();
+  const int k = std::max(1, static_cast<int>(std::lround(1.2 / res)));  // ~1.2 m corridors
+  const auto map = LoadText("clearance_" + std::to_string(k) + ".map",
+                            Painted(MovingAiRoomsText(5, 2, 2, 2), k), res);
+  const double r = map->robot_radius;
+  HybridAStar search(map);
+  std::mt19937_64 rng = MakeRng(5, 0, "segments");
+  const Vec2 lo = map->raw.min_corner(), hi = map->raw.max_corner();
+  int accepted = 0, rejected = 0;
+  for (int n = 0; n < 300; ++n) {
+    const Vec2 a(UniformReal(rng, lo.x(), hi.x()), UniformReal(rng, lo.y(), hi.y()));
+    if (!search.IsFree(a)) continue;
+    const Vec2 v(UniformReal(rng, -0.7, 0.7), UniformReal(rng, -0.7, 0.7));
+    const Vec2 u(UniformReal(rng, -1.0, 1.0), UniformReal(rng, -1.0, 1.0));
+    const TrajectorySegment s = TrajectorySegment::ConstantInput(a, v, u, 0.8);
+    const double speed = std::max(v.norm(), (v + 0.8 * u).norm());
+    if (!search.IsSegmentFree(s, speed)) {
+      ++rejected;
+      continue;
+    }
+    ++accepted;
+    double worst = std::numeric_limits<double>::infinity();
+    for (int j = 0; j <= 1000; ++j) {
+      worst = std::min(worst, BruteForceSquareDistance(map->raw, s.Position(0.8 * j / 1000), r + 0.01));
+    }
+    EXPECT_GE(worst, r) << "segment from (" << a.transpose() << ")";
+  }
+  EXPECT_GT(accepted, 5);
+  EXPECT_GT(rejected, 5);
+
+  GlobalPlanner planner(map);
+  const std::vector<Vec2> free = FreeCellCentres(map->raw);
+  std::mt19937_64 pick = MakeRng(5, 1, "pairs");
+  for (int n = 0; n < 4; ++n) {
+    Vec2 a = free[UniformIndex(pick, free.size())], b = free[UniformIndex(pick, free.size())];
+    if (!search.IsFree(a) || !search.IsFree(b)) continue;
+    const GlobalPlan plan = planner.Plan(a, b);
+    ASSERT_TRUE(plan.ok()) << plan.message;
+    double worst = std::numeric_limits<double>::infinity();
+    const double duration = plan.trajectory.duration();
+    for (double t = 0.0; t <= duration; t += 0.002) {
+      worst = std::min(worst, BruteForceSquareDistance(map->raw, plan.trajectory.Evaluate(t), r + 0.01));
+    }
+    EXPECT_GE(worst, r) << plan.message;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Resolutions, DiscClearanceAt, ::testing::Values(0.01, 0.05, 0.2, 1.0, 2.0));
 
 }  // namespace
 }  // namespace stwp

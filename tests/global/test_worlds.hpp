@@ -302,6 +302,30 @@ inline std::string WriteTextFile(const std::string& name, const std::string& tex
   return name;
 }
 
+/// Distance from p to the union of the blocked squares of `grid` and its outside (0 inside
+/// either), by brute force over every cell within `within` of p; min(distance, within). The
+/// reference for exact disc-clearance checks.
+inline double BruteForceSquareDistance(const OccupancyGrid& grid, const Vec2& p,
+                                       double within = std::numeric_limits<double>::infinity()) {
+  const Vec2 lo = grid.min_corner(), hi = grid.max_corner();
+  if (!(p.x() >= lo.x() && p.y() >= lo.y() && p.x() < hi.x() && p.y() < hi.y())) return 0.0;
+  double best = std::min({within, p.x() - lo.x(), hi.x() - p.x(), p.y() - lo.y(), hi.y() - p.y()});
+  const double res = grid.resolution();
+  const Vec2i a = grid.WorldToCell(p - Vec2::Constant(std::min(best, 1e6)));
+  const Vec2i b = grid.WorldToCell(p + Vec2::Constant(std::min(best, 1e6)));
+  for (int iy = std::max(0, a.y()); iy <= std::min(grid.height() - 1, b.y()); ++iy) {
+    const double y0 = lo.y() + iy * res;
+    const double dy = std::max({0.0, y0 - p.y(), p.y() - (y0 + res)});
+    for (int ix = std::max(0, a.x()); ix <= std::min(grid.width() - 1, b.x()); ++ix) {
+      if (!grid.IsBlocked(ix, iy)) continue;
+      const double x0 = lo.x() + ix * res;
+      const double dx = std::max({0.0, x0 - p.x(), p.x() - (x0 + res)});
+      best = std::min(best, std::hypot(dx, dy));
+    }
+  }
+  return best;
+}
+
 /// Centres of the free cells of `grid`.
 inline std::vector<Vec2> FreeCellCentres(const OccupancyGrid& grid) {
   std::vector<Vec2> out;

@@ -2,6 +2,7 @@
 // The known static world every planner shares: the raw grid, the grid inflated by the robot
 // radius, and the ESDFs of both.
 #include <memory>
+#include <vector>
 
 #include "stwp/core/esdf.hpp"
 #include "stwp/core/occupancy_grid.hpp"
@@ -16,6 +17,34 @@ struct StaticMap {
   double robot_radius = 0.3;
 
   static std::shared_ptr<const StaticMap> Build(OccupancyGrid raw, double robot_radius);
+  /// Exact Euclidean distance from p to the nearest blocked SQUARE of `raw` (a cell that
+  /// IsBlocked; the outside of the grid counts as blocked, so it is also bounded by the
+  /// distance to the grid edge; 0 inside a blocked square or outside the grid), as far as it
+  /// is below `cutoff`: the value is exact when it is < cutoff, and otherwise some lower bound
+  /// that is >= cutoff. So SquareDistance(p, c) >= c exactly when the disc of radius c around
+  /// p overlaps no blocked square. Unlike the cell-centre ESDF this holds at any resolution.
+  /// Cost: O(1) when the bounds below decide, else a scan of the boundary cells within cutoff.
+  double SquareDistance(const Vec2& p, double cutoff) const;
+  /// The disc of radius `radius` around p overlaps no blocked square (exact; same answer as
+  /// SquareDistance(p, radius) >= radius, but stops at the first square found).
+  bool DiscClear(const Vec2& p, double radius) const;
+  /// The robot disc at p keeps `margin` metres from every blocked square, exactly.
+  bool DiscFree(const Vec2& p, double margin = 0.0) const {
+    return DiscClear(p, robot_radius + margin);
+  }
+  /// O(1) bounds of the exact square distance from the raw ESDF's four cell-centre values
+  /// around p: at a free centre the ESDF is d - res/2 (d = distance to the nearest blocked
+  /// centre), the exact value lies in [d - res/sqrt(2), d - res/2], and it is 1-Lipschitz.
+  double SquareDistanceLowerBound(const Vec2& p) const;
+  double SquareDistanceUpperBound(const Vec2& p) const;
+
+  /// Blocked cells of `raw` with a free 4-neighbour (only they can hold the blocked point
+  /// nearest to a free point), row by row: the x of row iy are
+  /// boundary_x[boundary_row_start[iy] .. boundary_row_start[iy + 1]), ascending. Filled by
+  /// Build; when empty, the exact queries scan every cell.
+  std::vector<int> boundary_row_start;
+  std::vector<int> boundary_x;
+
   /// Robot centre at p keeps `clearance` metres from every wall (surface to surface).
   bool IsFree(const Vec2& p, double clearance = 0.0) const {
     return esdf.Distance(p) - robot_radius >= clearance;

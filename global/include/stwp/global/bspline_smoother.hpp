@@ -7,12 +7,14 @@
 //    (start, start velocity, zero acceleration) and ends at (end, end velocity, zero
 //    acceleration), and optimise the others with Ceres (one residual block per term):
 //      jerk        sqrt(lambda_smooth) (Q[i+3] - 3Q[i+2] + 3Q[i+1] - Q[i])
-//      clearance   sqrt(lambda_clearance) max(0, safe_distance - esdf_inflated(p(t_j)))
+//      clearance   sqrt(lambda_clearance) max(0, safe_distance - d(p(t_j))), d the inflated
+//                  ESDF when a map cell is <= r / 4, else the raw ESDF - r (r = robot radius;
+//                  centre-based inflation is coarse at fewer cells per radius)
 //                  at samples_per_span points per knot span
 //      feasibility sqrt(lambda_feasibility) max(0, |V_i| - v_max), max(0, |A_i| - a_max) on
 //                  the velocity / acceleration control points.
-// 3. Check the result densely (points at most half a map cell apart) against the inflated
-//    ESDF (>= min_clearance, inside the map); on failure double lambda_clearance and solve
+// 3. Check the result densely (MinSplineDistance: the exact robot-disc clearance against the
+//    blocked squares >= min_clearance, inside the map); on failure double lambda_clearance and solve
 //    again ("rebound", at most max_rebounds times), then fall back to the unsmoothed fit and
 //    finally to a spline whose control points are dense samples of the original trajectory.
 // 4. Re-time uniformly (UniformBspline::RetimeToLimits) so the velocity and acceleration
@@ -44,8 +46,10 @@ struct BsplineSmootherOptions {
   double lambda_smooth = 1.0;          ///< jerk weight, >= 0
   double lambda_clearance = 20.0;      ///< clearance weight, > 0
   double lambda_feasibility = 1.0;     ///< velocity / acceleration limit weight, >= 0
-  double safe_distance = 0.2;          ///< clearance term active below this ESDF value [m]
-  double min_clearance = 0.05;         ///< accepted inflated-ESDF distance [m], >= 0
+  double safe_distance = 0.2;          ///< clearance term active below this d [m] (see above)
+  /// Accepted MinSplineDistance [m], >= 0 (GlobalPlanner: at most half the search's clearance,
+  /// which its trajectories keep at samples 2 clearance apart).
+  double min_clearance = 0.025;
   int samples_per_span = 3;            ///< clearance samples per knot span, >= 1
   int max_iterations = 20;             ///< Ceres iterations per solve, >= 1
   double function_tolerance = 1e-4;    ///< Ceres relative cost-change tolerance, > 0
@@ -56,7 +60,7 @@ struct BsplineSmootherOptions {
   /// search's speed profile (slow in turns) is kept. Removes the weave that the velocity
   /// lattice of the search leaves on straights.
   bool shortcut = true;
-  double shortcut_clearance = 0.1;    ///< inflated-ESDF value kept by shortcuts [m]
+  double shortcut_clearance = 0.1;    ///< exact disc clearance kept by shortcuts [m]
   double shortcut_max_length = 10.0;  ///< longest shortcut segment [m], > 0
   bool optimize = true;               ///< false: fit and re-time only
   SmootherLinearSolver linear_solver = SmootherLinearSolver::kEigenSparseCholesky;
@@ -81,15 +85,19 @@ struct SmoothingSummary {
   int iterations = 0;          ///< Ceres iterations over all solves
   double initial_cost = 0.0;   ///< Ceres cost of the fitted spline in the first solve
   double final_cost = 0.0;     ///< Ceres cost at the end of the last solve
-  double min_distance = 0.0;   ///< min inflated-ESDF value along the returned spline [m]
+  double min_distance = 0.0;   ///< MinSplineDistance of the returned spline [m]
   double retime_factor = 1.0;  ///< new ts / fitted ts
   double time_s = 0.0;
   bool ok() const { return outcome != SmoothingOutcome::kFailed; }
 };
 
-/// Dense check of a spline against the rule of the smoother: min inflated-ESDF value over
-/// points at most half a map cell apart, -inf when a point leaves the map.
-double MinSplineDistance(const StaticMap& map, const UniformBspline& spline);
+/// Dense check of a spline against the rule of the smoother: a certified lower bound of the
+/// exact clearance of the robot disc (StaticMap::SquareDistance - robot_radius) over the whole
+/// curve: the smallest value at points s = min(half a cell, max(margin, 1 cm)) apart along the
+/// curve, minus s / 2. Exact up to s / 2 where below `margin`, else some value >= margin; -inf
+/// when a point leaves the map. A result >= 0 means the robot disc overlaps no blocked square
+/// anywhere on the curve.
+double MinSplineDistance(const StaticMap& map, const UniformBspline& spline, double margin);
 
 class BsplineSmoother {
  public:

@@ -42,7 +42,8 @@ struct GlobalPlan {
 class GlobalPlanner {
  public:
   /// Throws InputError for a null map or invalid options. Options of the smoother that
-  /// duplicate the search's (v_max, a_max, min_clearance) are taken from the search.
+  /// duplicate the search's (v_max, a_max) are taken from the search; min_clearance is at
+  /// most half the search's clearance.
   GlobalPlanner(std::shared_ptr<const StaticMap> map, const GlobalPlannerOptions& options = {});
 
   /// Plans from (start, start_velocity) to goal at rest. Not thread-safe.

@@ -9,9 +9,12 @@
 // goal an analytic shot (BoundaryValueCubic to the goal at rest) is tried and, when feasible
 // and collision-free, ends the search with an EXACT result.
 //
-// Collision: the robot centre at p is free when p lies inside the map and
-// esdf_inflated.Distance(p) >= clearance. Each primitive is checked at >= min_samples points,
-// at most max_sample_spacing_cells * resolution apart along the curve.
+// Collision: the robot centre at p is free when p lies inside the map and the disc of radius
+// robot_radius + clearance around p overlaps no blocked map cell SQUARE (StaticMap::
+// SquareDistance, exact at any resolution; the outside of the map counts as blocked). Each
+// primitive is checked at >= min_samples points, at most min(max_sample_spacing_cells cells,
+// 2 clearance) apart along the curve, which makes the robot disc (radius robot_radius)
+// collision-free along the whole curve, not only at the samples.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -62,13 +65,15 @@ struct HybridAStarOptions {
   double resolution = 0.0;
   std::int64_t max_hash_cells = 4000000;  ///< bound of the derived hash grid, > 0
   int velocity_bins = 0;    ///< velocity hash bins per axis over [-v_max, v_max]; 0 = off
-  double clearance = 0.05;  ///< required inflated-ESDF distance [m], >= 0 (>= one map cell
-                            ///< guarantees the robot centre stays in free inflated cells)
+  /// Margin [m] beyond the robot radius that every collision sample keeps from the blocked
+  /// squares, > 0; samples at most 2 clearance apart then keep the robot disc itself clear
+  /// along the whole curve.
+  double clearance = 0.05;
   int min_samples = 5;      ///< collision samples per primitive, >= 1
   double max_sample_spacing_cells = 0.5;  ///< max sample spacing in map cells, in (0, 1]
-  /// Skip the samples that an earlier lookup certifies free: a point with field value d
-  /// certifies the disc of radius (d - clearance) / sqrt(2) around it (sqrt(2) bounds the
-  /// gradient norm of the bilinear field). Same answers as looking up every sample.
+  /// Skip the samples that an earlier lookup certifies free: a point with exact square
+  /// distance d certifies the disc of radius d - robot_radius - clearance around it (the
+  /// distance is 1-Lipschitz). Same answers as looking up every sample.
   bool distance_certificate = true;
   double shot_distance = 1.0;  ///< try the analytic shot within this distance of the goal [m]
   /// Durations tried for the shot, as multiples of the heuristic's optimal T (all > 0).
@@ -77,9 +82,10 @@ struct HybridAStarOptions {
   EndpointPolicy start_policy = EndpointPolicy::kReject;  ///< start in collision
   EndpointPolicy goal_policy = EndpointPolicy::kReject;   ///< goal in collision
   double nudge_max_distance = 1.0;  ///< search radius of kNearestFree [m], > 0
-  /// Before searching, compare the 8-connected components of the free cells of the inflated
-  /// ESDF (a conservative test: never rejects a reachable goal) and return NO_PATH at once
-  /// when start and goal do not share one.
+  /// Before searching, compare the 8-connected components of the map cells that may hold a
+  /// free point (free cells whose raw ESDF + half a cell diagonal reaches robot_radius +
+  /// clearance; a conservative test: never rejects a reachable goal) and return NO_PATH at
+  /// once when start and goal do not share one.
   bool connectivity_check = true;
   /// Node pool limit, >= 0. 0 = derived: twice the number of hash keys, within
   /// [200 000, 4 000 000] (every key is closed at most once).
@@ -147,7 +153,7 @@ class HybridAStar {
   HybridAStarResult Plan(const Vec2& start, const Vec2& start_velocity, const Vec2& goal,
                          const Budget& budget = Budget());
 
-  /// The search's collision rule for a single point.
+  /// The search's collision rule for a single point (exact disc-versus-squares test).
   bool IsFree(const Vec2& p) const;
   /// The search's collision rule along a segment (>= min_samples points, spacing rule).
   bool IsSegmentFree(const TrajectorySegment& segment, double speed_bound) const;
@@ -183,6 +189,8 @@ class HybridAStar {
   bool GridFallback(const Vec2& start, const Vec2& start_velocity, const Vec2& goal,
                     PolynomialTrajectory* trajectory, double* cost) const;
   void ResolveDerivedOptions();
+  // The closed square of raw cell (ix, iy) may hold a point free by IsFree (conservative).
+  bool MayHoldFreePoint(int ix, int iy) const;
 
   std::shared_ptr<const StaticMap> map_;
   HybridAStarOptions options_;
@@ -190,6 +198,7 @@ class HybridAStar {
   std::vector<double> input_costs_;
   Vec2 goal_ = Vec2::Zero();
   double sample_spacing_ = 0.025;
+  double threshold_ = 0.35;  // robot_radius + clearance
   Vec2 map_min_ = Vec2::Zero(), map_max_ = Vec2::Zero();
   // Hash grid.
   Vec2 hash_origin_ = Vec2::Zero();
@@ -213,7 +222,8 @@ class HybridAStar {
   std::vector<float> coarse_distance_;
   int coarse_goal_cell_ = -1;  // goal cell of coarse_distance_ (it depends on nothing else)
   int coarse_factor_ = 1;      // map cells per coarse cell side
-  // Map cells whose centres are free by the search's rule (free) or not (occupied).
+  // Map cells whose centres are free by the search's rule (free) or not (occupied): the
+  // coarse grid's cells and the fallback's graph.
   OccupancyGrid free_centres_;
 };
 
