@@ -9,6 +9,7 @@
 #include <memory>
 #include <queue>
 #include <random>
+#include <utility>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -32,18 +33,13 @@ inline std::shared_ptr<const StaticMap> LoadMap1() {
   return cached;
 }
 
-/// Perfect maze (recursive backtracker, seeded) of cols x rows cells of `cell` metres with
-/// walls `wall` metres thick, at 0.05 m resolution; the origin is (0, 0). Cell (i, j) has its
-/// centre at ((i + 0.5) cell + wall/2, (j + 0.5) cell + wall/2).
-inline OccupancyGrid MakeMaze(std::uint64_t seed, int cols, int rows, double cell = 1.6,
-                              double wall = 0.15) {
-  const double res = 0.05;
-  const double width = cols * cell + wall, height = rows * cell + wall;
-  OccupancyGrid grid(static_cast<int>(std::ceil(width / res)),
-                     static_cast<int>(std::ceil(height / res)), res, Vec2::Zero(), Cell::kFree);
-  // Walls between every pair of cells start present.
-  std::vector<char> east(cols * rows, 1), north(cols * rows, 1), seen(cols * rows, 0);
-  std::mt19937_64 rng = MakeRng(seed, 0, "maze");
+/// The passages of a perfect maze of cols x rows cells (seeded recursive backtracker, random
+/// stream `label`), in carving order: pairs (cell, neighbour) of indices y * cols + x.
+inline std::vector<std::pair<int, int>> MazeTree(std::uint64_t seed, int cols, int rows,
+                                                 const char* label) {
+  std::vector<std::pair<int, int>> passages;
+  std::vector<char> seen(static_cast<std::size_t>(cols) * rows, 0);
+  std::mt19937_64 rng = MakeRng(seed, 0, label);
   std::vector<int> stack = {0};
   seen[0] = 1;
   while (!stack.empty()) {
@@ -59,12 +55,29 @@ inline OccupancyGrid MakeMaze(std::uint64_t seed, int cols, int rows, double cel
       continue;
     }
     const int next = options[UniformIndex(rng, n)];
+    passages.push_back({c, next});
+    seen[next] = 1;
+    stack.push_back(next);
+  }
+  return passages;
+}
+
+/// Perfect maze (recursive backtracker, seeded) of cols x rows cells of `cell` metres with
+/// walls `wall` metres thick, at 0.05 m resolution; the origin is (0, 0). Cell (i, j) has its
+/// centre at ((i + 0.5) cell + wall/2, (j + 0.5) cell + wall/2).
+inline OccupancyGrid MakeMaze(std::uint64_t seed, int cols, int rows, double cell = 1.6,
+                              double wall = 0.15) {
+  const double res = 0.05;
+  const double width = cols * cell + wall, height = rows * cell + wall;
+  OccupancyGrid grid(static_cast<int>(std::ceil(width / res)),
+                     static_cast<int>(std::ceil(height / res)), res, Vec2::Zero(), Cell::kFree);
+  // Walls between every pair of cells start present.
+  std::vector<char> east(cols * rows, 1), north(cols * rows, 1);
+  for (const auto& [c, next] : MazeTree(seed, cols, rows, "maze")) {
     if (next == c + 1) east[c] = 0;
     if (next == c - 1) east[next] = 0;
     if (next == c + cols) north[c] = 0;
     if (next == c - cols) north[next] = 0;
-    seen[next] = 1;
-    stack.push_back(next);
   }
   auto box = [&](double x0, double y0, double x1, double y1) {
     grid.FillPolygon({Vec2(x0, y0), Vec2(x1, y0), Vec2(x1, y1), Vec2(x0, y1)});
@@ -196,29 +209,11 @@ inline double FirstCollision(const OccupancyGrid& inflated, const std::function<
 inline std::string MovingAiMazeText(std::uint64_t seed, int cols, int rows) {
   const int w = 2 * cols + 1, h = 2 * rows + 1;
   std::vector<std::string> rows_text(h, std::string(w, '@'));
-  std::vector<char> seen(static_cast<std::size_t>(cols) * rows, 0);
-  std::mt19937_64 rng = MakeRng(seed, 0, "movingai-maze");
-  std::vector<int> stack = {0};
-  seen[0] = 1;
   rows_text[1][1] = '.';
-  while (!stack.empty()) {
-    const int c = stack.back();
-    const int x = c % cols, y = c / cols;
-    int next[4], n = 0;
-    if (x + 1 < cols && !seen[c + 1]) next[n++] = c + 1;
-    if (x > 0 && !seen[c - 1]) next[n++] = c - 1;
-    if (y + 1 < rows && !seen[c + cols]) next[n++] = c + cols;
-    if (y > 0 && !seen[c - cols]) next[n++] = c - cols;
-    if (n == 0) {
-      stack.pop_back();
-      continue;
-    }
-    const int m = next[UniformIndex(rng, n)];
-    const int mx = m % cols, my = m / cols;
+  for (const auto& [c, m] : MazeTree(seed, cols, rows, "movingai-maze")) {
+    const int x = c % cols, y = c / cols, mx = m % cols, my = m / cols;
     rows_text[1 + y + my][1 + x + mx] = '.';  // the wall between c and m
     rows_text[1 + 2 * my][1 + 2 * mx] = '.';
-    seen[m] = 1;
-    stack.push_back(m);
   }
   std::string text = "type octile\nheight " + std::to_string(h) + "\nwidth " +
                      std::to_string(w) + "\nmap\n";
