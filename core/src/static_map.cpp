@@ -55,8 +55,9 @@ struct Corners {
   bool free[4];
 };
 
-// The four cell centres around p (those of the bilinear cell) and their raw ESDF values.
-Corners CornersAround(const StaticMap& map, const Vec2& p) {
+// The four cell centres around p (those of the bilinear cell) and their raw ESDF values;
+// `with_state` also fills `free`.
+Corners CornersAround(const StaticMap& map, const Vec2& p, bool with_state) {
   const Esdf& esdf = map.esdf;
   const double res = esdf.resolution();
   const int bx = static_cast<int>(std::floor((p.x() - esdf.origin().x()) / res - 0.5));
@@ -68,7 +69,7 @@ Corners CornersAround(const StaticMap& map, const Vec2& p) {
       const int x = bx + dx, y = by + dy;
       k.f[i] = esdf.CellDistance(x, y);
       k.c[i] = esdf.origin() + res * Vec2(x + 0.5, y + 0.5);
-      k.free[i] = !map.raw.IsBlocked(x, y);
+      k.free[i] = with_state && !map.raw.IsBlocked(x, y);
     }
   }
   return k;
@@ -78,7 +79,7 @@ Corners CornersAround(const StaticMap& map, const Vec2& p) {
 
 double StaticMap::SquareDistanceLowerBound(const Vec2& p) const {
   if (!AllFinite(p) || !raw.InBoundsWorld(p)) return 0.0;
-  const Corners k = CornersAround(*this, p);
+  const Corners k = CornersAround(*this, p, false);
   double lower = -std::numeric_limits<double>::infinity();
   for (int i = 0; i < 4; ++i) lower = std::max(lower, k.f[i] - (k.c[i] - p).norm());
   return lower - kCentreExcessCells * esdf.resolution();
@@ -87,7 +88,7 @@ double StaticMap::SquareDistanceLowerBound(const Vec2& p) const {
 double StaticMap::SquareDistanceUpperBound(const Vec2& p) const {
   if (!AllFinite(p) || !raw.InBoundsWorld(p)) return 0.0;
   if (raw.IsBlockedWorld(p)) return 0.0;
-  const Corners k = CornersAround(*this, p);
+  const Corners k = CornersAround(*this, p, true);
   double upper = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 4; ++i) {
     // A blocked centre's square is at most |p - c| away; a free centre's exact value is at
