@@ -52,3 +52,10 @@ target_sources(experiments_ros_node_core_test PRIVATE
   ${STWP_ROS_WAYPOINTS_DIR}/node_core.cpp ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
 target_include_directories(experiments_ros_node_core_test PRIVATE
   ${STWP_ROS_WAYPOINTS_DIR} ${STWP_MAIN_EXPERIMENT_DIR})
+# stwp-plan on a small room map and its .scen (a CMake script runs the binary and reads its JSON).
+if(TARGET stwp-plan)
+  set(STWP_PLAN_DIR ${CMAKE_SOURCE_DIR}/experiments/plan)
+  add_test(NAME experiments_plan_smoke
+           COMMAND ${CMAKE_COMMAND} -DPLAN=$<TARGET_FILE:stwp-plan> -DDATA=${STWP_PLAN_DIR}/testdata
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/plan_smoke -P ${STWP_PLAN_DIR}/smoke.cmake)
+endif()

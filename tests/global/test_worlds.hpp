@@ -9,6 +9,8 @@
 #include <memory>
 #include <queue>
 #include <random>
+#include <utility>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -31,18 +33,13 @@ inline std::shared_ptr<const StaticMap> LoadMap1() {
   return cached;
 }
 
-/// Perfect maze (recursive backtracker, seeded) of cols x rows cells of `cell` metres with
-/// walls `wall` metres thick, at 0.05 m resolution; the origin is (0, 0). Cell (i, j) has its
-/// centre at ((i + 0.5) cell + wall/2, (j + 0.5) cell + wall/2).
-inline OccupancyGrid MakeMaze(std::uint64_t seed, int cols, int rows, double cell = 1.6,
-                              double wall = 0.15) {
-  const double res = 0.05;
-  const double width = cols * cell + wall, height = rows * cell + wall;
-  OccupancyGrid grid(static_cast<int>(std::ceil(width / res)),
-                     static_cast<int>(std::ceil(height / res)), res, Vec2::Zero(), Cell::kFree);
-  // Walls between every pair of cells start present.
-  std::vector<char> east(cols * rows, 1), north(cols * rows, 1), seen(cols * rows, 0);
-  std::mt19937_64 rng = MakeRng(seed, 0, "maze");
+/// The passages of a perfect maze of cols x rows cells (seeded recursive backtracker, random
+/// stream `label`), in carving order: pairs (cell, neighbour) of indices y * cols + x.
+inline std::vector<std::pair<int, int>> MazeTree(std::uint64_t seed, int cols, int rows,
+                                                 const char* label) {
+  std::vector<std::pair<int, int>> passages;
+  std::vector<char> seen(static_cast<std::size_t>(cols) * rows, 0);
+  std::mt19937_64 rng = MakeRng(seed, 0, label);
   std::vector<int> stack = {0};
   seen[0] = 1;
   while (!stack.empty()) {
@@ -58,12 +55,29 @@ inline OccupancyGrid MakeMaze(std::uint64_t seed, int cols, int rows, double cel
       continue;
     }
     const int next = options[UniformIndex(rng, n)];
+    passages.push_back({c, next});
+    seen[next] = 1;
+    stack.push_back(next);
+  }
+  return passages;
+}
+
+/// Perfect maze (recursive backtracker, seeded) of cols x rows cells of `cell` metres with
+/// walls `wall` metres thick, at 0.05 m resolution; the origin is (0, 0). Cell (i, j) has its
+/// centre at ((i + 0.5) cell + wall/2, (j + 0.5) cell + wall/2).
+inline OccupancyGrid MakeMaze(std::uint64_t seed, int cols, int rows, double cell = 1.6,
+                              double wall = 0.15) {
+  const double res = 0.05;
+  const double width = cols * cell + wall, height = rows * cell + wall;
+  OccupancyGrid grid(static_cast<int>(std::ceil(width / res)),
+                     static_cast<int>(std::ceil(height / res)), res, Vec2::Zero(), Cell::kFree);
+  // Walls between every pair of cells start present.
+  std::vector<char> east(cols * rows, 1), north(cols * rows, 1);
+  for (const auto& [c, next] : MazeTree(seed, cols, rows, "maze")) {
     if (next == c + 1) east[c] = 0;
     if (next == c - 1) east[next] = 0;
     if (next == c + cols) north[c] = 0;
     if (next == c - cols) north[next] = 0;
-    seen[next] = 1;
-    stack.push_back(next);
   }
   auto box = [&](double x0, double y0, double x1, double y1) {
     grid.FillPolygon({Vec2(x0, y0), Vec2(x1, y0), Vec2(x1, y1), Vec2(x0, y1)});
@@ -188,6 +202,134 @@ inline double FirstCollision(const OccupancyGrid& inflated, const std::function<
     if (inflated.IsBlockedWorld(at(t))) return t;
   }
   return -1.0;
+}
+
+/// A perfect maze in MovingAI text form (`type octile` ...): (2 cols + 1) x (2 rows + 1)
+/// characters, corridors one character wide ('.'), walls '@'. Seeded recursive backtracker.
+inline std::string MovingAiMazeText(std::uint64_t seed, int cols, int rows) {
+  const int w = 2 * cols + 1, h = 2 * rows + 1;
+  std::vector<std::string> rows_text(h, std::string(w, '@'));
+  rows_text[1][1] = '.';
+  for (const auto& [c, m] : MazeTree(seed, cols, rows, "movingai-maze")) {
+    const int x = c % cols, y = c / cols, mx = m % cols, my = m / cols;
+    rows_text[1 + y + my][1 + x + mx] = '.';  // the wall between c and m
+    rows_text[1 + 2 * my][1 + 2 * mx] = '.';
+  }
+  std::string text = "type octile\nheight " + std::to_string(h) + "\nwidth " +
+                     std::to_string(w) + "\nmap\n";
+  for (const std::string& r : rows_text) text += r + "\n";
+  return text;
+}
+
+/// A room map in MovingAI text form: rooms_x x rooms_y square rooms of `room` free cells,
+/// one-cell walls ('T'), and one-cell doors: those of a seeded spanning tree (so every free
+/// cell is connected) plus each other wall with probability 1/3, at a random place.
+inline std::string MovingAiRoomsText(std::uint64_t seed, int rooms_x, int rooms_y, int room) {
+  const int w = rooms_x * (room + 1) + 1, h = rooms_y * (room + 1) + 1;
+  std::vector<std::string> rows_text(h, std::string(w, 'T'));
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (x % (room + 1) != 0 && y % (room + 1) != 0) rows_text[y][x] = '.';
+    }
+  }
+  // The tree is the maze of the rooms; its passages become doors.
+  const std::string maze = MovingAiMazeText(seed, rooms_x, rooms_y);
+  std::vector<std::string> maze_rows;
+  {
+    std::istringstream in(maze);
+    std::string line;
+    for (int i = 0; i < 4; ++i) std::getline(in, line);
+    while (std::getline(in, line)) maze_rows.push_back(line);
+  }
+  std::mt19937_64 rng = MakeRng(seed, 1, "movingai-rooms");
+  for (int ry = 0; ry < rooms_y; ++ry) {
+    for (int rx = 0; rx < rooms_x; ++rx) {
+      if (rx + 1 < rooms_x) {  // wall to the east
+        const bool tree = maze_rows[1 + 2 * ry][2 + 2 * rx] == '.';
+        if (tree || UniformIndex(rng, 3) == 0) {
+          const int x = (rx + 1) * (room + 1), y = ry * (room + 1) + 1 + UniformIndex(rng, room);
+          rows_text[y][x] = '.';
+        }
+      }
+      if (ry + 1 < rooms_y) {  // wall to the south (file rows grow downwards)
+        const bool tree = maze_rows[2 + 2 * ry][1 + 2 * rx] == '.';
+        if (tree || UniformIndex(rng, 3) == 0) {
+          const int y = (ry + 1) * (room + 1), x = rx * (room + 1) + 1 + UniformIndex(rng, room);
+          rows_text[y][x] = '.';
+        }
+      }
+    }
+  }
+  std::string text = "type octile\nheight " + std::to_string(h) + "\nwidth " +
+                     std::to_string(w) + "\nmap\n";
+  for (const std::string& r : rows_text) text += r + "\n";
+  return text;
+}
+
+/// A MovingAI text map with every character repeated k x k times.
+inline std::string Painted(const std::string& text, int k) {
+  std::istringstream in(text);
+  std::string line, type, map;
+  std::getline(in, type);
+  std::vector<std::string> rows;
+  int h = 0, w = 0;
+  {
+    std::getline(in, line);
+    h = std::stoi(line.substr(7));
+    std::getline(in, line);
+    w = std::stoi(line.substr(6));
+    std::getline(in, map);
+  }
+  std::string out = type + "\nheight " + std::to_string(h * k) + "\nwidth " +
+                    std::to_string(w * k) + "\nmap\n";
+  while (std::getline(in, line)) {
+    std::string wide;
+    for (char c : line) wide += std::string(k, c);
+    for (int i = 0; i < k; ++i) out += wide + "\n";
+  }
+  return out;
+}
+
+/// Writes `text` to a file named `name` in the test's working directory; returns its path.
+inline std::string WriteTextFile(const std::string& name, const std::string& text) {
+  std::ofstream out(name);
+  out << text;
+  return name;
+}
+
+/// Distance from p to the union of the blocked squares of `grid` and its outside (0 inside
+/// either), by brute force over every cell within `within` of p; min(distance, within). The
+/// reference for exact disc-clearance checks.
+inline double BruteForceSquareDistance(const OccupancyGrid& grid, const Vec2& p,
+                                       double within = std::numeric_limits<double>::infinity()) {
+  const Vec2 lo = grid.min_corner(), hi = grid.max_corner();
+  if (!(p.x() >= lo.x() && p.y() >= lo.y() && p.x() < hi.x() && p.y() < hi.y())) return 0.0;
+  double best = std::min({within, p.x() - lo.x(), hi.x() - p.x(), p.y() - lo.y(), hi.y() - p.y()});
+  const double res = grid.resolution();
+  const Vec2i a = grid.WorldToCell(p - Vec2::Constant(std::min(best, 1e6)));
+  const Vec2i b = grid.WorldToCell(p + Vec2::Constant(std::min(best, 1e6)));
+  for (int iy = std::max(0, a.y()); iy <= std::min(grid.height() - 1, b.y()); ++iy) {
+    const double y0 = lo.y() + iy * res;
+    const double dy = std::max({0.0, y0 - p.y(), p.y() - (y0 + res)});
+    for (int ix = std::max(0, a.x()); ix <= std::min(grid.width() - 1, b.x()); ++ix) {
+      if (!grid.IsBlocked(ix, iy)) continue;
+      const double x0 = lo.x() + ix * res;
+      const double dx = std::max({0.0, x0 - p.x(), p.x() - (x0 + res)});
+      best = std::min(best, std::hypot(dx, dy));
+    }
+  }
+  return best;
+}
+
+/// Centres of the free cells of `grid`.
+inline std::vector<Vec2> FreeCellCentres(const OccupancyGrid& grid) {
+  std::vector<Vec2> out;
+  for (int iy = 0; iy < grid.height(); ++iy) {
+    for (int ix = 0; ix < grid.width(); ++ix) {
+      if (!grid.IsBlocked(ix, iy)) out.push_back(grid.CellToWorld(ix, iy));
+    }
+  }
+  return out;
 }
 
 }  // namespace stwp::testing

@@ -9,15 +9,19 @@
 // goal an analytic shot (BoundaryValueCubic to the goal at rest) is tried and, when feasible
 // and collision-free, ends the search with an EXACT result.
 //
-// Collision: the robot centre at p is free when p lies inside the map and
-// esdf_inflated.Distance(p) >= clearance. Each primitive is checked at >= min_samples points,
-// at most max_sample_spacing_cells * resolution apart along the curve.
+// Collision: the robot centre at p is free when p lies inside the map and the disc of radius
+// robot_radius + clearance around p overlaps no blocked map cell SQUARE (StaticMap::
+// SquareDistance, exact at any resolution; the outside of the map counts as blocked). Each
+// primitive is checked at >= min_samples points, at most min(max_sample_spacing_cells cells,
+// 2 clearance) apart along the curve, which makes the robot disc (radius robot_radius)
+// collision-free along the whole curve, not only at the samples.
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "stwp/core/budget.hpp"
+#include "stwp/core/occupancy_grid.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/types.hpp"
 #include "stwp/global/double_integrator.hpp"
@@ -49,16 +53,27 @@ struct HybridAStarOptions {
   /// 1.0824, its largest excess over the Euclidean, minus a cell diagonal). In rooms and
   /// mazes the straight-line heuristic leads into dead ends; this one does not.
   bool obstacle_heuristic = true;
-  double obstacle_heuristic_resolution = 0.2;  ///< coarse cell size [m], > 0
-  double resolution = 0.1;                     ///< position hash cell [m], > 0
+  /// Coarse cell size [m], >= 0; rounded to a whole number (>= 1) of map cells so coarse
+  /// cells are unions of map cells. 0 = derived: max(map cell, 2/3 robot radius,
+  /// sqrt(map area / max_coarse_cells)) (0.2 m on a 0.05 m map for a 0.3 m robot, one cell
+  /// on a 1 m map).
+  double obstacle_heuristic_resolution = 0.0;
+  std::int64_t max_coarse_cells = 1000000;  ///< bound of the derived coarse grid, > 0
+  /// Position hash cell [m], >= 0. 0 = derived: max(robot radius / 3, sqrt(map area /
+  /// max_hash_cells)), or two map cells for a point robot (0.1 m for a 0.3 m robot on maps
+  /// up to 40 000 m^2, 0.26 m on a 512 m x 512 m map).
+  double resolution = 0.0;
+  std::int64_t max_hash_cells = 4000000;  ///< bound of the derived hash grid, > 0
   int velocity_bins = 0;    ///< velocity hash bins per axis over [-v_max, v_max]; 0 = off
-  double clearance = 0.05;  ///< required inflated-ESDF distance [m], >= 0 (>= one map cell
-                            ///< guarantees the robot centre stays in free inflated cells)
+  /// Margin [m] beyond the robot radius that every collision sample keeps from the blocked
+  /// squares, > 0; samples at most 2 clearance apart then keep the robot disc itself clear
+  /// along the whole curve.
+  double clearance = 0.05;
   int min_samples = 5;      ///< collision samples per primitive, >= 1
   double max_sample_spacing_cells = 0.5;  ///< max sample spacing in map cells, in (0, 1]
-  /// Skip the samples that an earlier lookup certifies free: a point with field value d
-  /// certifies the disc of radius (d - clearance) / sqrt(2) around it (sqrt(2) bounds the
-  /// gradient norm of the bilinear field). Same answers as looking up every sample.
+  /// Skip the samples that an earlier lookup certifies free: a point with exact square
+  /// distance d certifies the disc of radius d - robot_radius - clearance around it (the
+  /// distance is 1-Lipschitz). Same answers as looking up every sample.
   bool distance_certificate = true;
   double shot_distance = 1.0;  ///< try the analytic shot within this distance of the goal [m]
   /// Durations tried for the shot, as multiples of the heuristic's optimal T (all > 0).
@@ -67,11 +82,24 @@ struct HybridAStarOptions {
   EndpointPolicy start_policy = EndpointPolicy::kReject;  ///< start in collision
   EndpointPolicy goal_policy = EndpointPolicy::kReject;   ///< goal in collision
   double nudge_max_distance = 1.0;  ///< search radius of kNearestFree [m], > 0
-  /// Before searching, compare the 8-connected components of the free cells of the inflated
-  /// ESDF (a conservative test: never rejects a reachable goal) and return NO_PATH at once
-  /// when start and goal do not share one.
+  /// Before searching, compare the 8-connected components of the map cells that may hold a
+  /// free point (free cells whose raw ESDF + half a cell diagonal reaches robot_radius +
+  /// clearance; a conservative test: never rejects a reachable goal) and return NO_PATH at
+  /// once when start and goal do not share one.
   bool connectivity_check = true;
-  std::int64_t max_nodes = 2000000;  ///< node pool limit, > 0
+  /// Node pool limit, >= 0. 0 = derived: twice the number of hash keys, within
+  /// [200 000, 4 000 000] (every key is closed at most once).
+  std::int64_t max_nodes = 0;
+  /// When the search has not reached the goal after this many expansions, or ends with the
+  /// node pool full or the open list empty, the grid fallback runs (if on). >= 0; 0 =
+  /// derived: max(10 000, 20 * (obstacle-heuristic distance start-goal) / (v_max tau)), i.e.
+  /// 20 expansions per primitive length of the shortest free route.
+  std::int64_t fallback_expansions = 0;
+  /// Grid fallback: a shortest 8-connected path over the map cells whose centres are free by
+  /// the search's rule (no corner cutting), string-pulled with the search's segment check and
+  /// followed by rest-to-rest cubics (a stop at every corner; smoothing removes the stops). It makes the search complete on the cell graph: when
+  /// start and goal are connected through free cell centres the result is EXACT.
+  bool grid_fallback = true;
   bool record_expansions = false;    ///< keep the expanded nodes for pictures
 
   /// Returns false and names the first bad field and the violated bound in *error.
@@ -104,6 +132,7 @@ struct HybridAStarResult {
   double time_s = 0.0;
   Vec2 start_requested = Vec2::Zero(), start_used = Vec2::Zero();
   Vec2 goal_requested = Vec2::Zero(), goal_used = Vec2::Zero();
+  bool grid_fallback = false;                   ///< the trajectory comes from the fallback
   bool start_adjusted = false;                  ///< kNearestFree moved the start
   bool goal_adjusted = false;                   ///< kNearestFree moved the goal
   std::vector<ExpansionRecord> expansions_log;  ///< when record_expansions
@@ -115,15 +144,16 @@ struct HybridAStarResult {
 
 class HybridAStar {
  public:
-  /// Throws InputError for a null/empty map or invalid options. Precomputes the
-  /// connectivity labels (one pass over the map).
+  /// Throws InputError for a null/empty map or invalid options. Resolves the derived
+  /// options (options() returns the resolved values) and precomputes, once per map, the
+  /// connectivity labels, the coarse grid and the fallback's cell grid (O(cells)).
   HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStarOptions& options = {});
 
   /// Plans from (start, start_velocity) to goal at rest. Not thread-safe (reuses buffers).
   HybridAStarResult Plan(const Vec2& start, const Vec2& start_velocity, const Vec2& goal,
                          const Budget& budget = Budget());
 
-  /// The search's collision rule for a single point.
+  /// The search's collision rule for a single point (exact disc-versus-squares test).
   bool IsFree(const Vec2& p) const;
   /// The search's collision rule along a segment (>= min_samples points, spacing rule).
   bool IsSegmentFree(const TrajectorySegment& segment, double speed_bound) const;
@@ -155,6 +185,12 @@ class HybridAStar {
   void LabelComponents();
   bool Connected(const Vec2& a, const Vec2& b) const;
   PolynomialTrajectory Reconstruct(int node) const;
+  // Grid fallback from start to goal (both free by IsFree); false when no cell path exists.
+  bool GridFallback(const Vec2& start, const Vec2& start_velocity, const Vec2& goal,
+                    PolynomialTrajectory* trajectory, double* cost) const;
+  void ResolveDerivedOptions();
+  // The closed square of raw cell (ix, iy) may hold a point free by IsFree (conservative).
+  bool MayHoldFreePoint(int ix, int iy) const;
 
   std::shared_ptr<const StaticMap> map_;
   HybridAStarOptions options_;
@@ -162,6 +198,7 @@ class HybridAStar {
   std::vector<double> input_costs_;
   Vec2 goal_ = Vec2::Zero();
   double sample_spacing_ = 0.025;
+  double threshold_ = 0.35;  // robot_radius + clearance
   Vec2 map_min_ = Vec2::Zero(), map_max_ = Vec2::Zero();
   // Hash grid.
   Vec2 hash_origin_ = Vec2::Zero();
@@ -184,6 +221,10 @@ class HybridAStar {
   std::vector<std::uint8_t> coarse_free_;
   std::vector<float> coarse_distance_;
   int coarse_goal_cell_ = -1;  // goal cell of coarse_distance_ (it depends on nothing else)
+  int coarse_factor_ = 1;      // map cells per coarse cell side
+  // Map cells whose centres are free by the search's rule (free) or not (occupied): the
+  // coarse grid's cells and the fallback's graph.
+  OccupancyGrid free_centres_;
 };
 
 }  // namespace stwp
