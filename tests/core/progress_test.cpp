@@ -14,6 +14,7 @@
 #include "stwp/core/random.hpp"
 #include "stwp/core/simulator.hpp"
 #include "stwp/core/static_map.hpp"
+#include "rooms.hpp"
 
 namespace stwp {
 namespace {
@@ -24,17 +25,8 @@ constexpr double kRes = 0.05;
 /// wall at x = wall_x with a gap [gap_lo, gap_hi] in y (no gap when gap_hi <= gap_lo).
 OccupancyGrid Room(double w, double h, double wall_x = -1.0, double gap_lo = 0.0,
                    double gap_hi = 0.0) {
-  const int nx = static_cast<int>(std::lround(w / kRes));
-  const int ny = static_cast<int>(std::lround(h / kRes));
-  OccupancyGrid g(nx, ny, kRes, Vec2::Zero());
-  for (int x = 0; x < nx; ++x) {
-    g.set(x, 0, Cell::kOccupied);
-    g.set(x, ny - 1, Cell::kOccupied);
-  }
-  for (int y = 0; y < ny; ++y) {
-    g.set(0, y, Cell::kOccupied);
-    g.set(nx - 1, y, Cell::kOccupied);
-  }
+  OccupancyGrid g = testing::WalledRoom(w, h, kRes);
+  const int ny = g.height();
   if (wall_x > 0.0) {
     const int wx = static_cast<int>(wall_x / kRes);
     for (int y = 0; y < ny; ++y) {

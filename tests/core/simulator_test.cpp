@@ -18,6 +18,7 @@
 #include "stwp/core/scenario.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/trace.hpp"
+#include "rooms.hpp"
 
 // Counts heap allocations so a test can check that the step loop does not allocate.
 namespace {
@@ -49,20 +50,7 @@ namespace {
 constexpr double kRes = 0.05;
 
 /// A free rectangular room [0, w] x [0, h] with a one-cell wall all around.
-OccupancyGrid MakeRoom(double w, double h) {
-  const int nx = static_cast<int>(std::lround(w / kRes));
-  const int ny = static_cast<int>(std::lround(h / kRes));
-  OccupancyGrid g(nx, ny, kRes, Vec2::Zero());
-  for (int x = 0; x < nx; ++x) {
-    g.set(x, 0, Cell::kOccupied);
-    g.set(x, ny - 1, Cell::kOccupied);
-  }
-  for (int y = 0; y < ny; ++y) {
-    g.set(0, y, Cell::kOccupied);
-    g.set(nx - 1, y, Cell::kOccupied);
-  }
-  return g;
-}
+OccupancyGrid MakeRoom(double w, double h) { return testing::WalledRoom(w, h, kRes); }
 
 std::shared_ptr<const StaticMap> RoomMap(double w, double h) {
   return StaticMap::Build(MakeRoom(w, h), 0.3);

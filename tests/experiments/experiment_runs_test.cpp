@@ -18,6 +18,7 @@
 #include "stwp/core/map_io.hpp"
 #include "stwp/core/office_map.hpp"
 #include "stwp/core/scenario.hpp"
+#include "rooms.hpp"
 
 namespace stwp::experiments {
 namespace {
@@ -146,18 +147,9 @@ TEST(ExperimentRuns, SpeedsApplyToEveryObstacleOfAScenarioFile) {
 
 /// A w x h m room with a border wall, at 0.1 m; `split` adds a wall with no door at x = w/2.
 OccupancyGrid SmallRoom(double w, double h, bool split) {
-  const double res = 0.1;
-  const int nx = static_cast<int>(w / res), ny = static_cast<int>(h / res);
-  OccupancyGrid g(nx, ny, res, Vec2::Zero());
-  for (int x = 0; x < nx; ++x) {
-    g.set(x, 0, Cell::kOccupied);
-    g.set(x, ny - 1, Cell::kOccupied);
-  }
-  for (int y = 0; y < ny; ++y) {
-    g.set(0, y, Cell::kOccupied);
-    g.set(nx - 1, y, Cell::kOccupied);
-    if (split) g.set(nx / 2, y, Cell::kOccupied);
-  }
+  OccupancyGrid g = testing::WalledRoom(w, h, 0.1);
+  if (split)
+    for (int y = 0; y < g.height(); ++y) g.set(g.width() / 2, y, Cell::kOccupied);
   return g;
 }
 

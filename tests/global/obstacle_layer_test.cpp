@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rooms.hpp"
 #include "stwp/global/waypoint_generators.hpp"
 
 namespace stwp {
@@ -18,15 +19,8 @@ constexpr double kRes = 0.05;
 /// 12 x 8 m room split by a wall at x = 6 with two doors: A at y in (1.5, 2.7), B at
 /// y in (5.3, 6.5).
 std::shared_ptr<const StaticMap> TwoDoorMap() {
-  const int nx = 240, ny = 160;
-  OccupancyGrid g(nx, ny, kRes, Vec2::Zero());
-  for (int x = 0; x < nx; ++x) {
-    g.set(x, 0, Cell::kOccupied);
-    g.set(x, ny - 1, Cell::kOccupied);
-  }
-  for (int y = 0; y < ny; ++y) {
-    g.set(0, y, Cell::kOccupied);
-    g.set(nx - 1, y, Cell::kOccupied);
+  OccupancyGrid g = testing::WalledRoom(12.0, 8.0, kRes);
+  for (int y = 0; y < g.height(); ++y) {
     const double cy = (y + 0.5) * kRes;
     const bool door = (cy > 1.5 && cy < 2.7) || (cy > 5.3 && cy < 6.5);
     if (!door)
