@@ -147,7 +147,7 @@ TEST(ExperimentRuns, SpeedsApplyToEveryObstacleOfAScenarioFile) {
 
 /// A w x h m room with a border wall, at 0.1 m; `split` adds a wall with no door at x = w/2.
 OccupancyGrid SmallRoom(double w, double h, bool split) {
-  OccupancyGrid g = testing::WalledRoom(w, h, 0.1);
+  OccupancyGrid g = stwp::testing::WalledRoom(w, h, 0.1);
   if (split)
     for (int y = 0; y < g.height(); ++y) g.set(g.width() / 2, y, Cell::kOccupied);
   return g;
