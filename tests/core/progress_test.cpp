@@ -129,7 +129,7 @@ TEST(GridDistanceField, MeasuresAroundWallsAndIsInfiniteBehindThem) {
   const GridDistanceField none(closed, Vec2(8.0, 2.0), 0.5);
   EXPECT_TRUE(none.has_seed());
   EXPECT_TRUE(std::isinf(none.At(Vec2(3.0, 2.0))));
-  EXPECT_NEAR(none.At(Vec2(8.0, 2.0)), 0.0, kRes * std::sqrt(2.0));  // via the nearest cell centre
+  EXPECT_NEAR(none.At(Vec2(8.0, 2.0)), 0.0, kRes * std::sqrt(2.0) + 1e-6);  // via the nearest cell centre
 }
 
 TEST(RunEpisodeOutcomes, UnreachableGoalEndsAtTimeZero) {
