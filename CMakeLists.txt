@@ -80,7 +80,15 @@ if(STWP_BUILD_ROS)
   endif()
   # roscpp's CMake config works from plain CMake. The message packages' configs pull in
   # catkin (and its Python), so only their generated headers are looked up.
+  # roscpp's config adds compile definitions to the whole directory; keep them on the ROS
+  # targets only, so that switching the bridge on does not rebuild the library.
+  get_directory_property(STWP_DEFS_BEFORE_ROS COMPILE_DEFINITIONS)
   find_package(roscpp REQUIRED)
+  get_directory_property(STWP_ROS_DEFS COMPILE_DEFINITIONS)
+  set_directory_properties(PROPERTIES COMPILE_DEFINITIONS "${STWP_DEFS_BEFORE_ROS}")
+  if(STWP_DEFS_BEFORE_ROS)
+    list(REMOVE_ITEM STWP_ROS_DEFS ${STWP_DEFS_BEFORE_ROS})
+  endif()
   foreach(header std_msgs/Header.h geometry_msgs/PoseStamped.h nav_msgs/OccupancyGrid.h
                  visualization_msgs/MarkerArray.h diagnostic_msgs/DiagnosticArray.h)
     get_filename_component(msg ${header} DIRECTORY)
@@ -94,6 +102,7 @@ if(STWP_BUILD_ROS)
     ${STWP_ROS_std_msgs_INCLUDE} ${STWP_ROS_geometry_msgs_INCLUDE} ${STWP_ROS_nav_msgs_INCLUDE}
     ${STWP_ROS_visualization_msgs_INCLUDE} ${STWP_ROS_diagnostic_msgs_INCLUDE})
   target_link_libraries(stwp_ros_deps INTERFACE ${roscpp_LIBRARIES} Threads::Threads)
+  target_compile_definitions(stwp_ros_deps INTERFACE ${STWP_ROS_DEFS})
 endif()
 
 include(GNUInstallDirs)
