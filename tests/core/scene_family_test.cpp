@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "stwp/core/grid_path.hpp"
+#include "files.hpp"
 #include "stwp/core/map_io.hpp"
 #include "stwp/core/scenario.hpp"
 
@@ -20,12 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+using stwp::testing::ReadFile;
 
 fs::path TempDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("stwp_scene_family_test_" + name);
@@ -237,13 +233,13 @@ TEST(SceneFamilyTest, SameSeedGivesIdenticalFilesOtherSeedsDiffer) {
     WriteScene(s2, (b / ToString(kind)).string());
     WriteScene(s3, (c / ToString(kind)).string());
     for (const char* f : {"map.yaml", "map.pgm", "scenario.json", "scene.svg"}) {
-      const std::string x = ReadAll(a / ToString(kind) / f), y = ReadAll(b / ToString(kind) / f);
+      const std::string x = ReadFile(a / ToString(kind) / f), y = ReadFile(b / ToString(kind) / f);
       EXPECT_FALSE(x.empty()) << f;
       EXPECT_EQ(x, y) << f;
     }
-    EXPECT_NE(ReadAll(a / ToString(kind) / "scenario.json"),
-              ReadAll(c / ToString(kind) / "scenario.json"));
-    EXPECT_NE(ReadAll(a / ToString(kind) / "map.pgm"), ReadAll(c / ToString(kind) / "map.pgm"));
+    EXPECT_NE(ReadFile(a / ToString(kind) / "scenario.json"),
+              ReadFile(c / ToString(kind) / "scenario.json"));
+    EXPECT_NE(ReadFile(a / ToString(kind) / "map.pgm"), ReadFile(c / ToString(kind) / "map.pgm"));
   }
   fs::remove_all(a);
   fs::remove_all(b);
@@ -279,7 +275,7 @@ TEST(SceneFamilyTest, WrittenFilesLoadBackToTheSameScene) {
     EXPECT_FALSE(back.watchers.empty());
     EXPECT_NO_THROW(ValidateScenario(back, map));
     // Only arena-rosnav keys (LoadScenario rejects others): no stwp "format" tag.
-    EXPECT_EQ(ReadAll(d / "scenario.json").find("\"format\""), std::string::npos);
+    EXPECT_EQ(ReadFile(d / "scenario.json").find("\"format\""), std::string::npos);
   }
   fs::remove_all(dir);
 }

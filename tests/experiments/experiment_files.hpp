@@ -3,6 +3,8 @@
 // temp dir.
 #include <gtest/gtest.h>
 
+#include "files.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -10,12 +12,7 @@
 
 namespace stwp::experiments::testing {
 
-inline std::string ReadFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using stwp::testing::ReadFile;
 
 inline std::filesystem::path FreshDir(const std::string& name) {
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / name;

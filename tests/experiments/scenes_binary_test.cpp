@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "files.hpp"
 #include "stwp/core/map_io.hpp"
 #include "stwp/core/scenario.hpp"
 
@@ -17,12 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+using stwp::testing::ReadFile;
 
 int RunScenes(const std::string& args) {
   const std::string cmd = std::string(STWP_BINARY_DIR) + "/bin/stwp-scenes " + args;
@@ -37,7 +33,7 @@ TEST(ScenesBinaryTest, WritesATinyFamilyThatLoadsBack) {
   const std::string flags = " --count 3 --seed 5 --kinds maze,office,campus > /dev/null";
   ASSERT_EQ(RunScenes("--out " + a.string() + flags), 0);
   ASSERT_EQ(RunScenes("--out " + b.string() + flags), 0);
-  const nlohmann::json index = nlohmann::json::parse(ReadAll(a / "index.json"));
+  const nlohmann::json index = nlohmann::json::parse(ReadFile(a / "index.json"));
   ASSERT_EQ(index.at("scenes").size(), 3u);
   const char* kinds[] = {"maze", "office", "campus"};
   for (std::size_t i = 0; i < 3; ++i) {
@@ -52,10 +48,10 @@ TEST(ScenesBinaryTest, WritesATinyFamilyThatLoadsBack) {
     EXPECT_EQ(static_cast<int>(s.dynamic_obstacles.size()), e.at("obstacles").get<int>());
     EXPECT_TRUE(fs::exists(a / name / "scene.svg"));
     for (const char* f : {"map.yaml", "map.pgm", "scenario.json", "scene.svg"}) {
-      EXPECT_EQ(ReadAll(a / name / f), ReadAll(b / name / f)) << f;
+      EXPECT_EQ(ReadFile(a / name / f), ReadFile(b / name / f)) << f;
     }
   }
-  EXPECT_EQ(ReadAll(a / "index.json"), ReadAll(b / "index.json"));
+  EXPECT_EQ(ReadFile(a / "index.json"), ReadFile(b / "index.json"));
   EXPECT_EQ(
       RunScenes("--out " + (base / "bad").string() + " --count 1 --kinds office,moon 2> /dev/null"),
       2);
