@@ -32,7 +32,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   # clang has no -Wshadow=local; its -Wshadow is the nearest (locals and globals, not fields).
   list(TRANSFORM STWP_WARNINGS REPLACE "^-Wshadow=local$" "-Wshadow")
 endif()
-if(STWP_SANITIZE)
+if(STWP_SANITIZE AND NOT STWP_BUILD_FUZZERS)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -41,11 +41,10 @@ if(STWP_BUILD_FUZZERS)
     message(FATAL_ERROR "STWP_BUILD_FUZZERS needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
                         "configure with -DCMAKE_CXX_COMPILER=clang++ (tests/fuzz/run.sh does)")
   endif()
-  if(STWP_SANITIZE)
-    message(FATAL_ERROR "STWP_BUILD_FUZZERS already builds with ASan + UBSan; leave STWP_SANITIZE OFF")
-  endif()
   # Everything (the libraries the harnesses link included) gets libFuzzer's coverage
-  # instrumentation and the sanitizers; only the harnesses link libFuzzer's main.
+  # instrumentation and ASan + UBSan (so STWP_SANITIZE adds nothing here); only the harnesses
+  # link libFuzzer's main. The test suite can share this build: tests/run_all.sh runs it and
+  # the harnesses from one tree.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

@@ -404,7 +404,11 @@ void ParseDynamic(const Reader& r, const Json& j, const std::string& path, Scena
     for (std::size_t i = 0; i < w.size(); ++i) {
       // Relative waypoints are offsets from start_pos (each one, not from its predecessor).
       const Vec2 q = r.Point(w[i], At(wp, i), &z);
-      d.path.push_back(relative ? Vec2(start + q) : q);
+      const Vec2 abs = relative ? Vec2(start + q) : q;
+      if (!abs.allFinite()) {
+        r.Fail(At(wp, i), Show(w[i]), "start_pos + this relative waypoint is not a finite point");
+      }
+      d.path.push_back(abs);
     }
     const std::string mode = r.String(r.Required(o, p, "mode"), Join(p, "mode"));
     const auto m = MotionModeFromString(mode);

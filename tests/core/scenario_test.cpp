@@ -665,6 +665,17 @@ TEST(ScenarioInputTest, ArenaFieldErrors) {
   }
 }
 
+// A relative waypoint whose sum with start_pos overflows is the waypoint's error, not a later
+// structure check's.
+TEST(ScenarioInputTest, ArenaRelativeWaypointOverflowNamesTheWaypoint) {
+  Json base = ArenaBase();
+  base["scenarios"][0]["dynamic_obstacles"]["dynamic_obs_0"]["start_pos"] =
+      Json::parse("[1.7e308, 1, 0]");
+  const std::string of = "scenarios[0].dynamic_obstacles.dynamic_obs_0";
+  ExpectBad(base, BadCase{"/scenarios/0/dynamic_obstacles/dynamic_obs_0/waypoints/0",
+                          "[1.7e308, 0, 0]", (of + ".waypoints[0]").c_str(), "not a finite point"});
+}
+
 // Unknown keys of an arena file, including stwp-only ones: one warning each by default, an
 // error in strict mode. The rest of the scenario loads unchanged.
 TEST(ScenarioInputTest, ArenaUnknownFieldsWarnByDefaultAndFailWhenStrict) {
