@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "experiment.hpp"
+#include "options.hpp"
 #include "records.hpp"
 
 namespace stwp::experiments {
@@ -68,6 +69,18 @@ int main(int argc, char** argv) {
   app.add_option("--max-episodes", config.max_episodes_this_run,
                  "stop after this many episodes finished in this run (the rest on a restart); "
                  "0 = all");
+  // Options by name (options.hpp): defaults < --config file < the flags < --set.
+  std::string config_file;
+  std::vector<std::string> sets;
+  bool list_options = false;
+  app.add_option("--config", config_file,
+                 "a YAML or JSON file of options by name (nested or dotted keys); the flags "
+                 "and --set override it");
+  app.add_option("--set", sets,
+                 "NAME=VALUE: set any option by name (repeatable), e.g. "
+                 "--set planners.st_wp.ceres.max_iterations=30")
+      ->allow_extra_args(false);
+  app.add_flag("--list-options", list_options, "print every option by name, type, value, doc");
   stwp::experiments::MergeOptions merge;
   CLI::App* merge_cmd = app.add_subcommand(
       "merge", "merge run directories (shards) into one report: stwp-experiment merge DIR... --out OUT");
@@ -77,7 +90,25 @@ int main(int argc, char** argv) {
   merge_cmd->add_flag("--allow-partial", merge.allow_partial,
                       "write the report even though episodes are missing");
   app.require_subcommand(0, 1);
+  try {
+    // The file first, so that the flags parsed next override it.
+    const std::string file = stwp::experiments::ConfigFileArgument(argc, argv);
+    if (!file.empty()) stwp::experiments::ApplyConfigFile(file, &config);
+  } catch (const stwp::experiments::OptionError& e) {
+    std::fprintf(stderr, "stwp-experiment: %s\n", e.what());
+    return 2;
+  }
   CLI11_PARSE(app, argc, argv);
+  try {
+    stwp::experiments::ApplySets(sets, &config);
+  } catch (const stwp::experiments::OptionError& e) {
+    std::fprintf(stderr, "stwp-experiment: %s\n", e.what());
+    return 2;
+  }
+  if (list_options) {
+    std::cout << stwp::experiments::DescribeOptions(config);
+    return 0;
+  }
   if (merge_cmd->parsed()) {
     try {
       const auto merged = stwp::experiments::MergeRuns(merge);

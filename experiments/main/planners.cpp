@@ -35,43 +35,75 @@ class StraightToSubgoal : public LocalPlanner {
 std::vector<std::string> GeneratorNames() { return {"st-wp", "sh-wp", "sub-wp", "goal-only"}; }
 std::vector<std::string> LocalPlannerNames() { return {"cadrl", "orca", "straight"}; }
 
+OrcaPlannerOptions ExperimentOrcaOptions() {
+  OrcaPlannerOptions o;
+  o.obstacles_reactive = false;  // scenario obstacles ignore the robot (paper protocol)
+  return o;
+}
+
+backend::SpatioTemporalWaypointsOptions EffectiveStWpOptions(const PlannerSettings& settings) {
+  backend::SpatioTemporalWaypointsOptions o = settings.st_wp;
+  o.layer.enabled = settings.obstacle_layer;
+  if (!backend::StwpBackendFromString(settings.backend, &o.backend)) {
+    throw InputError("<flags>", "--backend", settings.backend,
+                     "unknown; known: ceres, ipopt, none");
+  }
+  if (!settings.ceres_solver.empty() &&
+      !backend::CeresMethodFromString(settings.ceres_solver, &o.ceres.method)) {
+    throw InputError("<flags>", "--ceres-solver", settings.ceres_solver,
+                     "unknown; known: dense_qr, dense_normal_cholesky, sparse_normal_cholesky, "
+                     "lbfgs, gradient_lbfgs");
+  }
+  o.use_frontend = settings.use_frontend;
+  o.landmarks.final_goal_only = settings.landmarks_final_goal_only;
+  if (std::isnan(settings.subgoal_lead) || std::isinf(settings.subgoal_lead)) {
+    throw InputError("<flags>", "--subgoal-lead", std::to_string(settings.subgoal_lead),
+                     "finite: > 0 seconds, 0 = no limit, < 0 = ST-WP's default");
+  }
+  if (settings.subgoal_lead == 0.0) {
+    o.subgoal.max_lead_time = std::numeric_limits<double>::infinity();
+  } else if (settings.subgoal_lead > 0.0) {
+    o.subgoal.max_lead_time = settings.subgoal_lead;
+  }
+  return o;
+}
+
+bool PlannerSettings::IsValid(std::string* error) const {
+  auto sub = [error](const char* field, const auto& options) {
+    std::string why;
+    if (options.IsValid(&why)) return true;
+    if (error) *error = std::string("PlannerSettings::") + field + ": " + why;
+    return false;
+  };
+  SubsamplingWaypointsOptions sub_options = sub_wp;
+  SpatialHorizonWaypointsOptions sh_options = sh_wp;
+  sub_options.layer.enabled = sh_options.layer.enabled = obstacle_layer;
+  if (!sub("sub_wp", sub_options) || !sub("sh_wp", sh_options) || !sub("orca", orca) ||
+      !sub("cadrl", cadrl))
+    return false;
+  try {
+    return sub("st_wp", EffectiveStWpOptions(*this));
+  } catch (const InputError& e) {
+    if (error) *error = std::string("PlannerSettings::") + e.what();
+    return false;
+  }
+}
+
 std::unique_ptr<WaypointGenerator> MakeGenerator(const std::string& name,
                                                  const PlannerSettings& settings) {
   if (name == "goal-only") return std::make_unique<GoalOnly>();
   if (name == "sub-wp") {
-    SubsamplingWaypointsOptions o;
+    SubsamplingWaypointsOptions o = settings.sub_wp;
     o.layer.enabled = settings.obstacle_layer;
     return std::make_unique<SubsamplingWaypoints>(o);
   }
   if (name == "sh-wp") {
-    SpatialHorizonWaypointsOptions o;
+    SpatialHorizonWaypointsOptions o = settings.sh_wp;
     o.layer.enabled = settings.obstacle_layer;
     return std::make_unique<SpatialHorizonWaypoints>(o);
   }
   if (name == "st-wp") {
-    backend::SpatioTemporalWaypointsOptions o;
-    o.layer.enabled = settings.obstacle_layer;
-    if (!backend::StwpBackendFromString(settings.backend, &o.backend)) {
-      throw InputError("<flags>", "--backend", settings.backend, "unknown; known: ceres, ipopt, none");
-    }
-    if (!settings.ceres_solver.empty() &&
-        !backend::CeresMethodFromString(settings.ceres_solver, &o.ceres.method)) {
-      throw InputError("<flags>", "--ceres-solver", settings.ceres_solver,
-                       "unknown; known: dense_qr, dense_normal_cholesky, sparse_normal_cholesky, "
-                       "lbfgs, gradient_lbfgs");
-    }
-    o.use_frontend = settings.use_frontend;
-    o.landmarks.final_goal_only = settings.landmarks_final_goal_only;
-    if (std::isnan(settings.subgoal_lead) || std::isinf(settings.subgoal_lead)) {
-      throw InputError("<flags>", "--subgoal-lead", std::to_string(settings.subgoal_lead),
-                       "finite: > 0 seconds, 0 = no limit, < 0 = ST-WP's default");
-    }
-    if (settings.subgoal_lead == 0.0) {
-      o.subgoal.max_lead_time = std::numeric_limits<double>::infinity();
-    } else if (settings.subgoal_lead > 0.0) {
-      o.subgoal.max_lead_time = settings.subgoal_lead;
-    }
-    return std::make_unique<backend::SpatioTemporalWaypoints>(o);
+    return std::make_unique<backend::SpatioTemporalWaypoints>(EffectiveStWpOptions(settings));
   }
   throw InputError("<flags>", "--generators", name, "unknown generator; known: st-wp, sh-wp, sub-wp, goal-only");
 }
@@ -80,12 +112,11 @@ std::unique_ptr<LocalPlanner> MakeLocalPlanner(const std::string& name,
                                                const PlannerSettings& settings) {
   if (name == "cadrl") {
     return std::make_unique<CadrlPlanner>(
-        settings.cadrl_weights.empty() ? DefaultCadrlModelPath() : settings.cadrl_weights);
+        settings.cadrl_weights.empty() ? DefaultCadrlModelPath() : settings.cadrl_weights,
+        settings.cadrl);
   }
   if (name == "orca") {
-    OrcaPlannerOptions o;
-    o.obstacles_reactive = false;  // scenario obstacles ignore the robot (paper protocol)
-    return std::make_unique<OrcaPlanner>(o);
+    return std::make_unique<OrcaPlanner>(settings.orca);
   }
   if (name == "straight") return std::make_unique<StraightToSubgoal>();
   throw InputError("<flags>", "--local", name, "unknown local planner; known: cadrl, orca, straight");

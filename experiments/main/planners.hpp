@@ -4,11 +4,23 @@
 #include <string>
 #include <vector>
 
+#include "stwp/backend/st_wp.hpp"
 #include "stwp/core/navigation.hpp"
+#include "stwp/global/waypoint_generators.hpp"
+#include "stwp/local/cadrl.hpp"
+#include "stwp/local/orca.hpp"
 
 namespace stwp::experiments {
 
-/// Everything an ablation may change about the planners, by name.
+/// The ORCA options of the experiments: scenario obstacles ignore the robot (paper protocol).
+OrcaPlannerOptions ExperimentOrcaOptions();
+
+/// Everything an ablation may change about the planners, by name: the shorthand settings
+/// below (one flag each), and every module's options in full (--set planners.<arm>.<field>,
+/// experiments/main/options.hpp). A shorthand owns its field: backend, ceres_solver,
+/// use_frontend, landmarks_final_goal_only, subgoal_lead and obstacle_layer replace
+/// st_wp.backend, st_wp.ceres.method, st_wp.use_frontend, st_wp.landmarks.final_goal_only,
+/// st_wp.subgoal.max_lead_time and every arm's layer.enabled.
 struct PlannerSettings {
   std::string backend = "ceres";          ///< ST-WP back-end: ceres | ipopt | none
   std::string ceres_solver = "";          ///< empty = the refiner's default
@@ -21,7 +33,19 @@ struct PlannerSettings {
   /// Parked obstacles become temporary static obstacles of every generator's global plan
   /// (ObstacleLayerOptions::enabled); false = the paper's set-up.
   bool obstacle_layer = true;
+  SubsamplingWaypointsOptions sub_wp;                 ///< SUB-WP
+  SpatialHorizonWaypointsOptions sh_wp;               ///< SH-WP
+  backend::SpatioTemporalWaypointsOptions st_wp;      ///< ST-WP (see the shorthands above)
+  OrcaPlannerOptions orca = ExperimentOrcaOptions();  ///< --local orca
+  CadrlOptions cadrl;                                 ///< --local cadrl
+
+  /// The module options' own IsValid, the shorthands' names, and st_wp after the shorthands.
+  bool IsValid(std::string* error) const;
 };
+
+/// The ST-WP options the settings give: st_wp with the shorthands applied. Throws InputError
+/// naming the flag for an unknown backend or Ceres solver or a non-finite subgoal_lead.
+backend::SpatioTemporalWaypointsOptions EffectiveStWpOptions(const PlannerSettings& settings);
 
 /// Known generator names: "st-wp", "sh-wp", "sub-wp", "goal-only". Throws InputError for
 /// others.

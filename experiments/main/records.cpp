@@ -11,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "options.hpp"
 #include "stwp/core/validation.hpp"
 #include "stwp_build_info.hpp"
 
@@ -336,65 +337,9 @@ bool ReadRecordFile(const fs::path& path, const std::string& identity_hash, Epis
 // Configuration and manifest
 // ---------------------------------------------------------------------------------------
 
-namespace {
-
-json OptionalJson(const std::optional<double>& v) { return v ? json(*v) : json(); }
-json OptionalJson(const std::optional<bool>& v) { return v ? json(*v) : json(); }
-
-json SimJson(const SimOptions& s) {
-  return json{{"physics_dt", s.physics_dt},
-              {"waypoint_period", s.waypoint_period},
-              {"local_period", s.local_period},
-              {"collision_distance", s.collision_distance},
-              {"rearm_distance", s.rearm_distance},
-              {"occlusion", s.occlusion},
-              {"allow_reverse", s.allow_reverse},
-              {"stop_after_collisions", s.stop_after_collisions},
-              {"trace_every", s.trace_every},
-              {"catch_planner_exceptions", s.catch_planner_exceptions},
-              {"stuck_after_s", s.stuck_after_s},
-              {"progress_epsilon", s.progress_epsilon},
-              {"still_speed", s.still_speed},
-              {"frozen_after_s", s.frozen_after_s},
-              {"check_reachable", s.check_reachable},
-              {"blocked_after_stuck", s.blocked_after_stuck},
-              {"time_limit", OptionalJson(s.time_limit)},
-              {"goal_tolerance", OptionalJson(s.goal_tolerance)},
-              {"sensing_range", OptionalJson(s.sensing_range)},
-              {"holonomic", OptionalJson(s.holonomic)}};
-}
-
-json PlannersJson(const PlannerSettings& p) {
-  return json{{"backend", p.backend},
-              {"ceres_solver", p.ceres_solver},
-              {"use_frontend", p.use_frontend},
-              {"landmarks_final_goal_only", p.landmarks_final_goal_only},
-              {"subgoal_lead", p.subgoal_lead},
-              {"cadrl_weights", p.cadrl_weights},
-              {"obstacle_layer", p.obstacle_layer}};
-}
-
-}  // namespace
-
 json EffectiveConfigJson(const ExperimentConfig& c) {
-  // record_trace is decided per episode by traces_per_cell and never changes a result.
-  json sim = SimJson(c.sim);
-  return json{{"map", c.map},
-              {"scenario_files", c.scenario_files},
-              {"suite", c.suite},
-              {"scenario_speeds", c.scenario_speeds},
-              {"strict", c.strict},
-              {"generators", c.generators},
-              {"local", c.local},
-              {"obstacles", c.obstacles},
-              {"speeds", c.speeds},
-              {"episodes", c.episodes},
-              {"seed", c.seed},
-              {"door_keep_out", c.door_keep_out},
-              {"trigger_range", c.trigger_range},
-              {"phase_jitter", c.phase_jitter},
-              {"sim", sim},
-              {"planners", PlannersJson(c.planners)}};
+  // Written from the table of named options (options.cpp) that --set and --config use.
+  return NamedOptionsJson(c);
 }
 
 json RunSettingsJson(const ExperimentConfig& c) {
@@ -405,53 +350,51 @@ json RunSettingsJson(const ExperimentConfig& c) {
 }
 
 ExperimentConfig ConfigFromJson(const json& j, const std::string& source) {
-  const Fields f(j, source, "configuration.");
+  if (!j.is_object()) throw InputError(source, "configuration", j.dump(), "must be an object");
   ExperimentConfig c;
-  c.map = f.Get<std::string>("map");
-  c.scenario_files = f.Get<std::vector<std::string>>("scenario_files");
-  c.suite = f.Get<std::string>("suite");
-  c.scenario_speeds = f.Get<std::vector<double>>("scenario_speeds");
-  c.strict = f.Get<bool>("strict");
-  c.generators = f.Get<std::vector<std::string>>("generators");
-  c.local = f.Get<std::string>("local");
-  c.obstacles = f.Get<std::vector<int>>("obstacles");
-  c.speeds = f.Get<std::vector<double>>("speeds");
-  c.episodes = f.Get<int>("episodes");
-  c.seed = f.Get<std::uint64_t>("seed");
-  c.door_keep_out = f.Get<double>("door_keep_out");
-  c.trigger_range = f.Get<double>("trigger_range");
-  c.phase_jitter = f.Get<double>("phase_jitter");
-  const Fields s = f.Sub("sim");
-  SimOptions& o = c.sim;
-  o.physics_dt = s.Get<double>("physics_dt");
-  o.waypoint_period = s.Get<double>("waypoint_period");
-  o.local_period = s.Get<double>("local_period");
-  o.collision_distance = s.Get<double>("collision_distance");
-  o.rearm_distance = s.Get<double>("rearm_distance");
-  o.occlusion = s.Get<bool>("occlusion");
-  o.allow_reverse = s.Get<bool>("allow_reverse");
-  o.stop_after_collisions = s.Get<int>("stop_after_collisions");
-  o.trace_every = s.Get<int>("trace_every");
-  o.catch_planner_exceptions = s.Get<bool>("catch_planner_exceptions");
-  o.stuck_after_s = s.Get<double>("stuck_after_s");
-  o.progress_epsilon = s.Get<double>("progress_epsilon");
-  o.still_speed = s.Get<double>("still_speed");
-  o.frozen_after_s = s.Get<double>("frozen_after_s");
-  o.check_reachable = s.Get<bool>("check_reachable");
-  o.blocked_after_stuck = s.Get<int>("blocked_after_stuck");
-  o.time_limit = s.OptionalNumber("time_limit");
-  o.goal_tolerance = s.OptionalNumber("goal_tolerance");
-  o.sensing_range = s.OptionalNumber("sensing_range");
-  if (!s.At("holonomic").is_null()) o.holonomic = s.Get<bool>("holonomic");
-  const Fields p = f.Sub("planners");
-  PlannerSettings& q = c.planners;
-  q.backend = p.Get<std::string>("backend");
-  q.ceres_solver = p.Get<std::string>("ceres_solver");
-  q.use_frontend = p.Get<bool>("use_frontend");
-  q.landmarks_final_goal_only = p.Get<bool>("landmarks_final_goal_only");
-  q.subgoal_lead = p.Get<double>("subgoal_lead");
-  q.cadrl_weights = p.Get<std::string>("cadrl_weights");
-  q.obstacle_layer = p.Get<bool>("obstacle_layer");
+  const OptionTable table(&c);
+  std::size_t leaves = 0;
+  for (const NamedOption& o : table.options()) {
+    if (!o.identity) continue;
+    const json* node = &j;
+    std::size_t begin = 0;
+    for (std::size_t dot; node && (dot = o.name.find('.', begin)) != std::string::npos;
+         begin = dot + 1) {
+      const std::string key = o.name.substr(begin, dot - begin);
+      node = node->is_object() && node->contains(key) ? &node->at(key) : nullptr;
+    }
+    const std::string leaf = o.name.substr(begin);
+    if (!node || !node->is_object() || !node->contains(leaf))
+      throw InputError(source, "configuration." + o.name, "", "missing");
+    const json& v = node->at(leaf);
+    OptionValue value;
+    if (v.is_array()) {
+      value.is_list = true;
+      for (const json& item : v)
+        value.items.push_back(item.is_string() ? item.get<std::string>() : item.dump());
+    } else {
+      value.text = v.is_string() ? v.get<std::string>() : v.dump();
+    }
+    std::string why;
+    if (!o.set(value, &why)) throw InputError(source, "configuration." + o.name, v.dump(), why);
+    ++leaves;
+  }
+  // Every field of the manifest is an option of this build.
+  std::size_t given = 0;
+  std::function<void(const json&)> count = [&](const json& x) {
+    for (const auto& item : x.items()) {
+      if (item.value().is_object())
+        count(item.value());
+      else
+        ++given;
+    }
+  };
+  count(j);
+  if (given != leaves) {
+    throw InputError(
+        source, "configuration", std::to_string(given) + " fields",
+        "holds options this build does not know (it knows " + std::to_string(leaves) + ")");
+  }
   return c;
 }
 
@@ -750,6 +693,21 @@ MergeResult MergeRuns(const MergeOptions& options) {
     WriteFileAtomically(fs::path(options.out) / "records" /
                             RecordFileName({r.cell, r.episode, r.generator}),
                         RecordFileText(r, identity_hash));
+  }
+  // The shards' trace pictures and overlays (drawn while they ran, over the episodes' maps).
+  for (const std::string& dir : options.dirs) {
+    for (const char* sub : {"traces", "overlays"}) {
+      const fs::path from = fs::path(dir) / sub;
+      if (!fs::is_directory(from)) continue;
+      fs::create_directories(fs::path(options.out) / sub);
+      for (const auto& entry : fs::directory_iterator(from)) {
+        if (!entry.is_regular_file() ||
+            entry.path().filename().string().find(".tmp-") != std::string::npos)
+          continue;
+        fs::copy_file(entry.path(), fs::path(options.out) / sub / entry.path().filename(),
+                      fs::copy_options::overwrite_existing);
+      }
+    }
   }
   WriteReport(merged.config, merged.result);
   json manifest = MakeManifest(identity, merged.config);

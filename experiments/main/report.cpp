@@ -8,10 +8,12 @@
 #include <sstream>
 
 #include "experiment.hpp"
+#include "figures.hpp"
 #include "records.hpp"
-#include "stwp_build_info.hpp"
+#include "stats.hpp"
 #include "stwp/core/stats.hpp"
 #include "stwp/core/svg.hpp"
+#include "stwp_build_info.hpp"
 
 namespace stwp::experiments {
 namespace {
@@ -77,13 +79,9 @@ std::string Fixed(double x, int digits) {
   return os.str();
 }
 
-/// Wilson score interval of k successes in n trials at 95 % (z = 1.96).
 std::pair<double, double> Wilson(int k, int n) {
-  if (n <= 0) return {0.0, 1.0};
-  const double z = 1.959963984540054, p = static_cast<double>(k) / n, z2n = z * z / n;
-  const double centre = (p + z2n / 2.0) / (1.0 + z2n);
-  const double half = z * std::sqrt(p * (1.0 - p) / n + z2n / (4.0 * n)) / (1.0 + z2n);
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+  const Interval ci = WilsonInterval(k, n);
+  return {ci.low, ci.high};
 }
 
 int GeneratorIndex(const ExperimentConfig& config, const std::string& g) {
@@ -131,6 +129,105 @@ std::vector<Row> Totals(const ExperimentConfig& config, const ExperimentResult& 
   std::vector<Row> out;
   for (auto& [key, row] : rows) out.push_back(std::move(row));
   return out;
+}
+
+/// A paired comparison of arms a and b over the (cell, episode) scenarios both ran: one cell
+/// (cell = its label), or pooled over a group's cells (cell empty; group "all" = every group).
+struct PairedRow {
+  std::string a, b, group, cell;
+  PairedComparison cmp;
+};
+
+constexpr const char* kPairedMethod =
+    "pairs: the same (cell, episode) scenario run by both arms; difference = success rate of "
+    "a - success rate of b with a 95 % interval by Newcombe (1998, Stat. Med. 17:2635, method "
+    "10: Wilson intervals of both rates combined with the pairs' phi correlation, "
+    "continuity-corrected numerator); p: two-sided exact McNemar test (binomial test of the "
+    "discordant pairs at 1/2)";
+
+/// For every pair of arms (in --generators order): per cell, per group and, with several
+/// groups, over all.
+std::vector<PairedRow> Paired(const ExperimentConfig& config, const ExperimentResult& result) {
+  // (cell, episode) -> arm index -> success; cell -> (group, label).
+  std::map<std::pair<int, int>, std::map<int, bool>> outcomes;
+  std::map<int, std::pair<std::string, std::string>> cells;
+  for (const auto& r : result.records) {
+    outcomes[{r.cell, r.episode}][GeneratorIndex(config, r.generator)] = r.result.success;
+    cells[r.cell] = {r.group, r.label};
+  }
+  const std::vector<std::string> groups = Groups(result);
+  std::vector<PairedRow> rows;
+  const int ng = static_cast<int>(config.generators.size());
+  for (int a = 0; a < ng; ++a) {
+    for (int b = a + 1; b < ng; ++b) {
+      std::map<int, PairedCounts> per_cell;
+      std::map<std::string, PairedCounts> per_group;
+      PairedCounts all;
+      for (const auto& [key, arms] : outcomes) {
+        const auto ia = arms.find(a), ib = arms.find(b);
+        if (ia == arms.end() || ib == arms.end()) continue;
+        per_cell[key.first].Add(ia->second, ib->second);
+        per_group[cells[key.first].first].Add(ia->second, ib->second);
+        all.Add(ia->second, ib->second);
+      }
+      const std::string& na = config.generators[a];
+      const std::string& nb = config.generators[b];
+      for (const std::string& g : groups) {
+        for (const auto& [cell, counts] : per_cell)
+          if (cells[cell].first == g)
+            rows.push_back({na, nb, g, cells[cell].second, ComparePaired(counts)});
+        if (per_group.count(g)) rows.push_back({na, nb, g, "", ComparePaired(per_group[g])});
+      }
+      if (groups.size() > 1) rows.push_back({na, nb, "all", "", ComparePaired(all)});
+    }
+  }
+  return rows;
+}
+
+json PairedJson(const PairedRow& r) {
+  const PairedComparison& c = r.cmp;
+  auto number = [](double x) { return std::isfinite(x) ? json(x) : json(); };
+  return json{{"a", r.a},
+              {"b", r.b},
+              {"group", r.group},
+              {"cell", r.cell.empty() ? json() : json(r.cell)},
+              {"pairs", c.counts.n()},
+              {"both_success", c.counts.both},
+              {"a_success_b_fail", c.counts.a_only},
+              {"a_fail_b_success", c.counts.b_only},
+              {"both_fail", c.counts.neither},
+              {"success_rate_a", number(c.rate_a)},
+              {"success_rate_b", number(c.rate_b)},
+              {"difference", number(c.difference)},
+              {"difference_ci95", {number(c.ci.low), number(c.ci.high)}},
+              {"mcnemar_exact_p", c.p_value}};
+}
+
+std::string PValue(double p) {
+  if (p < 0.001) return "< 0.001";
+  return Fixed(p, 3);
+}
+
+/// The paired table: pooled rows always, per-cell rows when a group has at most 24 cells.
+std::string PairedMarkdown(const std::vector<PairedRow>& rows) {
+  std::map<std::string, int> cells_per_group;
+  for (const PairedRow& r : rows)
+    if (!r.cell.empty() && r.a == rows.front().a && r.b == rows.front().b)
+      ++cells_per_group[r.group];
+  std::ostringstream md;
+  md << "| a | b | table | cell | pairs | a ✓ b ✗ | a ✗ b ✓ | success a − b [95 % CI] | McNemar p "
+        "|\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
+  for (const PairedRow& r : rows) {
+    if (!r.cell.empty() && cells_per_group[r.group] > 24) continue;
+    const PairedComparison& c = r.cmp;
+    md << "| " << r.a << " | " << r.b << " | " << r.group << " | "
+       << (r.cell.empty() ? "**pooled**" : r.cell) << " | " << c.counts.n() << " | "
+       << c.counts.a_only << " | " << c.counts.b_only << " | " << Fixed(100 * c.difference, 0)
+       << " pp [" << Fixed(100 * c.ci.low, 0) << ", " << Fixed(100 * c.ci.high, 0) << "] | "
+       << PValue(c.p_value) << " |\n";
+  }
+  return md.str();
 }
 
 json Optional(double x) { return std::isfinite(x) ? json(x) : json(); }
@@ -221,6 +318,12 @@ std::string SummaryText(const ExperimentConfig& config, const ExperimentResult& 
     md << "\n";
   }
   if (groups.size() > 1) md << "### all kinds\n\n" << MarkdownTable(Totals(config, result, "")) << "\n";
+  const std::vector<PairedRow> paired = Paired(config, result);
+  if (!paired.empty()) {
+    md << "Paired comparisons (success, same scenarios):\n\n"
+       << PairedMarkdown(paired) << "\n"
+       << "Pairs: " << kPairedMethod << ".\n\n";
+  }
   int caps = 0, at_start = 0;
   for (const auto& r : result.records) {
     caps += r.result.wall_clock_caps;
@@ -237,10 +340,7 @@ std::string SummaryText(const ExperimentConfig& config, const ExperimentResult& 
   return md.str();
 }
 
-const char* GeneratorColor(int i) {
-  static const char* kColors[] = {"#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e"};
-  return kColors[i % 5];
-}
+const char* GeneratorColor(int i) { return ArmColor(i); }
 
 /// Grouped bar chart: success rate per (cell) for each generator.
 /// The bar group a row belongs to in the chart: its cell, or its group for a total.
@@ -377,6 +477,9 @@ void WriteReport(const ExperimentConfig& config, const ExperimentResult& result)
     for (const Row& r : Totals(config, result, g)) summary["groups"].push_back(RowJson(r));
   }
   for (const Row& r : Totals(config, result, "")) summary["overall"].push_back(RowJson(r));
+  summary["paired_method"] = kPairedMethod;
+  summary["paired"] = json::array();
+  for (const PairedRow& r : Paired(config, result)) summary["paired"].push_back(PairedJson(r));
   std::ofstream(fs::path(config.out) / "summary.json") << summary.dump(2) << "\n";
   std::ofstream(fs::path(config.out) / "summary.md") << SummaryText(config, result);
   // One bar group per cell; per kind when a suite has too many cells to read.
@@ -388,6 +491,7 @@ void WriteReport(const ExperimentConfig& config, const ExperimentResult& result)
       for (const Row& r : Totals(config, result, g)) chart.push_back(r);
   }
   WriteSuccessChart(config, chart, (fs::path(config.out) / "success.svg").string());
+  WriteFigures(config, result);
 
   // Trace pictures, over the map the episode ran on (with the scenario's static obstacles).
   for (const auto& r : result.records) WriteTrace(config, r);
@@ -402,6 +506,11 @@ void WriteTrace(const ExperimentConfig& config, const EpisodeRecord& r) {
                   " collisions";
   WriteFileAtomically(fs::path(config.out) / "traces" / TraceFileName(r),
                       RenderEpisodeSvg(r.result.trace, r.map->raw, options));
+  // The path as data (plot.py), then the overlay of all arms once the last one is here.
+  WriteFileAtomically(
+      fs::path(config.out) / "traces" / fs::path(TraceFileName(r)).replace_extension(".json"),
+      TraceDataJson(r));
+  WriteOverlayWhenComplete(config, r);
 }
 
 std::string SummaryMarkdown(const ExperimentConfig& config, const ExperimentResult& result) {

@@ -2,10 +2,13 @@
 set(STWP_MAIN_EXPERIMENT_DIR ${CMAKE_SOURCE_DIR}/experiments/main)
 # stwp_add_experiment_test(<name> <source>): a test linked with the experiment's sources.
 function(stwp_add_experiment_test name source)
-  stwp_add_test(${name} ${source} stwp::stwp nlohmann_json::nlohmann_json Threads::Threads)
+  stwp_add_test(${name} ${source} stwp::stwp nlohmann_json::nlohmann_json yaml-cpp
+    Threads::Threads)
   target_sources(${name} PRIVATE
     ${STWP_MAIN_EXPERIMENT_DIR}/experiment.cpp ${STWP_MAIN_EXPERIMENT_DIR}/report.cpp
-    ${STWP_MAIN_EXPERIMENT_DIR}/records.cpp ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
+    ${STWP_MAIN_EXPERIMENT_DIR}/records.cpp ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp
+    ${STWP_MAIN_EXPERIMENT_DIR}/options.cpp ${STWP_MAIN_EXPERIMENT_DIR}/stats.cpp
+    ${STWP_MAIN_EXPERIMENT_DIR}/figures.cpp)
   target_include_directories(${name} PRIVATE ${STWP_MAIN_EXPERIMENT_DIR}
     ${STWP_GENERATED_INCLUDE_DIR})
 endfunction()
@@ -58,4 +61,20 @@ if(TARGET stwp-plan)
   add_test(NAME experiments_plan_smoke
            COMMAND ${CMAKE_COMMAND} -DPLAN=$<TARGET_FILE:stwp-plan> -DDATA=${STWP_PLAN_DIR}/testdata
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/plan_smoke -P ${STWP_PLAN_DIR}/smoke.cmake)
+endif()
+# Wilson / Student-t / Newcombe / McNemar against published values, figure.csv / figure.svg /
+# overlays / paired comparisons on a synthetic result (stats.cpp, figures.cpp, report.cpp).
+stwp_add_experiment_test(experiments_report_figures_test report_figures_test.cpp)
+# Options by name: every manifest option settable by --set, config files, errors.
+stwp_add_experiment_test(experiments_options_test options_test.cpp)
+if(TARGET stwp-experiment)
+  set_tests_properties(experiments_options_test PROPERTIES
+    ENVIRONMENT "STWP_EXPERIMENT=$<TARGET_FILE:stwp-experiment>")
+endif()
+# Optional: experiments/figures/plot.py (matplotlib) on a tiny sweep; skipped without matplotlib.
+if(TARGET stwp-experiment)
+  add_test(NAME experiments_plot_py
+    COMMAND bash ${CMAKE_SOURCE_DIR}/experiments/figures/plot_test.sh)
+  set_tests_properties(experiments_plot_py PROPERTIES
+    ENVIRONMENT "STWP_EXPERIMENT=$<TARGET_FILE:stwp-experiment>" SKIP_RETURN_CODE 77)
 endif()
