@@ -170,7 +170,7 @@ std::string FigureSvg(const ExperimentConfig& config, const std::vector<FigureRo
     *lo = e.ci.low;
     *hi = e.ci.high;
   };
-  const double pw = 300, ph = 210, left = 58, right = 14, top = 34, bottom = 44, legend = 34;
+  const double pw = 300, ph = 210, left = 58, right = 14, top = 52, bottom = 44, legend = 34;
   const double width = 4 * (pw + left + right),
                height = legend + panel_rows.size() * (ph + top + bottom);
   std::ostringstream svg;
@@ -245,8 +245,13 @@ std::string FigureSvg(const ExperimentConfig& config, const std::vector<FigureRo
       const std::string unit = metrics[m].unit[0] ? std::string(" [") + metrics[m].unit + "]" : "";
       svg << "<text x=\"" << Num(x0 + pw / 2) << "\" y=\"" << Num(y0 - 8)
           << "\" font-size=\"13\" text-anchor=\"middle\">(" << static_cast<char>('a' + m) << ") "
-          << metrics[m].title << unit << " — " << XmlText(panel_rows[pr].first) << ", "
-          << panel_rows[pr].second << " obstacles</text>\n";
+          << metrics[m].title << unit << "</text>\n";
+      if (m == 0) {
+        // The row's header: its table and obstacle count.
+        svg << "<text x=\"" << Num(x0 - left + 12) << "\" y=\"" << Num(y0 - 30)
+            << "\" font-size=\"14\" font-weight=\"bold\">" << XmlText(panel_rows[pr].first) << ", "
+            << panel_rows[pr].second << " obstacles</text>\n";
+      }
       for (int g = 0; g < ng; ++g) {
         std::string points;
         for (std::size_t i = 0; i < speeds.size(); ++i) {

@@ -203,6 +203,12 @@ json PairedJson(const PairedRow& r) {
               {"mcnemar_exact_p", c.p_value}};
 }
 
+/// A rate difference in whole percentage points ("0", never "-0").
+std::string Points(double x) {
+  const double pp = std::round(100.0 * x);
+  return Fixed(pp == 0.0 ? 0.0 : pp, 0);
+}
+
 std::string PValue(double p) {
   if (p < 0.001) return "< 0.001";
   return Fixed(p, 3);
@@ -223,8 +229,8 @@ std::string PairedMarkdown(const std::vector<PairedRow>& rows) {
     const PairedComparison& c = r.cmp;
     md << "| " << r.a << " | " << r.b << " | " << r.group << " | "
        << (r.cell.empty() ? "**pooled**" : r.cell) << " | " << c.counts.n() << " | "
-       << c.counts.a_only << " | " << c.counts.b_only << " | " << Fixed(100 * c.difference, 0)
-       << " pp [" << Fixed(100 * c.ci.low, 0) << ", " << Fixed(100 * c.ci.high, 0) << "] | "
+       << c.counts.a_only << " | " << c.counts.b_only << " | " << Points(c.difference)
+       << " pp [" << Points(c.ci.low) << ", " << Points(c.ci.high) << "] | "
        << PValue(c.p_value) << " |\n";
   }
   return md.str();
@@ -322,7 +328,7 @@ std::string SummaryText(const ExperimentConfig& config, const ExperimentResult& 
   if (!paired.empty()) {
     md << "Paired comparisons (success, same scenarios):\n\n"
        << PairedMarkdown(paired) << "\n"
-       << "Pairs: " << kPairedMethod << ".\n\n";
+       << "Method: " << kPairedMethod << ".\n\n";
   }
   int caps = 0, at_start = 0;
   for (const auto& r : result.records) {

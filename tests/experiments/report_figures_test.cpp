@@ -215,7 +215,8 @@ TEST(ReportFigures, CsvSvgPngAndPairedComparisonsOfASyntheticResult) {
   for (std::size_t p = 0; (p = svg.find("<polyline", p)) != std::string::npos; ++p) ++lines;
   EXPECT_EQ(panels, 2u * 4u) << "a row of four panels per obstacle count";
   EXPECT_EQ(lines, 2u * 4u * 2u) << "a line per generator in every panel";
-  EXPECT_NE(svg.find("success rate [%] — office, 10 obstacles"), std::string::npos);
+  EXPECT_NE(svg.find(">office, 10 obstacles</text>"), std::string::npos);
+  EXPECT_NE(svg.find(">(d) time to goal (reached) [s]</text>"), std::string::npos);
   if (std::system("command -v rsvg-convert > /dev/null 2>&1") == 0) {
     EXPECT_EQ(ReadFile(out / "figure.png").substr(0, 4), "\x89PNG");
   } else {
