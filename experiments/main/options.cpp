@@ -173,35 +173,43 @@ std::size_t EditDistance(const std::string& a, const std::string& b) {
 
 void OptionTable::Push(NamedOption option) { options_.push_back(std::move(option)); }
 
+namespace {
+
+/// A one-value option: `parse(text, p, why)` stores into *p; `get(*p)` is its manifest JSON.
+template <typename T, typename Parse, typename Get>
+NamedOption ScalarOption(const std::string& name, const char* type, const std::string& doc, T* p,
+                         Parse parse, Get get) {
+  return {name,
+          type,
+          doc,
+          true,
+          [p, get] { return get(*p); },
+          [p, parse](const OptionValue& v, std::string* why) {
+            return Scalar(v, why) && parse(v.text, p, why);
+          }};
+}
+
+template <typename T>
+json PlainJson(const T& x) {
+  return json(x);
+}
+
+}  // namespace
+
 void OptionTable::Add(const std::string& name, double* p, const std::string& doc) {
-  Push({name, "double", doc, true, [p] { return NumberJson(*p); },
-        [p](const OptionValue& v, std::string* why) {
-          return Scalar(v, why) && ParseDouble(v.text, p, why);
-        }});
+  Push(ScalarOption(name, "double", doc, p, ParseDouble, NumberJson));
 }
 void OptionTable::Add(const std::string& name, int* p, const std::string& doc) {
-  Push({name, "int", doc, true, [p] { return json(*p); },
-        [p](const OptionValue& v, std::string* why) {
-          return Scalar(v, why) && ParseInteger(v.text, p, why);
-        }});
+  Push(ScalarOption(name, "int", doc, p, ParseInteger<int>, PlainJson<int>));
 }
 void OptionTable::Add(const std::string& name, std::int64_t* p, const std::string& doc) {
-  Push({name, "int64", doc, true, [p] { return json(*p); },
-        [p](const OptionValue& v, std::string* why) {
-          return Scalar(v, why) && ParseInteger(v.text, p, why);
-        }});
+  Push(ScalarOption(name, "int64", doc, p, ParseInteger<std::int64_t>, PlainJson<std::int64_t>));
 }
 void OptionTable::Add(const std::string& name, std::uint64_t* p, const std::string& doc) {
-  Push({name, "uint64", doc, true, [p] { return json(*p); },
-        [p](const OptionValue& v, std::string* why) {
-          return Scalar(v, why) && ParseInteger(v.text, p, why);
-        }});
+  Push(ScalarOption(name, "uint64", doc, p, ParseInteger<std::uint64_t>, PlainJson<std::uint64_t>));
 }
 void OptionTable::Add(const std::string& name, bool* p, const std::string& doc) {
-  Push({name, "bool", doc, true, [p] { return json(*p); },
-        [p](const OptionValue& v, std::string* why) {
-          return Scalar(v, why) && ParseBool(v.text, p, why);
-        }});
+  Push(ScalarOption(name, "bool", doc, p, ParseBool, PlainJson<bool>));
 }
 void OptionTable::Add(const std::string& name, std::string* p, const std::string& doc) {
   Push({name, "string", doc, true, [p] { return json(*p); },
@@ -305,6 +313,193 @@ std::vector<std::string> OptionTable::Nearest(const std::string& name, std::size
   return out;
 }
 
+namespace {
+
+// Option structs that several arms hold, under the arm's prefix. ObstacleLayerOptions::enabled
+// is the shorthand planners.obstacle_layer.
+void AddGlobalPlanner(OptionTable* t, const std::string& prefix, GlobalPlannerOptions* o) {
+  t->Add(prefix + "search.v_max", &o->search.v_max, "speed limit on |v| [m/s], > 0");
+  t->Add(prefix + "search.a_max", &o->search.a_max, "per-axis input magnitude limit [m/s^2], > 0");
+  t->Add(prefix + "search.accel_levels", &o->search.accel_levels,
+         "input values per axis, odd, >= 3 (25 primitives for 5)");
+  t->Add(prefix + "search.tau", &o->search.tau, "primitive duration [s], > 0");
+  t->Add(prefix + "search.rho", &o->search.rho,
+         "time weight in the edge cost (|u|^2 + rho) tau, > 0");
+  t->Add(prefix + "search.epsilon", &o->search.epsilon, "heuristic weight, >= 1 (1 = plain A*)");
+  t->Add(prefix + "search.heuristic_speed_fraction", &o->search.heuristic_speed_fraction,
+         "Lower bound of the heuristic's T: T >= |dp|_inf / (heuristic_speed_fraction v_max), in "
+         "(0, 1]. 1 is the true minimum time (admissible); SPEC §2 writes 0.5,...");
+  t->Add(prefix + "search.obstacle_heuristic", &o->search.obstacle_heuristic,
+         "Also bound the cost-to-go from below by rho * d / v_max, where d is the free-space "
+         "distance to the goal from one Dijkstra per plan over a coarse grid...");
+  t->Add(prefix + "search.obstacle_heuristic_resolution", &o->search.obstacle_heuristic_resolution,
+         "Coarse cell size [m], >= 0; rounded to a whole number (>= 1) of map cells so coarse "
+         "cells are unions of map cells. 0 = derived: max(map cell, 2/3 robot...");
+  t->Add(prefix + "search.max_coarse_cells", &o->search.max_coarse_cells,
+         "bound of the derived coarse grid, > 0");
+  t->Add(prefix + "search.resolution", &o->search.resolution,
+         "Position hash cell [m], >= 0. 0 = derived: max(robot radius / 3, sqrt(map area / "
+         "max_hash_cells)), or two map cells for a point robot (0.1 m for a 0.3 m...");
+  t->Add(prefix + "search.max_hash_cells", &o->search.max_hash_cells,
+         "bound of the derived hash grid, > 0");
+  t->Add(prefix + "search.velocity_bins", &o->search.velocity_bins,
+         "velocity hash bins per axis over [-v_max, v_max]; 0 = off");
+  t->Add(prefix + "search.clearance", &o->search.clearance,
+         "Margin [m] beyond the robot radius that every collision sample keeps from the blocked "
+         "squares, > 0; samples at most 2 clearance apart then keep the robot...");
+  t->Add(prefix + "search.min_samples", &o->search.min_samples,
+         "collision samples per primitive, >= 1");
+  t->Add(prefix + "search.max_sample_spacing_cells", &o->search.max_sample_spacing_cells,
+         "max sample spacing in map cells, in (0, 1]");
+  t->Add(prefix + "search.distance_certificate", &o->search.distance_certificate,
+         "Skip the samples that an earlier lookup certifies free: a point with exact square "
+         "distance d certifies the disc of radius d - robot_radius - clearance...");
+  t->Add(prefix + "search.shot_distance", &o->search.shot_distance,
+         "try the analytic shot within this distance of the goal [m]");
+  t->Add(prefix + "search.shot_time_scales", &o->search.shot_time_scales,
+         "Durations tried for the shot, as multiples of the heuristic's optimal T (all > 0).");
+  t->Add(prefix + "search.min_shot_duration", &o->search.min_shot_duration,
+         "lower bound of a shot's duration [s], > 0");
+  t->Add(prefix + "search.start_policy", &o->search.start_policy, "start in collision");
+  t->Add(prefix + "search.goal_policy", &o->search.goal_policy, "goal in collision");
+  t->Add(prefix + "search.nudge_max_distance", &o->search.nudge_max_distance,
+         "search radius of kNearestFree [m], > 0");
+  t->Add(prefix + "search.connectivity_check", &o->search.connectivity_check,
+         "Before searching, compare the 8-connected components of the map cells that may hold a "
+         "free point (free cells whose raw ESDF + half a cell diagonal reaches...");
+  t->Add(prefix + "search.max_nodes", &o->search.max_nodes,
+         "Node pool limit, >= 0. 0 = derived: twice the number of hash keys, within [200 000, 4 "
+         "000 000] (every key is closed at most once).");
+  t->Add(prefix + "search.fallback_expansions", &o->search.fallback_expansions,
+         "When the search has not reached the goal after this many expansions, or ends with the "
+         "node pool full or the open list empty, the grid fallback runs (if on)....");
+  t->Add(prefix + "search.grid_fallback", &o->search.grid_fallback,
+         "Grid fallback: a shortest 8-connected path over the map cells whose centres are free by "
+         "the search's rule (no corner cutting), string-pulled with the...");
+  t->Add(prefix + "search.record_expansions", &o->search.record_expansions,
+         "keep the expanded nodes for pictures");
+  t->Add(prefix + "smoothing.v_max", &o->smoothing.v_max, "speed limit [m/s], > 0");
+  t->Add(prefix + "smoothing.a_max", &o->smoothing.a_max, "acceleration-norm limit [m/s^2], > 0");
+  t->Add(prefix + "smoothing.control_point_spacing", &o->smoothing.control_point_spacing,
+         "target control point spacing at v_max [m], > 0");
+  t->Add(prefix + "smoothing.lambda_smooth", &o->smoothing.lambda_smooth, "jerk weight, >= 0");
+  t->Add(prefix + "smoothing.lambda_clearance", &o->smoothing.lambda_clearance,
+         "clearance weight, > 0");
+  t->Add(prefix + "smoothing.lambda_feasibility", &o->smoothing.lambda_feasibility,
+         "velocity / acceleration limit weight, >= 0");
+  t->Add(prefix + "smoothing.safe_distance", &o->smoothing.safe_distance,
+         "clearance term active below this d [m] (see above)");
+  t->Add(prefix + "smoothing.min_clearance", &o->smoothing.min_clearance,
+         "Accepted MinSplineDistance [m], >= 0 (GlobalPlanner: at most half the search's "
+         "clearance, which its trajectories keep at samples 2 clearance apart).");
+  t->Add(prefix + "smoothing.samples_per_span", &o->smoothing.samples_per_span,
+         "clearance samples per knot span, >= 1");
+  t->Add(prefix + "smoothing.max_iterations", &o->smoothing.max_iterations,
+         "Ceres iterations per solve, >= 1");
+  t->Add(prefix + "smoothing.function_tolerance", &o->smoothing.function_tolerance,
+         "Ceres relative cost-change tolerance, > 0");
+  t->Add(prefix + "smoothing.max_rebounds", &o->smoothing.max_rebounds,
+         "extra solves with doubled lambda_clearance, >= 0");
+  t->Add(prefix + "smoothing.shortcut", &o->smoothing.shortcut,
+         "Before fitting, straighten the path: greedy string pulling over the raw path with "
+         "segments that keep shortcut_clearance (raw points kept where the path runs...");
+  t->Add(prefix + "smoothing.shortcut_clearance", &o->smoothing.shortcut_clearance,
+         "exact disc clearance kept by shortcuts [m]");
+  t->Add(prefix + "smoothing.shortcut_max_length", &o->smoothing.shortcut_max_length,
+         "longest shortcut segment [m], > 0");
+  t->Add(prefix + "smoothing.optimize", &o->smoothing.optimize, "false: fit and re-time only");
+  t->Add(prefix + "smoothing.linear_solver", &o->smoothing.linear_solver,
+         "sparse linear solver of the smoothing solves");
+  t->Add(prefix + "path_spacing", &o->path_spacing,
+         "arc-length spacing of GlobalPlan::path [m], > 0");
+}
+
+void AddRefine(OptionTable* t, const std::string& prefix, backend::RefineOptions* o) {
+  t->Add(prefix + "weights.smoothness", &o->weights.smoothness, "lambda_s, jerk differences; > 0");
+  t->Add(prefix + "weights.static_collision", &o->weights.static_collision,
+         "lambda_c, {p, v} pairs; >= 0. Far above SPEC's 0.5-1.5: a stiff penalty keeps the "
+         "control points within millimetres of s_f, so the Ceres optimum is Ipopt's...");
+  t->Add(prefix + "weights.esdf_clearance", &o->weights.esdf_clearance,
+         "ESDF clearance (kEsdf model); >= 0");
+  t->Add(prefix + "weights.dynamic_clearance", &o->weights.dynamic_clearance,
+         "predicted-obstacle clearance; >= 0");
+  t->Add(prefix + "weights.velocity", &o->weights.velocity,
+         "lambda_f for velocity control points; >= 0");
+  t->Add(prefix + "weights.acceleration", &o->weights.acceleration,
+         "lambda_f for acceleration control points; >= 0");
+  t->Add(prefix + "weights.fitness", &o->weights.fitness,
+         "fit to RefineProblem::reference_points; >= 0");
+  t->Add(prefix + "static_model", &o->static_model,
+         "static collision model: EGO {p, v} pairs or ESDF clearance");
+  t->Add(prefix + "pairs.walk_step", &o->pairs.walk_step,
+         "polygon walk step in cells of the inflated grid; (0, 1]");
+  t->Add(prefix + "pairs.window_margin", &o->pairs.window_margin,
+         "A* window margin around a run [m]; > 0. A window without a path is searched to "
+         "exhaustion before it grows: on the 200 map1 problems a 2 m margin did that in...");
+  t->Add(prefix + "pairs.window_growths", &o->pairs.window_growths,
+         "no detour: double the margin and retry this often; >= 0");
+  t->Add(prefix + "pairs.max_expansions", &o->pairs.max_expansions,
+         "A* expansion budget per search; >= 1");
+  t->Add(prefix + "pairs.heuristic_weight", &o->pairs.heuristic_weight,
+         "Weight of the A* heuristic; >= 1. The detour only gives the pairs their direction, so a "
+         "weighted search (a path within this factor of the shortest) is enough.");
+  t->Add(prefix + "pairs.max_surface_search", &o->pairs.max_surface_search,
+         "Longest walk from a point to the obstacle surface along the ESDF gradient [m] (along an "
+         "A* direction the walk reaches as far as the A* path); > 0.");
+  t->Add(prefix + "check.max_sample_spacing", &o->check.max_sample_spacing,
+         "largest distance between samples [m]; > 0");
+  t->Add(prefix + "check.max_sample_dt", &o->check.max_sample_dt,
+         "largest time between samples [s]; > 0");
+  t->Add(prefix + "check.wall_margin", &o->check.wall_margin,
+         "required robot-surface-to-wall distance [m]; >= 0");
+  t->Add(prefix + "check.obstacle_margin", &o->check.obstacle_margin,
+         "required surface-to-surface obstacle distance [m]");
+  t->Add(prefix + "check.limit_tolerance", &o->check.limit_tolerance,
+         "relative slack on v_max and a_max; >= 0");
+  t->Add(prefix + "check.ignore_initial_overlap", &o->check.ignore_initial_overlap,
+         "When the start itself is in collision (robot already too close), ignore collisions until "
+         "the curve first becomes free, so an escape is not rejected. Reported.");
+  t->Add(prefix + "dynamic_margin", &o->dynamic_margin,
+         "Safe distance to a predicted obstacle: r_robot + r_obstacle + dynamic_margin [m]; >= 0.");
+  t->Add(prefix + "dynamic_penalty_scale", &o->dynamic_penalty_scale,
+         "s of the dynamic clearance penalty [m]; > 0.");
+  t->Add(prefix + "dynamic_activation", &o->dynamic_activation,
+         "A curve sample gets a dynamic term for an obstacle when it comes within safe distance + "
+         "this [m] of its prediction (checked again after every solve); >= 0.");
+  t->Add(prefix + "dynamic_sample_dt", &o->dynamic_sample_dt,
+         "Largest time between dynamic-clearance samples [s]; > 0. The curve is sampled ceil(ts / "
+         "this) times per knot span.");
+  t->Add(prefix + "max_rebounds", &o->max_rebounds,
+         "Rebound restarts: new collisions after a solve add pairs and restart; >= 0.");
+  t->Add(prefix + "max_weight_doublings", &o->max_weight_doublings,
+         "When the converged curve still collides or exceeds a limit, double the weights of the "
+         "violated terms and re-solve at most this often; >= 0.");
+  t->Add(prefix + "reference_ts", &o->reference_ts,
+         "The weights are tuned at this knot span [s]; > 0. With scale_weights_with_ts, a problem "
+         "of another span gets each term weighted so that it stays the same...");
+  t->Add(prefix + "scale_weights_with_ts", &o->scale_weights_with_ts,
+         "scale the weights from reference_ts to the problem's knot span");
+  t->Add(prefix + "retime", &o->retime,
+         "Slow the result down uniformly when it exceeds v_max or a_max.");
+  t->Add(prefix + "fallback_to_initial", &o->fallback_to_initial,
+         "Fallbacks when the refined curve fails the dense check.");
+  t->Add(prefix + "fallback_to_quintic", &o->fallback_to_quintic,
+         "a fallback when the refined curve fails the dense check (RefineOptions)");
+}
+
+void AddLayer(OptionTable* t, const std::string& prefix, ObstacleLayerOptions* o) {
+  t->Add(prefix + "park_after_s", &o->park_after_s, "still for this long -> parked [s]; > 0");
+  t->Add(prefix + "move_tolerance", &o->move_tolerance,
+         "moving less than this from where it stopped is still [m]; > 0");
+  t->Add(prefix + "moving_speed", &o->moving_speed,
+         "an observed speed above this is moving [m/s]; >= 0");
+  t->Add(prefix + "decay_s", &o->decay_s,
+         "a parked obstacle unobserved this long is dropped [s]; > 0");
+  t->Add(prefix + "margin", &o->margin, "painted as a disc of its radius + margin [m]; >= 0");
+}
+
+}  // namespace
+
 OptionTable::OptionTable(ExperimentConfig* config) {
   OptionTable& t = *this;
   ExperimentConfig& c = *config;
@@ -391,135 +586,8 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         "CADRL weight file; empty = the committed model");
   t.Add("planners.obstacle_layer", &c.planners.obstacle_layer,
         "parked obstacles join every generator's global plan; false = the paper's set-up");
-  t.Add("planners.sub_wp.planner.search.v_max", &c.planners.sub_wp.planner.search.v_max,
-        "speed limit on |v| [m/s], > 0");
-  t.Add("planners.sub_wp.planner.search.a_max", &c.planners.sub_wp.planner.search.a_max,
-        "per-axis input magnitude limit [m/s^2], > 0");
-  t.Add("planners.sub_wp.planner.search.accel_levels",
-        &c.planners.sub_wp.planner.search.accel_levels,
-        "input values per axis, odd, >= 3 (25 primitives for 5)");
-  t.Add("planners.sub_wp.planner.search.tau", &c.planners.sub_wp.planner.search.tau,
-        "primitive duration [s], > 0");
-  t.Add("planners.sub_wp.planner.search.rho", &c.planners.sub_wp.planner.search.rho,
-        "time weight in the edge cost (|u|^2 + rho) tau, > 0");
-  t.Add("planners.sub_wp.planner.search.epsilon", &c.planners.sub_wp.planner.search.epsilon,
-        "heuristic weight, >= 1 (1 = plain A*)");
-  t.Add("planners.sub_wp.planner.search.heuristic_speed_fraction",
-        &c.planners.sub_wp.planner.search.heuristic_speed_fraction,
-        "Lower bound of the heuristic's T: T >= |dp|_inf / (heuristic_speed_fraction v_max), in "
-        "(0, 1]. 1 is the true minimum time (admissible); SPEC §2 writes 0.5,...");
-  t.Add("planners.sub_wp.planner.search.obstacle_heuristic",
-        &c.planners.sub_wp.planner.search.obstacle_heuristic,
-        "Also bound the cost-to-go from below by rho * d / v_max, where d is the free-space "
-        "distance to the goal from one Dijkstra per plan over a coarse grid...");
-  t.Add("planners.sub_wp.planner.search.obstacle_heuristic_resolution",
-        &c.planners.sub_wp.planner.search.obstacle_heuristic_resolution,
-        "Coarse cell size [m], >= 0; rounded to a whole number (>= 1) of map cells so coarse cells "
-        "are unions of map cells. 0 = derived: max(map cell, 2/3 robot...");
-  t.Add("planners.sub_wp.planner.search.max_coarse_cells",
-        &c.planners.sub_wp.planner.search.max_coarse_cells,
-        "bound of the derived coarse grid, > 0");
-  t.Add("planners.sub_wp.planner.search.resolution", &c.planners.sub_wp.planner.search.resolution,
-        "Position hash cell [m], >= 0. 0 = derived: max(robot radius / 3, sqrt(map area / "
-        "max_hash_cells)), or two map cells for a point robot (0.1 m for a 0.3 m...");
-  t.Add("planners.sub_wp.planner.search.max_hash_cells",
-        &c.planners.sub_wp.planner.search.max_hash_cells, "bound of the derived hash grid, > 0");
-  t.Add("planners.sub_wp.planner.search.velocity_bins",
-        &c.planners.sub_wp.planner.search.velocity_bins,
-        "velocity hash bins per axis over [-v_max, v_max]; 0 = off");
-  t.Add("planners.sub_wp.planner.search.clearance", &c.planners.sub_wp.planner.search.clearance,
-        "Margin [m] beyond the robot radius that every collision sample keeps from the blocked "
-        "squares, > 0; samples at most 2 clearance apart then keep the robot...");
-  t.Add("planners.sub_wp.planner.search.min_samples", &c.planners.sub_wp.planner.search.min_samples,
-        "collision samples per primitive, >= 1");
-  t.Add("planners.sub_wp.planner.search.max_sample_spacing_cells",
-        &c.planners.sub_wp.planner.search.max_sample_spacing_cells,
-        "max sample spacing in map cells, in (0, 1]");
-  t.Add("planners.sub_wp.planner.search.distance_certificate",
-        &c.planners.sub_wp.planner.search.distance_certificate,
-        "Skip the samples that an earlier lookup certifies free: a point with exact square "
-        "distance d certifies the disc of radius d - robot_radius - clearance...");
-  t.Add("planners.sub_wp.planner.search.shot_distance",
-        &c.planners.sub_wp.planner.search.shot_distance,
-        "try the analytic shot within this distance of the goal [m]");
-  t.Add("planners.sub_wp.planner.search.shot_time_scales",
-        &c.planners.sub_wp.planner.search.shot_time_scales,
-        "Durations tried for the shot, as multiples of the heuristic's optimal T (all > 0).");
-  t.Add("planners.sub_wp.planner.search.min_shot_duration",
-        &c.planners.sub_wp.planner.search.min_shot_duration,
-        "lower bound of a shot's duration [s], > 0");
-  t.Add("planners.sub_wp.planner.search.start_policy",
-        &c.planners.sub_wp.planner.search.start_policy, "start in collision");
-  t.Add("planners.sub_wp.planner.search.goal_policy", &c.planners.sub_wp.planner.search.goal_policy,
-        "goal in collision");
-  t.Add("planners.sub_wp.planner.search.nudge_max_distance",
-        &c.planners.sub_wp.planner.search.nudge_max_distance,
-        "search radius of kNearestFree [m], > 0");
-  t.Add("planners.sub_wp.planner.search.connectivity_check",
-        &c.planners.sub_wp.planner.search.connectivity_check,
-        "Before searching, compare the 8-connected components of the map cells that may hold a "
-        "free point (free cells whose raw ESDF + half a cell diagonal reaches...");
-  t.Add("planners.sub_wp.planner.search.max_nodes", &c.planners.sub_wp.planner.search.max_nodes,
-        "Node pool limit, >= 0. 0 = derived: twice the number of hash keys, within [200 000, 4 000 "
-        "000] (every key is closed at most once).");
-  t.Add("planners.sub_wp.planner.search.fallback_expansions",
-        &c.planners.sub_wp.planner.search.fallback_expansions,
-        "When the search has not reached the goal after this many expansions, or ends with the "
-        "node pool full or the open list empty, the grid fallback runs (if on)....");
-  t.Add("planners.sub_wp.planner.search.grid_fallback",
-        &c.planners.sub_wp.planner.search.grid_fallback,
-        "Grid fallback: a shortest 8-connected path over the map cells whose centres are free by "
-        "the search's rule (no corner cutting), string-pulled with the...");
-  t.Add("planners.sub_wp.planner.search.record_expansions",
-        &c.planners.sub_wp.planner.search.record_expansions,
-        "keep the expanded nodes for pictures");
-  t.Add("planners.sub_wp.planner.smoothing.v_max", &c.planners.sub_wp.planner.smoothing.v_max,
-        "speed limit [m/s], > 0");
-  t.Add("planners.sub_wp.planner.smoothing.a_max", &c.planners.sub_wp.planner.smoothing.a_max,
-        "acceleration-norm limit [m/s^2], > 0");
-  t.Add("planners.sub_wp.planner.smoothing.control_point_spacing",
-        &c.planners.sub_wp.planner.smoothing.control_point_spacing,
-        "target control point spacing at v_max [m], > 0");
-  t.Add("planners.sub_wp.planner.smoothing.lambda_smooth",
-        &c.planners.sub_wp.planner.smoothing.lambda_smooth, "jerk weight, >= 0");
-  t.Add("planners.sub_wp.planner.smoothing.lambda_clearance",
-        &c.planners.sub_wp.planner.smoothing.lambda_clearance, "clearance weight, > 0");
-  t.Add("planners.sub_wp.planner.smoothing.lambda_feasibility",
-        &c.planners.sub_wp.planner.smoothing.lambda_feasibility,
-        "velocity / acceleration limit weight, >= 0");
-  t.Add("planners.sub_wp.planner.smoothing.safe_distance",
-        &c.planners.sub_wp.planner.smoothing.safe_distance,
-        "clearance term active below this d [m] (see above)");
-  t.Add("planners.sub_wp.planner.smoothing.min_clearance",
-        &c.planners.sub_wp.planner.smoothing.min_clearance,
-        "Accepted MinSplineDistance [m], >= 0 (GlobalPlanner: at most half the search's clearance, "
-        "which its trajectories keep at samples 2 clearance apart).");
-  t.Add("planners.sub_wp.planner.smoothing.samples_per_span",
-        &c.planners.sub_wp.planner.smoothing.samples_per_span,
-        "clearance samples per knot span, >= 1");
-  t.Add("planners.sub_wp.planner.smoothing.max_iterations",
-        &c.planners.sub_wp.planner.smoothing.max_iterations, "Ceres iterations per solve, >= 1");
-  t.Add("planners.sub_wp.planner.smoothing.function_tolerance",
-        &c.planners.sub_wp.planner.smoothing.function_tolerance,
-        "Ceres relative cost-change tolerance, > 0");
-  t.Add("planners.sub_wp.planner.smoothing.max_rebounds",
-        &c.planners.sub_wp.planner.smoothing.max_rebounds,
-        "extra solves with doubled lambda_clearance, >= 0");
-  t.Add("planners.sub_wp.planner.smoothing.shortcut", &c.planners.sub_wp.planner.smoothing.shortcut,
-        "Before fitting, straighten the path: greedy string pulling over the raw path with "
-        "segments that keep shortcut_clearance (raw points kept where the path runs...");
-  t.Add("planners.sub_wp.planner.smoothing.shortcut_clearance",
-        &c.planners.sub_wp.planner.smoothing.shortcut_clearance,
-        "exact disc clearance kept by shortcuts [m]");
-  t.Add("planners.sub_wp.planner.smoothing.shortcut_max_length",
-        &c.planners.sub_wp.planner.smoothing.shortcut_max_length,
-        "longest shortcut segment [m], > 0");
-  t.Add("planners.sub_wp.planner.smoothing.optimize", &c.planners.sub_wp.planner.smoothing.optimize,
-        "false: fit and re-time only");
-  t.Add("planners.sub_wp.planner.smoothing.linear_solver",
-        &c.planners.sub_wp.planner.smoothing.linear_solver, "");
-  t.Add("planners.sub_wp.planner.path_spacing", &c.planners.sub_wp.planner.path_spacing,
-        "arc-length spacing of GlobalPlan::path [m], > 0");
+  // The module option structs: SUB-WP, SH-WP, ST-WP, ORCA, CADRL.
+  AddGlobalPlanner(&t, "planners.sub_wp.planner.", &c.planners.sub_wp.planner);
   t.Add("planners.sub_wp.spacing", &c.planners.sub_wp.spacing,
         "waypoint spacing along the path [m], > 0");
   t.Add("planners.sub_wp.reach_radius", &c.planners.sub_wp.reach_radius,
@@ -531,142 +599,8 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         "decides (the cap fires only on an overloaded machine, and is counted).");
   t.Add("planners.sub_wp.planning_max_expansions", &c.planners.sub_wp.planning_max_expansions,
         "expansion limit of one plan, > 0");
-  t.Add("planners.sub_wp.layer.park_after_s", &c.planners.sub_wp.layer.park_after_s,
-        "still for this long -> parked [s]; > 0");
-  t.Add("planners.sub_wp.layer.move_tolerance", &c.planners.sub_wp.layer.move_tolerance,
-        "moving less than this from where it stopped is still [m]; > 0");
-  t.Add("planners.sub_wp.layer.moving_speed", &c.planners.sub_wp.layer.moving_speed,
-        "an observed speed above this is moving [m/s]; >= 0");
-  t.Add("planners.sub_wp.layer.decay_s", &c.planners.sub_wp.layer.decay_s,
-        "a parked obstacle unobserved this long is dropped [s]; > 0");
-  t.Add("planners.sub_wp.layer.margin", &c.planners.sub_wp.layer.margin,
-        "painted as a disc of its radius + margin [m]; >= 0");
-  t.Add("planners.sh_wp.planner.search.v_max", &c.planners.sh_wp.planner.search.v_max,
-        "speed limit on |v| [m/s], > 0");
-  t.Add("planners.sh_wp.planner.search.a_max", &c.planners.sh_wp.planner.search.a_max,
-        "per-axis input magnitude limit [m/s^2], > 0");
-  t.Add("planners.sh_wp.planner.search.accel_levels", &c.planners.sh_wp.planner.search.accel_levels,
-        "input values per axis, odd, >= 3 (25 primitives for 5)");
-  t.Add("planners.sh_wp.planner.search.tau", &c.planners.sh_wp.planner.search.tau,
-        "primitive duration [s], > 0");
-  t.Add("planners.sh_wp.planner.search.rho", &c.planners.sh_wp.planner.search.rho,
-        "time weight in the edge cost (|u|^2 + rho) tau, > 0");
-  t.Add("planners.sh_wp.planner.search.epsilon", &c.planners.sh_wp.planner.search.epsilon,
-        "heuristic weight, >= 1 (1 = plain A*)");
-  t.Add("planners.sh_wp.planner.search.heuristic_speed_fraction",
-        &c.planners.sh_wp.planner.search.heuristic_speed_fraction,
-        "Lower bound of the heuristic's T: T >= |dp|_inf / (heuristic_speed_fraction v_max), in "
-        "(0, 1]. 1 is the true minimum time (admissible); SPEC §2 writes 0.5,...");
-  t.Add("planners.sh_wp.planner.search.obstacle_heuristic",
-        &c.planners.sh_wp.planner.search.obstacle_heuristic,
-        "Also bound the cost-to-go from below by rho * d / v_max, where d is the free-space "
-        "distance to the goal from one Dijkstra per plan over a coarse grid...");
-  t.Add("planners.sh_wp.planner.search.obstacle_heuristic_resolution",
-        &c.planners.sh_wp.planner.search.obstacle_heuristic_resolution,
-        "Coarse cell size [m], >= 0; rounded to a whole number (>= 1) of map cells so coarse cells "
-        "are unions of map cells. 0 = derived: max(map cell, 2/3 robot...");
-  t.Add("planners.sh_wp.planner.search.max_coarse_cells",
-        &c.planners.sh_wp.planner.search.max_coarse_cells, "bound of the derived coarse grid, > 0");
-  t.Add("planners.sh_wp.planner.search.resolution", &c.planners.sh_wp.planner.search.resolution,
-        "Position hash cell [m], >= 0. 0 = derived: max(robot radius / 3, sqrt(map area / "
-        "max_hash_cells)), or two map cells for a point robot (0.1 m for a 0.3 m...");
-  t.Add("planners.sh_wp.planner.search.max_hash_cells",
-        &c.planners.sh_wp.planner.search.max_hash_cells, "bound of the derived hash grid, > 0");
-  t.Add("planners.sh_wp.planner.search.velocity_bins",
-        &c.planners.sh_wp.planner.search.velocity_bins,
-        "velocity hash bins per axis over [-v_max, v_max]; 0 = off");
-  t.Add("planners.sh_wp.planner.search.clearance", &c.planners.sh_wp.planner.search.clearance,
-        "Margin [m] beyond the robot radius that every collision sample keeps from the blocked "
-        "squares, > 0; samples at most 2 clearance apart then keep the robot...");
-  t.Add("planners.sh_wp.planner.search.min_samples", &c.planners.sh_wp.planner.search.min_samples,
-        "collision samples per primitive, >= 1");
-  t.Add("planners.sh_wp.planner.search.max_sample_spacing_cells",
-        &c.planners.sh_wp.planner.search.max_sample_spacing_cells,
-        "max sample spacing in map cells, in (0, 1]");
-  t.Add("planners.sh_wp.planner.search.distance_certificate",
-        &c.planners.sh_wp.planner.search.distance_certificate,
-        "Skip the samples that an earlier lookup certifies free: a point with exact square "
-        "distance d certifies the disc of radius d - robot_radius - clearance...");
-  t.Add("planners.sh_wp.planner.search.shot_distance",
-        &c.planners.sh_wp.planner.search.shot_distance,
-        "try the analytic shot within this distance of the goal [m]");
-  t.Add("planners.sh_wp.planner.search.shot_time_scales",
-        &c.planners.sh_wp.planner.search.shot_time_scales,
-        "Durations tried for the shot, as multiples of the heuristic's optimal T (all > 0).");
-  t.Add("planners.sh_wp.planner.search.min_shot_duration",
-        &c.planners.sh_wp.planner.search.min_shot_duration,
-        "lower bound of a shot's duration [s], > 0");
-  t.Add("planners.sh_wp.planner.search.start_policy", &c.planners.sh_wp.planner.search.start_policy,
-        "start in collision");
-  t.Add("planners.sh_wp.planner.search.goal_policy", &c.planners.sh_wp.planner.search.goal_policy,
-        "goal in collision");
-  t.Add("planners.sh_wp.planner.search.nudge_max_distance",
-        &c.planners.sh_wp.planner.search.nudge_max_distance,
-        "search radius of kNearestFree [m], > 0");
-  t.Add("planners.sh_wp.planner.search.connectivity_check",
-        &c.planners.sh_wp.planner.search.connectivity_check,
-        "Before searching, compare the 8-connected components of the map cells that may hold a "
-        "free point (free cells whose raw ESDF + half a cell diagonal reaches...");
-  t.Add("planners.sh_wp.planner.search.max_nodes", &c.planners.sh_wp.planner.search.max_nodes,
-        "Node pool limit, >= 0. 0 = derived: twice the number of hash keys, within [200 000, 4 000 "
-        "000] (every key is closed at most once).");
-  t.Add("planners.sh_wp.planner.search.fallback_expansions",
-        &c.planners.sh_wp.planner.search.fallback_expansions,
-        "When the search has not reached the goal after this many expansions, or ends with the "
-        "node pool full or the open list empty, the grid fallback runs (if on)....");
-  t.Add("planners.sh_wp.planner.search.grid_fallback",
-        &c.planners.sh_wp.planner.search.grid_fallback,
-        "Grid fallback: a shortest 8-connected path over the map cells whose centres are free by "
-        "the search's rule (no corner cutting), string-pulled with the...");
-  t.Add("planners.sh_wp.planner.search.record_expansions",
-        &c.planners.sh_wp.planner.search.record_expansions, "keep the expanded nodes for pictures");
-  t.Add("planners.sh_wp.planner.smoothing.v_max", &c.planners.sh_wp.planner.smoothing.v_max,
-        "speed limit [m/s], > 0");
-  t.Add("planners.sh_wp.planner.smoothing.a_max", &c.planners.sh_wp.planner.smoothing.a_max,
-        "acceleration-norm limit [m/s^2], > 0");
-  t.Add("planners.sh_wp.planner.smoothing.control_point_spacing",
-        &c.planners.sh_wp.planner.smoothing.control_point_spacing,
-        "target control point spacing at v_max [m], > 0");
-  t.Add("planners.sh_wp.planner.smoothing.lambda_smooth",
-        &c.planners.sh_wp.planner.smoothing.lambda_smooth, "jerk weight, >= 0");
-  t.Add("planners.sh_wp.planner.smoothing.lambda_clearance",
-        &c.planners.sh_wp.planner.smoothing.lambda_clearance, "clearance weight, > 0");
-  t.Add("planners.sh_wp.planner.smoothing.lambda_feasibility",
-        &c.planners.sh_wp.planner.smoothing.lambda_feasibility,
-        "velocity / acceleration limit weight, >= 0");
-  t.Add("planners.sh_wp.planner.smoothing.safe_distance",
-        &c.planners.sh_wp.planner.smoothing.safe_distance,
-        "clearance term active below this d [m] (see above)");
-  t.Add("planners.sh_wp.planner.smoothing.min_clearance",
-        &c.planners.sh_wp.planner.smoothing.min_clearance,
-        "Accepted MinSplineDistance [m], >= 0 (GlobalPlanner: at most half the search's clearance, "
-        "which its trajectories keep at samples 2 clearance apart).");
-  t.Add("planners.sh_wp.planner.smoothing.samples_per_span",
-        &c.planners.sh_wp.planner.smoothing.samples_per_span,
-        "clearance samples per knot span, >= 1");
-  t.Add("planners.sh_wp.planner.smoothing.max_iterations",
-        &c.planners.sh_wp.planner.smoothing.max_iterations, "Ceres iterations per solve, >= 1");
-  t.Add("planners.sh_wp.planner.smoothing.function_tolerance",
-        &c.planners.sh_wp.planner.smoothing.function_tolerance,
-        "Ceres relative cost-change tolerance, > 0");
-  t.Add("planners.sh_wp.planner.smoothing.max_rebounds",
-        &c.planners.sh_wp.planner.smoothing.max_rebounds,
-        "extra solves with doubled lambda_clearance, >= 0");
-  t.Add("planners.sh_wp.planner.smoothing.shortcut", &c.planners.sh_wp.planner.smoothing.shortcut,
-        "Before fitting, straighten the path: greedy string pulling over the raw path with "
-        "segments that keep shortcut_clearance (raw points kept where the path runs...");
-  t.Add("planners.sh_wp.planner.smoothing.shortcut_clearance",
-        &c.planners.sh_wp.planner.smoothing.shortcut_clearance,
-        "exact disc clearance kept by shortcuts [m]");
-  t.Add("planners.sh_wp.planner.smoothing.shortcut_max_length",
-        &c.planners.sh_wp.planner.smoothing.shortcut_max_length,
-        "longest shortcut segment [m], > 0");
-  t.Add("planners.sh_wp.planner.smoothing.optimize", &c.planners.sh_wp.planner.smoothing.optimize,
-        "false: fit and re-time only");
-  t.Add("planners.sh_wp.planner.smoothing.linear_solver",
-        &c.planners.sh_wp.planner.smoothing.linear_solver, "");
-  t.Add("planners.sh_wp.planner.path_spacing", &c.planners.sh_wp.planner.path_spacing,
-        "arc-length spacing of GlobalPlan::path [m], > 0");
+  AddLayer(&t, "planners.sub_wp.layer.", &c.planners.sub_wp.layer);
+  AddGlobalPlanner(&t, "planners.sh_wp.planner.", &c.planners.sh_wp.planner);
   t.Add("planners.sh_wp.horizon", &c.planners.sh_wp.horizon, "H [m], > tolerance");
   t.Add("planners.sh_wp.tolerance", &c.planners.sh_wp.tolerance,
         "the annulus is (H - tol, H + tol) [m], > 0");
@@ -689,139 +623,8 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         "Wall-clock safety cap of one global plan [s], > 0 (see SubsamplingWaypointsOptions).");
   t.Add("planners.sh_wp.planning_max_expansions", &c.planners.sh_wp.planning_max_expansions,
         "expansion limit of one plan, > 0");
-  t.Add("planners.sh_wp.layer.park_after_s", &c.planners.sh_wp.layer.park_after_s,
-        "still for this long -> parked [s]; > 0");
-  t.Add("planners.sh_wp.layer.move_tolerance", &c.planners.sh_wp.layer.move_tolerance,
-        "moving less than this from where it stopped is still [m]; > 0");
-  t.Add("planners.sh_wp.layer.moving_speed", &c.planners.sh_wp.layer.moving_speed,
-        "an observed speed above this is moving [m/s]; >= 0");
-  t.Add("planners.sh_wp.layer.decay_s", &c.planners.sh_wp.layer.decay_s,
-        "a parked obstacle unobserved this long is dropped [s]; > 0");
-  t.Add("planners.sh_wp.layer.margin", &c.planners.sh_wp.layer.margin,
-        "painted as a disc of its radius + margin [m]; >= 0");
-  t.Add("planners.st_wp.global.search.v_max", &c.planners.st_wp.global.search.v_max,
-        "speed limit on |v| [m/s], > 0");
-  t.Add("planners.st_wp.global.search.a_max", &c.planners.st_wp.global.search.a_max,
-        "per-axis input magnitude limit [m/s^2], > 0");
-  t.Add("planners.st_wp.global.search.accel_levels", &c.planners.st_wp.global.search.accel_levels,
-        "input values per axis, odd, >= 3 (25 primitives for 5)");
-  t.Add("planners.st_wp.global.search.tau", &c.planners.st_wp.global.search.tau,
-        "primitive duration [s], > 0");
-  t.Add("planners.st_wp.global.search.rho", &c.planners.st_wp.global.search.rho,
-        "time weight in the edge cost (|u|^2 + rho) tau, > 0");
-  t.Add("planners.st_wp.global.search.epsilon", &c.planners.st_wp.global.search.epsilon,
-        "heuristic weight, >= 1 (1 = plain A*)");
-  t.Add("planners.st_wp.global.search.heuristic_speed_fraction",
-        &c.planners.st_wp.global.search.heuristic_speed_fraction,
-        "Lower bound of the heuristic's T: T >= |dp|_inf / (heuristic_speed_fraction v_max), in "
-        "(0, 1]. 1 is the true minimum time (admissible); SPEC §2 writes 0.5,...");
-  t.Add("planners.st_wp.global.search.obstacle_heuristic",
-        &c.planners.st_wp.global.search.obstacle_heuristic,
-        "Also bound the cost-to-go from below by rho * d / v_max, where d is the free-space "
-        "distance to the goal from one Dijkstra per plan over a coarse grid...");
-  t.Add("planners.st_wp.global.search.obstacle_heuristic_resolution",
-        &c.planners.st_wp.global.search.obstacle_heuristic_resolution,
-        "Coarse cell size [m], >= 0; rounded to a whole number (>= 1) of map cells so coarse cells "
-        "are unions of map cells. 0 = derived: max(map cell, 2/3 robot...");
-  t.Add("planners.st_wp.global.search.max_coarse_cells",
-        &c.planners.st_wp.global.search.max_coarse_cells, "bound of the derived coarse grid, > 0");
-  t.Add("planners.st_wp.global.search.resolution", &c.planners.st_wp.global.search.resolution,
-        "Position hash cell [m], >= 0. 0 = derived: max(robot radius / 3, sqrt(map area / "
-        "max_hash_cells)), or two map cells for a point robot (0.1 m for a 0.3 m...");
-  t.Add("planners.st_wp.global.search.max_hash_cells",
-        &c.planners.st_wp.global.search.max_hash_cells, "bound of the derived hash grid, > 0");
-  t.Add("planners.st_wp.global.search.velocity_bins", &c.planners.st_wp.global.search.velocity_bins,
-        "velocity hash bins per axis over [-v_max, v_max]; 0 = off");
-  t.Add("planners.st_wp.global.search.clearance", &c.planners.st_wp.global.search.clearance,
-        "Margin [m] beyond the robot radius that every collision sample keeps from the blocked "
-        "squares, > 0; samples at most 2 clearance apart then keep the robot...");
-  t.Add("planners.st_wp.global.search.min_samples", &c.planners.st_wp.global.search.min_samples,
-        "collision samples per primitive, >= 1");
-  t.Add("planners.st_wp.global.search.max_sample_spacing_cells",
-        &c.planners.st_wp.global.search.max_sample_spacing_cells,
-        "max sample spacing in map cells, in (0, 1]");
-  t.Add("planners.st_wp.global.search.distance_certificate",
-        &c.planners.st_wp.global.search.distance_certificate,
-        "Skip the samples that an earlier lookup certifies free: a point with exact square "
-        "distance d certifies the disc of radius d - robot_radius - clearance...");
-  t.Add("planners.st_wp.global.search.shot_distance", &c.planners.st_wp.global.search.shot_distance,
-        "try the analytic shot within this distance of the goal [m]");
-  t.Add("planners.st_wp.global.search.shot_time_scales",
-        &c.planners.st_wp.global.search.shot_time_scales,
-        "Durations tried for the shot, as multiples of the heuristic's optimal T (all > 0).");
-  t.Add("planners.st_wp.global.search.min_shot_duration",
-        &c.planners.st_wp.global.search.min_shot_duration,
-        "lower bound of a shot's duration [s], > 0");
-  t.Add("planners.st_wp.global.search.start_policy", &c.planners.st_wp.global.search.start_policy,
-        "start in collision");
-  t.Add("planners.st_wp.global.search.goal_policy", &c.planners.st_wp.global.search.goal_policy,
-        "goal in collision");
-  t.Add("planners.st_wp.global.search.nudge_max_distance",
-        &c.planners.st_wp.global.search.nudge_max_distance,
-        "search radius of kNearestFree [m], > 0");
-  t.Add("planners.st_wp.global.search.connectivity_check",
-        &c.planners.st_wp.global.search.connectivity_check,
-        "Before searching, compare the 8-connected components of the map cells that may hold a "
-        "free point (free cells whose raw ESDF + half a cell diagonal reaches...");
-  t.Add("planners.st_wp.global.search.max_nodes", &c.planners.st_wp.global.search.max_nodes,
-        "Node pool limit, >= 0. 0 = derived: twice the number of hash keys, within [200 000, 4 000 "
-        "000] (every key is closed at most once).");
-  t.Add("planners.st_wp.global.search.fallback_expansions",
-        &c.planners.st_wp.global.search.fallback_expansions,
-        "When the search has not reached the goal after this many expansions, or ends with the "
-        "node pool full or the open list empty, the grid fallback runs (if on)....");
-  t.Add("planners.st_wp.global.search.grid_fallback", &c.planners.st_wp.global.search.grid_fallback,
-        "Grid fallback: a shortest 8-connected path over the map cells whose centres are free by "
-        "the search's rule (no corner cutting), string-pulled with the...");
-  t.Add("planners.st_wp.global.search.record_expansions",
-        &c.planners.st_wp.global.search.record_expansions, "keep the expanded nodes for pictures");
-  t.Add("planners.st_wp.global.smoothing.v_max", &c.planners.st_wp.global.smoothing.v_max,
-        "speed limit [m/s], > 0");
-  t.Add("planners.st_wp.global.smoothing.a_max", &c.planners.st_wp.global.smoothing.a_max,
-        "acceleration-norm limit [m/s^2], > 0");
-  t.Add("planners.st_wp.global.smoothing.control_point_spacing",
-        &c.planners.st_wp.global.smoothing.control_point_spacing,
-        "target control point spacing at v_max [m], > 0");
-  t.Add("planners.st_wp.global.smoothing.lambda_smooth",
-        &c.planners.st_wp.global.smoothing.lambda_smooth, "jerk weight, >= 0");
-  t.Add("planners.st_wp.global.smoothing.lambda_clearance",
-        &c.planners.st_wp.global.smoothing.lambda_clearance, "clearance weight, > 0");
-  t.Add("planners.st_wp.global.smoothing.lambda_feasibility",
-        &c.planners.st_wp.global.smoothing.lambda_feasibility,
-        "velocity / acceleration limit weight, >= 0");
-  t.Add("planners.st_wp.global.smoothing.safe_distance",
-        &c.planners.st_wp.global.smoothing.safe_distance,
-        "clearance term active below this d [m] (see above)");
-  t.Add("planners.st_wp.global.smoothing.min_clearance",
-        &c.planners.st_wp.global.smoothing.min_clearance,
-        "Accepted MinSplineDistance [m], >= 0 (GlobalPlanner: at most half the search's clearance, "
-        "which its trajectories keep at samples 2 clearance apart).");
-  t.Add("planners.st_wp.global.smoothing.samples_per_span",
-        &c.planners.st_wp.global.smoothing.samples_per_span,
-        "clearance samples per knot span, >= 1");
-  t.Add("planners.st_wp.global.smoothing.max_iterations",
-        &c.planners.st_wp.global.smoothing.max_iterations, "Ceres iterations per solve, >= 1");
-  t.Add("planners.st_wp.global.smoothing.function_tolerance",
-        &c.planners.st_wp.global.smoothing.function_tolerance,
-        "Ceres relative cost-change tolerance, > 0");
-  t.Add("planners.st_wp.global.smoothing.max_rebounds",
-        &c.planners.st_wp.global.smoothing.max_rebounds,
-        "extra solves with doubled lambda_clearance, >= 0");
-  t.Add("planners.st_wp.global.smoothing.shortcut", &c.planners.st_wp.global.smoothing.shortcut,
-        "Before fitting, straighten the path: greedy string pulling over the raw path with "
-        "segments that keep shortcut_clearance (raw points kept where the path runs...");
-  t.Add("planners.st_wp.global.smoothing.shortcut_clearance",
-        &c.planners.st_wp.global.smoothing.shortcut_clearance,
-        "exact disc clearance kept by shortcuts [m]");
-  t.Add("planners.st_wp.global.smoothing.shortcut_max_length",
-        &c.planners.st_wp.global.smoothing.shortcut_max_length,
-        "longest shortcut segment [m], > 0");
-  t.Add("planners.st_wp.global.smoothing.optimize", &c.planners.st_wp.global.smoothing.optimize,
-        "false: fit and re-time only");
-  t.Add("planners.st_wp.global.smoothing.linear_solver",
-        &c.planners.st_wp.global.smoothing.linear_solver, "");
-  t.Add("planners.st_wp.global.path_spacing", &c.planners.st_wp.global.path_spacing,
-        "arc-length spacing of GlobalPlan::path [m], > 0");
+  AddLayer(&t, "planners.sh_wp.layer.", &c.planners.sh_wp.layer);
+  AddGlobalPlanner(&t, "planners.st_wp.global.", &c.planners.st_wp.global);
   t.Add("planners.st_wp.landmarks.dt", &c.planners.st_wp.landmarks.dt, "integration step [s], > 0");
   t.Add("planners.st_wp.landmarks.delta_theta_threshold",
         &c.planners.st_wp.landmarks.delta_theta_threshold, "20 deg [rad], > 0");
@@ -861,7 +664,8 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         &c.planners.st_wp.frontend.search.edge_samples,
         "Points spread along each long-enough edge (k), >= 1; more on the first expansion.");
   t.Add("planners.st_wp.frontend.search.first_edge_samples",
-        &c.planners.st_wp.frontend.search.first_edge_samples, "");
+        &c.planners.st_wp.frontend.search.first_edge_samples,
+        "edge_samples on the first expansion (from the robot), >= 1");
   t.Add("planners.st_wp.frontend.search.t_safe", &c.planners.st_wp.frontend.search.t_safe,
         "A drive whose collision is nearer than this is rejected; otherwise it is shortened to end "
         "t_safe before the collision [s], > 0.");
@@ -906,100 +710,7 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         "may come this much closer than at the start, no more [m], >= 0.");
   t.Add("planners.st_wp.frontend.search.output_dt", &c.planners.st_wp.frontend.search.output_dt,
         "Step of the output path [s], > 0.");
-  t.Add("planners.st_wp.ceres.refine.weights.smoothness",
-        &c.planners.st_wp.ceres.refine.weights.smoothness, "lambda_s, jerk differences; > 0");
-  t.Add("planners.st_wp.ceres.refine.weights.static_collision",
-        &c.planners.st_wp.ceres.refine.weights.static_collision,
-        "lambda_c, {p, v} pairs; >= 0. Far above SPEC's 0.5-1.5: a stiff penalty keeps the control "
-        "points within millimetres of s_f, so the Ceres optimum is Ipopt's...");
-  t.Add("planners.st_wp.ceres.refine.weights.esdf_clearance",
-        &c.planners.st_wp.ceres.refine.weights.esdf_clearance,
-        "ESDF clearance (kEsdf model); >= 0");
-  t.Add("planners.st_wp.ceres.refine.weights.dynamic_clearance",
-        &c.planners.st_wp.ceres.refine.weights.dynamic_clearance,
-        "predicted-obstacle clearance; >= 0");
-  t.Add("planners.st_wp.ceres.refine.weights.velocity",
-        &c.planners.st_wp.ceres.refine.weights.velocity,
-        "lambda_f for velocity control points; >= 0");
-  t.Add("planners.st_wp.ceres.refine.weights.acceleration",
-        &c.planners.st_wp.ceres.refine.weights.acceleration,
-        "lambda_f for acceleration control points; >= 0");
-  t.Add("planners.st_wp.ceres.refine.weights.fitness",
-        &c.planners.st_wp.ceres.refine.weights.fitness,
-        "fit to RefineProblem::reference_points; >= 0");
-  t.Add("planners.st_wp.ceres.refine.static_model", &c.planners.st_wp.ceres.refine.static_model,
-        "");
-  t.Add("planners.st_wp.ceres.refine.pairs.walk_step",
-        &c.planners.st_wp.ceres.refine.pairs.walk_step,
-        "polygon walk step in cells of the inflated grid; (0, 1]");
-  t.Add("planners.st_wp.ceres.refine.pairs.window_margin",
-        &c.planners.st_wp.ceres.refine.pairs.window_margin,
-        "A* window margin around a run [m]; > 0. A window without a path is searched to exhaustion "
-        "before it grows: on the 200 map1 problems a 2 m margin did that in...");
-  t.Add("planners.st_wp.ceres.refine.pairs.window_growths",
-        &c.planners.st_wp.ceres.refine.pairs.window_growths,
-        "no detour: double the margin and retry this often; >= 0");
-  t.Add("planners.st_wp.ceres.refine.pairs.max_expansions",
-        &c.planners.st_wp.ceres.refine.pairs.max_expansions,
-        "A* expansion budget per search; >= 1");
-  t.Add("planners.st_wp.ceres.refine.pairs.heuristic_weight",
-        &c.planners.st_wp.ceres.refine.pairs.heuristic_weight,
-        "Weight of the A* heuristic; >= 1. The detour only gives the pairs their direction, so a "
-        "weighted search (a path within this factor of the shortest) is enough.");
-  t.Add("planners.st_wp.ceres.refine.pairs.max_surface_search",
-        &c.planners.st_wp.ceres.refine.pairs.max_surface_search,
-        "Longest walk from a point to the obstacle surface along the ESDF gradient [m] (along an "
-        "A* direction the walk reaches as far as the A* path); > 0.");
-  t.Add("planners.st_wp.ceres.refine.check.max_sample_spacing",
-        &c.planners.st_wp.ceres.refine.check.max_sample_spacing,
-        "largest distance between samples [m]; > 0");
-  t.Add("planners.st_wp.ceres.refine.check.max_sample_dt",
-        &c.planners.st_wp.ceres.refine.check.max_sample_dt,
-        "largest time between samples [s]; > 0");
-  t.Add("planners.st_wp.ceres.refine.check.wall_margin",
-        &c.planners.st_wp.ceres.refine.check.wall_margin,
-        "required robot-surface-to-wall distance [m]; >= 0");
-  t.Add("planners.st_wp.ceres.refine.check.obstacle_margin",
-        &c.planners.st_wp.ceres.refine.check.obstacle_margin,
-        "required surface-to-surface obstacle distance [m]");
-  t.Add("planners.st_wp.ceres.refine.check.limit_tolerance",
-        &c.planners.st_wp.ceres.refine.check.limit_tolerance,
-        "relative slack on v_max and a_max; >= 0");
-  t.Add("planners.st_wp.ceres.refine.check.ignore_initial_overlap",
-        &c.planners.st_wp.ceres.refine.check.ignore_initial_overlap,
-        "When the start itself is in collision (robot already too close), ignore collisions until "
-        "the curve first becomes free, so an escape is not rejected. Reported.");
-  t.Add("planners.st_wp.ceres.refine.dynamic_margin", &c.planners.st_wp.ceres.refine.dynamic_margin,
-        "Safe distance to a predicted obstacle: r_robot + r_obstacle + dynamic_margin [m]; >= 0.");
-  t.Add("planners.st_wp.ceres.refine.dynamic_penalty_scale",
-        &c.planners.st_wp.ceres.refine.dynamic_penalty_scale,
-        "s of the dynamic clearance penalty [m]; > 0.");
-  t.Add("planners.st_wp.ceres.refine.dynamic_activation",
-        &c.planners.st_wp.ceres.refine.dynamic_activation,
-        "A curve sample gets a dynamic term for an obstacle when it comes within safe distance + "
-        "this [m] of its prediction (checked again after every solve); >= 0.");
-  t.Add("planners.st_wp.ceres.refine.dynamic_sample_dt",
-        &c.planners.st_wp.ceres.refine.dynamic_sample_dt,
-        "Largest time between dynamic-clearance samples [s]; > 0. The curve is sampled ceil(ts / "
-        "this) times per knot span.");
-  t.Add("planners.st_wp.ceres.refine.max_rebounds", &c.planners.st_wp.ceres.refine.max_rebounds,
-        "Rebound restarts: new collisions after a solve add pairs and restart; >= 0.");
-  t.Add("planners.st_wp.ceres.refine.max_weight_doublings",
-        &c.planners.st_wp.ceres.refine.max_weight_doublings,
-        "When the converged curve still collides or exceeds a limit, double the weights of the "
-        "violated terms and re-solve at most this often; >= 0.");
-  t.Add("planners.st_wp.ceres.refine.reference_ts", &c.planners.st_wp.ceres.refine.reference_ts,
-        "The weights are tuned at this knot span [s]; > 0. With scale_weights_with_ts, a problem "
-        "of another span gets each term weighted so that it stays the same...");
-  t.Add("planners.st_wp.ceres.refine.scale_weights_with_ts",
-        &c.planners.st_wp.ceres.refine.scale_weights_with_ts, "");
-  t.Add("planners.st_wp.ceres.refine.retime", &c.planners.st_wp.ceres.refine.retime,
-        "Slow the result down uniformly when it exceeds v_max or a_max.");
-  t.Add("planners.st_wp.ceres.refine.fallback_to_initial",
-        &c.planners.st_wp.ceres.refine.fallback_to_initial,
-        "Fallbacks when the refined curve fails the dense check.");
-  t.Add("planners.st_wp.ceres.refine.fallback_to_quintic",
-        &c.planners.st_wp.ceres.refine.fallback_to_quintic, "");
+  AddRefine(&t, "planners.st_wp.ceres.refine.", &c.planners.st_wp.ceres.refine);
   t.Add("planners.st_wp.ceres.max_iterations", &c.planners.st_wp.ceres.max_iterations,
         "per solve; >= 1");
   t.Add("planners.st_wp.ceres.function_tolerance", &c.planners.st_wp.ceres.function_tolerance,
@@ -1022,100 +733,7 @@ OptionTable::OptionTable(ExperimentConfig* config) {
   t.Add("planners.st_wp.ceres.jacobi_scaling", &c.planners.st_wp.ceres.jacobi_scaling,
         "Trust region: scale the columns of the Jacobian by their norms (Ceres' default). Off: "
         "every parameter is a control-point coordinate in metres, so there is...");
-  t.Add("planners.st_wp.ipopt.refine.weights.smoothness",
-        &c.planners.st_wp.ipopt.refine.weights.smoothness, "lambda_s, jerk differences; > 0");
-  t.Add("planners.st_wp.ipopt.refine.weights.static_collision",
-        &c.planners.st_wp.ipopt.refine.weights.static_collision,
-        "lambda_c, {p, v} pairs; >= 0. Far above SPEC's 0.5-1.5: a stiff penalty keeps the control "
-        "points within millimetres of s_f, so the Ceres optimum is Ipopt's...");
-  t.Add("planners.st_wp.ipopt.refine.weights.esdf_clearance",
-        &c.planners.st_wp.ipopt.refine.weights.esdf_clearance,
-        "ESDF clearance (kEsdf model); >= 0");
-  t.Add("planners.st_wp.ipopt.refine.weights.dynamic_clearance",
-        &c.planners.st_wp.ipopt.refine.weights.dynamic_clearance,
-        "predicted-obstacle clearance; >= 0");
-  t.Add("planners.st_wp.ipopt.refine.weights.velocity",
-        &c.planners.st_wp.ipopt.refine.weights.velocity,
-        "lambda_f for velocity control points; >= 0");
-  t.Add("planners.st_wp.ipopt.refine.weights.acceleration",
-        &c.planners.st_wp.ipopt.refine.weights.acceleration,
-        "lambda_f for acceleration control points; >= 0");
-  t.Add("planners.st_wp.ipopt.refine.weights.fitness",
-        &c.planners.st_wp.ipopt.refine.weights.fitness,
-        "fit to RefineProblem::reference_points; >= 0");
-  t.Add("planners.st_wp.ipopt.refine.static_model", &c.planners.st_wp.ipopt.refine.static_model,
-        "");
-  t.Add("planners.st_wp.ipopt.refine.pairs.walk_step",
-        &c.planners.st_wp.ipopt.refine.pairs.walk_step,
-        "polygon walk step in cells of the inflated grid; (0, 1]");
-  t.Add("planners.st_wp.ipopt.refine.pairs.window_margin",
-        &c.planners.st_wp.ipopt.refine.pairs.window_margin,
-        "A* window margin around a run [m]; > 0. A window without a path is searched to exhaustion "
-        "before it grows: on the 200 map1 problems a 2 m margin did that in...");
-  t.Add("planners.st_wp.ipopt.refine.pairs.window_growths",
-        &c.planners.st_wp.ipopt.refine.pairs.window_growths,
-        "no detour: double the margin and retry this often; >= 0");
-  t.Add("planners.st_wp.ipopt.refine.pairs.max_expansions",
-        &c.planners.st_wp.ipopt.refine.pairs.max_expansions,
-        "A* expansion budget per search; >= 1");
-  t.Add("planners.st_wp.ipopt.refine.pairs.heuristic_weight",
-        &c.planners.st_wp.ipopt.refine.pairs.heuristic_weight,
-        "Weight of the A* heuristic; >= 1. The detour only gives the pairs their direction, so a "
-        "weighted search (a path within this factor of the shortest) is enough.");
-  t.Add("planners.st_wp.ipopt.refine.pairs.max_surface_search",
-        &c.planners.st_wp.ipopt.refine.pairs.max_surface_search,
-        "Longest walk from a point to the obstacle surface along the ESDF gradient [m] (along an "
-        "A* direction the walk reaches as far as the A* path); > 0.");
-  t.Add("planners.st_wp.ipopt.refine.check.max_sample_spacing",
-        &c.planners.st_wp.ipopt.refine.check.max_sample_spacing,
-        "largest distance between samples [m]; > 0");
-  t.Add("planners.st_wp.ipopt.refine.check.max_sample_dt",
-        &c.planners.st_wp.ipopt.refine.check.max_sample_dt,
-        "largest time between samples [s]; > 0");
-  t.Add("planners.st_wp.ipopt.refine.check.wall_margin",
-        &c.planners.st_wp.ipopt.refine.check.wall_margin,
-        "required robot-surface-to-wall distance [m]; >= 0");
-  t.Add("planners.st_wp.ipopt.refine.check.obstacle_margin",
-        &c.planners.st_wp.ipopt.refine.check.obstacle_margin,
-        "required surface-to-surface obstacle distance [m]");
-  t.Add("planners.st_wp.ipopt.refine.check.limit_tolerance",
-        &c.planners.st_wp.ipopt.refine.check.limit_tolerance,
-        "relative slack on v_max and a_max; >= 0");
-  t.Add("planners.st_wp.ipopt.refine.check.ignore_initial_overlap",
-        &c.planners.st_wp.ipopt.refine.check.ignore_initial_overlap,
-        "When the start itself is in collision (robot already too close), ignore collisions until "
-        "the curve first becomes free, so an escape is not rejected. Reported.");
-  t.Add("planners.st_wp.ipopt.refine.dynamic_margin", &c.planners.st_wp.ipopt.refine.dynamic_margin,
-        "Safe distance to a predicted obstacle: r_robot + r_obstacle + dynamic_margin [m]; >= 0.");
-  t.Add("planners.st_wp.ipopt.refine.dynamic_penalty_scale",
-        &c.planners.st_wp.ipopt.refine.dynamic_penalty_scale,
-        "s of the dynamic clearance penalty [m]; > 0.");
-  t.Add("planners.st_wp.ipopt.refine.dynamic_activation",
-        &c.planners.st_wp.ipopt.refine.dynamic_activation,
-        "A curve sample gets a dynamic term for an obstacle when it comes within safe distance + "
-        "this [m] of its prediction (checked again after every solve); >= 0.");
-  t.Add("planners.st_wp.ipopt.refine.dynamic_sample_dt",
-        &c.planners.st_wp.ipopt.refine.dynamic_sample_dt,
-        "Largest time between dynamic-clearance samples [s]; > 0. The curve is sampled ceil(ts / "
-        "this) times per knot span.");
-  t.Add("planners.st_wp.ipopt.refine.max_rebounds", &c.planners.st_wp.ipopt.refine.max_rebounds,
-        "Rebound restarts: new collisions after a solve add pairs and restart; >= 0.");
-  t.Add("planners.st_wp.ipopt.refine.max_weight_doublings",
-        &c.planners.st_wp.ipopt.refine.max_weight_doublings,
-        "When the converged curve still collides or exceeds a limit, double the weights of the "
-        "violated terms and re-solve at most this often; >= 0.");
-  t.Add("planners.st_wp.ipopt.refine.reference_ts", &c.planners.st_wp.ipopt.refine.reference_ts,
-        "The weights are tuned at this knot span [s]; > 0. With scale_weights_with_ts, a problem "
-        "of another span gets each term weighted so that it stays the same...");
-  t.Add("planners.st_wp.ipopt.refine.scale_weights_with_ts",
-        &c.planners.st_wp.ipopt.refine.scale_weights_with_ts, "");
-  t.Add("planners.st_wp.ipopt.refine.retime", &c.planners.st_wp.ipopt.refine.retime,
-        "Slow the result down uniformly when it exceeds v_max or a_max.");
-  t.Add("planners.st_wp.ipopt.refine.fallback_to_initial",
-        &c.planners.st_wp.ipopt.refine.fallback_to_initial,
-        "Fallbacks when the refined curve fails the dense check.");
-  t.Add("planners.st_wp.ipopt.refine.fallback_to_quintic",
-        &c.planners.st_wp.ipopt.refine.fallback_to_quintic, "");
+  AddRefine(&t, "planners.st_wp.ipopt.refine.", &c.planners.st_wp.ipopt.refine);
   t.Add("planners.st_wp.ipopt.exact_hessian", &c.planners.st_wp.ipopt.exact_hessian,
         "false: hessian_approximation limited-memory. The kEsdf model always uses limited-memory "
         "(the bilinear ESDF has no second derivative).");
@@ -1160,16 +778,7 @@ OptionTable::OptionTable(ExperimentConfig* config) {
   t.Add("planners.st_wp.frontend_budget_s", &c.planners.st_wp.frontend_budget_s,
         "one front-end call");
   t.Add("planners.st_wp.backend_budget_s", &c.planners.st_wp.backend_budget_s, "one refinement");
-  t.Add("planners.st_wp.layer.park_after_s", &c.planners.st_wp.layer.park_after_s,
-        "still for this long -> parked [s]; > 0");
-  t.Add("planners.st_wp.layer.move_tolerance", &c.planners.st_wp.layer.move_tolerance,
-        "moving less than this from where it stopped is still [m]; > 0");
-  t.Add("planners.st_wp.layer.moving_speed", &c.planners.st_wp.layer.moving_speed,
-        "an observed speed above this is moving [m/s]; >= 0");
-  t.Add("planners.st_wp.layer.decay_s", &c.planners.st_wp.layer.decay_s,
-        "a parked obstacle unobserved this long is dropped [s]; > 0");
-  t.Add("planners.st_wp.layer.margin", &c.planners.st_wp.layer.margin,
-        "painted as a disc of its radius + margin [m]; >= 0");
+  AddLayer(&t, "planners.st_wp.layer.", &c.planners.st_wp.layer);
   t.Add("planners.st_wp.backend_max_iterations", &c.planners.st_wp.backend_max_iterations,
         "Solver iterations of one refinement; >= 1. Bounds the cycle deterministically: a hopeless "
         "refinement stops here and the fallbacks take over.");
@@ -1193,7 +802,8 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         "lag of a differential drive following a holonomic velocity.");
   t.Add("planners.orca.wall_range", &c.planners.orca.wall_range,
         "Range and angular sectors of the wall discs taken from the raw static map.");
-  t.Add("planners.orca.wall_sectors", &c.planners.orca.wall_sectors, "");
+  t.Add("planners.orca.wall_sectors", &c.planners.orca.wall_sectors,
+        "angular sectors of the wall scan");
   t.Add("planners.orca.heading_gain", &c.planners.orca.heading_gain,
         "Heading controller for differential drive: omega = gain * heading error (clamped).");
   t.Add("planners.orca.goal_slowdown_distance", &c.planners.orca.goal_slowdown_distance,
@@ -1219,7 +829,8 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         "gaps below this are penalised [m]");
   t.Add("planners.cadrl.reward.discomfort_offset", &c.planners.cadrl.reward.discomfort_offset,
         "reward -0.1 - gap/2 inside the discomfort band");
-  t.Add("planners.cadrl.reward.discomfort_slope", &c.planners.cadrl.reward.discomfort_slope, "");
+  t.Add("planners.cadrl.reward.discomfort_slope", &c.planners.cadrl.reward.discomfort_slope,
+        "reward per metre of gap inside the discomfort band");
   t.Add("planners.cadrl.reward.collision_margin", &c.planners.cadrl.reward.collision_margin,
         "Gaps are measured beyond this margin [m]: the simulator counts a collision when the "
         "centre-to-surface distance is < radius + 0.05, so a \"collision\" here...");
@@ -1241,9 +852,12 @@ OptionTable::OptionTable(ExperimentConfig* config) {
   t.Add("planners.cadrl.stall_time", &c.planners.cadrl.stall_time,
         "Stall recovery. The value only knows the straight line to the subgoal and walls only veto "
         "actions, so when every action toward the subgoal is vetoed (the...");
-  t.Add("planners.cadrl.stall_distance", &c.planners.cadrl.stall_distance, "");
-  t.Add("planners.cadrl.recovery_margin", &c.planners.cadrl.recovery_margin, "");
-  t.Add("planners.cadrl.recovery_time", &c.planners.cadrl.recovery_time, "");
+  t.Add("planners.cadrl.stall_distance", &c.planners.cadrl.stall_distance,
+        "stalled: the robot stayed within this for stall_time [m]");
+  t.Add("planners.cadrl.recovery_margin", &c.planners.cadrl.recovery_margin,
+        "stall recovery: margin of the disc line-of-sight test to the subgoal [m]");
+  t.Add("planners.cadrl.recovery_time", &c.planners.cadrl.recovery_time,
+        "stall recovery: at most this long [s]");
 }
 
 json NamedOptionsJson(const ExperimentConfig& config) {

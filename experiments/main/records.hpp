@@ -56,9 +56,9 @@ std::string RecordFileText(const EpisodeRecord& record, const std::string& ident
 bool ReadRecordFile(const std::filesystem::path& path, const std::string& identity_hash,
                     EpisodeRecord* record, std::string* why);
 
-/// Every ExperimentConfig field that decides the episodes' results, by name, after defaults
-/// (SimOptions and PlannerSettings in full). jobs, out, shards, traces and the test hooks are
-/// not in it (RunSettingsJson).
+/// Every option that decides the episodes' results, by its dotted name (the table of
+/// options.hpp: ExperimentConfig, SimOptions and PlannerSettings with every module's options),
+/// after defaults. jobs, out, shards, traces and the test hooks are not in it (RunSettingsJson).
 nlohmann::json EffectiveConfigJson(const ExperimentConfig& config);
 /// The inverse of EffectiveConfigJson (run settings at their defaults). Throws InputError
 /// naming `source` and the field.
