@@ -143,11 +143,12 @@ int main(int argc, char** argv) {
     const auto result = stwp::experiments::ReportFromRecords(config);
     stwp::experiments::WriteReport(config, result);
     std::cout << stwp::experiments::SummaryMarkdown(config, result);
-    std::printf("\n%zu episodes (%zu run now, %zu resumed; shard %d/%d of a sweep of %zu) in "
-                "%.1f s; report in %s/ (manifest.json, summary.md, summary.json, episodes.jsonl, "
-                "timings.jsonl, success.svg, figure.csv/.svg/.png, records/, traces/, overlays/)\n",
-                result.records.size(), run.records.size(), run.skipped, config.shard_index,
-                config.shard_count, run.sweep_tasks, run.wall_seconds, config.out.c_str());
+    std::printf(
+        "\n%zu episodes (%zu run now, %zu resumed; shard %d/%d of a sweep of %zu) in "
+        "%.1f s; report in %s/ (manifest.json, summary.md, summary.json, episodes.jsonl, "
+        "timings.jsonl, success.svg, figure.csv/.svg/.png, records/, traces/, overlays/)\n",
+        result.records.size(), run.records.size(), run.skipped, config.shard_index,
+        config.shard_count, run.sweep_tasks, run.wall_seconds, config.out.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "stwp-experiment: %s\n", e.what());
     return 1;

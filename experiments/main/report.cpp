@@ -229,9 +229,8 @@ std::string PairedMarkdown(const std::vector<PairedRow>& rows) {
     const PairedComparison& c = r.cmp;
     md << "| " << r.a << " | " << r.b << " | " << r.group << " | "
        << (r.cell.empty() ? "**pooled**" : r.cell) << " | " << c.counts.n() << " | "
-       << c.counts.a_only << " | " << c.counts.b_only << " | " << Points(c.difference)
-       << " pp [" << Points(c.ci.low) << ", " << Points(c.ci.high) << "] | "
-       << PValue(c.p_value) << " |\n";
+       << c.counts.a_only << " | " << c.counts.b_only << " | " << Points(c.difference) << " pp ["
+       << Points(c.ci.low) << ", " << Points(c.ci.high) << "] | " << PValue(c.p_value) << " |\n";
   }
   return md.str();
 }

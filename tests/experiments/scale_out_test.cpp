@@ -162,6 +162,11 @@ TEST(ScaleOut, ThreeShardsMergedEqualTheUnshardedRun) {
       << "merged shards differ from the unsharded run";
   EXPECT_EQ(Lines(ReadFile(root / "merged" / "timings.jsonl")), 8u);
   EXPECT_TRUE(fs::exists(root / "merged" / "success.svg"));
+  // The figures and the paired comparisons come from the same records: the same bytes.
+  for (const char* f : {"figure.csv", "figure.svg"}) {
+    EXPECT_FALSE(ReadFile(root / "whole" / f).empty()) << f;
+    EXPECT_TRUE(ReadFile(root / "merged" / f) == ReadFile(root / "whole" / f)) << f;
+  }
   EXPECT_NE(ReadFile(root / "merged" / "summary.md").find("sh-wp"), std::string::npos);
   const nlohmann::json summary = nlohmann::json::parse(ReadFile(root / "merged" / "summary.json"));
   const nlohmann::json ref_summary = nlohmann::json::parse(ReadFile(root / "whole" / "summary.json"));
