@@ -208,6 +208,7 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
     tr.goal = scenario_.goal;
     tr.robot_radius = params_.radius;
     tr.goal_tolerance = goal_tolerance_;
+    tr.sensing_range = params_.sensing_range;
     for (int i = 0; i < n; ++i) {
       tr.obstacle_radius.push_back(clock_->obstacle(i).radius);
       tr.obstacle_is_agent.push_back(0);
@@ -221,6 +222,8 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
     tr.robot_xy.reserve(frames);
     tr.robot_yaw.reserve(frames);
     tr.robot_speed.reserve(frames);
+    tr.robot_velocity.reserve(frames);
+    tr.robot_omega.reserve(frames);
     tr.subgoal.reserve(frames);
   }
 
@@ -295,6 +298,23 @@ void Simulator::ApplyWaypointReport(const WaypointReport& report) {
   t_frontend_.push_back(report.frontend_time_s);
   t_backend_.push_back(report.backend_time_s);
   t_generator_.push_back(report.planning_time_s);
+  if (options_.record_trace) {
+    GeneratorCall call;
+    call.time = time();
+    call.subgoal = report.subgoal;
+    call.subgoal_is_goal = report.subgoal_is_goal;
+    call.ok = report.ok;
+    call.subgoal_changed = report.subgoal_changed;
+    call.global_replanned = report.global_replanned;
+    call.mid_replanned = report.mid_replanned;
+    call.wall_clock_caps = report.wall_clock_caps;
+    call.reason = report.reason;
+    call.planning_s = report.planning_time_s;
+    call.global_s = report.global_time_s;
+    call.frontend_s = report.frontend_time_s;
+    call.backend_s = report.backend_time_s;
+    result_.trace.generator_calls.push_back(std::move(call));
+  }
   if (!AllFinite(report.subgoal)) {
     Abort(EpisodeStatus::kPlannerError, "waypoint generator returned a non-finite subgoal");
     return;
@@ -311,6 +331,7 @@ void Simulator::ApplyWaypointReport(const WaypointReport& report) {
 void Simulator::RecordLocalPlanningTime(double seconds) {
   ++result_.local_calls;
   t_local_.push_back(seconds);
+  if (options_.record_trace) result_.trace.local_calls.push_back(LocalCall{time(), seconds});
 }
 
 void Simulator::UpdateObstacles() {
@@ -488,6 +509,8 @@ void Simulator::RecordFrame() {
   tr.robot_xy.push_back(robot_.position);
   tr.robot_yaw.push_back(robot_.yaw);
   tr.robot_speed.push_back(robot_.velocity.norm());
+  tr.robot_velocity.push_back(robot_.velocity);
+  tr.robot_omega.push_back(robot_.omega);
   tr.subgoal.push_back(subgoal_);
   for (const ObservedObstacle& o : all_obstacles_) tr.obstacle_xy.push_back(o.position);
 }

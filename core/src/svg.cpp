@@ -267,20 +267,24 @@ std::string TimeRampColor(double t) {
   return buf;
 }
 
-std::string RenderEpisodeSvg(const EpisodeTrace& tr, const OccupancyGrid& map,
-                             const EpisodeSvgOptions& opt) {
+namespace {
+
+/// Checks the options and the trace's array sizes (`who` names the caller in the message).
+void CheckEpisodeInputs(const EpisodeTrace& tr, const EpisodeSvgOptions& opt, const char* who) {
   if (!std::isfinite(opt.map_cell_m) || opt.map_cell_m <= 0.0 || !std::isfinite(opt.width_px) ||
       opt.width_px <= 0.0 || !std::isfinite(opt.crop_margin_m) || opt.crop_margin_m < 0.0 ||
       opt.max_plans < 0) {
     throw std::invalid_argument(
         "EpisodeSvgOptions: width_px, map_cell_m must be > 0; crop_margin_m, max_plans >= 0");
   }
-  const int frames = tr.num_frames(), nobs = tr.num_obstacles();
   if (tr.robot_xy.size() != tr.time.size() ||
-      tr.obstacle_xy.size() != static_cast<std::size_t>(frames) * nobs) {
-    throw std::invalid_argument("RenderEpisodeSvg: trace arrays disagree in size");
+      tr.obstacle_xy.size() != static_cast<std::size_t>(tr.num_frames()) * tr.obstacle_radius.size()) {
+    throw std::invalid_argument(std::string(who) + ": trace arrays disagree in size");
   }
+}
 
+/// The world box an episode picture shows: the map, or the episode's box plus the margin.
+Box EpisodeBox(const EpisodeTrace& tr, const OccupancyGrid& map, const EpisodeSvgOptions& opt) {
   Box box;
   if (!opt.crop_to_episode && !map.empty()) {
     box.Add(map.min_corner());
@@ -304,14 +308,65 @@ std::string RenderEpisodeSvg(const EpisodeTrace& tr, const OccupancyGrid& map,
     box.Add(tr.start + Vec2::Constant(1.0));
   }
 
+  return box;
+}
+
+/// White background and the map's blocked cells.
+void DrawBackground(SvgWriter* svg, const Box& box, const OccupancyGrid& map, double cell_m) {
+  SvgStyle bg;
+  bg.stroke = "none";
+  bg.fill = "white";
+  svg->Rect(box.min, box.max, bg);
+  svg->Map(map, cell_m);
+}
+
+/// The title at the top centre, on a white box so walls do not run through the text.
+void DrawTitle(SvgWriter* svg, const std::string& title) {
+  if (title.empty()) return;
+  const double size = 14.0, w = 0.6 * size * static_cast<double>(title.size()) + 12.0;
+  SvgStyle s;
+  s.stroke = "#808080";
+  s.stroke_width = 0.5;
+  s.fill = "white";
+  s.opacity = 0.9;
+  const Vec2 c(0.5 * svg->width_px(), 26.0);
+  svg->RectPx(Vec2(c.x() - 0.5 * w, c.y() - size), Vec2(w, 1.4 * size), s);
+  svg->TextPx(c, title, size, "black", "middle");
+}
+
+/// A 1 m or 5 m bar in the bottom-right corner.
+void DrawScaleBar(SvgWriter* svg, const Box& box) {
+  const double scale_bar = (box.max.x() - box.min.x()) > 12.0 ? 5.0 : 1.0;
+  const Vec2 a(box.max.x() - 0.5 - scale_bar, box.min.y() + 0.5);
+  SvgStyle s;
+  s.stroke_width = 2.0;
+  svg->Line(a, a + Vec2(scale_bar, 0.0), s);
+  svg->Text(a + Vec2(0.5 * scale_bar, 0.15), Num1(scale_bar) + " m", 11.0, "black", "middle");
+}
+
+/// Start (green square) and goal with its tolerance (green circle).
+SvgStyle DrawStartGoal(SvgWriter* svg, const EpisodeTrace& tr) {
+  SvgStyle goal_style;
+  goal_style.stroke = "#00a000";
+  goal_style.stroke_width = 2.0;
+  svg->Circle(tr.goal, tr.goal_tolerance, goal_style);
+  svg->Dot(tr.goal, 3.0, "#00a000");
+  SvgStyle s;
+  s.stroke = "#00a000";
+  s.fill = "#00a000";
+  svg->Rect(tr.start - Vec2::Constant(0.15), tr.start + Vec2::Constant(0.15), s);
+  return goal_style;
+}
+
+}  // namespace
+
+std::string RenderEpisodeSvg(const EpisodeTrace& tr, const OccupancyGrid& map,
+                             const EpisodeSvgOptions& opt) {
+  CheckEpisodeInputs(tr, opt, "RenderEpisodeSvg");
+  const int frames = tr.num_frames(), nobs = tr.num_obstacles();
+  const Box box = EpisodeBox(tr, map, opt);
   SvgWriter svg(box.min, box.max, opt.width_px, 10.0);
-  {
-    SvgStyle bg;
-    bg.stroke = "none";
-    bg.fill = "white";
-    svg.Rect(box.min, box.max, bg);
-  }
-  svg.Map(map, opt.map_cell_m);
+  DrawBackground(&svg, box, map, opt.map_cell_m);
 
   if (opt.draw_watchers) {
     SvgStyle s;
@@ -385,42 +440,14 @@ std::string RenderEpisodeSvg(const EpisodeTrace& tr, const OccupancyGrid& map,
     svg.Circle(tr.robot_xy.back(), tr.robot_radius, disc);
   }
 
-  SvgStyle goal_style;
-  goal_style.stroke = "#00a000";
-  goal_style.stroke_width = 2.0;
-  svg.Circle(tr.goal, tr.goal_tolerance, goal_style);
-  svg.Dot(tr.goal, 3.0, "#00a000");
-  {
-    SvgStyle s;
-    s.stroke = "#00a000";
-    s.fill = "#00a000";
-    svg.Rect(tr.start - Vec2::Constant(0.15), tr.start + Vec2::Constant(0.15), s);
-  }
+  const SvgStyle goal_style = DrawStartGoal(&svg, tr);
   if (opt.draw_subgoals) {
     for (const SubgoalChange& s : tr.subgoals) svg.Dot(s.subgoal, 2.5, "#1060ff");
   }
   for (const CollisionEvent& e : tr.collisions) svg.Dot(e.position, 4.5, "red");
 
-  const double scale_bar = (box.max.x() - box.min.x()) > 12.0 ? 5.0 : 1.0;
-  {
-    const Vec2 a(box.max.x() - 0.5 - scale_bar, box.min.y() + 0.5);
-    SvgStyle s;
-    s.stroke_width = 2.0;
-    svg.Line(a, a + Vec2(scale_bar, 0.0), s);
-    svg.Text(a + Vec2(0.5 * scale_bar, 0.15), Num1(scale_bar) + " m", 11.0, "black", "middle");
-  }
-  if (!opt.title.empty()) {
-    // Top centre, on a white box so walls do not run through the text.
-    const double size = 14.0, w = 0.6 * size * static_cast<double>(opt.title.size()) + 12.0;
-    SvgStyle s;
-    s.stroke = "#808080";
-    s.stroke_width = 0.5;
-    s.fill = "white";
-    s.opacity = 0.9;
-    const Vec2 c(0.5 * svg.width_px(), 26.0);
-    svg.RectPx(Vec2(c.x() - 0.5 * w, c.y() - size), Vec2(w, 1.4 * size), s);
-    svg.TextPx(c, opt.title, size, "black", "middle");
-  }
+  DrawScaleBar(&svg, box);
+  DrawTitle(&svg, opt.title);
 
   std::vector<SvgLegendEntry> legend;
   SvgStyle robot_legend;
@@ -443,6 +470,141 @@ std::string RenderEpisodeSvg(const EpisodeTrace& tr, const OccupancyGrid& map,
     s.stroke = "none";
     s.fill = "red";
     legend.push_back({"collisions (" + std::to_string(tr.collisions.size()) + ")", s, false});
+  }
+  legend.push_back({"goal", goal_style, false});
+  svg.Legend(legend, 12.0);
+  return svg.str();
+}
+
+std::string RenderEpisodeFrameSvg(const EpisodeTrace& tr, const OccupancyGrid& map, int frame,
+                                  const EpisodeSvgOptions& opt) {
+  CheckEpisodeInputs(tr, opt, "RenderEpisodeFrameSvg");
+  const int frames = tr.num_frames(), nobs = tr.num_obstacles();
+  if (frame < 0 || frame >= frames) {
+    throw std::invalid_argument("RenderEpisodeFrameSvg: frame " + std::to_string(frame) +
+                                " outside [0, " + std::to_string(frames) + ")");
+  }
+  const double t = tr.time[frame];
+  const Vec2 robot = tr.robot_xy[frame];
+  const Box box = EpisodeBox(tr, map, opt);
+  SvgWriter svg(box.min, box.max, opt.width_px, 10.0);
+  DrawBackground(&svg, box, map, opt.map_cell_m);
+
+  if (opt.draw_watchers) {
+    SvgStyle s;
+    s.stroke = "#e08000";
+    s.dash = "4 3";
+    for (std::size_t i = 0; i < tr.watcher_pos.size() && i < tr.watcher_range.size(); ++i) {
+      svg.Circle(tr.watcher_pos[i], tr.watcher_range[i], s);
+    }
+  }
+  SvgStyle global_style;
+  global_style.stroke = "#909090";
+  global_style.stroke_width = 2.0;
+  global_style.dash = "6 4";
+  if (opt.draw_global_path) svg.Polyline(tr.global_path, global_style);
+  // The plan in force: the last snapshot taken at or before t.
+  SvgStyle plan_style;
+  plan_style.stroke = "#b000b0";
+  plan_style.stroke_width = 1.5;
+  const PlanSnapshot* plan = nullptr;
+  for (const PlanSnapshot& p : tr.plans) {
+    if (p.time > t + 1e-9) break;
+    plan = &p;
+  }
+  if (opt.draw_plans && plan != nullptr) svg.Polyline(plan->path, plan_style);
+
+  // Sensing range around the robot; obstacles inside it filled orange.
+  SvgStyle range_style;
+  range_style.stroke = "#1060ff";
+  range_style.stroke_width = 1.0;
+  range_style.dash = "5 4";
+  svg.Circle(robot, tr.sensing_range, range_style);
+  int sensed = 0;
+  for (int i = 0; i < nobs; ++i) {
+    const Vec2& p = tr.ObstacleAt(frame, i);
+    const bool in_range = (p - robot).norm() <= tr.sensing_range;
+    sensed += in_range ? 1 : 0;
+    SvgStyle s;
+    s.stroke = "black";
+    s.fill = in_range ? "#ff9a30" : "#c8c8c8";
+    s.opacity = 0.85;
+    svg.Circle(p, tr.obstacle_radius[i], s);
+  }
+
+  // Robot path so far, coloured by time over the whole episode.
+  const double t_end = std::max(tr.time.back(), 1e-9);
+  if (frame > 0) {
+    const int pieces = std::min(48, frame);
+    SvgStyle s;
+    s.stroke_width = 2.5;
+    std::vector<Vec2> pts;
+    for (int k = 0; k < pieces; ++k) {
+      const int a = static_cast<int>(static_cast<long long>(k) * frame / pieces);
+      const int b = static_cast<int>(static_cast<long long>(k + 1) * frame / pieces);
+      pts.assign(tr.robot_xy.begin() + a, tr.robot_xy.begin() + b + 1);
+      s.stroke = TimeRampColor(0.5 * (tr.time[a] + tr.time[b]) / t_end);
+      svg.Polyline(pts, s);
+    }
+  }
+  const SvgStyle goal_style = DrawStartGoal(&svg, tr);
+  // The subgoals so far; the last 40 of them drawn as small dots.
+  int subgoals_so_far = 0;
+  for (const SubgoalChange& sg : tr.subgoals) {
+    if (sg.time > t + 1e-9) break;
+    ++subgoals_so_far;
+  }
+  const SubgoalChange* current = subgoals_so_far > 0 ? &tr.subgoals[subgoals_so_far - 1] : nullptr;
+  for (int i = std::max(0, subgoals_so_far - 40); i < subgoals_so_far && opt.draw_subgoals; ++i)
+    svg.Dot(tr.subgoals[i].subgoal, 2.0, "#8fb0ff");
+  if (opt.draw_subgoals && current != nullptr) {
+    SvgStyle s;
+    s.stroke = "#1060ff";
+    s.stroke_width = 1.5;
+    svg.Line(robot, current->subgoal, s);
+    svg.Dot(current->subgoal, 5.0, "#1060ff");
+  }
+  {
+    SvgStyle disc;
+    disc.stroke = "black";
+    disc.stroke_width = 1.5;
+    disc.fill = TimeRampColor(t / t_end);
+    svg.Circle(robot, tr.robot_radius, disc);
+    const double yaw = tr.robot_yaw[frame];
+    SvgStyle heading;
+    heading.stroke = "black";
+    heading.stroke_width = 2.0;
+    svg.Line(robot, robot + tr.robot_radius * Vec2(std::cos(yaw), std::sin(yaw)), heading);
+  }
+  int collisions = 0;
+  for (const CollisionEvent& e : tr.collisions) {
+    if (e.time > t + 1e-9) break;
+    ++collisions;
+    svg.Dot(e.position, 4.5, "red");
+  }
+  DrawScaleBar(&svg, box);
+  DrawTitle(&svg, opt.title);
+  char status[160];
+  std::snprintf(status, sizeof status, "t = %.1f s | %d of %d obstacles in range | %d subgoals | %d collisions",
+                t, sensed, nobs, subgoals_so_far, collisions);
+  svg.TextPx(Vec2(16.0, svg.height_px() - 16.0), status, 13.0, "black", "start");
+
+  std::vector<SvgLegendEntry> legend;
+  SvgStyle robot_legend;
+  robot_legend.stroke = TimeRampColor(0.5);
+  robot_legend.stroke_width = 2.5;
+  legend.push_back({"robot", robot_legend, true});
+  legend.push_back({"sensing range", range_style, true});
+  if (opt.draw_plans && !tr.plans.empty()) legend.push_back({"planned path", plan_style, true});
+  if (opt.draw_global_path && !tr.global_path.empty())
+    legend.push_back({"global path", global_style, true});
+  {
+    SvgStyle s;
+    s.stroke = "none";
+    s.fill = "#1060ff";
+    if (opt.draw_subgoals) legend.push_back({"subgoal", s, false});
+    s.fill = "#ff9a30";
+    legend.push_back({"obstacle in range", s, false});
   }
   legend.push_back({"goal", goal_style, false});
   svg.Legend(legend, 12.0);

@@ -85,6 +85,7 @@ std::string TraceToJson(const EpisodeTrace& tr) {
   j["goal"] = Json::array({tr.goal.x(), tr.goal.y()});
   j["robot_radius"] = tr.robot_radius;
   j["goal_tolerance"] = tr.goal_tolerance;
+  j["sensing_range"] = tr.sensing_range;
   j["obstacle_radius"] = tr.obstacle_radius;
   j["obstacle_is_agent"] = tr.obstacle_is_agent;
   j["watcher_pos"] = Points(tr.watcher_pos);
@@ -93,6 +94,8 @@ std::string TraceToJson(const EpisodeTrace& tr) {
   j["robot_xy"] = Points(tr.robot_xy);
   j["robot_yaw"] = tr.robot_yaw;
   j["robot_speed"] = tr.robot_speed;
+  j["robot_velocity"] = Points(tr.robot_velocity);
+  j["robot_omega"] = tr.robot_omega;
   j["subgoal"] = Points(tr.subgoal);
   j["obstacle_xy"] = Points(tr.obstacle_xy);
   Json subgoals = Json::array();
@@ -115,6 +118,19 @@ std::string TraceToJson(const EpisodeTrace& tr) {
   }
   j["collisions"] = collisions;
   j["global_path"] = Points(tr.global_path);
+  Json calls = Json::array();
+  for (const GeneratorCall& c : tr.generator_calls) {
+    calls.push_back(Json{{"time", c.time},
+                         {"xy", {c.subgoal.x(), c.subgoal.y()}},
+                         {"is_goal", c.subgoal_is_goal},
+                         {"ok", c.ok},
+                         {"subgoal_changed", c.subgoal_changed},
+                         {"global_replanned", c.global_replanned},
+                         {"mid_replanned", c.mid_replanned},
+                         {"wall_clock_caps", c.wall_clock_caps},
+                         {"reason", c.reason}});
+  }
+  j["generator_calls"] = calls;
   return j.dump();
 }
 
@@ -139,6 +155,9 @@ EpisodeTrace TraceFromJson(const std::string& json_text, const std::string& sour
   tr.goal = rd.Point(rd.Get(j, "goal", ""), "goal");
   tr.robot_radius = rd.Number(rd.Get(j, "robot_radius", ""), "robot_radius");
   tr.goal_tolerance = rd.Number(rd.Get(j, "goal_tolerance", ""), "goal_tolerance");
+  // Written since the per-call records were added; older traces keep the defaults.
+  if (j.contains("sensing_range"))
+    tr.sensing_range = rd.Number(j.at("sensing_range"), "sensing_range");
   tr.obstacle_radius = rd.Numbers(rd.Get(j, "obstacle_radius", ""), "obstacle_radius");
   for (double x : rd.Numbers(rd.Get(j, "obstacle_is_agent", ""), "obstacle_is_agent")) {
     tr.obstacle_is_agent.push_back(x != 0.0 ? 1 : 0);
@@ -158,6 +177,10 @@ EpisodeTrace TraceFromJson(const std::string& json_text, const std::string& sour
   tr.robot_yaw = rd.Numbers(rd.Get(j, "robot_yaw", ""), "robot_yaw");
   tr.robot_speed = rd.Numbers(rd.Get(j, "robot_speed", ""), "robot_speed");
   tr.subgoal = rd.Points(rd.Get(j, "subgoal", ""), "subgoal");
+  // Optional (traces written before they were recorded); when given, one per frame or none.
+  if (j.contains("robot_velocity"))
+    tr.robot_velocity = rd.Points(j.at("robot_velocity"), "robot_velocity");
+  if (j.contains("robot_omega")) tr.robot_omega = rd.Numbers(j.at("robot_omega"), "robot_omega");
   tr.obstacle_xy = rd.Points(rd.Get(j, "obstacle_xy", ""), "obstacle_xy");
   const std::size_t frames = tr.time.size();
   const struct {
@@ -171,6 +194,17 @@ EpisodeTrace TraceFromJson(const std::string& json_text, const std::string& sour
     if (f.size != frames) {
       throw rd.Error(f.name, std::to_string(f.size),
                      "must have one entry per frame (" + std::to_string(frames) + ")");
+    }
+  }
+  const struct {
+    const char* name;
+    std::size_t size;
+  } velocity[] = {{"robot_velocity", tr.robot_velocity.size()},
+                  {"robot_omega", tr.robot_omega.size()}};
+  for (const auto& f : velocity) {
+    if (f.size != 0 && f.size != frames) {
+      throw rd.Error(f.name, std::to_string(f.size),
+                     "must have one entry per frame (" + std::to_string(frames) + ") or none");
     }
   }
   if (tr.obstacle_xy.size() != frames * tr.obstacle_radius.size()) {
@@ -226,6 +260,35 @@ EpisodeTrace TraceFromJson(const std::string& json_text, const std::string& sour
     tr.collisions.push_back(e);
   }
   tr.global_path = rd.Points(rd.Get(j, "global_path", ""), "global_path");
+  if (j.contains("generator_calls")) {
+    const Json& calls = j.at("generator_calls");
+    if (!calls.is_array()) throw rd.Error("generator_calls", "", "expected an array");
+    const auto flag = [&](const Json& obj, const char* key, const std::string& f) {
+      const Json& v = rd.Get(obj, key, f);
+      if (!v.is_boolean()) throw rd.Error(f + key, v.dump(), "expected a boolean");
+      return v.get<bool>();
+    };
+    for (std::size_t i = 0; i < calls.size(); ++i) {
+      const std::string f = "generator_calls[" + std::to_string(i) + "].";
+      const Json& c = calls[i];
+      GeneratorCall call;
+      call.time = rd.Number(rd.Get(c, "time", f), f + "time");
+      call.subgoal = rd.Point(rd.Get(c, "xy", f), f + "xy");
+      call.subgoal_is_goal = flag(c, "is_goal", f);
+      call.ok = flag(c, "ok", f);
+      call.subgoal_changed = flag(c, "subgoal_changed", f);
+      call.global_replanned = flag(c, "global_replanned", f);
+      call.mid_replanned = flag(c, "mid_replanned", f);
+      const Json& caps = rd.Get(c, "wall_clock_caps", f);
+      if (!caps.is_number_integer())
+        throw rd.Error(f + "wall_clock_caps", caps.dump(), "expected an integer");
+      call.wall_clock_caps = caps.get<int>();
+      const Json& reason = rd.Get(c, "reason", f);
+      if (!reason.is_string()) throw rd.Error(f + "reason", reason.dump(), "expected a string");
+      call.reason = reason.get<std::string>();
+      tr.generator_calls.push_back(std::move(call));
+    }
+  }
   return tr;
 }
 

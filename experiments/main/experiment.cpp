@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <fstream>
@@ -72,8 +73,9 @@ struct Cell {
   std::string speed_label;
   std::string label;
   std::string group;
-  std::vector<Scenario> scenarios;  ///< one per episode
-  std::vector<std::shared_ptr<const StaticMap>> maps;
+  std::shared_ptr<const StaticMap> map;
+  /// The scenario of episode e (seeded by the cell's index and e only).
+  std::function<Scenario(int e)> scenario;
 };
 
 OccupancyGrid LoadBaseMap(const std::string& map) {
@@ -181,15 +183,14 @@ std::vector<Cell> FileCells(const ExperimentConfig& config, const std::vector<Sc
       cell.group = src.group;
       cell.num_obstacles = static_cast<int>(s.dynamic_obstacles.size());
       DescribeSpeeds(s, &cell.speed, &cell.speed_label);
-      for (int e = 0; e < config.episodes; ++e) {
-        Scenario copy = JitterPhases(
-            s, config.phase_jitter,
-            DeriveSeed(config.seed, static_cast<std::uint64_t>(cells.size()) * 100000u + e,
-                       "phase"));
-        copy.seed = DeriveSeed(config.seed, static_cast<std::uint64_t>(e), "episode");
-        cell.scenarios.push_back(copy);
-        cell.maps.push_back(map);
-      }
+      cell.map = map;
+      const std::uint64_t cell_index = cells.size(), seed = config.seed;
+      const double jitter = config.phase_jitter;
+      cell.scenario = [s, cell_index, seed, jitter](int e) {
+        Scenario copy = JitterPhases(s, jitter, DeriveSeed(seed, cell_index * 100000u + e, "phase"));
+        copy.seed = DeriveSeed(seed, static_cast<std::uint64_t>(e), "episode");
+        return copy;
+      };
       cells.push_back(std::move(cell));
     }
   }
@@ -225,6 +226,7 @@ std::vector<Cell> MakeCells(const ExperimentConfig& config, const OccupancyGrid&
          DoorsOnRoute(OfficeDoors(), CrowdRoute(base, start, goal, defaults)))
       keep_out.push_back(door.center);
   }
+  const auto shared_base = std::make_shared<const OccupancyGrid>(base);
   int cell_index = 0;
   for (int n : config.obstacles) {
     for (double v : config.speeds) {
@@ -234,27 +236,28 @@ std::vector<Cell> MakeCells(const ExperimentConfig& config, const OccupancyGrid&
       cell.speed_label = FormatNumber(v);
       cell.group = "office";
       cell.label = "office_n" + std::to_string(n) + "_v" + FormatNumber(v);
-      for (int e = 0; e < config.episodes; ++e) {
-        CrowdOptions crowd = defaults;
-        crowd.num_obstacles = n;
-        crowd.speed = v;
-        crowd.keep_out = keep_out;
-        crowd.keep_out_radius = config.door_keep_out;
-        crowd.seed = DeriveSeed(config.seed,
-                                static_cast<std::uint64_t>(cell_index) * 100000u + e, "crowd");
-        CrowdScenario generated = MakeCrowd(base, start, goal, crowd);
+      cell.map = shared_map;
+      CrowdOptions crowd = defaults;
+      crowd.num_obstacles = n;
+      crowd.speed = v;
+      crowd.keep_out = keep_out;
+      crowd.keep_out_radius = config.door_keep_out;
+      const std::uint64_t seed = config.seed;
+      cell.scenario = [crowd, seed, cell_index, shared_base, start, goal,
+                       label = cell.label](int e) mutable {
+        crowd.seed = DeriveSeed(seed, static_cast<std::uint64_t>(cell_index) * 100000u + e, "crowd");
+        CrowdScenario generated = MakeCrowd(*shared_base, start, goal, crowd);
         if (generated.placed < generated.requested) {
           // Recorded per episode (obstacles_placed); said here so that it is not missed.
           std::fprintf(stderr, "stwp-experiment: %s episode %d: placed %d of %d obstacles (%s)\n",
-                       cell.label.c_str(), e, generated.placed, generated.requested,
+                       label.c_str(), e, generated.placed, generated.requested,
                        generated.failures.front().c_str());
         }
         Scenario s = std::move(generated.scenario);
-        s.name = cell.label + "_e" + std::to_string(e);
-        s.seed = DeriveSeed(config.seed, static_cast<std::uint64_t>(e), "episode");
-        cell.scenarios.push_back(std::move(s));
-        cell.maps.push_back(shared_map);
-      }
+        s.name = label + "_e" + std::to_string(e);
+        s.seed = DeriveSeed(seed, static_cast<std::uint64_t>(e), "episode");
+        return s;
+      };
       cells.push_back(std::move(cell));
       ++cell_index;
     }
@@ -262,7 +265,53 @@ std::vector<Cell> MakeCells(const ExperimentConfig& config, const OccupancyGrid&
   return cells;
 }
 
+/// A record's cell fields for episode e of `cell` (number `index`) on `scenario`, without result.
+EpisodeRecord CellRecord(const Cell& cell, int index, int e, const std::string& generator,
+                         const Scenario& scenario) {
+  EpisodeRecord r;
+  r.cell = index;
+  r.episode = e;
+  r.generator = generator;
+  r.num_obstacles = cell.num_obstacles;
+  r.obstacles_placed = static_cast<int>(scenario.dynamic_obstacles.size());
+  r.speed = cell.speed;
+  r.speed_label = cell.speed_label;
+  r.group = cell.group;
+  r.scenario = scenario.name;
+  r.label = cell.label;
+  r.map = cell.map;
+  return r;
+}
+
+std::vector<Cell> ConfiguredCells(const ExperimentConfig& config) {
+  ValidateOrThrow(config, "<flags>", "config");
+  const OccupancyGrid base = config.suite.empty() ? LoadBaseMap(config.map) : OccupancyGrid();
+  return MakeCells(config, base);
+}
+
 }  // namespace
+
+std::vector<std::string> SweepCellLabels(const ExperimentConfig& config) {
+  std::vector<std::string> labels;
+  for (const Cell& c : ConfiguredCells(config)) labels.push_back(c.label);
+  return labels;
+}
+
+EpisodeRecord SweepEpisode(const ExperimentConfig& config, int cell, int episode,
+                           const std::string& generator, Scenario* scenario) {
+  MakeGenerator(generator, config.planners);  // throws for an unknown name
+  const std::vector<Cell> cells = ConfiguredCells(config);
+  if (cell < 0 || cell >= static_cast<int>(cells.size())) {
+    throw InputError("<flags>", "cell", std::to_string(cell),
+                     "the sweep has cells 0.." + std::to_string(cells.size() - 1));
+  }
+  if (episode < 0 || episode >= config.episodes) {
+    throw InputError("<flags>", "episode", std::to_string(episode),
+                     "the sweep has episodes 0.." + std::to_string(config.episodes - 1));
+  }
+  *scenario = cells[cell].scenario(episode);
+  return CellRecord(cells[cell], cell, episode, generator, *scenario);
+}
 
 DynamicObstacle AdvanceAlongCycle(const DynamicObstacle& obstacle, double distance) {
   if (obstacle.mode == MotionMode::kOnce || obstacle.path.size() < 2 || !std::isfinite(distance))
@@ -347,8 +396,10 @@ ExperimentResult RunExperiment(const ExperimentConfig& config) {
   MakeLocalPlanner(config.local, config.planners);
 
   const Stopwatch wall;
-  const OccupancyGrid base = config.suite.empty() ? LoadBaseMap(config.map) : OccupancyGrid();
-  const std::vector<Cell> cells = MakeCells(config, base);
+  const std::vector<Cell> cells = ConfiguredCells(config);
+  std::vector<std::vector<Scenario>> scenarios(cells.size());
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    for (int e = 0; e < config.episodes; ++e) scenarios[c].push_back(cells[c].scenario(e));
 
   struct Task {
     int cell, episode;
@@ -358,7 +409,7 @@ ExperimentResult RunExperiment(const ExperimentConfig& config) {
   std::vector<Task> tasks;
   std::size_t pair = 0, sweep_tasks = 0;
   for (int c = 0; c < static_cast<int>(cells.size()); ++c)
-    for (int e = 0; e < static_cast<int>(cells[c].scenarios.size()); ++e, ++pair)
+    for (int e = 0; e < static_cast<int>(scenarios[c].size()); ++e, ++pair)
       for (const auto& g : config.generators) {
         ++sweep_tasks;
         if (InShard(config, pair)) tasks.push_back({c, e, g});
@@ -452,20 +503,10 @@ ExperimentResult RunExperiment(const ExperimentConfig& config) {
         auto local = MakeLocalPlanner(config.local, config.planners);
         SimOptions sim = config.sim;
         sim.record_trace = t.episode < config.traces_per_cell;
+        const Scenario& scenario = scenarios[t.cell][t.episode];
         EpisodeRecord& r = result.records[i];
-        r.cell = t.cell;
-        r.episode = t.episode;
-        r.generator = t.generator;
-        r.num_obstacles = cell.num_obstacles;
-        r.obstacles_placed = static_cast<int>(cell.scenarios[t.episode].dynamic_obstacles.size());
-        r.speed = cell.speed;
-        r.speed_label = cell.speed_label;
-        r.group = cell.group;
-        r.scenario = cell.scenarios[t.episode].name;
-        r.label = cell.label;
-        r.map = cell.maps[t.episode];
-        r.result = RunEpisode(cell.scenarios[t.episode], cell.maps[t.episode], generator.get(),
-                              local.get(), sim, cell.scenarios[t.episode].seed);
+        r = CellRecord(cell, t.cell, t.episode, t.generator, scenario);
+        r.result = RunEpisode(scenario, cell.map, generator.get(), local.get(), sim, scenario.seed);
         if (config.write_records) {
           // The trace first: a record on disk means everything of its episode is there.
           WriteTrace(config, r);

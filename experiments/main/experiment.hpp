@@ -119,8 +119,21 @@ Scenario JitterPhases(const Scenario& scenario, double max_seconds, std::uint64_
 /// traces/ file name of a record: <label>_c<cell>_e<episode>_<generator>.svg.
 std::string TraceFileName(const EpisodeRecord& record);
 
+/// The SVG picture of a record's trace over its map, titled with the arms, the scenario, the
+/// status and the collisions. Throws std::invalid_argument without trace or map.
+std::string TraceSvg(const ExperimentConfig& config, const EpisodeRecord& record);
 /// Draws a record's trace over its map into <out>/traces/ (nothing without trace or map).
 void WriteTrace(const ExperimentConfig& config, const EpisodeRecord& record);
+
+/// The labels of the sweep's cells, in the order of their indices. Throws InputError for bad
+/// files or an invalid configuration.
+std::vector<std::string> SweepCellLabels(const ExperimentConfig& config);
+/// Episode `episode` of cell `cell` of the sweep `config` describes, exactly as RunExperiment
+/// runs it: its scenario (into *scenario) and the record's cell fields and map, without result.
+/// Only that episode's scenario is generated. Throws InputError for an unknown generator, bad
+/// files, or a cell or episode outside the sweep.
+EpisodeRecord SweepEpisode(const ExperimentConfig& config, int cell, int episode,
+                           const std::string& generator, Scenario* scenario);
 
 /// Runs the whole grid (the shard's part of it). With write_records, `records` holds only
 /// the episodes run in this call. Throws InputError for bad files or names.

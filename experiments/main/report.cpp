@@ -393,15 +393,20 @@ void WriteReport(const ExperimentConfig& config, const ExperimentResult& result)
   for (const auto& r : result.records) WriteTrace(config, r);
 }
 
-void WriteTrace(const ExperimentConfig& config, const EpisodeRecord& r) {
-  if (r.result.trace.empty() || r.map == nullptr) return;
-  fs::create_directories(fs::path(config.out) / "traces");
+std::string TraceSvg(const ExperimentConfig& config, const EpisodeRecord& r) {
+  if (r.result.trace.empty() || r.map == nullptr)
+    throw std::invalid_argument("TraceSvg: record without trace or map");
   EpisodeSvgOptions options;
   options.title = r.generator + " + " + config.local + ": " + r.scenario + " — " +
                   ToString(r.result.status) + ", " + std::to_string(r.result.collisions) +
                   " collisions";
-  WriteFileAtomically(fs::path(config.out) / "traces" / TraceFileName(r),
-                      RenderEpisodeSvg(r.result.trace, r.map->raw, options));
+  return RenderEpisodeSvg(r.result.trace, r.map->raw, options);
+}
+
+void WriteTrace(const ExperimentConfig& config, const EpisodeRecord& r) {
+  if (r.result.trace.empty() || r.map == nullptr) return;
+  fs::create_directories(fs::path(config.out) / "traces");
+  WriteFileAtomically(fs::path(config.out) / "traces" / TraceFileName(r), TraceSvg(config, r));
 }
 
 std::string SummaryMarkdown(const ExperimentConfig& config, const ExperimentResult& result) {

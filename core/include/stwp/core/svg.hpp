@@ -96,6 +96,18 @@ struct EpisodeSvgOptions {
 std::string RenderEpisodeSvg(const EpisodeTrace& trace, const OccupancyGrid& map,
                              const EpisodeSvgOptions& options = EpisodeSvgOptions());
 
+/// Frame `frame` of an episode, for animations: the map, watchers, global path, the plan in
+/// force at the frame's time (the last snapshot at or before it), the obstacles there (filled
+/// orange when their centre is within the sensing range), the sensing range around the robot
+/// (dashed blue), the robot's path so far (time ramp), the robot disc with its heading, the
+/// subgoals so far with the current one large and joined to the robot, the collisions so far,
+/// start, goal, a status line (time, obstacles sensed, subgoals, collisions) and the title.
+/// The picture shows the same box as RenderEpisodeSvg for every frame, so the frames of an
+/// episode have one size. Throws std::invalid_argument for bad options, a trace whose arrays
+/// disagree in size, or a frame outside [0, num_frames()).
+std::string RenderEpisodeFrameSvg(const EpisodeTrace& trace, const OccupancyGrid& map, int frame,
+                                  const EpisodeSvgOptions& options = EpisodeSvgOptions());
+
 /// A colour of the time ramp used for robot paths, t in [0, 1] (dark blue -> yellow).
 std::string TimeRampColor(double t);
 

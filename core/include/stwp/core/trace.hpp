@@ -37,12 +37,35 @@ struct SubgoalChange {
   bool is_goal = false;
 };
 
+/// One waypoint generator call (WaypointReport), recorded at every call.
+struct GeneratorCall {
+  double time = 0.0;             ///< simulated time of the query [s]
+  Vec2 subgoal = Vec2::Zero();   ///< the subgoal it returned
+  bool subgoal_is_goal = false;
+  bool ok = true;                ///< false: planning failed and a fallback was used
+  bool subgoal_changed = false;
+  bool global_replanned = false;
+  bool mid_replanned = false;
+  int wall_clock_caps = 0;
+  std::string reason;            ///< WaypointReport::reason
+  // Wall-clock [s]; not deterministic, so not written by TraceToJson.
+  double planning_s = 0.0, global_s = 0.0, frontend_s = 0.0, backend_s = 0.0;
+};
+
+/// One local planner call: its simulated time and wall-clock duration (not deterministic, so
+/// not written by TraceToJson).
+struct LocalCall {
+  double time = 0.0;
+  double wall_s = 0.0;
+};
+
 struct EpisodeTrace {
   // Static description of the episode.
   std::string scenario;  ///< scenario name
   Vec2 start = Vec2::Zero(), goal = Vec2::Zero();
   double robot_radius = 0.3;
   double goal_tolerance = 0.5;
+  double sensing_range = 3.5;            ///< [m]
   std::vector<double> obstacle_radius;  ///< one per dynamic obstacle, then one per agent
   std::vector<int> obstacle_is_agent;   ///< 1 for trainer-driven agents, 0 for scenario ones
   std::vector<Vec2> watcher_pos;        ///< scenario watchers
@@ -53,6 +76,8 @@ struct EpisodeTrace {
   std::vector<Vec2> robot_xy;  ///< robot centre
   std::vector<double> robot_yaw;
   std::vector<double> robot_speed;  ///< |velocity| [m/s]
+  std::vector<Vec2> robot_velocity;  ///< world frame [m/s]
+  std::vector<double> robot_omega;   ///< [rad/s]
   std::vector<Vec2> subgoal;        ///< current subgoal (the goal when there is none yet)
   std::vector<Vec2> obstacle_xy;    ///< num_obstacles() per frame
 
@@ -61,6 +86,8 @@ struct EpisodeTrace {
   std::vector<PlanSnapshot> plans;
   std::vector<CollisionEvent> collisions;
   std::vector<Vec2> global_path;  ///< the generator's global path at the start, may be empty
+  std::vector<GeneratorCall> generator_calls;  ///< every generator call, in order
+  std::vector<LocalCall> local_calls;          ///< every local planner call, in order
 
   int num_frames() const { return static_cast<int>(time.size()); }
   int num_obstacles() const { return static_cast<int>(obstacle_radius.size()); }
@@ -71,7 +98,8 @@ struct EpisodeTrace {
   bool empty() const { return time.empty(); }
 };
 
-/// JSON text of a trace (format in docs/simulator.md, "format": "stwp-trace-1").
+/// JSON text of a trace (format in docs/simulator.md, "format": "stwp-trace-1"), without the
+/// wall-clock timings of the calls: a pure function of the episode.
 std::string TraceToJson(const EpisodeTrace& trace);
 /// Parses TraceToJson's output; throws InputError naming `source`, the field and the value.
 EpisodeTrace TraceFromJson(const std::string& json_text, const std::string& source = "<input>");
