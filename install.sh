@@ -5,7 +5,7 @@ PKGS=(build-essential cmake pkg-config git
       libeigen3-dev libceres-dev libgoogle-glog-dev libgflags-dev libsuitesparse-dev
       libcgal-dev libgmp-dev libmpfr-dev coinor-libipopt-dev
       libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
-      libyaml-cpp-dev libpng-dev zlib1g-dev librsvg2-bin
+      libyaml-cpp-dev libpng-dev zlib1g-dev librsvg2-bin imagemagick
       clang libclang-rt-14-dev llvm)
 missing=()
 for p in "${PKGS[@]}"; do

@@ -59,3 +59,17 @@ if(TARGET stwp-plan)
            COMMAND ${CMAKE_COMMAND} -DPLAN=$<TARGET_FILE:stwp-plan> -DDATA=${STWP_PLAN_DIR}/testdata
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/plan_smoke -P ${STWP_PLAN_DIR}/smoke.cmake)
 endif()
+# stwp-run: its outputs (metrics, CSV, picture, GIF) and the main experiment's episode.
+if(TARGET stwp-run)
+  set(STWP_RUN_DIR ${CMAKE_SOURCE_DIR}/experiments/run)
+  add_test(NAME experiments_run_smoke
+           COMMAND ${CMAKE_COMMAND} -DRUN=$<TARGET_FILE:stwp-run>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/run_smoke -P ${STWP_RUN_DIR}/smoke.cmake)
+  if(TARGET stwp-experiment AND TARGET stwp-scenes)
+    add_test(NAME experiments_run_same_episode
+             COMMAND ${CMAKE_COMMAND} -DRUN=$<TARGET_FILE:stwp-run>
+                     -DEXPERIMENT=$<TARGET_FILE:stwp-experiment> -DSCENES=$<TARGET_FILE:stwp-scenes>
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/run_same_episode
+                     -P ${STWP_RUN_DIR}/same_episode.cmake)
+  endif()
+endif()

@@ -1,0 +1,113 @@
+# Smoke test of stwp-run (cmake -P): one short generated office episode with an animation;
+# every output exists and is well formed (metrics JSON, CSV with one row per trace frame, SVG,
+# GIF with its magic bytes and more than one frame), and a missing animation tool is exit 2
+# with its name. -DRUN=<stwp-run> -DOUT=<dir>.
+file(REMOVE_RECURSE ${OUT})
+set(args --obstacles 2 --speed 0.5 --generator sh-wp --local straight --time-limit 6
+         --episode 1 --animate --frame-every 10 --fps 5 --frame-width 200)
+execute_process(COMMAND ${RUN} ${args} --out ${OUT}/a RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "stwp-run failed (${rc}):\n${out}\n${err}")
+endif()
+foreach(f metrics.json timings.json trace.json trace.csv episode.svg episode.gif)
+  if(NOT EXISTS ${OUT}/a/${f})
+    message(FATAL_ERROR "stwp-run did not write ${f}:\n${out}")
+  endif()
+endforeach()
+if(EXISTS ${OUT}/a/frames)
+  message(FATAL_ERROR "frames/ is kept without --keep-frames")
+endif()
+
+# Metrics: the episode asked for, on the cell asked for.
+file(READ ${OUT}/a/metrics.json metrics)
+string(JSON episode GET "${metrics}" episode)
+string(JSON label GET "${metrics}" label)
+string(JSON generator GET "${metrics}" generator)
+string(JSON physics_steps GET "${metrics}" physics_steps)
+if(NOT episode EQUAL 1 OR NOT label STREQUAL "office_n2_v0.5" OR NOT generator STREQUAL "SH-WP")
+  message(FATAL_ERROR "metrics.json: episode ${episode}, label ${label}, generator ${generator}")
+endif()
+string(JSON timings ERROR_VARIABLE no_timings GET "${metrics}" timings)
+if(no_timings STREQUAL "NOTFOUND")
+  message(FATAL_ERROR "metrics.json holds wall-clock timings (they belong in timings.json)")
+endif()
+file(READ ${OUT}/a/timings.json timings)
+string(JSON generator_mean GET "${timings}" timings generator mean)
+
+# CSV: the header, then one row per trace frame, each with as many fields as the header.
+file(READ ${OUT}/a/trace.json trace)
+string(JSON frames LENGTH "${trace}" time)
+string(JSON calls LENGTH "${trace}" generator_calls)
+if(frames LESS 100 OR calls LESS 50)
+  message(FATAL_ERROR "trace.json: ${frames} frames, ${calls} generator calls for a 6 s episode")
+endif()
+file(STRINGS ${OUT}/a/trace.csv rows)
+list(LENGTH rows lines)
+math(EXPR data_rows "${lines} - 1")
+if(NOT data_rows EQUAL frames)
+  message(FATAL_ERROR "trace.csv: ${data_rows} rows for ${frames} trace frames")
+endif()
+list(GET rows 0 header)
+if(NOT header MATCHES "^frame,time,x,y,yaw,vx,vy,speed,omega,subgoal_x,subgoal_y,.*gen_ok.*gen_ms.*local_ms,o0_x,o0_y,o1_x,o1_y$")
+  message(FATAL_ERROR "trace.csv header: ${header}")
+endif()
+string(REGEX MATCHALL "," header_commas "${header}")
+list(LENGTH header_commas columns)
+list(GET rows 1 first)
+list(GET rows -1 last)
+foreach(row "${first}" "${last}")
+  string(REGEX REPLACE "\"[^\"]*\"" "q" plain "${row}")  # quoted reasons hold commas
+  string(REGEX MATCHALL "," commas "${plain}")
+  list(LENGTH commas n)
+  if(NOT n EQUAL columns)
+    message(FATAL_ERROR "trace.csv row with ${n} commas, header ${columns}: ${row}")
+  endif()
+endforeach()
+if(NOT first MATCHES "^0,0.000,")
+  message(FATAL_ERROR "trace.csv first row: ${first}")
+endif()
+
+# SVG picture.
+file(READ ${OUT}/a/episode.svg svg LIMIT 200)
+if(NOT svg MATCHES "<svg ")
+  message(FATAL_ERROR "episode.svg is no SVG: ${svg}")
+endif()
+
+# GIF: magic bytes, and one graphic control extension (21 f9 04) per frame.
+file(READ ${OUT}/a/episode.gif magic LIMIT 6 HEX)
+if(NOT magic STREQUAL "474946383961")
+  message(FATAL_ERROR "episode.gif starts with ${magic}, not GIF89a (474946383961)")
+endif()
+file(READ ${OUT}/a/episode.gif gif HEX)
+string(REGEX MATCHALL "21f904" gces "${gif}")
+list(LENGTH gces gif_frames)
+# 6 s at 10 physics steps (0.5 s) per frame: frames at 0, 0.5, ..., 6 s.
+if(gif_frames LESS 10)
+  message(FATAL_ERROR "episode.gif has ${gif_frames} frames, expected about 13:\n${out}")
+endif()
+if(NOT out MATCHES "animation: ([0-9]+) frames")
+  message(FATAL_ERROR "no animation line in:\n${out}")
+endif()
+
+# --keep-frames keeps the SVG and PNG frames.
+execute_process(COMMAND ${RUN} ${args} --keep-frames --out ${OUT}/k
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+file(GLOB svgs ${OUT}/k/frames/frame_*.svg)
+file(GLOB pngs ${OUT}/k/frames/frame_*.png)
+list(LENGTH svgs n_svg)
+list(LENGTH pngs n_png)
+if(NOT rc EQUAL 0 OR n_svg LESS 10 OR NOT n_svg EQUAL n_png)
+  message(FATAL_ERROR "--keep-frames (${rc}): ${n_svg} SVG and ${n_png} PNG frames\n${err}")
+endif()
+file(READ ${OUT}/k/frames/frame_00000.png png_magic LIMIT 4 HEX)
+if(NOT png_magic STREQUAL "89504e47")
+  message(FATAL_ERROR "frame_00000.png is no PNG (${png_magic})")
+endif()
+
+# Without the tools on PATH, --animate is a clear error (exit 2) before the episode runs.
+execute_process(COMMAND ${CMAKE_COMMAND} -E env PATH=${OUT}/no-such-dir ${RUN} ${args} --out ${OUT}/m
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "rsvg-convert.*librsvg2-bin" OR EXISTS ${OUT}/m/metrics.json)
+  message(FATAL_ERROR "missing rsvg-convert should be exit 2 naming it (${rc}):\n${err}")
+endif()
+message(STATUS "stwp-run smoke: ${frames} trace frames, ${gif_frames} GIF frames")
