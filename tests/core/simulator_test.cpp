@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -562,6 +563,51 @@ TEST(RunEpisode, GeneratorRunsAtItsRateAndSubgoalChangesAreCounted) {
   EXPECT_EQ(r.generator, "list");
 }
 
+TEST(RunEpisode, TraceRecordsEveryPlannerCallAndTheRobotVelocity) {
+  auto map = RoomMap(12, 10);
+  Scenario s = MakeScenario(Vec2(2.0, 2.0), Vec2(10.0, 8.0));
+  ListGenerator gen({Vec2(5.0, 2.0), Vec2(5.0, 7.0)});
+  StraightPlanner planner;
+  SimOptions opt;
+  opt.waypoint_period = 0.2;
+  opt.sensing_range = 2.5;
+  opt.record_trace = true;
+  const EpisodeResult r = RunEpisode(s, map, &gen, &planner, opt, 1);
+  const EpisodeTrace& tr = r.trace;
+  EXPECT_DOUBLE_EQ(tr.sensing_range, 2.5);
+  ASSERT_EQ(tr.generator_calls.size(), static_cast<std::size_t>(r.generator_calls));
+  ASSERT_EQ(tr.local_calls.size(), static_cast<std::size_t>(r.local_calls));
+  for (std::size_t i = 0; i < tr.generator_calls.size(); ++i) {
+    EXPECT_NEAR(tr.generator_calls[i].time, 0.2 * static_cast<double>(i), 1e-9);
+    EXPECT_DOUBLE_EQ(tr.generator_calls[i].global_s, 0.001);
+  }
+  // Every subgoal change is a call whose subgoal it is.
+  for (const SubgoalChange& c : tr.subgoals) {
+    const auto call = std::find_if(tr.generator_calls.begin(), tr.generator_calls.end(),
+                                   [&](const GeneratorCall& g) { return g.time == c.time; });
+    ASSERT_NE(call, tr.generator_calls.end());
+    EXPECT_EQ(call->subgoal, c.subgoal);
+    EXPECT_EQ(call->subgoal_is_goal, c.is_goal);
+  }
+  ASSERT_EQ(tr.robot_velocity.size(), tr.time.size());
+  ASSERT_EQ(tr.robot_omega.size(), tr.time.size());
+  double fastest = 0.0;
+  for (int f = 0; f < tr.num_frames(); ++f) {
+    EXPECT_NEAR(tr.robot_velocity[f].norm(), tr.robot_speed[f], 1e-12);
+    fastest = std::max(fastest, tr.robot_speed[f]);
+  }
+  EXPECT_GT(fastest, 0.1);
+  // The JSON keeps the calls (without their wall-clock times) and the velocities.
+  const EpisodeTrace back = TraceFromJson(TraceToJson(tr), "mem");
+  ASSERT_EQ(back.generator_calls.size(), tr.generator_calls.size());
+  EXPECT_EQ(back.generator_calls.back().subgoal, tr.generator_calls.back().subgoal);
+  EXPECT_DOUBLE_EQ(back.generator_calls.back().global_s, 0.0);
+  EXPECT_EQ(back.robot_velocity, tr.robot_velocity);
+  EXPECT_EQ(back.robot_omega, tr.robot_omega);
+  EXPECT_DOUBLE_EQ(back.sensing_range, 2.5);
+  EXPECT_TRUE(back.local_calls.empty());
+}
+
 TEST(Simulator, SensingRangeSelectsObstacles) {
   auto map = RoomMap(12, 10);
   Scenario s = MakeScenario(Vec2(5.0, 5.0), Vec2(1.0, 9.0));
@@ -721,6 +767,17 @@ TEST(Trace, JsonRoundTripAndMalformedInput) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.field(), "robot_yaw[0]");
+  }
+  // Optional per-frame arrays: absent is fine, present must have one entry per frame.
+  std::string short_velocity = text;
+  const auto v = short_velocity.find("\"robot_omega\":[");
+  ASSERT_NE(v, std::string::npos);
+  short_velocity.replace(v, 15, "\"robot_omega\":[1.0],\"x_omega\":[");
+  try {
+    TraceFromJson(short_velocity, "mem");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "robot_omega");
   }
 }
 

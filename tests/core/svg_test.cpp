@@ -181,5 +181,49 @@ TEST(RenderEpisodeSvg, DrawsEveryCollisionAndObstacle) {
   EXPECT_THROW(RenderEpisodeSvg(r.trace, map->raw, so), std::invalid_argument);
 }
 
+TEST(RenderEpisodeFrameSvg, DrawsTheFrameAndOnlyWhatHappenedBeforeIt) {
+  OccupancyGrid g(200, 120, 0.05, Vec2::Zero());
+  Scenario s;
+  s.name = "frames";
+  s.start = Vec2(1.0, 3.0);
+  s.goal = Vec2(9.0, 3.0);
+  for (int i = 0; i < 3; ++i) {
+    DynamicObstacle o;
+    o.name = "o" + std::to_string(i);
+    o.speed = 0.4;
+    o.path = {Vec2(3.0 + 2.0 * i, 2.8), Vec2(3.0 + 2.0 * i, 3.2)};
+    s.dynamic_obstacles.push_back(o);
+  }
+  auto map = StaticMap::Build(g, 0.3);
+  Straight planner;
+  SimOptions opt;
+  opt.holonomic = true;
+  opt.record_trace = true;
+  opt.sensing_range = 1.5;
+  const EpisodeResult r = RunEpisode(s, map, nullptr, &planner, opt, 1);
+  ASSERT_EQ(r.collisions, 3) << r.message;
+  const EpisodeTrace& tr = r.trace;
+  EpisodeSvgOptions so;
+  so.width_px = 300.0;
+  const std::string first = RenderEpisodeFrameSvg(tr, map->raw, 0, so);
+  const std::string last = RenderEpisodeFrameSvg(tr, map->raw, tr.num_frames() - 1, so);
+  // One size for every frame of the episode.
+  const auto size = [](const std::string& svg) { return svg.substr(0, svg.find("viewBox")); };
+  EXPECT_EQ(size(first), size(last));
+  EXPECT_EQ(Count(first, "<svg"), 1);
+  EXPECT_EQ(Count(last, "</svg>"), 1);
+  // Collisions: none at t = 0, all three at the end.
+  EXPECT_EQ(Count(first, "fill=\"red\" stroke=\"none\"/>"), 0);
+  EXPECT_EQ(Count(last, "fill=\"red\" stroke=\"none\"/>"), 3);
+  EXPECT_NE(first.find("t = 0.0 s | 0 of 3 obstacles in range | 0 subgoals | 0 collisions"),
+            std::string::npos);
+  EXPECT_NE(last.find("| 3 collisions"), std::string::npos);
+  // The obstacle at x = 3 is 2 m from the start: out of the 1.5 m range at frame 0; the last
+  // frame (robot at the goal, x = 9) has the one at x = 7 out of range too.
+  EXPECT_EQ(Count(first, "fill=\"#ff9a30\""), 1);  // the legend swatch only
+  EXPECT_THROW(RenderEpisodeFrameSvg(tr, map->raw, tr.num_frames(), so), std::invalid_argument);
+  EXPECT_THROW(RenderEpisodeFrameSvg(tr, map->raw, -1, so), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace stwp
