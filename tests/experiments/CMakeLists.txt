@@ -73,3 +73,23 @@ if(TARGET stwp-run)
                      -P ${STWP_RUN_DIR}/same_episode.cmake)
   endif()
 endif()
+# Good-input smoke runs of the other binaries (a CMake script runs each and parses its files).
+if(TARGET stwp-demo-esdf)
+  add_test(NAME experiments_demo_esdf_smoke
+           COMMAND ${CMAKE_COMMAND} -DDEMO=$<TARGET_FILE:stwp-demo-esdf>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/demo_esdf_smoke
+                   -P ${CMAKE_SOURCE_DIR}/experiments/demo_esdf/smoke.cmake)
+endif()
+if(TARGET stwp-train-cadrl AND TARGET stwp-eval-local)
+  add_test(NAME experiments_local_smoke
+           COMMAND ${CMAKE_COMMAND} -DTRAIN=$<TARGET_FILE:stwp-train-cadrl>
+                   -DEVAL=$<TARGET_FILE:stwp-eval-local> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/local_smoke
+                   -P ${CMAKE_SOURCE_DIR}/experiments/local/smoke.cmake)
+endif()
+if(TARGET stwp-refine)
+  add_test(NAME experiments_refine_smoke
+           COMMAND ${CMAKE_COMMAND} -DREFINE=$<TARGET_FILE:stwp-refine>
+                   -DMAP=${CMAKE_SOURCE_DIR}/core/data/office/office.yaml
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/refine_smoke
+                   -P ${CMAKE_SOURCE_DIR}/experiments/refine/smoke.cmake)
+endif()

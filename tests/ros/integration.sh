@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# Runs roscore on a free loopback port, stwp_ros_waypoints and the replay test against it,
-# then stops both. Usage: integration.sh <stwp_ros_waypoints> <ros_integration_test>.
+# Runs stwp-run on an office episode (the reference), then roscore on a free loopback port,
+# stwp_ros_waypoints and the replay test against it, then stops both.
+# Usage: integration.sh <stwp_ros_waypoints> <ros_integration_test> <stwp-run>.
 # Nothing here leaves 127.0.0.1; every wait is bounded.
 set -euo pipefail
 node_bin=$1
 test_bin=$2
+run_bin=$3
 work=$(mktemp -d)
 port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 export ROS_MASTER_URI=http://127.0.0.1:${port} ROS_IP=127.0.0.1 ROS_HOME=$work ROS_LOG_DIR=$work/log
@@ -22,6 +24,13 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
+# The episode replayed to the node: cell office_n5_v0.5, episode 0, seed 1, every obstacle
+# moving from t = 0; ST-WP with the straight-to-subgoal local planner.
+timeout 120 "$run_bin" --obstacles 5 --speed 0.5 --trigger-range 0 --episode 0 --seed 1 \
+  --generator st-wp --local straight --time-limit 12 --out "$work/run" > "$work/run.log" 2>&1 || {
+  echo "stwp-run failed:"; cat "$work/run.log"; exit 1; }
+head -n 1 "$work/run.log"
+export STWP_RUN_TRACE=$work/run/trace.json
 # roscore's Python must be Debian's (the ROS modules live there), whatever python3 PATH finds.
 setsid /usr/bin/python3 /usr/bin/roscore -p "$port" > "$work/roscore.log" 2>&1 &
 core_pid=$!

@@ -15,5 +15,5 @@ else
   cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release -DSTWP_BUILD_ROS=ON -DSTWP_BUILD_BENCHMARKS=OFF \
     ${STWP_ROS_CMAKE_ARGS:-} > /dev/null
 fi
-cmake --build "$dir" -j"$jobs" --target stwp_ros_waypoints ros_integration_test
+cmake --build "$dir" -j"$jobs" --target stwp_ros_waypoints ros_integration_test stwp-run
 ctest --test-dir "$dir" -L ros --output-on-failure --timeout 300
