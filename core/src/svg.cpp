@@ -358,6 +358,42 @@ SvgStyle DrawStartGoal(SvgWriter* svg, const EpisodeTrace& tr) {
   return goal_style;
 }
 
+/// Watchers (dashed orange) and the global path (dashed grey, returned style for the legend).
+SvgStyle DrawWatchersAndGlobalPath(SvgWriter* svg, const EpisodeTrace& tr,
+                                   const EpisodeSvgOptions& opt) {
+  if (opt.draw_watchers) {
+    SvgStyle s;
+    s.stroke = "#e08000";
+    s.dash = "4 3";
+    for (std::size_t i = 0; i < tr.watcher_pos.size() && i < tr.watcher_range.size(); ++i) {
+      svg->Circle(tr.watcher_pos[i], tr.watcher_range[i], s);
+    }
+  }
+  SvgStyle global_style;
+  global_style.stroke = "#909090";
+  global_style.stroke_width = 2.0;
+  global_style.dash = "6 4";
+  if (opt.draw_global_path) svg->Polyline(tr.global_path, global_style);
+  return global_style;
+}
+
+/// The robot path over frames 0..last, coloured by time over the whole episode (t_end), in up
+/// to max_pieces pieces.
+void DrawRobotPath(SvgWriter* svg, const EpisodeTrace& tr, int last, int max_pieces, double t_end) {
+  if (last < 1) return;
+  const int pieces = std::min(max_pieces, last);
+  SvgStyle s;
+  s.stroke_width = 2.5;
+  std::vector<Vec2> pts;
+  for (int k = 0; k < pieces; ++k) {
+    const int a = static_cast<int>(static_cast<long long>(k) * last / pieces);
+    const int b = static_cast<int>(static_cast<long long>(k + 1) * last / pieces);
+    pts.assign(tr.robot_xy.begin() + a, tr.robot_xy.begin() + b + 1);
+    s.stroke = TimeRampColor(0.5 * (tr.time[a] + tr.time[b]) / t_end);
+    svg->Polyline(pts, s);
+  }
+}
+
 }  // namespace
 
 std::string RenderEpisodeSvg(const EpisodeTrace& tr, const OccupancyGrid& map,
@@ -367,20 +403,7 @@ std::string RenderEpisodeSvg(const EpisodeTrace& tr, const OccupancyGrid& map,
   const Box box = EpisodeBox(tr, map, opt);
   SvgWriter svg(box.min, box.max, opt.width_px, 10.0);
   DrawBackground(&svg, box, map, opt.map_cell_m);
-
-  if (opt.draw_watchers) {
-    SvgStyle s;
-    s.stroke = "#e08000";
-    s.dash = "4 3";
-    for (std::size_t i = 0; i < tr.watcher_pos.size() && i < tr.watcher_range.size(); ++i) {
-      svg.Circle(tr.watcher_pos[i], tr.watcher_range[i], s);
-    }
-  }
-  SvgStyle global_style;
-  global_style.stroke = "#909090";
-  global_style.stroke_width = 2.0;
-  global_style.dash = "6 4";
-  if (opt.draw_global_path) svg.Polyline(tr.global_path, global_style);
+  const SvgStyle global_style = DrawWatchersAndGlobalPath(&svg, tr, opt);
 
   SvgStyle obstacle_path;
   obstacle_path.stroke = "black";
@@ -423,17 +446,7 @@ std::string RenderEpisodeSvg(const EpisodeTrace& tr, const OccupancyGrid& map,
   // Robot path, coloured by time, in up to 256 pieces.
   const double t_end = frames > 0 ? std::max(tr.time.back(), 1e-9) : 1.0;
   if (frames > 1) {
-    const int pieces = std::min(256, frames - 1);
-    SvgStyle s;
-    s.stroke_width = 2.5;
-    std::vector<Vec2> pts;
-    for (int k = 0; k < pieces; ++k) {
-      const int a = static_cast<int>(static_cast<long long>(k) * (frames - 1) / pieces);
-      const int b = static_cast<int>(static_cast<long long>(k + 1) * (frames - 1) / pieces);
-      pts.assign(tr.robot_xy.begin() + a, tr.robot_xy.begin() + b + 1);
-      s.stroke = TimeRampColor(0.5 * (tr.time[a] + tr.time[b]) / t_end);
-      svg.Polyline(pts, s);
-    }
+    DrawRobotPath(&svg, tr, frames - 1, 256, t_end);
     SvgStyle disc;
     disc.stroke = TimeRampColor(1.0);
     disc.stroke_width = 1.5;
@@ -489,20 +502,7 @@ std::string RenderEpisodeFrameSvg(const EpisodeTrace& tr, const OccupancyGrid& m
   const Box box = EpisodeBox(tr, map, opt);
   SvgWriter svg(box.min, box.max, opt.width_px, 10.0);
   DrawBackground(&svg, box, map, opt.map_cell_m);
-
-  if (opt.draw_watchers) {
-    SvgStyle s;
-    s.stroke = "#e08000";
-    s.dash = "4 3";
-    for (std::size_t i = 0; i < tr.watcher_pos.size() && i < tr.watcher_range.size(); ++i) {
-      svg.Circle(tr.watcher_pos[i], tr.watcher_range[i], s);
-    }
-  }
-  SvgStyle global_style;
-  global_style.stroke = "#909090";
-  global_style.stroke_width = 2.0;
-  global_style.dash = "6 4";
-  if (opt.draw_global_path) svg.Polyline(tr.global_path, global_style);
+  const SvgStyle global_style = DrawWatchersAndGlobalPath(&svg, tr, opt);
   // The plan in force: the last snapshot taken at or before t.
   SvgStyle plan_style;
   plan_style.stroke = "#b000b0";
@@ -534,19 +534,7 @@ std::string RenderEpisodeFrameSvg(const EpisodeTrace& tr, const OccupancyGrid& m
 
   // Robot path so far, coloured by time over the whole episode.
   const double t_end = std::max(tr.time.back(), 1e-9);
-  if (frame > 0) {
-    const int pieces = std::min(48, frame);
-    SvgStyle s;
-    s.stroke_width = 2.5;
-    std::vector<Vec2> pts;
-    for (int k = 0; k < pieces; ++k) {
-      const int a = static_cast<int>(static_cast<long long>(k) * frame / pieces);
-      const int b = static_cast<int>(static_cast<long long>(k + 1) * frame / pieces);
-      pts.assign(tr.robot_xy.begin() + a, tr.robot_xy.begin() + b + 1);
-      s.stroke = TimeRampColor(0.5 * (tr.time[a] + tr.time[b]) / t_end);
-      svg.Polyline(pts, s);
-    }
-  }
+  DrawRobotPath(&svg, tr, frame, 48, t_end);
   const SvgStyle goal_style = DrawStartGoal(&svg, tr);
   // The subgoals so far; the last 40 of them drawn as small dots.
   int subgoals_so_far = 0;

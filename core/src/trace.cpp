@@ -183,28 +183,22 @@ EpisodeTrace TraceFromJson(const std::string& json_text, const std::string& sour
   if (j.contains("robot_omega")) tr.robot_omega = rd.Numbers(j.at("robot_omega"), "robot_omega");
   tr.obstacle_xy = rd.Points(rd.Get(j, "obstacle_xy", ""), "obstacle_xy");
   const std::size_t frames = tr.time.size();
+  // Per-frame arrays: one entry per frame; the optional ones may also be empty.
   const struct {
     const char* name;
     std::size_t size;
-  } per_frame[] = {{"robot_xy", tr.robot_xy.size()},
-                   {"robot_yaw", tr.robot_yaw.size()},
-                   {"robot_speed", tr.robot_speed.size()},
-                   {"subgoal", tr.subgoal.size()}};
+    bool optional;
+  } per_frame[] = {{"robot_xy", tr.robot_xy.size(), false},
+                   {"robot_yaw", tr.robot_yaw.size(), false},
+                   {"robot_speed", tr.robot_speed.size(), false},
+                   {"subgoal", tr.subgoal.size(), false},
+                   {"robot_velocity", tr.robot_velocity.size(), true},
+                   {"robot_omega", tr.robot_omega.size(), true}};
   for (const auto& f : per_frame) {
-    if (f.size != frames) {
+    if (f.size != frames && !(f.optional && f.size == 0)) {
       throw rd.Error(f.name, std::to_string(f.size),
-                     "must have one entry per frame (" + std::to_string(frames) + ")");
-    }
-  }
-  const struct {
-    const char* name;
-    std::size_t size;
-  } velocity[] = {{"robot_velocity", tr.robot_velocity.size()},
-                  {"robot_omega", tr.robot_omega.size()}};
-  for (const auto& f : velocity) {
-    if (f.size != 0 && f.size != frames) {
-      throw rd.Error(f.name, std::to_string(f.size),
-                     "must have one entry per frame (" + std::to_string(frames) + ") or none");
+                     "must have one entry per frame (" + std::to_string(frames) + ")" +
+                         (f.optional ? " or none" : ""));
     }
   }
   if (tr.obstacle_xy.size() != frames * tr.obstacle_radius.size()) {

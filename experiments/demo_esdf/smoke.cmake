@@ -2,7 +2,7 @@
 # written as a map_server YAML + PGM, and that map read back into another PNG of the same
 # size. -DDEMO=<stwp-demo-esdf> -DOUT=<dir>.
 file(REMOVE_RECURSE ${OUT})
-file(MAKE_DIRECTORY ${OUT})
+file(MAKE_DIRECTORY ${OUT}/map)
 function(png_size file width height)
   file(READ ${file} header LIMIT 24 HEX)
   string(SUBSTRING "${header}" 0 16 magic)
@@ -34,9 +34,9 @@ set(image ${CMAKE_MATCH_1})
 if(NOT EXISTS ${OUT}/map/${image})
   message(FATAL_ERROR "office.yaml names ${image}, which was not written")
 endif()
-file(READ ${OUT}/map/${image} pgm LIMIT 2)
-if(NOT pgm STREQUAL "P5")
-  message(FATAL_ERROR "${image} is no binary PGM (${pgm})")
+file(READ ${OUT}/map/${image} pgm LIMIT 2 HEX)
+if(NOT pgm STREQUAL "5035")
+  message(FATAL_ERROR "${image} is no binary PGM (starts with ${pgm}, not P5)")
 endif()
 
 # The written map read back: the same grid, so the same picture size.

@@ -546,6 +546,7 @@ TEST(RunEpisode, GeneratorRunsAtItsRateAndSubgoalChangesAreCounted) {
   StraightPlanner planner;
   SimOptions opt;
   opt.waypoint_period = 0.2;
+  opt.sensing_range = 2.5;
   opt.record_trace = true;
   const EpisodeResult r = RunEpisode(s, map, &gen, &planner, opt, 1);
   EXPECT_EQ(r.status, EpisodeStatus::kSuccess) << r.message;
@@ -561,18 +562,8 @@ TEST(RunEpisode, GeneratorRunsAtItsRateAndSubgoalChangesAreCounted) {
   EXPECT_EQ(r.timings.global.count, gen.updates);
   EXPECT_DOUBLE_EQ(r.timings.global.max, 0.001);
   EXPECT_EQ(r.generator, "list");
-}
 
-TEST(RunEpisode, TraceRecordsEveryPlannerCallAndTheRobotVelocity) {
-  auto map = RoomMap(12, 10);
-  Scenario s = MakeScenario(Vec2(2.0, 2.0), Vec2(10.0, 8.0));
-  ListGenerator gen({Vec2(5.0, 2.0), Vec2(5.0, 7.0)});
-  StraightPlanner planner;
-  SimOptions opt;
-  opt.waypoint_period = 0.2;
-  opt.sensing_range = 2.5;
-  opt.record_trace = true;
-  const EpisodeResult r = RunEpisode(s, map, &gen, &planner, opt, 1);
+  // The trace records every planner call and the robot's velocity.
   const EpisodeTrace& tr = r.trace;
   EXPECT_DOUBLE_EQ(tr.sensing_range, 2.5);
   ASSERT_EQ(tr.generator_calls.size(), static_cast<std::size_t>(r.generator_calls));

@@ -138,7 +138,9 @@ class Straight : public LocalPlanner {
   }
 };
 
-TEST(RenderEpisodeSvg, DrawsEveryCollisionAndObstacle) {
+/// A holonomic robot driving straight from (1, 3) to (9, 3) through three obstacles swaying
+/// across its way at x = 3, 5, 7 (three collisions), between two walls.
+EpisodeResult ThreeCollisionEpisode(double sensing_range, std::shared_ptr<const StaticMap>* map) {
   OccupancyGrid g(200, 120, 0.05, Vec2::Zero());
   for (int x = 0; x < 200; ++x) {
     g.set(x, 0, Cell::kOccupied);
@@ -155,12 +157,18 @@ TEST(RenderEpisodeSvg, DrawsEveryCollisionAndObstacle) {
     o.path = {Vec2(3.0 + 2.0 * i, 2.8), Vec2(3.0 + 2.0 * i, 3.2)};
     s.dynamic_obstacles.push_back(o);
   }
-  auto map = StaticMap::Build(g, 0.3);
+  *map = StaticMap::Build(g, 0.3);
   Straight planner;
   SimOptions opt;
   opt.holonomic = true;
   opt.record_trace = true;
-  const EpisodeResult r = RunEpisode(s, map, nullptr, &planner, opt, 1);
+  opt.sensing_range = sensing_range;
+  return RunEpisode(s, *map, nullptr, &planner, opt, 1);
+}
+
+TEST(RenderEpisodeSvg, DrawsEveryCollisionAndObstacle) {
+  std::shared_ptr<const StaticMap> map;
+  const EpisodeResult r = ThreeCollisionEpisode(3.5, &map);
   ASSERT_EQ(r.collisions, 3) << r.message;
   EpisodeSvgOptions so;
   so.title = "straight <through>";
@@ -182,25 +190,8 @@ TEST(RenderEpisodeSvg, DrawsEveryCollisionAndObstacle) {
 }
 
 TEST(RenderEpisodeFrameSvg, DrawsTheFrameAndOnlyWhatHappenedBeforeIt) {
-  OccupancyGrid g(200, 120, 0.05, Vec2::Zero());
-  Scenario s;
-  s.name = "frames";
-  s.start = Vec2(1.0, 3.0);
-  s.goal = Vec2(9.0, 3.0);
-  for (int i = 0; i < 3; ++i) {
-    DynamicObstacle o;
-    o.name = "o" + std::to_string(i);
-    o.speed = 0.4;
-    o.path = {Vec2(3.0 + 2.0 * i, 2.8), Vec2(3.0 + 2.0 * i, 3.2)};
-    s.dynamic_obstacles.push_back(o);
-  }
-  auto map = StaticMap::Build(g, 0.3);
-  Straight planner;
-  SimOptions opt;
-  opt.holonomic = true;
-  opt.record_trace = true;
-  opt.sensing_range = 1.5;
-  const EpisodeResult r = RunEpisode(s, map, nullptr, &planner, opt, 1);
+  std::shared_ptr<const StaticMap> map;
+  const EpisodeResult r = ThreeCollisionEpisode(1.5, &map);
   ASSERT_EQ(r.collisions, 3) << r.message;
   const EpisodeTrace& tr = r.trace;
   EpisodeSvgOptions so;

@@ -14,7 +14,12 @@ unset ROS_HOSTNAME
 core_pid=""
 node_pid=""
 cleanup() {
-  [ -n "$node_pid" ] && kill "$node_pid" 2>/dev/null || true
+  [ -n "$node_pid" ] && kill -INT -- "-$node_pid" 2>/dev/null || true
+  for _ in $(seq 50); do
+    { [ -z "$node_pid" ] || ! kill -0 "$node_pid" 2>/dev/null; } && break
+    sleep 0.1
+  done
+  [ -n "$node_pid" ] && kill -KILL -- "-$node_pid" 2>/dev/null || true
   [ -n "$core_pid" ] && kill -INT -- "-$core_pid" 2>/dev/null || true
   for _ in $(seq 50); do
     { [ -z "$core_pid" ] || ! kill -0 "$core_pid" 2>/dev/null; } && break
@@ -39,7 +44,23 @@ for _ in $(seq 100); do
     > /dev/null 2>&1 && break
   sleep 0.1
 done
-"$node_bin" __name:=stwp_ros_waypoints _generator:=st-wp _rate:=10 > "$work/node.log" 2>&1 &
+# The node as a ROS user starts it: the package stwp_ros (make_package.sh) found on
+# ROS_PACKAGE_PATH, and roslaunch with the launch snippet of docs/ros.md.
+pkg_dir=$("$(dirname "$0")/../../experiments/ros_waypoints/make_package.sh" "$node_bin" "$work/pkgs")
+export ROS_PACKAGE_PATH=$work/pkgs
+found=$(/usr/bin/python3 -c 'import rospkg; print(rospkg.RosPack().get_path("stwp_ros"))')
+if [ "$found" != "$pkg_dir" ]; then
+  echo "rospkg finds stwp_ros at '$found', not $pkg_dir"; exit 1
+fi
+cat > "$work/waypoints.launch" <<'LAUNCH'
+<launch>
+  <node name="stwp_ros_waypoints" pkg="stwp_ros" type="stwp_ros_waypoints" output="screen">
+    <param name="generator" value="st-wp"/>
+    <param name="rate" value="10"/>
+  </node>
+</launch>
+LAUNCH
+setsid /usr/bin/python3 /usr/bin/roslaunch "$work/waypoints.launch" > "$work/node.log" 2>&1 &
 node_pid=$!
 status=0
 timeout 180 "$test_bin" || status=$?
