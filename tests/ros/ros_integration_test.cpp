@@ -244,6 +244,7 @@ TEST(RosWaypoints, SubgoalsArriveAtTheRateInFreeSpaceAndMatchStwpRun) {
   int fed = -1;
   int last_call = -1;
   std::vector<double> vs_run, vs_core;
+  std::string repeated_calls;
   for (const Received& r : got) {
     const int c = static_cast<int>(std::lround((r.stamp - kStampBase) / kCallPeriod));
     ASSERT_GE(c, 0);
@@ -259,6 +260,7 @@ TEST(RosWaypoints, SubgoalsArriveAtTheRateInFreeSpaceAndMatchStwpRun) {
     const NodeStep step = core.Step();
     ASSERT_EQ(step.status, NodeStatus::kPlanned) << step.message;
     vs_core.push_back((step.report.subgoal - r.subgoal).norm());
+    if (c == last_call) repeated_calls += " " + std::to_string(c);
     if (c != last_call) {
       const Vec2& expected = trace.generator_calls[c].subgoal;
       vs_run.push_back((expected - r.subgoal).norm());
@@ -273,8 +275,8 @@ TEST(RosWaypoints, SubgoalsArriveAtTheRateInFreeSpaceAndMatchStwpRun) {
   const Errors run = Summarize(vs_run), lib = Summarize(vs_core);
   const std::size_t repeated = got.size() - vs_run.size();
   std::printf("node vs stwp-run: %ld of %zu calls identical, p90 %.4f m, max %.4f m "
-              "(%zu steps planned again from an odometry already planned from)\n",
-              run.identical, run.count, run.p90, run.max, repeated);
+              "(%zu steps planned again from an odometry already planned from: calls%s)\n",
+              run.identical, run.count, run.p90, run.max, repeated, repeated_calls.c_str());
   std::printf("node vs WaypointNodeCore on the node's steps: %ld of %zu identical, p90 %.4f m, "
               "max %.4f m\n",
               lib.identical, lib.count, lib.p90, lib.max);
