@@ -6,7 +6,7 @@ foreach(dir core global frontend backend local experiments install ros)
 endforeach()
 # Every benchmark binary (-DSTWP_BUILD_BENCHMARKS=ON) runs one quick benchmark of its own and
 # writes its JSON (tests/bench_smoke.cmake).
-foreach(pair "core;BM_SimulatorControlStep/obstacles:0/occlusion:0" "global;BM_Landmarks/office" "frontend;BM_GraphBuild/5$"
+foreach(pair "core;BM_SimulatorControlStep/obstacles:0/occlusion:0" "global;BM_Landmarks/office" "frontend;BM_GraphBuild/5/"
              "backend;^Horizon/.*/0$" "local;BM_OrcaPlannerAct/5")
   list(GET pair 0 module)
   list(GET pair 1 filter)

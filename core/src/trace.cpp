@@ -32,6 +32,10 @@ class Reader {
     if (!std::isfinite(x)) throw Error(field, v.dump(), "expected a finite number");
     return x;
   }
+  bool Bool(const Json& v, const std::string& field) const {
+    if (!v.is_boolean()) throw Error(field, v.dump(), "expected a boolean");
+    return v.get<bool>();
+  }
   Vec2 Point(const Json& v, const std::string& field) const {
     if (!v.is_array() || v.size() != 2) throw Error(field, v.dump(), "expected [x, y]");
     return Vec2(Number(v[0], field + "[0]"), Number(v[1], field + "[1]"));
@@ -214,9 +218,7 @@ EpisodeTrace TraceFromJson(const std::string& json_text, const std::string& sour
     SubgoalChange c;
     c.time = rd.Number(rd.Get(s, "time", f), f + "time");
     c.subgoal = rd.Point(rd.Get(s, "xy", f), f + "xy");
-    const Json& g = rd.Get(s, "is_goal", f);
-    if (!g.is_boolean()) throw rd.Error(f + "is_goal", g.dump(), "expected a boolean");
-    c.is_goal = g.get<bool>();
+    c.is_goal = rd.Bool(rd.Get(s, "is_goal", f), f + "is_goal");
     tr.subgoals.push_back(c);
   }
   const Json& plans = rd.Get(j, "plans", "");
@@ -258,9 +260,7 @@ EpisodeTrace TraceFromJson(const std::string& json_text, const std::string& sour
     const Json& calls = j.at("generator_calls");
     if (!calls.is_array()) throw rd.Error("generator_calls", "", "expected an array");
     const auto flag = [&](const Json& obj, const char* key, const std::string& f) {
-      const Json& v = rd.Get(obj, key, f);
-      if (!v.is_boolean()) throw rd.Error(f + key, v.dump(), "expected a boolean");
-      return v.get<bool>();
+      return rd.Bool(rd.Get(obj, key, f), f + key);
     };
     for (std::size_t i = 0; i < calls.size(); ++i) {
       const std::string f = "generator_calls[" + std::to_string(i) + "].";
