@@ -32,6 +32,10 @@ class Reader {
     if (!std::isfinite(x)) throw Error(field, v.dump(), "expected a finite number");
     return x;
   }
+  bool Bool(const Json& v, const std::string& field) const {
+    if (!v.is_boolean()) throw Error(field, v.dump(), "expected a boolean");
+    return v.get<bool>();
+  }
   Vec2 Point(const Json& v, const std::string& field) const {
     if (!v.is_array() || v.size() != 2) throw Error(field, v.dump(), "expected [x, y]");
     return Vec2(Number(v[0], field + "[0]"), Number(v[1], field + "[1]"));
@@ -85,6 +89,7 @@ std::string TraceToJson(const EpisodeTrace& tr) {
   j["goal"] = Json::array({tr.goal.x(), tr.goal.y()});
   j["robot_radius"] = tr.robot_radius;
   j["goal_tolerance"] = tr.goal_tolerance;
+  j["sensing_range"] = tr.sensing_range;
   j["obstacle_radius"] = tr.obstacle_radius;
   j["obstacle_is_agent"] = tr.obstacle_is_agent;
   j["watcher_pos"] = Points(tr.watcher_pos);
@@ -93,6 +98,8 @@ std::string TraceToJson(const EpisodeTrace& tr) {
   j["robot_xy"] = Points(tr.robot_xy);
   j["robot_yaw"] = tr.robot_yaw;
   j["robot_speed"] = tr.robot_speed;
+  j["robot_velocity"] = Points(tr.robot_velocity);
+  j["robot_omega"] = tr.robot_omega;
   j["subgoal"] = Points(tr.subgoal);
   j["obstacle_xy"] = Points(tr.obstacle_xy);
   Json subgoals = Json::array();
@@ -115,6 +122,19 @@ std::string TraceToJson(const EpisodeTrace& tr) {
   }
   j["collisions"] = collisions;
   j["global_path"] = Points(tr.global_path);
+  Json calls = Json::array();
+  for (const GeneratorCall& c : tr.generator_calls) {
+    calls.push_back(Json{{"time", c.time},
+                         {"xy", {c.subgoal.x(), c.subgoal.y()}},
+                         {"is_goal", c.subgoal_is_goal},
+                         {"ok", c.ok},
+                         {"subgoal_changed", c.subgoal_changed},
+                         {"global_replanned", c.global_replanned},
+                         {"mid_replanned", c.mid_replanned},
+                         {"wall_clock_caps", c.wall_clock_caps},
+                         {"reason", c.reason}});
+  }
+  j["generator_calls"] = calls;
   return j.dump();
 }
 
@@ -139,6 +159,9 @@ EpisodeTrace TraceFromJson(const std::string& json_text, const std::string& sour
   tr.goal = rd.Point(rd.Get(j, "goal", ""), "goal");
   tr.robot_radius = rd.Number(rd.Get(j, "robot_radius", ""), "robot_radius");
   tr.goal_tolerance = rd.Number(rd.Get(j, "goal_tolerance", ""), "goal_tolerance");
+  // Written since the per-call records were added; older traces keep the defaults.
+  if (j.contains("sensing_range"))
+    tr.sensing_range = rd.Number(j.at("sensing_range"), "sensing_range");
   tr.obstacle_radius = rd.Numbers(rd.Get(j, "obstacle_radius", ""), "obstacle_radius");
   for (double x : rd.Numbers(rd.Get(j, "obstacle_is_agent", ""), "obstacle_is_agent")) {
     tr.obstacle_is_agent.push_back(x != 0.0 ? 1 : 0);
@@ -158,19 +181,28 @@ EpisodeTrace TraceFromJson(const std::string& json_text, const std::string& sour
   tr.robot_yaw = rd.Numbers(rd.Get(j, "robot_yaw", ""), "robot_yaw");
   tr.robot_speed = rd.Numbers(rd.Get(j, "robot_speed", ""), "robot_speed");
   tr.subgoal = rd.Points(rd.Get(j, "subgoal", ""), "subgoal");
+  // Optional (traces written before they were recorded); when given, one per frame or none.
+  if (j.contains("robot_velocity"))
+    tr.robot_velocity = rd.Points(j.at("robot_velocity"), "robot_velocity");
+  if (j.contains("robot_omega")) tr.robot_omega = rd.Numbers(j.at("robot_omega"), "robot_omega");
   tr.obstacle_xy = rd.Points(rd.Get(j, "obstacle_xy", ""), "obstacle_xy");
   const std::size_t frames = tr.time.size();
+  // Per-frame arrays: one entry per frame; the optional ones may also be empty.
   const struct {
     const char* name;
     std::size_t size;
-  } per_frame[] = {{"robot_xy", tr.robot_xy.size()},
-                   {"robot_yaw", tr.robot_yaw.size()},
-                   {"robot_speed", tr.robot_speed.size()},
-                   {"subgoal", tr.subgoal.size()}};
+    bool optional;
+  } per_frame[] = {{"robot_xy", tr.robot_xy.size(), false},
+                   {"robot_yaw", tr.robot_yaw.size(), false},
+                   {"robot_speed", tr.robot_speed.size(), false},
+                   {"subgoal", tr.subgoal.size(), false},
+                   {"robot_velocity", tr.robot_velocity.size(), true},
+                   {"robot_omega", tr.robot_omega.size(), true}};
   for (const auto& f : per_frame) {
-    if (f.size != frames) {
+    if (f.size != frames && !(f.optional && f.size == 0)) {
       throw rd.Error(f.name, std::to_string(f.size),
-                     "must have one entry per frame (" + std::to_string(frames) + ")");
+                     "must have one entry per frame (" + std::to_string(frames) + ")" +
+                         (f.optional ? " or none" : ""));
     }
   }
   if (tr.obstacle_xy.size() != frames * tr.obstacle_radius.size()) {
@@ -186,9 +218,7 @@ EpisodeTrace TraceFromJson(const std::string& json_text, const std::string& sour
     SubgoalChange c;
     c.time = rd.Number(rd.Get(s, "time", f), f + "time");
     c.subgoal = rd.Point(rd.Get(s, "xy", f), f + "xy");
-    const Json& g = rd.Get(s, "is_goal", f);
-    if (!g.is_boolean()) throw rd.Error(f + "is_goal", g.dump(), "expected a boolean");
-    c.is_goal = g.get<bool>();
+    c.is_goal = rd.Bool(rd.Get(s, "is_goal", f), f + "is_goal");
     tr.subgoals.push_back(c);
   }
   const Json& plans = rd.Get(j, "plans", "");
@@ -226,6 +256,33 @@ EpisodeTrace TraceFromJson(const std::string& json_text, const std::string& sour
     tr.collisions.push_back(e);
   }
   tr.global_path = rd.Points(rd.Get(j, "global_path", ""), "global_path");
+  if (j.contains("generator_calls")) {
+    const Json& calls = j.at("generator_calls");
+    if (!calls.is_array()) throw rd.Error("generator_calls", "", "expected an array");
+    const auto flag = [&](const Json& obj, const char* key, const std::string& f) {
+      return rd.Bool(rd.Get(obj, key, f), f + key);
+    };
+    for (std::size_t i = 0; i < calls.size(); ++i) {
+      const std::string f = "generator_calls[" + std::to_string(i) + "].";
+      const Json& c = calls[i];
+      GeneratorCall call;
+      call.time = rd.Number(rd.Get(c, "time", f), f + "time");
+      call.subgoal = rd.Point(rd.Get(c, "xy", f), f + "xy");
+      call.subgoal_is_goal = flag(c, "is_goal", f);
+      call.ok = flag(c, "ok", f);
+      call.subgoal_changed = flag(c, "subgoal_changed", f);
+      call.global_replanned = flag(c, "global_replanned", f);
+      call.mid_replanned = flag(c, "mid_replanned", f);
+      const Json& caps = rd.Get(c, "wall_clock_caps", f);
+      if (!caps.is_number_integer())
+        throw rd.Error(f + "wall_clock_caps", caps.dump(), "expected an integer");
+      call.wall_clock_caps = caps.get<int>();
+      const Json& reason = rd.Get(c, "reason", f);
+      if (!reason.is_string()) throw rd.Error(f + "reason", reason.dump(), "expected a string");
+      call.reason = reason.get<std::string>();
+      tr.generator_calls.push_back(std::move(call));
+    }
+  }
   return tr;
 }
 

@@ -1,16 +1,9 @@
-# Tests of the experiment code (experiments/main), compiled from its sources without main.cpp.
-set(STWP_MAIN_EXPERIMENT_DIR ${CMAKE_SOURCE_DIR}/experiments/main)
-# stwp_add_experiment_test(<name> <source>): a test linked with the experiment's sources.
+# Tests of the experiment code (experiments/main), linked with its library (without main.cpp).
+include(${CMAKE_SOURCE_DIR}/experiments/main/library.cmake)
+# stwp_add_experiment_test(<name> <source>): a test linked with the experiment's library.
 function(stwp_add_experiment_test name source)
-  stwp_add_test(${name} ${source} stwp::stwp nlohmann_json::nlohmann_json yaml-cpp
-    Threads::Threads)
-  target_sources(${name} PRIVATE
-    ${STWP_MAIN_EXPERIMENT_DIR}/experiment.cpp ${STWP_MAIN_EXPERIMENT_DIR}/report.cpp
-    ${STWP_MAIN_EXPERIMENT_DIR}/records.cpp ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp
-    ${STWP_MAIN_EXPERIMENT_DIR}/options.cpp ${STWP_MAIN_EXPERIMENT_DIR}/stats.cpp
-    ${STWP_MAIN_EXPERIMENT_DIR}/figures.cpp)
-  target_include_directories(${name} PRIVATE ${STWP_MAIN_EXPERIMENT_DIR}
-    ${STWP_GENERATED_INCLUDE_DIR})
+  stwp_add_test(${name} ${source} stwp_experiment)
+  target_include_directories(${name} PRIVATE ${STWP_GENERATED_INCLUDE_DIR})
 endfunction()
 stwp_add_experiment_test(experiments_main_experiment_test main_experiment_test.cpp)
 # The whole stack on the office map with 0 obstacles (no experiment sources needed).
@@ -50,11 +43,9 @@ if(TARGET stwp-experiment)
 endif()
 # The ROS-free half of stwp_ros_waypoints (experiments/ros_waypoints), built without ROS.
 set(STWP_ROS_WAYPOINTS_DIR ${CMAKE_SOURCE_DIR}/experiments/ros_waypoints)
-stwp_add_test(experiments_ros_node_core_test ros_node_core_test.cpp stwp::stwp)
-target_sources(experiments_ros_node_core_test PRIVATE
-  ${STWP_ROS_WAYPOINTS_DIR}/node_core.cpp ${STWP_MAIN_EXPERIMENT_DIR}/planners.cpp)
-target_include_directories(experiments_ros_node_core_test PRIVATE
-  ${STWP_ROS_WAYPOINTS_DIR} ${STWP_MAIN_EXPERIMENT_DIR})
+stwp_add_test(experiments_ros_node_core_test ros_node_core_test.cpp stwp_experiment)
+target_sources(experiments_ros_node_core_test PRIVATE ${STWP_ROS_WAYPOINTS_DIR}/node_core.cpp)
+target_include_directories(experiments_ros_node_core_test PRIVATE ${STWP_ROS_WAYPOINTS_DIR})
 # stwp-plan on a small room map and its .scen (a CMake script runs the binary and reads its JSON).
 if(TARGET stwp-plan)
   set(STWP_PLAN_DIR ${CMAKE_SOURCE_DIR}/experiments/plan)
@@ -77,4 +68,38 @@ if(TARGET stwp-experiment)
     COMMAND bash ${CMAKE_SOURCE_DIR}/experiments/figures/plot_test.sh)
   set_tests_properties(experiments_plot_py PROPERTIES
     ENVIRONMENT "STWP_EXPERIMENT=$<TARGET_FILE:stwp-experiment>" SKIP_RETURN_CODE 77)
+endif()
+# stwp-run: its outputs (metrics, CSV, picture, GIF) and the main experiment's episode.
+if(TARGET stwp-run)
+  set(STWP_RUN_DIR ${CMAKE_SOURCE_DIR}/experiments/run)
+  add_test(NAME experiments_run_smoke
+           COMMAND ${CMAKE_COMMAND} -DRUN=$<TARGET_FILE:stwp-run>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/run_smoke -P ${STWP_RUN_DIR}/smoke.cmake)
+  if(TARGET stwp-experiment AND TARGET stwp-scenes)
+    add_test(NAME experiments_run_same_episode
+             COMMAND ${CMAKE_COMMAND} -DRUN=$<TARGET_FILE:stwp-run>
+                     -DEXPERIMENT=$<TARGET_FILE:stwp-experiment> -DSCENES=$<TARGET_FILE:stwp-scenes>
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/run_same_episode
+                     -P ${STWP_RUN_DIR}/same_episode.cmake)
+  endif()
+endif()
+# Good-input smoke runs of the other binaries (a CMake script runs each and parses its files).
+if(TARGET stwp-demo-esdf)
+  add_test(NAME experiments_demo_esdf_smoke
+           COMMAND ${CMAKE_COMMAND} -DDEMO=$<TARGET_FILE:stwp-demo-esdf>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/demo_esdf_smoke
+                   -P ${CMAKE_SOURCE_DIR}/experiments/demo_esdf/smoke.cmake)
+endif()
+if(TARGET stwp-train-cadrl AND TARGET stwp-eval-local)
+  add_test(NAME experiments_local_smoke
+           COMMAND ${CMAKE_COMMAND} -DTRAIN=$<TARGET_FILE:stwp-train-cadrl>
+                   -DEVAL=$<TARGET_FILE:stwp-eval-local> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/local_smoke
+                   -P ${CMAKE_SOURCE_DIR}/experiments/local/smoke.cmake)
+endif()
+if(TARGET stwp-refine)
+  add_test(NAME experiments_refine_smoke
+           COMMAND ${CMAKE_COMMAND} -DREFINE=$<TARGET_FILE:stwp-refine>
+                   -DMAP=${CMAKE_SOURCE_DIR}/core/data/office/office.yaml
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/refine_smoke
+                   -P ${CMAKE_SOURCE_DIR}/experiments/refine/smoke.cmake)
 endif()

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# Runs roscore on a free loopback port, stwp_ros_waypoints and the replay test against it,
-# then stops both. Usage: integration.sh <stwp_ros_waypoints> <ros_integration_test>.
+# Runs stwp-run on an office episode (the reference), then roscore on a free loopback port,
+# stwp_ros_waypoints and the replay test against it, then stops both.
+# Usage: integration.sh <stwp_ros_waypoints> <ros_integration_test> <stwp-run>.
 # Nothing here leaves 127.0.0.1; every wait is bounded.
 set -euo pipefail
 node_bin=$1
 test_bin=$2
+run_bin=$3
 work=$(mktemp -d)
 port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 export ROS_MASTER_URI=http://127.0.0.1:${port} ROS_IP=127.0.0.1 ROS_HOME=$work ROS_LOG_DIR=$work/log
@@ -12,7 +14,12 @@ unset ROS_HOSTNAME
 core_pid=""
 node_pid=""
 cleanup() {
-  [ -n "$node_pid" ] && kill "$node_pid" 2>/dev/null || true
+  [ -n "$node_pid" ] && kill -INT -- "-$node_pid" 2>/dev/null || true
+  for _ in $(seq 50); do
+    { [ -z "$node_pid" ] || ! kill -0 "$node_pid" 2>/dev/null; } && break
+    sleep 0.1
+  done
+  [ -n "$node_pid" ] && kill -KILL -- "-$node_pid" 2>/dev/null || true
   [ -n "$core_pid" ] && kill -INT -- "-$core_pid" 2>/dev/null || true
   for _ in $(seq 50); do
     { [ -z "$core_pid" ] || ! kill -0 "$core_pid" 2>/dev/null; } && break
@@ -22,6 +29,13 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
+# The episode replayed to the node: cell office_n5_v0.5, episode 0, seed 1, every obstacle
+# moving from t = 0; ST-WP with the straight-to-subgoal local planner.
+timeout 120 "$run_bin" --obstacles 5 --speed 0.5 --trigger-range 0 --episode 0 --seed 1 \
+  --generator st-wp --local straight --time-limit 12 --out "$work/run" > "$work/run.log" 2>&1 || {
+  echo "stwp-run failed:"; cat "$work/run.log"; exit 1; }
+head -n 1 "$work/run.log"
+export STWP_RUN_TRACE=$work/run/trace.json
 # roscore's Python must be Debian's (the ROS modules live there), whatever python3 PATH finds.
 setsid /usr/bin/python3 /usr/bin/roscore -p "$port" > "$work/roscore.log" 2>&1 &
 core_pid=$!
@@ -30,7 +44,23 @@ for _ in $(seq 100); do
     > /dev/null 2>&1 && break
   sleep 0.1
 done
-"$node_bin" __name:=stwp_ros_waypoints _generator:=st-wp _rate:=10 > "$work/node.log" 2>&1 &
+# The node as a ROS user starts it: the package stwp_ros (make_package.sh) found on
+# ROS_PACKAGE_PATH, and roslaunch with the launch snippet of docs/ros.md.
+pkg_dir=$("$(dirname "$0")/../../experiments/ros_waypoints/make_package.sh" "$node_bin" "$work/pkgs")
+export ROS_PACKAGE_PATH=$work/pkgs
+found=$(/usr/bin/python3 -c 'import rospkg; print(rospkg.RosPack().get_path("stwp_ros"))')
+if [ "$found" != "$pkg_dir" ]; then
+  echo "rospkg finds stwp_ros at '$found', not $pkg_dir"; exit 1
+fi
+cat > "$work/waypoints.launch" <<'LAUNCH'
+<launch>
+  <node name="stwp_ros_waypoints" pkg="stwp_ros" type="stwp_ros_waypoints" output="screen">
+    <param name="generator" value="st-wp"/>
+    <param name="rate" value="10"/>
+  </node>
+</launch>
+LAUNCH
+setsid /usr/bin/python3 /usr/bin/roslaunch "$work/waypoints.launch" > "$work/node.log" 2>&1 &
 node_pid=$!
 status=0
 timeout 180 "$test_bin" || status=$?
