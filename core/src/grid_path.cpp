@@ -57,10 +57,24 @@ struct QueueEntry {
   bool operator>(const QueueEntry& o) const { return f > o.f || (f == o.f && order > o.order); }
 };
 
+// Min-heap order on (f, order) for std::push_heap / std::pop_heap. The keys are unique (the
+// insertion counter), so any correct heap pops the entries in the same sequence.
+struct LaterEntry {
+  bool operator()(const GridPathSearch::QueueEntry& a, const GridPathSearch::QueueEntry& b) const {
+    return a.f > b.f || (a.f == b.f && a.order > b.order);
+  }
+};
+
 }  // namespace
 
 GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal,
                             const Budget& budget) {
+  GridPathSearch search;
+  return search.Find(grid, start, goal, budget);
+}
+
+GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start,
+                                    const Vec2& goal, const Budget& budget) {
   Stopwatch watch;
   GridPathResult result;
   const Vec2i s = grid.WorldToCell(start);
@@ -78,22 +92,39 @@ GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const 
     return result;
   }
   const int width = grid.width();
+  const int height = grid.height();
   const std::size_t n = grid.cells().size();
-  std::vector<double> cost(n, std::numeric_limits<double>::infinity());
-  std::vector<int> parent(n, -1);
-  std::vector<char> closed(n, 0);
-  std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<QueueEntry>> open;
+  // A new generation marks every cell untouched; the arrays are cleared only when their size
+  // changes or the stamps would overflow.
+  if (stamp_.size() != n || generation_ >= (std::numeric_limits<std::uint32_t>::max() >> 1)) {
+    cost_.assign(n, std::numeric_limits<double>::infinity());
+    parent_.assign(n, -1);
+    stamp_.assign(n, 0);
+    generation_ = 0;
+  }
+  ++generation_;
+  const std::uint32_t reached = 2 * generation_;
+  const std::uint32_t closed = reached + 1;
+  const Cell* cells = grid.cells().data();
+  const auto blocked = [&](int x, int y) {
+    return x < 0 || y < 0 || x >= width || y >= height ||
+           cells[static_cast<std::size_t>(y) * width + x] != Cell::kFree;
+  };
+  open_.clear();
   std::int64_t order = 0;
   const int start_index = grid.Index(s.x(), s.y());
   const int goal_index = grid.Index(g.x(), g.y());
-  cost[start_index] = 0.0;
-  open.push({Octile(s.x() - g.x(), s.y() - g.y()), order++, start_index});
+  cost_[start_index] = 0.0;
+  parent_[start_index] = -1;
+  stamp_[start_index] = reached;
+  open_.push_back({Octile(s.x() - g.x(), s.y() - g.y()), order++, start_index});
   bool found = false;
-  while (!open.empty()) {
-    const QueueEntry top = open.top();
-    open.pop();
-    if (closed[top.index]) continue;
-    closed[top.index] = 1;
+  while (!open_.empty()) {
+    std::pop_heap(open_.begin(), open_.end(), LaterEntry());
+    const QueueEntry top = open_.back();
+    open_.pop_back();
+    if (stamp_[top.index] == closed) continue;
+    stamp_[top.index] = closed;
     if (top.index == goal_index) {
       found = true;
       break;
@@ -108,15 +139,30 @@ GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const 
     ++result.expansions;
     const int x = top.index % width;
     const int y = top.index / width;
-    ForEachMove(grid, x, y, [&](int ni, double step) {
-      if (closed[ni]) return;
-      const double c = cost[top.index] + step;
-      if (c < cost[ni]) {
-        cost[ni] = c;
-        parent[ni] = top.index;
-        open.push({c + Octile(ni % width - g.x(), ni / width - g.y()), order++, ni});
+    const double base = cost_[top.index];
+    // The same moves in the same order as ForEachMove (the order decides ties).
+    bool free[4];
+    for (int k = 0; k < 4; ++k) free[k] = !blocked(x + kDx[k], y + kDy[k]);
+    for (int k = 0; k < 8; ++k) {
+      const int nx = x + kDx[k];
+      const int ny = y + kDy[k];
+      if (k < 4) {
+        if (!free[k]) continue;
+      } else {
+        // Diagonal (dx, dy) needs (x + dx, y) and (x, y + dy) free: moves 0/1 and 2/3.
+        if (!free[kDx[k] > 0 ? 0 : 1] || !free[kDy[k] > 0 ? 2 : 3] || blocked(nx, ny)) continue;
       }
-    });
+      const int ni = ny * width + nx;
+      if (stamp_[ni] == closed) continue;
+      const double c = base + (k >= 4 ? kSqrt2 : 1.0);
+      if (stamp_[ni] != reached || c < cost_[ni]) {
+        stamp_[ni] = reached;
+        cost_[ni] = c;
+        parent_[ni] = top.index;
+        open_.push_back({c + Octile(nx - g.x(), ny - g.y()), order++, ni});
+        std::push_heap(open_.begin(), open_.end(), LaterEntry());
+      }
+    }
   }
   result.seconds = watch.Seconds();
   if (!found) {
@@ -124,7 +170,7 @@ GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const 
     result.message = "goal not reachable from start through free cells";
     return result;
   }
-  for (int i = goal_index; i != -1; i = parent[i]) result.cells.emplace_back(i % width, i / width);
+  for (int i = goal_index; i != -1; i = parent_[i]) result.cells.emplace_back(i % width, i / width);
   std::reverse(result.cells.begin(), result.cells.end());
   result.points.push_back(start);
   for (std::size_t i = 1; i + 1 < result.cells.size(); ++i) {

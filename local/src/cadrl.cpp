@@ -464,24 +464,6 @@ bool RobotSees(const StaticMap& map, const Vec2& robot, const Vec2& target, doub
   return map.SegmentClear(robot, target, map.SightClearance(robot, radius));
 }
 
-// The furthest point of the shortest grid path from `robot` to `subgoal` (on the inflated
-// map) that the robot's disc sees (RobotSees); the subgoal itself when it is visible or there
-// is no such path. The search is limited by expansions only, so the result is deterministic.
-Vec2 RecoveryCarrot(const StaticMap& map, const Vec2& robot, const Vec2& subgoal, double radius) {
-  if (RobotSees(map, robot, subgoal, radius)) return subgoal;
-  const GridPathResult path = FindGridPath(map.inflated, robot, subgoal,
-                                           Budget(std::numeric_limits<double>::infinity(), 200000));
-  if (!path.found()) return subgoal;
-  Vec2 carrot = subgoal;
-  bool any = false;
-  for (const Vec2& q : path.points) {
-    if (!RobotSees(map, robot, q, radius)) break;
-    carrot = q;
-    any = true;
-  }
-  return any ? carrot : subgoal;
-}
-
 }  // namespace
 
 std::string DefaultCadrlModelPath() { return std::string(STWP_LOCAL_MODELS_DIR) + "/cadrl.bin"; }
@@ -504,6 +486,38 @@ void CadrlPlanner::Reset(std::uint64_t seed) {
   have_last_ = false;
   last_time_ = -1e300;
   recovering_ = false;
+  recovery_map_ = nullptr;
+}
+
+// The furthest point of the shortest grid path from `robot` to `subgoal` (on the inflated
+// map) that the robot's disc sees (RobotSees); the subgoal itself when it is visible or there
+// is no such path. The search is limited by expansions only, so the result is deterministic.
+Vec2 CadrlPlanner::RecoveryCarrot(const StaticMap& map, const Vec2& robot, const Vec2& subgoal,
+                                  double radius) {
+  if (RobotSees(map, robot, subgoal, radius)) return subgoal;
+  const Vec2i from = map.inflated.WorldToCell(robot);
+  const Vec2i to = map.inflated.WorldToCell(subgoal);
+  if (recovery_map_ != &map || from != recovery_from_ || to != recovery_to_ ||
+      !robot.allFinite() || !subgoal.allFinite()) {
+    recovery_path_ = recovery_search_.Find(
+        map.inflated, robot, subgoal, Budget(std::numeric_limits<double>::infinity(), 200000));
+    recovery_map_ = &map;
+    recovery_from_ = from;
+    recovery_to_ = to;
+  } else if (recovery_path_.found()) {
+    // Same cells: the same path; only its two end points move with the robot and the subgoal.
+    recovery_path_.points.front() = robot;
+    recovery_path_.points.back() = subgoal;
+  }
+  if (!recovery_path_.found()) return subgoal;
+  Vec2 carrot = subgoal;
+  bool any = false;
+  for (const Vec2& q : recovery_path_.points) {
+    if (!RobotSees(map, robot, q, radius)) break;
+    carrot = q;
+    any = true;
+  }
+  return any ? carrot : subgoal;
 }
 
 VelocityCommand CadrlPlanner::Act(const LocalObservation& obs) {

@@ -15,9 +15,13 @@ class Budget {
       : max_seconds_(max_seconds), max_iterations_(max_iterations),
         start_(std::chrono::steady_clock::now()) {}
 
-  /// True when either limit has been reached after `iterations` iterations.
+  /// True when either limit has been reached after `iterations` iterations. Without a wall
+  /// clock limit (max_seconds = +infinity) the clock is not read: searches call this at every
+  /// expansion, and reading the clock there cost more than some expansions.
   bool Exhausted(std::int64_t iterations) const {
-    return iterations >= max_iterations_ || ElapsedSeconds() >= max_seconds_;
+    return iterations >= max_iterations_ ||
+           (max_seconds_ != std::numeric_limits<double>::infinity() &&
+            ElapsedSeconds() >= max_seconds_);
   }
   bool IterationsExhausted(std::int64_t iterations) const { return iterations >= max_iterations_; }
   double ElapsedSeconds() const {

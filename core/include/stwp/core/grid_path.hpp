@@ -32,6 +32,34 @@ struct GridPathResult {
 GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal,
                             const Budget& budget = Budget());
 
+/// FindGridPath with its per-cell arrays kept between searches: a caller that searches the
+/// same grid (or grids of the same size) many times, such as CADRL's stall recovery at every
+/// decision, pays for allocating and clearing them once instead of per search (a generation
+/// stamp per cell tells this search's entries from older ones). Find returns exactly what
+/// FindGridPath returns for the same arguments (same cells, points, length, expansions,
+/// status). Not thread-safe: one object per thread.
+class GridPathSearch {
+ public:
+  GridPathResult Find(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal,
+                      const Budget& budget = Budget());
+
+  /// One entry of the open list: f = cost + heuristic, ties broken by insertion order.
+  struct QueueEntry {
+    double f;
+    std::int64_t order;
+    int index;
+  };
+
+ private:
+  std::vector<double> cost_;
+  std::vector<int> parent_;
+  /// 2 * generation_: reached by this search (cost_ and parent_ valid); + 1: closed; less:
+  /// untouched by this search.
+  std::vector<std::uint32_t> stamp_;
+  std::uint32_t generation_ = 0;
+  std::vector<QueueEntry> open_;  ///< binary min-heap on (f, order)
+};
+
 /// Path distance to a goal from every free cell of a grid: Dijkstra over the same 8-connected
 /// moves as FindGridPath (no corner cutting), seeded with every free cell within
 /// `goal_radius` of the goal at its straight distance. Cost O(cells log cells) once; a query

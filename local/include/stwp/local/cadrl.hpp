@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "stwp/core/grid_path.hpp"
 #include "stwp/core/navigation.hpp"
 #include "stwp/core/robot.hpp"
 #include "stwp/core/types.hpp"
@@ -251,6 +252,16 @@ class CadrlPlanner : public LocalPlanner {
   double stall_since_ = 0.0;          ///< since when it has stayed within stall_distance
   bool recovering_ = false;           ///< in the stall recovery
   double recovery_since_ = 0.0;
+  /// The stall recovery's grid path to the subgoal. A grid search depends only on the grid
+  /// and on the cells of its start and goal, so the path is searched again only when the
+  /// robot or the subgoal enters another cell (or the map changes); while the robot turns in
+  /// place it is reused. Reset clears it.
+  Vec2 RecoveryCarrot(const StaticMap& map, const Vec2& robot, const Vec2& subgoal,
+                      double radius);
+  GridPathSearch recovery_search_;
+  GridPathResult recovery_path_;
+  const StaticMap* recovery_map_ = nullptr;  ///< the map recovery_path_ was searched on
+  Vec2i recovery_from_ = Vec2i::Zero(), recovery_to_ = Vec2i::Zero();
 };
 
 }  // namespace stwp
