@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
-#include <queue>
 
 namespace stwp {
 
@@ -37,35 +37,134 @@ double Octile(int dx, int dy) {
 constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
 constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 
-/// Calls visit(neighbour index, step length in cells) for every free neighbour of (x, y)
-/// that a move reaches without cutting a blocked corner.
+/// Calls visit(neighbour index, nx, ny, move k) for every free neighbour (nx, ny) of (x, y)
+/// that a move reaches without cutting a blocked corner (a diagonal needs both orthogonal
+/// neighbours free), in the order of kDx / kDy (the order decides ties in A*). Move k is
+/// diagonal for k >= 4.
 template <typename Visit>
 void ForEachMove(const OccupancyGrid& grid, int x, int y, Visit&& visit) {
-  for (int k = 0; k < 8; ++k) {
+  const int width = grid.width();
+  const int height = grid.height();
+  const Cell* cells = grid.cells().data();
+  const auto blocked = [&](int cx, int cy) {
+    return cx < 0 || cy < 0 || cx >= width || cy >= height ||
+           cells[static_cast<std::size_t>(cy) * width + cx] != Cell::kFree;
+  };
+  bool free[4];
+  for (int k = 0; k < 4; ++k) {
+    free[k] = !blocked(x + kDx[k], y + kDy[k]);
+    if (free[k]) visit((y + kDy[k]) * width + x + kDx[k], x + kDx[k], y + kDy[k], k);
+  }
+  for (int k = 4; k < 8; ++k) {
+    // Diagonal (dx, dy) passes (x + dx, y) and (x, y + dy): moves 0/1 and 2/3.
+    if (!free[kDx[k] > 0 ? 0 : 1] || !free[kDy[k] > 0 ? 2 : 3]) continue;
     const int nx = x + kDx[k];
     const int ny = y + kDy[k];
-    if (grid.IsBlocked(nx, ny)) continue;
-    if (k >= 4 && (grid.IsBlocked(nx, y) || grid.IsBlocked(x, ny))) continue;
-    visit(grid.Index(nx, ny), k >= 4 ? kSqrt2 : 1.0);
+    if (blocked(nx, ny)) continue;
+    visit(ny * width + nx, nx, ny, k);
   }
 }
 
-struct QueueEntry {
-  double f;
-  std::int64_t order;  // insertion counter: deterministic tie-break
-  int index;
-  bool operator>(const QueueEntry& o) const { return f > o.f || (f == o.f && order > o.order); }
-};
+std::uint64_t KeyBits(double key) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &key, sizeof bits);
+  return bits;
+}
 
-// Min-heap order on (f, order) for std::push_heap / std::pop_heap. The keys are unique (the
-// insertion counter), so any correct heap pops the entries in the same sequence.
-struct LaterEntry {
-  bool operator()(const GridPathSearch::QueueEntry& a, const GridPathSearch::QueueEntry& b) const {
-    return a.f > b.f || (a.f == b.f && a.order > b.order);
-  }
-};
+std::size_t SlotHash(std::uint64_t bits, std::size_t mask) {
+  return static_cast<std::size_t>((bits * 0x9E3779B97F4A7C15ull) >> 32) & mask;
+}
 
 }  // namespace
+
+void GridOpenList::clear() {
+  for (const auto& [key, bucket] : heap_) {
+    (void)key;
+    buckets_[bucket].items.clear();
+    buckets_[bucket].head = 0;
+    free_buckets_.push_back(bucket);
+  }
+  heap_.clear();
+  std::fill(slot_buckets_.begin(), slot_buckets_.end(), -1);
+}
+
+int GridOpenList::FindSlot(std::uint64_t bits) const {
+  const std::size_t mask = slot_buckets_.size() - 1;
+  std::size_t i = SlotHash(bits, mask);
+  while (slot_buckets_[i] >= 0 && slot_keys_[i] != bits) i = (i + 1) & mask;
+  return static_cast<int>(i);
+}
+
+void GridOpenList::Grow() {
+  const std::size_t size = std::max<std::size_t>(64, 2 * slot_buckets_.size());
+  slot_keys_.assign(size, 0);
+  slot_buckets_.assign(size, -1);
+  for (const auto& [key, bucket] : heap_) {
+    const int slot = FindSlot(KeyBits(key));
+    slot_keys_[slot] = KeyBits(key);
+    slot_buckets_[slot] = bucket;
+  }
+}
+
+void GridOpenList::Erase(std::uint64_t bits) {
+  // Linear probing: remove the slot, then move later entries of its run back into the hole
+  // where their home position allows, so that every look-up still finds its entry.
+  const std::size_t mask = slot_buckets_.size() - 1;
+  std::size_t hole = static_cast<std::size_t>(FindSlot(bits));
+  slot_buckets_[hole] = -1;
+  for (std::size_t i = (hole + 1) & mask; slot_buckets_[i] >= 0; i = (i + 1) & mask) {
+    const std::size_t home = SlotHash(slot_keys_[i], mask);
+    // The entry at i may fill the hole when its home is not in (hole, i] (cyclically).
+    const bool home_in_range = hole < i ? (home > hole && home <= i) : (home > hole || home <= i);
+    if (home_in_range) continue;
+    slot_keys_[hole] = slot_keys_[i];
+    slot_buckets_[hole] = slot_buckets_[i];
+    slot_buckets_[i] = -1;
+    hole = i;
+  }
+}
+
+void GridOpenList::push(double key, int item) {
+  if (2 * (heap_.size() + 1) > slot_buckets_.size()) Grow();
+  const std::uint64_t bits = KeyBits(key);
+  const int slot = FindSlot(bits);
+  if (slot_buckets_[slot] >= 0) {
+    buckets_[slot_buckets_[slot]].items.push_back(item);
+    return;
+  }
+  int bucket;
+  if (free_buckets_.empty()) {
+    bucket = static_cast<int>(buckets_.size());
+    buckets_.emplace_back();
+  } else {
+    bucket = free_buckets_.back();
+    free_buckets_.pop_back();
+  }
+  buckets_[bucket].key = key;
+  buckets_[bucket].items.push_back(item);
+  slot_keys_[slot] = bits;
+  slot_buckets_[slot] = bucket;
+  heap_.emplace_back(key, bucket);
+  std::push_heap(heap_.begin(), heap_.end(),
+                 [](const auto& x, const auto& y) { return x.first > y.first; });
+}
+
+int GridOpenList::pop(double* key) {
+  const int b = heap_.front().second;
+  Bucket& bucket = buckets_[b];
+  const int item = bucket.items[bucket.head++];
+  *key = bucket.key;
+  if (bucket.head == bucket.items.size()) {
+    Erase(KeyBits(bucket.key));
+    std::pop_heap(heap_.begin(), heap_.end(),
+                  [](const auto& x, const auto& y) { return x.first > y.first; });
+    heap_.pop_back();
+    bucket.items.clear();
+    bucket.head = 0;
+    free_buckets_.push_back(b);
+  }
+  return item;
+}
 
 GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal,
                             const Budget& budget) {
@@ -92,40 +191,29 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
     return result;
   }
   const int width = grid.width();
-  const int height = grid.height();
   const std::size_t n = grid.cells().size();
-  // A new generation marks every cell untouched; the arrays are cleared only when their size
+  // A new generation marks every cell untouched; the array is cleared only when its size
   // changes or the stamps would overflow.
-  if (stamp_.size() != n || generation_ >= (std::numeric_limits<std::uint32_t>::max() >> 1)) {
-    cost_.assign(n, std::numeric_limits<double>::infinity());
-    parent_.assign(n, -1);
-    stamp_.assign(n, 0);
+  if (nodes_.size() != n || generation_ >= (std::numeric_limits<std::uint32_t>::max() >> 1)) {
+    nodes_.assign(n, Node{std::numeric_limits<double>::infinity(), -1, 0});
     generation_ = 0;
   }
   ++generation_;
   const std::uint32_t reached = 2 * generation_;
   const std::uint32_t closed = reached + 1;
-  const Cell* cells = grid.cells().data();
-  const auto blocked = [&](int x, int y) {
-    return x < 0 || y < 0 || x >= width || y >= height ||
-           cells[static_cast<std::size_t>(y) * width + x] != Cell::kFree;
-  };
+  // The open list pops by (f, insertion order), as a heap with an insertion counter would.
   open_.clear();
-  std::int64_t order = 0;
   const int start_index = grid.Index(s.x(), s.y());
   const int goal_index = grid.Index(g.x(), g.y());
-  cost_[start_index] = 0.0;
-  parent_[start_index] = -1;
-  stamp_[start_index] = reached;
-  open_.push_back({Octile(s.x() - g.x(), s.y() - g.y()), order++, start_index});
+  nodes_[start_index] = Node{0.0, -1, reached};
+  open_.push(Octile(s.x() - g.x(), s.y() - g.y()), start_index);
   bool found = false;
   while (!open_.empty()) {
-    std::pop_heap(open_.begin(), open_.end(), LaterEntry());
-    const QueueEntry top = open_.back();
-    open_.pop_back();
-    if (stamp_[top.index] == closed) continue;
-    stamp_[top.index] = closed;
-    if (top.index == goal_index) {
+    double f;
+    const int index = open_.pop(&f);
+    if (nodes_[index].stamp == closed) continue;
+    nodes_[index].stamp = closed;
+    if (index == goal_index) {
       found = true;
       break;
     }
@@ -137,32 +225,16 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
       return result;
     }
     ++result.expansions;
-    const int x = top.index % width;
-    const int y = top.index / width;
-    const double base = cost_[top.index];
-    // The same moves in the same order as ForEachMove (the order decides ties).
-    bool free[4];
-    for (int k = 0; k < 4; ++k) free[k] = !blocked(x + kDx[k], y + kDy[k]);
-    for (int k = 0; k < 8; ++k) {
-      const int nx = x + kDx[k];
-      const int ny = y + kDy[k];
-      if (k < 4) {
-        if (!free[k]) continue;
-      } else {
-        // Diagonal (dx, dy) needs (x + dx, y) and (x, y + dy) free: moves 0/1 and 2/3.
-        if (!free[kDx[k] > 0 ? 0 : 1] || !free[kDy[k] > 0 ? 2 : 3] || blocked(nx, ny)) continue;
-      }
-      const int ni = ny * width + nx;
-      if (stamp_[ni] == closed) continue;
+    const double base = nodes_[index].cost;
+    ForEachMove(grid, index % width, index / width, [&](int ni, int nx, int ny, int k) {
+      Node& node = nodes_[ni];
+      if (node.stamp == closed) return;
       const double c = base + (k >= 4 ? kSqrt2 : 1.0);
-      if (stamp_[ni] != reached || c < cost_[ni]) {
-        stamp_[ni] = reached;
-        cost_[ni] = c;
-        parent_[ni] = top.index;
-        open_.push_back({c + Octile(nx - g.x(), ny - g.y()), order++, ni});
-        std::push_heap(open_.begin(), open_.end(), LaterEntry());
+      if (node.stamp != reached || c < node.cost) {
+        node = Node{c, index, reached};
+        open_.push(c + Octile(nx - g.x(), ny - g.y()), ni);
       }
-    }
+    });
   }
   result.seconds = watch.Seconds();
   if (!found) {
@@ -170,7 +242,9 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
     result.message = "goal not reachable from start through free cells";
     return result;
   }
-  for (int i = goal_index; i != -1; i = parent_[i]) result.cells.emplace_back(i % width, i / width);
+  for (int i = goal_index; i != -1; i = nodes_[i].parent) {
+    result.cells.emplace_back(i % width, i / width);
+  }
   std::reverse(result.cells.begin(), result.cells.end());
   result.points.push_back(start);
   for (std::size_t i = 1; i + 1 < result.cells.size(); ++i) {
@@ -190,10 +264,11 @@ GridDistanceField::GridDistanceField(const OccupancyGrid& grid, const Vec2& goal
     : grid_(grid), dist_(grid.cells().size(), std::numeric_limits<float>::infinity()) {
   if (grid.empty() || !goal.allFinite() || !(goal_radius >= 0.0)) return;
   const double res = grid.resolution();
-  // Distances in cells while searching, metres when stored.
+  // Distances in cells while searching, metres when stored. Pops come in the order of the
+  // distance (steps are >= 1 cell, so every push is above the pop that makes it), and the
+  // distances do not depend on the order among equal ones.
   std::vector<double> cost(dist_.size(), std::numeric_limits<double>::infinity());
-  std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<QueueEntry>> open;
-  std::int64_t order = 0;
+  GridOpenList open;
   const Vec2i c = grid.WorldToCell(goal);
   const int reach = static_cast<int>(std::ceil(goal_radius / res)) + 1;
   for (int y = c.y() - reach; y <= c.y() + reach; ++y) {
@@ -203,21 +278,21 @@ GridDistanceField::GridDistanceField(const OccupancyGrid& grid, const Vec2& goal
       if (d > goal_radius && !(x == c.x() && y == c.y())) continue;
       const int i = grid.Index(x, y);
       cost[i] = d / res;
-      open.push({cost[i], order++, i});
+      open.push(cost[i], i);
       has_seed_ = true;
     }
   }
   const int width = grid.width();
   while (!open.empty()) {
-    const QueueEntry top = open.top();
-    open.pop();
-    if (top.f > cost[top.index]) continue;  // stale entry
-    dist_[top.index] = static_cast<float>(top.f * res);
-    ForEachMove(grid, top.index % width, top.index / width, [&](int ni, double step) {
-      const double nc = top.f + step;
+    double f;
+    const int index = open.pop(&f);
+    if (f > cost[index]) continue;  // stale entry
+    dist_[index] = static_cast<float>(f * res);
+    ForEachMove(grid, index % width, index / width, [&](int ni, int, int, int k) {
+      const double nc = f + (k >= 4 ? kSqrt2 : 1.0);
       if (nc < cost[ni]) {
         cost[ni] = nc;
-        open.push({nc, order++, ni});
+        open.push(nc, ni);
       }
     });
   }

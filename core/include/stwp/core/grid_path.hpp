@@ -3,6 +3,7 @@
 // to lay scenarios across a map's route and as a reference length for planners' tests.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "stwp/core/budget.hpp"
@@ -32,6 +33,41 @@ struct GridPathResult {
 GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal,
                             const Budget& budget = Budget());
 
+/// A min-priority queue of cell indices keyed by a double, popping the smallest key first and,
+/// among equal keys, the earliest pushed: the (key, insertion order) order of a binary heap
+/// with an insertion counter, which grid searches need for deterministic ties. On grids most
+/// keys repeat (every key is a + b sqrt(2) cells; an A* search on the office map pushes ~12
+/// entries per distinct key), so entries wait in one FIFO bucket per distinct key and only
+/// the distinct keys are in a heap: a push is a hash look-up and an append, a pop a read from
+/// the front bucket. Keys are compared exactly (as doubles); NaN keys are not allowed.
+class GridOpenList {
+ public:
+  bool empty() const { return heap_.empty(); }
+  /// Removes every entry; keeps the storage for the next search.
+  void clear();
+  void push(double key, int item);
+  /// The entry with the smallest key (the earliest pushed among equal keys), removed; its
+  /// key in *key. Requires !empty().
+  int pop(double* key);
+
+ private:
+  struct Bucket {
+    double key = 0.0;
+    std::vector<int> items;
+    std::size_t head = 0;  ///< items before head were popped
+  };
+  int FindSlot(std::uint64_t bits) const;
+  void Grow();
+  void Erase(std::uint64_t bits);
+
+  std::vector<Bucket> buckets_;            ///< pool; buckets of keys in the queue + free ones
+  std::vector<int> free_buckets_;          ///< unused pool entries
+  std::vector<std::pair<double, int>> heap_;  ///< (distinct key, bucket), min-heap on the key
+  // Open addressing (linear probing) from the key's bits to its bucket; -1 = empty slot.
+  std::vector<std::uint64_t> slot_keys_;
+  std::vector<int> slot_buckets_;
+};
+
 /// FindGridPath with its per-cell arrays kept between searches: a caller that searches the
 /// same grid (or grids of the same size) many times, such as CADRL's stall recovery at every
 /// decision, pays for allocating and clearing them once instead of per search (a generation
@@ -43,21 +79,18 @@ class GridPathSearch {
   GridPathResult Find(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal,
                       const Budget& budget = Budget());
 
-  /// One entry of the open list: f = cost + heuristic, ties broken by insertion order.
-  struct QueueEntry {
-    double f;
-    std::int64_t order;
-    int index;
-  };
 
  private:
-  std::vector<double> cost_;
-  std::vector<int> parent_;
-  /// 2 * generation_: reached by this search (cost_ and parent_ valid); + 1: closed; less:
-  /// untouched by this search.
-  std::vector<std::uint32_t> stamp_;
+  struct Node {
+    double cost;
+    int parent;
+    /// 2 * generation_: reached by this search (cost and parent valid); + 1: closed; less:
+    /// untouched by this search.
+    std::uint32_t stamp;
+  };
+  std::vector<Node> nodes_;
   std::uint32_t generation_ = 0;
-  std::vector<QueueEntry> open_;  ///< binary min-heap on (f, order)
+  GridOpenList open_;  ///< keyed by f = cost + heuristic
 };
 
 /// Path distance to a goal from every free cell of a grid: Dijkstra over the same 8-connected
