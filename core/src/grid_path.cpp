@@ -37,32 +37,38 @@ double Octile(int dx, int dy) {
 constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
 constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 
-/// Calls visit(neighbour index, nx, ny, move k) for every free neighbour (nx, ny) of (x, y)
-/// that a move reaches without cutting a blocked corner (a diagonal needs both orthogonal
-/// neighbours free), in the order of kDx / kDy (the order decides ties in A*). Move k is
-/// diagonal for k >= 4.
-template <typename Visit>
-void ForEachMove(const OccupancyGrid& grid, int x, int y, Visit&& visit) {
+/// The free cells of `grid` with a blocked ring of one cell around it, row-major with
+/// width + 2 columns: cell (x, y) is at (y + 1) * (width + 2) + x + 1, and every neighbour of
+/// a grid cell is in the array, so the moves need no bounds checks.
+void PadFreeCells(const OccupancyGrid& grid, std::vector<std::uint8_t>* free) {
   const int width = grid.width();
   const int height = grid.height();
+  const std::size_t pw = static_cast<std::size_t>(width) + 2;
+  free->assign(pw * (static_cast<std::size_t>(height) + 2), 0);
   const Cell* cells = grid.cells().data();
-  const auto blocked = [&](int cx, int cy) {
-    return cx < 0 || cy < 0 || cx >= width || cy >= height ||
-           cells[static_cast<std::size_t>(cy) * width + cx] != Cell::kFree;
-  };
-  bool free[4];
-  for (int k = 0; k < 4; ++k) {
-    free[k] = !blocked(x + kDx[k], y + kDy[k]);
-    if (free[k]) visit((y + kDy[k]) * width + x + kDx[k], x + kDx[k], y + kDy[k], k);
+  for (int y = 0; y < height; ++y) {
+    const Cell* row = cells + static_cast<std::size_t>(y) * width;
+    std::uint8_t* out = free->data() + (static_cast<std::size_t>(y) + 1) * pw + 1;
+    for (int x = 0; x < width; ++x) out[x] = row[x] == Cell::kFree ? 1 : 0;
   }
-  for (int k = 4; k < 8; ++k) {
-    // Diagonal (dx, dy) passes (x + dx, y) and (x, y + dy): moves 0/1 and 2/3.
-    if (!free[kDx[k] > 0 ? 0 : 1] || !free[kDy[k] > 0 ? 2 : 3]) continue;
-    const int nx = x + kDx[k];
-    const int ny = y + kDy[k];
-    if (blocked(nx, ny)) continue;
-    visit(ny * width + nx, nx, ny, k);
-  }
+}
+
+/// Calls visit(padded neighbour index, move k) for every free neighbour of the cell at
+/// padded index p (PadFreeCells, row length pw) that a move reaches without cutting a blocked
+/// corner (a diagonal needs both orthogonal neighbours free), in the order of kDx / kDy (the
+/// order decides ties in A*). Move k is diagonal for k >= 4.
+template <typename Visit>
+void ForEachMove(const std::uint8_t* free, int pw, int p, Visit&& visit) {
+  const std::uint8_t* c = free + p;
+  const bool east = c[1], west = c[-1], north = c[pw], south = c[-pw];
+  if (east) visit(p + 1, 0);
+  if (west) visit(p - 1, 1);
+  if (north) visit(p + pw, 2);
+  if (south) visit(p - pw, 3);
+  if (east && north && c[pw + 1]) visit(p + pw + 1, 4);
+  if (east && south && c[1 - pw]) visit(p + 1 - pw, 5);
+  if (west && north && c[pw - 1]) visit(p + pw - 1, 6);
+  if (west && south && c[-pw - 1]) visit(p - pw - 1, 7);
 }
 
 std::uint64_t KeyBits(double key) {
@@ -86,6 +92,7 @@ void GridOpenList::clear() {
   }
   heap_.clear();
   std::fill(slot_buckets_.begin(), slot_buckets_.end(), -1);
+  last_bucket_ = -1;
 }
 
 int GridOpenList::FindSlot(std::uint64_t bits) const {
@@ -125,11 +132,19 @@ void GridOpenList::Erase(std::uint64_t bits) {
 }
 
 void GridOpenList::push(double key, int item) {
+  if (key == 0.0) key = 0.0;  // -0 and +0 are one key
+  // Searches push runs of equal keys (a third of an A* search's pushes have the key just
+  // popped): the last bucket pushed to is tried before the hash table.
+  if (last_bucket_ >= 0 && buckets_[last_bucket_].key == key) {
+    buckets_[last_bucket_].items.push_back(item);
+    return;
+  }
   if (2 * (heap_.size() + 1) > slot_buckets_.size()) Grow();
   const std::uint64_t bits = KeyBits(key);
   const int slot = FindSlot(bits);
   if (slot_buckets_[slot] >= 0) {
-    buckets_[slot_buckets_[slot]].items.push_back(item);
+    last_bucket_ = slot_buckets_[slot];
+    buckets_[last_bucket_].items.push_back(item);
     return;
   }
   int bucket;
@@ -144,6 +159,7 @@ void GridOpenList::push(double key, int item) {
   buckets_[bucket].items.push_back(item);
   slot_keys_[slot] = bits;
   slot_buckets_[slot] = bucket;
+  last_bucket_ = bucket;
   heap_.emplace_back(key, bucket);
   std::push_heap(heap_.begin(), heap_.end(),
                  [](const auto& x, const auto& y) { return x.first > y.first; });
@@ -162,6 +178,7 @@ int GridOpenList::pop(double* key) {
     bucket.items.clear();
     bucket.head = 0;
     free_buckets_.push_back(b);
+    if (last_bucket_ == b) last_bucket_ = -1;
   }
   return item;
 }
@@ -191,7 +208,9 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
     return result;
   }
   const int width = grid.width();
-  const std::size_t n = grid.cells().size();
+  const int pw = width + 2;  // padded row length (PadFreeCells)
+  PadFreeCells(grid, &free_);
+  const std::size_t n = free_.size();
   // A new generation marks every cell untouched; the array is cleared only when its size
   // changes or the stamps would overflow.
   if (nodes_.size() != n || generation_ >= (std::numeric_limits<std::uint32_t>::max() >> 1)) {
@@ -203,8 +222,8 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
   const std::uint32_t closed = reached + 1;
   // The open list pops by (f, insertion order), as a heap with an insertion counter would.
   open_.clear();
-  const int start_index = grid.Index(s.x(), s.y());
-  const int goal_index = grid.Index(g.x(), g.y());
+  const int start_index = (s.y() + 1) * pw + s.x() + 1;
+  const int goal_index = (g.y() + 1) * pw + g.x() + 1;
   nodes_[start_index] = Node{0.0, -1, reached};
   open_.push(Octile(s.x() - g.x(), s.y() - g.y()), start_index);
   bool found = false;
@@ -226,13 +245,16 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
     }
     ++result.expansions;
     const double base = nodes_[index].cost;
-    ForEachMove(grid, index % width, index / width, [&](int ni, int nx, int ny, int k) {
+    // Offset of this cell from the goal (grid cells); a move adds (kDx, kDy).
+    const int rx = index % pw - 1 - g.x();
+    const int ry = index / pw - 1 - g.y();
+    ForEachMove(free_.data(), pw, index, [&](int ni, int k) {
       Node& node = nodes_[ni];
       if (node.stamp == closed) return;
       const double c = base + (k >= 4 ? kSqrt2 : 1.0);
       if (node.stamp != reached || c < node.cost) {
         node = Node{c, index, reached};
-        open_.push(c + Octile(nx - g.x(), ny - g.y()), ni);
+        open_.push(c + Octile(rx + kDx[k], ry + kDy[k]), ni);
       }
     });
   }
@@ -243,7 +265,7 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
     return result;
   }
   for (int i = goal_index; i != -1; i = nodes_[i].parent) {
-    result.cells.emplace_back(i % width, i / width);
+    result.cells.emplace_back(i % pw - 1, i / pw - 1);
   }
   std::reverse(result.cells.begin(), result.cells.end());
   result.points.push_back(start);
@@ -267,7 +289,11 @@ GridDistanceField::GridDistanceField(const OccupancyGrid& grid, const Vec2& goal
   // Distances in cells while searching, metres when stored. Pops come in the order of the
   // distance (steps are >= 1 cell, so every push is above the pop that makes it), and the
   // distances do not depend on the order among equal ones.
-  std::vector<double> cost(dist_.size(), std::numeric_limits<double>::infinity());
+  std::vector<std::uint8_t> free;
+  PadFreeCells(grid, &free);
+  const int width = grid.width();
+  const int pw = width + 2;
+  std::vector<double> cost(free.size(), std::numeric_limits<double>::infinity());
   GridOpenList open;
   const Vec2i c = grid.WorldToCell(goal);
   const int reach = static_cast<int>(std::ceil(goal_radius / res)) + 1;
@@ -276,19 +302,19 @@ GridDistanceField::GridDistanceField(const OccupancyGrid& grid, const Vec2& goal
       if (grid.IsBlocked(x, y)) continue;
       const double d = (grid.CellToWorld(x, y) - goal).norm();
       if (d > goal_radius && !(x == c.x() && y == c.y())) continue;
-      const int i = grid.Index(x, y);
+      const int i = (y + 1) * pw + x + 1;
       cost[i] = d / res;
       open.push(cost[i], i);
       has_seed_ = true;
     }
   }
-  const int width = grid.width();
   while (!open.empty()) {
     double f;
     const int index = open.pop(&f);
     if (f > cost[index]) continue;  // stale entry
-    dist_[index] = static_cast<float>(f * res);
-    ForEachMove(grid, index % width, index / width, [&](int ni, int, int, int k) {
+    dist_[static_cast<std::size_t>(index / pw - 1) * width + index % pw - 1] =
+        static_cast<float>(f * res);
+    ForEachMove(free.data(), pw, index, [&](int ni, int k) {
       const double nc = f + (k >= 4 ? kSqrt2 : 1.0);
       if (nc < cost[ni]) {
         cost[ni] = nc;

@@ -66,6 +66,7 @@ class GridOpenList {
   // Open addressing (linear probing) from the key's bits to its bucket; -1 = empty slot.
   std::vector<std::uint64_t> slot_keys_;
   std::vector<int> slot_buckets_;
+  int last_bucket_ = -1;  ///< the bucket of the last push, while it is in the queue
 };
 
 /// FindGridPath with its per-cell arrays kept between searches: a caller that searches the
@@ -88,7 +89,8 @@ class GridPathSearch {
     /// untouched by this search.
     std::uint32_t stamp;
   };
-  std::vector<Node> nodes_;
+  std::vector<std::uint8_t> free_;  ///< the grid's free cells with a blocked ring
+  std::vector<Node> nodes_;         ///< per padded cell
   std::uint32_t generation_ = 0;
   GridOpenList open_;  ///< keyed by f = cost + heuristic
 };
