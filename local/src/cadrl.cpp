@@ -76,13 +76,21 @@ UnicycleState PropagateUnicycle(const UnicycleState& start, const CadrlAction& a
   const double w_target = std::clamp(action.omega, -params.omega_max, params.omega_max);
   const double dv = params.a_max * step, dw = params.alpha_max * step;
   if (samples) samples->clear();
+  // sin and cos of the last angle they were taken of: an arc step starts where the previous
+  // one ended, so unless the heading wrapped they are this step's sin(th0) and cos(th0).
+  double trig_angle = std::numeric_limits<double>::quiet_NaN(), trig_sin = 0.0, trig_cos = 1.0;
   for (int k = 0; k < steps; ++k) {
     const double v = s.v + std::clamp(v_target - s.v, -dv, dv);
     const double w = s.omega + std::clamp(w_target - s.omega, -dw, dw);
     const double th0 = s.yaw, th1 = th0 + w * step;
     if (std::abs(w) > kStraightOmega) {
-      s.position.x() += v / w * (std::sin(th1) - std::sin(th0));
-      s.position.y() -= v / w * (std::cos(th1) - std::cos(th0));
+      const double sin0 = th0 == trig_angle ? trig_sin : std::sin(th0);
+      const double cos0 = th0 == trig_angle ? trig_cos : std::cos(th0);
+      trig_angle = th1;
+      trig_sin = std::sin(th1);
+      trig_cos = std::cos(th1);
+      s.position.x() += v / w * (trig_sin - sin0);
+      s.position.y() -= v / w * (trig_cos - cos0);
     } else {
       const double thm = th0 + 0.5 * w * step;
       s.position += v * step * Vec2(std::cos(thm), std::sin(thm));
@@ -487,14 +495,31 @@ void CadrlPlanner::Reset(std::uint64_t seed) {
   last_time_ = -1e300;
   recovering_ = false;
   recovery_map_ = nullptr;
+  carrot_valid_ = false;
 }
 
 // The furthest point of the shortest grid path from `robot` to `subgoal` (on the inflated
 // map) that the robot's disc sees (RobotSees); the subgoal itself when it is visible or there
 // is no such path. The search is limited by expansions only, so the result is deterministic.
 Vec2 CadrlPlanner::RecoveryCarrot(const StaticMap& map, const Vec2& robot, const Vec2& subgoal,
-                                  double radius) {
-  if (RobotSees(map, robot, subgoal, radius)) return subgoal;
+                                  double radius, bool subgoal_hidden) {
+  // The carrot is a function of these four: while the robot turns in place it is reused.
+  if (carrot_valid_ && carrot_map_ == &map && robot == carrot_robot_ &&
+      subgoal == carrot_subgoal_ && radius == carrot_radius_) {
+    return carrot_;
+  }
+  carrot_valid_ = robot.allFinite() && subgoal.allFinite();
+  carrot_map_ = &map;
+  carrot_robot_ = robot;
+  carrot_subgoal_ = subgoal;
+  carrot_radius_ = radius;
+  carrot_ = FindCarrot(map, robot, subgoal, radius, subgoal_hidden);
+  return carrot_;
+}
+
+Vec2 CadrlPlanner::FindCarrot(const StaticMap& map, const Vec2& robot, const Vec2& subgoal,
+                              double radius, bool subgoal_hidden) {
+  if (!subgoal_hidden && RobotSees(map, robot, subgoal, radius)) return subgoal;
   const Vec2i from = map.inflated.WorldToCell(robot);
   const Vec2i to = map.inflated.WorldToCell(subgoal);
   if (recovery_map_ != &map || from != recovery_from_ || to != recovery_to_ ||
@@ -534,7 +559,11 @@ VelocityCommand CadrlPlanner::Act(const LocalObservation& obs) {
     }
     const bool check_walls = obs.map != nullptr && !obs.map->esdf.empty();
     const double sight = obs.params.radius + options.recovery_margin;
-    if (recovering_ && ((check_walls && RobotSees(*obs.map, p, obs.subgoal, sight)) ||
+    // Whether the disc sees the subgoal, asked once per decision (the carrot needs it too).
+    const bool was_recovering = recovering_;
+    const bool sees_subgoal =
+        recovering_ && check_walls && RobotSees(*obs.map, p, obs.subgoal, sight);
+    if (recovering_ && (sees_subgoal ||
                         obs.time - recovery_since_ >= options.recovery_time - 1e-9)) {
       recovering_ = false;
       stall_anchor_ = p;
@@ -549,7 +578,9 @@ VelocityCommand CadrlPlanner::Act(const LocalObservation& obs) {
     }
     if (recovering_) {
       LocalObservation steered = obs;
-      steered.subgoal = RecoveryCarrot(*obs.map, p, obs.subgoal, sight);
+      // A recovery that went on past the check above knows the subgoal is hidden.
+      steered.subgoal = RecoveryCarrot(*obs.map, p, obs.subgoal, sight,
+                                       was_recovering && !sees_subgoal);
       steered.subgoal_is_goal = obs.subgoal_is_goal && steered.subgoal == obs.subgoal;
       last_ = policy_.Decide(steered, 0.0, nullptr, true);
     } else {

@@ -256,8 +256,17 @@ class CadrlPlanner : public LocalPlanner {
   /// and on the cells of its start and goal, so the path is searched again only when the
   /// robot or the subgoal enters another cell (or the map changes); while the robot turns in
   /// place it is reused. Reset clears it.
+  /// The carrot (see CadrlOptions::stall_time); `subgoal_hidden`: the caller knows the disc
+  /// does not see the subgoal from `robot`. Reuses the last carrot when the robot, the
+  /// subgoal, the radius and the map are the same (turning in place).
   Vec2 RecoveryCarrot(const StaticMap& map, const Vec2& robot, const Vec2& subgoal,
-                      double radius);
+                      double radius, bool subgoal_hidden);
+  Vec2 FindCarrot(const StaticMap& map, const Vec2& robot, const Vec2& subgoal, double radius,
+                  bool subgoal_hidden);
+  bool carrot_valid_ = false;
+  const StaticMap* carrot_map_ = nullptr;
+  Vec2 carrot_robot_ = Vec2::Zero(), carrot_subgoal_ = Vec2::Zero(), carrot_ = Vec2::Zero();
+  double carrot_radius_ = 0.0;
   GridPathSearch recovery_search_;
   GridPathResult recovery_path_;
   const StaticMap* recovery_map_ = nullptr;  ///< the map recovery_path_ was searched on
