@@ -294,6 +294,31 @@ UnicycleState UnicycleFromObservation(const LocalObservation& obs) {
   return s;
 }
 
+namespace {
+
+// The smallest raw-ESDF clearance (minus the radius) over the look-ahead samples and the
+// braking distance along the final heading at the final speed; stops at the first value
+// below `stop` and returns it.
+double WallClearance(const StaticMap& map, const std::vector<Vec2>& samples,
+                     const UnicycleState& end, const RobotParams& params, double stop) {
+  double clearance = std::numeric_limits<double>::infinity();
+  for (const Vec2& p : samples) {
+    clearance = std::min(clearance, map.esdf.Distance(p) - params.radius);
+    if (clearance < stop) return clearance;
+  }
+  const double brake = end.v > 0.0 ? end.v * end.v / (2.0 * params.a_max) : 0.0;
+  const Vec2 heading(std::cos(end.yaw), std::sin(end.yaw));
+  const int brake_samples = static_cast<int>(std::ceil(brake / 0.1));
+  for (int k = 1; k <= brake_samples; ++k) {
+    const Vec2 p = end.position + (brake * k / brake_samples) * heading;
+    clearance = std::min(clearance, map.esdf.Distance(p) - params.radius);
+    if (clearance < stop) return clearance;
+  }
+  return clearance;
+}
+
+}  // namespace
+
 CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, std::mt19937_64* rng,
                                   bool never_stop) const {
   const RobotParams& params = obs.params;
@@ -338,20 +363,10 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, s
     const UnicycleState end = PropagateUnicycle(start, actions[a], params, T, step, &samples);
     ends[a] = end;
     if (check_walls) {
-      double clearance = std::numeric_limits<double>::infinity();
-      for (const Vec2& p : samples) {
-        clearance = std::min(clearance, obs.map->esdf.Distance(p) - params.radius);
-      }
-      // Braking distance along the final heading at the final speed.
-      const double brake = end.v > 0.0 ? end.v * end.v / (2.0 * params.a_max) : 0.0;
-      const Vec2 heading(std::cos(end.yaw), std::sin(end.yaw));
-      const int brake_samples = static_cast<int>(std::ceil(brake / 0.1));
-      for (int k = 1; k <= brake_samples; ++k) {
-        const Vec2 p = end.position + (brake * k / brake_samples) * heading;
-        clearance = std::min(clearance, obs.map->esdf.Distance(p) - params.radius);
-      }
-      wall_margin[a] = clearance;
-      if (clearance < options_.wall_clearance) {
+      // Stops at the first sample closer than wall_clearance: the action is rejected then,
+      // and its exact clearance matters only when every action is (computed below).
+      wall_margin[a] = WallClearance(*obs.map, samples, end, params, options_.wall_clearance);
+      if (wall_margin[a] < options_.wall_clearance) {
         admissible[a] = 0;
         ++rejected;
       }
@@ -418,6 +433,11 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, s
   if (rejected == num_actions) {
     // Every action comes too close to a wall: take the one that keeps the most clearance.
     d.wall_escape = true;
+    for (int a = 0; a < num_actions; ++a) {
+      const UnicycleState end = PropagateUnicycle(start, actions[a], params, T, step, &samples);
+      wall_margin[a] = WallClearance(*obs.map, samples, end, params,
+                                     -std::numeric_limits<double>::infinity());
+    }
     chosen = static_cast<int>(std::max_element(wall_margin.begin(), wall_margin.end()) -
                               wall_margin.begin());
   } else {
