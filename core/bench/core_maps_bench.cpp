@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -184,6 +185,36 @@ void BM_GridPathOffice(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_GridPathOffice)->Unit(benchmark::kMillisecond);
+
+// What CADRL's stall recovery does: one search object, searches from points in the rooms to
+// the office goal (the goal-only arm's subgoal). Items = expansions.
+void BM_GridPathSearchReusedOffice(benchmark::State& state) {
+  const OccupancyGrid inflated = MakeOfficeMap().Inflated(0.3);
+  std::vector<Vec2> starts;
+  for (double x = 2.0; x < 28.0; x += 2.0) {
+    for (double y : {4.0, 10.0, 15.0}) starts.emplace_back(x, y);
+  }
+  GridPathSearch search;
+  std::size_t i = 0;
+  std::int64_t expansions = 0;
+  for (auto _ : state) {
+    const GridPathResult r = search.Find(inflated, starts[i++ % starts.size()], OfficeGoal());
+    expansions += r.expansions;
+    benchmark::DoNotOptimize(r.length);
+  }
+  state.SetItemsProcessed(expansions);
+}
+BENCHMARK(BM_GridPathSearchReusedOffice)->Unit(benchmark::kMillisecond);
+
+// The path distance field RunEpisode builds per episode (office, inflated, to the goal).
+void BM_GridDistanceFieldOffice(benchmark::State& state) {
+  const OccupancyGrid inflated = MakeOfficeMap().Inflated(0.3);
+  for (auto _ : state) {
+    const GridDistanceField field(inflated, OfficeGoal(), 0.5);
+    benchmark::DoNotOptimize(field.has_seed());
+  }
+}
+BENCHMARK(BM_GridDistanceFieldOffice)->Unit(benchmark::kMillisecond);
 
 void BM_CrowdScenarioOffice20(benchmark::State& state) {
   const OccupancyGrid office = MakeOfficeMap();

@@ -1,0 +1,160 @@
+// The grid searches' building blocks: GridOpenList pops in (key, insertion order) order,
+// GridPathSearch reused over many searches returns what a fresh search returns, and its paths
+// are as short as the independent distance field says.
+#include "stwp/core/grid_path.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <random>
+#include <tuple>
+#include <vector>
+
+#include "stwp/core/office_map.hpp"
+#include "stwp/core/random.hpp"
+
+namespace stwp {
+namespace {
+
+// Reference order: a binary heap on (key, insertion counter).
+using RefEntry = std::tuple<double, long, int>;
+using RefQueue = std::priority_queue<RefEntry, std::vector<RefEntry>, std::greater<RefEntry>>;
+
+TEST(GridOpenListTest, PopsSmallestKeyThenEarliestPushed) {
+  std::mt19937_64 rng = MakeRng(3, 0, "open_list");
+  GridOpenList open;
+  for (int round = 0; round < 3; ++round) {
+    RefQueue ref;
+    long counter = 0;
+    int item = 0;
+    // Keys of the form a + b sqrt(2) from a small range, so most of them repeat, pushed and
+    // popped interleaved; some rounds are cleared half way to test clear().
+    for (int step = 0; step < 20000; ++step) {
+      if (ref.empty() || UniformReal(rng, 0.0, 1.0) < 0.55) {
+        const double key = static_cast<double>(UniformIndex(rng, 30)) +
+                           std::sqrt(2.0) * static_cast<double>(UniformIndex(rng, 20));
+        open.push(key, item);
+        ref.emplace(key, counter++, item);
+        ++item;
+      } else {
+        ASSERT_FALSE(open.empty());
+        double key = std::numeric_limits<double>::quiet_NaN();
+        const int got = open.pop(&key);
+        const auto [ref_key, order, ref_item] = ref.top();
+        (void)order;
+        ref.pop();
+        ASSERT_EQ(got, ref_item) << "step " << step;
+        ASSERT_EQ(key, ref_key) << "step " << step;
+      }
+      if (round == 1 && step == 10000) {
+        open.clear();
+        ref = RefQueue();
+      }
+    }
+    while (!ref.empty()) {
+      ASSERT_FALSE(open.empty());
+      double key = 0.0;
+      ASSERT_EQ(open.pop(&key), std::get<2>(ref.top()));
+      ref.pop();
+    }
+    EXPECT_TRUE(open.empty());
+  }
+}
+
+TEST(GridOpenListTest, ZeroKeysOfEitherSignAreOneKey) {
+  GridOpenList open;
+  open.push(0.0, 1);
+  open.push(-0.0, 2);
+  open.push(0.0, 3);
+  double key = 1.0;
+  EXPECT_EQ(open.pop(&key), 1);
+  EXPECT_EQ(open.pop(&key), 2);
+  EXPECT_EQ(open.pop(&key), 3);
+  EXPECT_EQ(key, 0.0);
+  EXPECT_TRUE(open.empty());
+}
+
+// Random grids with a fraction of blocked cells.
+OccupancyGrid RandomGrid(int width, int height, double blocked, std::mt19937_64* rng) {
+  OccupancyGrid g(width, height, 0.1, Vec2(0.0, 0.0));
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      if (UniformReal(*rng, 0.0, 1.0) < blocked) g.set(x, y, Cell::kOccupied);
+    }
+  }
+  return g;
+}
+
+Vec2 RandomPoint(const OccupancyGrid& g, std::mt19937_64* rng) {
+  return Vec2(UniformReal(*rng, g.min_corner().x(), g.max_corner().x()),
+              UniformReal(*rng, g.min_corner().y(), g.max_corner().y()));
+}
+
+TEST(GridPathSearchTest, ReusedSearchMatchesAFreshOne) {
+  std::mt19937_64 rng = MakeRng(5, 0, "grid_path_search");
+  std::vector<OccupancyGrid> grids;
+  grids.push_back(MakeOfficeMap().Inflated(0.3));
+  grids.push_back(RandomGrid(80, 60, 0.2, &rng));
+  grids.push_back(RandomGrid(80, 60, 0.3, &rng));  // same size: the stamps must separate
+  grids.push_back(RandomGrid(37, 91, 0.1, &rng));
+  GridPathSearch search;
+  int found = 0, timeouts = 0;
+  for (int q = 0; q < 200; ++q) {
+    const OccupancyGrid& g = grids[static_cast<std::size_t>(q) % grids.size()];
+    const Vec2 a = RandomPoint(g, &rng), b = RandomPoint(g, &rng);
+    // Every fourth search stops early, leaving half-searched state behind.
+    const Budget budget(std::numeric_limits<double>::infinity(), q % 4 == 3 ? 50 : 10000000);
+    const GridPathResult reused = search.Find(g, a, b, budget);
+    const GridPathResult fresh = FindGridPath(g, a, b, budget);
+    ASSERT_EQ(reused.status, fresh.status) << "query " << q;
+    EXPECT_EQ(reused.cells, fresh.cells) << "query " << q;
+    EXPECT_EQ(reused.points, fresh.points) << "query " << q;
+    EXPECT_EQ(reused.expansions, fresh.expansions) << "query " << q;
+    EXPECT_EQ(reused.length, fresh.length) << "query " << q;
+    found += reused.found();
+    timeouts += reused.status == GridPathStatus::kTimeout;
+  }
+  // The queries exercise both outcomes.
+  EXPECT_GT(found, 20);
+  EXPECT_GT(timeouts, 5) << found << " found";
+}
+
+TEST(GridPathSearchTest, PathsAreAsShortAsTheDistanceField) {
+  // The distance field is an independent Dijkstra over the same moves: from a goal at a cell
+  // centre, its value at the start cell's centre is the shortest path length.
+  std::mt19937_64 rng = MakeRng(6, 0, "grid_path_length");
+  const OccupancyGrid office = MakeOfficeMap().Inflated(0.3);
+  const OccupancyGrid random = RandomGrid(60, 60, 0.15, &rng);
+  GridPathSearch search;
+  int compared = 0;
+  for (const OccupancyGrid* g : {&office, &random}) {
+    for (int q = 0; q < 6; ++q) {
+      const Vec2i gc = g->WorldToCell(RandomPoint(*g, &rng));
+      if (g->IsBlocked(gc.x(), gc.y())) continue;
+      const Vec2 goal = g->CellToWorld(gc.x(), gc.y());
+      const GridDistanceField field(*g, goal, 0.0);
+      for (int k = 0; k < 10; ++k) {
+        const Vec2 start = RandomPoint(*g, &rng);
+        const GridPathResult r = search.Find(*g, start, goal);
+        const Vec2i sc = g->WorldToCell(start);
+        const Vec2 centre = g->CellToWorld(sc.x(), sc.y());
+        if (!r.found()) {
+          EXPECT_FALSE(std::isfinite(field.At(centre, 0.0)) && !g->IsBlocked(sc.x(), sc.y()));
+          continue;
+        }
+        double cells_length = 0.0;
+        for (std::size_t i = 1; i < r.cells.size(); ++i) {
+          cells_length += (r.cells[i] - r.cells[i - 1]).cast<double>().norm();
+        }
+        EXPECT_NEAR(cells_length * g->resolution(), field.At(centre, 0.0), 1e-4);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 30);
+}
+
+}  // namespace
+}  // namespace stwp
