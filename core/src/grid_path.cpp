@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
-#include <queue>
 
 namespace stwp {
 
@@ -37,30 +37,160 @@ double Octile(int dx, int dy) {
 constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
 constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 
-/// Calls visit(neighbour index, step length in cells) for every free neighbour of (x, y)
-/// that a move reaches without cutting a blocked corner.
-template <typename Visit>
-void ForEachMove(const OccupancyGrid& grid, int x, int y, Visit&& visit) {
-  for (int k = 0; k < 8; ++k) {
-    const int nx = x + kDx[k];
-    const int ny = y + kDy[k];
-    if (grid.IsBlocked(nx, ny)) continue;
-    if (k >= 4 && (grid.IsBlocked(nx, y) || grid.IsBlocked(x, ny))) continue;
-    visit(grid.Index(nx, ny), k >= 4 ? kSqrt2 : 1.0);
+/// The free cells of `grid` with a blocked ring of one cell around it, row-major with
+/// width + 2 columns: cell (x, y) is at (y + 1) * (width + 2) + x + 1, and every neighbour of
+/// a grid cell is in the array, so the moves need no bounds checks.
+void PadFreeCells(const OccupancyGrid& grid, std::vector<std::uint8_t>* free) {
+  const int width = grid.width();
+  const int height = grid.height();
+  const std::size_t pw = static_cast<std::size_t>(width) + 2;
+  free->assign(pw * (static_cast<std::size_t>(height) + 2), 0);
+  const Cell* cells = grid.cells().data();
+  for (int y = 0; y < height; ++y) {
+    const Cell* row = cells + static_cast<std::size_t>(y) * width;
+    std::uint8_t* out = free->data() + (static_cast<std::size_t>(y) + 1) * pw + 1;
+    for (int x = 0; x < width; ++x) out[x] = row[x] == Cell::kFree ? 1 : 0;
   }
 }
 
-struct QueueEntry {
-  double f;
-  std::int64_t order;  // insertion counter: deterministic tie-break
-  int index;
-  bool operator>(const QueueEntry& o) const { return f > o.f || (f == o.f && order > o.order); }
-};
+/// Calls visit(padded neighbour index, move k) for every free neighbour of the cell at
+/// padded index p (PadFreeCells, row length pw) that a move reaches without cutting a blocked
+/// corner (a diagonal needs both orthogonal neighbours free), in the order of kDx / kDy (the
+/// order decides ties in A*). Move k is diagonal for k >= 4.
+template <typename Visit>
+void ForEachMove(const std::uint8_t* free, int pw, int p, Visit&& visit) {
+  const std::uint8_t* c = free + p;
+  const bool east = c[1], west = c[-1], north = c[pw], south = c[-pw];
+  if (east) visit(p + 1, 0);
+  if (west) visit(p - 1, 1);
+  if (north) visit(p + pw, 2);
+  if (south) visit(p - pw, 3);
+  if (east && north && c[pw + 1]) visit(p + pw + 1, 4);
+  if (east && south && c[1 - pw]) visit(p + 1 - pw, 5);
+  if (west && north && c[pw - 1]) visit(p + pw - 1, 6);
+  if (west && south && c[-pw - 1]) visit(p - pw - 1, 7);
+}
+
+std::uint64_t KeyBits(double key) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &key, sizeof bits);
+  return bits;
+}
+
+std::size_t SlotHash(std::uint64_t bits, std::size_t mask) {
+  return static_cast<std::size_t>((bits * 0x9E3779B97F4A7C15ull) >> 32) & mask;
+}
 
 }  // namespace
 
+void GridOpenList::clear() {
+  for (const auto& [key, bucket] : heap_) {
+    (void)key;
+    buckets_[bucket].items.clear();
+    buckets_[bucket].head = 0;
+    free_buckets_.push_back(bucket);
+  }
+  heap_.clear();
+  std::fill(slot_buckets_.begin(), slot_buckets_.end(), -1);
+  last_bucket_ = -1;
+}
+
+int GridOpenList::FindSlot(std::uint64_t bits) const {
+  const std::size_t mask = slot_buckets_.size() - 1;
+  std::size_t i = SlotHash(bits, mask);
+  while (slot_buckets_[i] >= 0 && slot_keys_[i] != bits) i = (i + 1) & mask;
+  return static_cast<int>(i);
+}
+
+void GridOpenList::Grow() {
+  const std::size_t size = std::max<std::size_t>(64, 2 * slot_buckets_.size());
+  slot_keys_.assign(size, 0);
+  slot_buckets_.assign(size, -1);
+  for (const auto& [key, bucket] : heap_) {
+    const int slot = FindSlot(KeyBits(key));
+    slot_keys_[slot] = KeyBits(key);
+    slot_buckets_[slot] = bucket;
+  }
+}
+
+void GridOpenList::Erase(std::uint64_t bits) {
+  // Linear probing: remove the slot, then move later entries of its run back into the hole
+  // where their home position allows, so that every look-up still finds its entry.
+  const std::size_t mask = slot_buckets_.size() - 1;
+  std::size_t hole = static_cast<std::size_t>(FindSlot(bits));
+  slot_buckets_[hole] = -1;
+  for (std::size_t i = (hole + 1) & mask; slot_buckets_[i] >= 0; i = (i + 1) & mask) {
+    const std::size_t home = SlotHash(slot_keys_[i], mask);
+    // The entry at i may fill the hole when its home is not in (hole, i] (cyclically).
+    const bool home_in_range = hole < i ? (home > hole && home <= i) : (home > hole || home <= i);
+    if (home_in_range) continue;
+    slot_keys_[hole] = slot_keys_[i];
+    slot_buckets_[hole] = slot_buckets_[i];
+    slot_buckets_[i] = -1;
+    hole = i;
+  }
+}
+
+void GridOpenList::push(double key, int item) {
+  if (key == 0.0) key = 0.0;  // -0 and +0 are one key
+  // Searches push runs of equal keys (a third of an A* search's pushes have the key just
+  // popped): the last bucket pushed to is tried before the hash table.
+  if (last_bucket_ >= 0 && buckets_[last_bucket_].key == key) {
+    buckets_[last_bucket_].items.push_back(item);
+    return;
+  }
+  if (2 * (heap_.size() + 1) > slot_buckets_.size()) Grow();
+  const std::uint64_t bits = KeyBits(key);
+  const int slot = FindSlot(bits);
+  if (slot_buckets_[slot] >= 0) {
+    last_bucket_ = slot_buckets_[slot];
+    buckets_[last_bucket_].items.push_back(item);
+    return;
+  }
+  int bucket;
+  if (free_buckets_.empty()) {
+    bucket = static_cast<int>(buckets_.size());
+    buckets_.emplace_back();
+  } else {
+    bucket = free_buckets_.back();
+    free_buckets_.pop_back();
+  }
+  buckets_[bucket].key = key;
+  buckets_[bucket].items.push_back(item);
+  slot_keys_[slot] = bits;
+  slot_buckets_[slot] = bucket;
+  last_bucket_ = bucket;
+  heap_.emplace_back(key, bucket);
+  std::push_heap(heap_.begin(), heap_.end(),
+                 [](const auto& x, const auto& y) { return x.first > y.first; });
+}
+
+int GridOpenList::pop(double* key) {
+  const int b = heap_.front().second;
+  Bucket& bucket = buckets_[b];
+  const int item = bucket.items[bucket.head++];
+  *key = bucket.key;
+  if (bucket.head == bucket.items.size()) {
+    Erase(KeyBits(bucket.key));
+    std::pop_heap(heap_.begin(), heap_.end(),
+                  [](const auto& x, const auto& y) { return x.first > y.first; });
+    heap_.pop_back();
+    bucket.items.clear();
+    bucket.head = 0;
+    free_buckets_.push_back(b);
+    if (last_bucket_ == b) last_bucket_ = -1;
+  }
+  return item;
+}
+
 GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal,
                             const Budget& budget) {
+  GridPathSearch search;
+  return search.Find(grid, start, goal, budget);
+}
+
+GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start,
+                                    const Vec2& goal, const Budget& budget) {
   Stopwatch watch;
   GridPathResult result;
   const Vec2i s = grid.WorldToCell(start);
@@ -78,23 +208,31 @@ GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const 
     return result;
   }
   const int width = grid.width();
-  const std::size_t n = grid.cells().size();
-  std::vector<double> cost(n, std::numeric_limits<double>::infinity());
-  std::vector<int> parent(n, -1);
-  std::vector<char> closed(n, 0);
-  std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<QueueEntry>> open;
-  std::int64_t order = 0;
-  const int start_index = grid.Index(s.x(), s.y());
-  const int goal_index = grid.Index(g.x(), g.y());
-  cost[start_index] = 0.0;
-  open.push({Octile(s.x() - g.x(), s.y() - g.y()), order++, start_index});
+  const int pw = width + 2;  // padded row length (PadFreeCells)
+  PadFreeCells(grid, &free_);
+  const std::size_t n = free_.size();
+  // A new generation marks every cell untouched; the array is cleared only when its size
+  // changes or the stamps would overflow.
+  if (nodes_.size() != n || generation_ >= (std::numeric_limits<std::uint32_t>::max() >> 1)) {
+    nodes_.assign(n, Node{std::numeric_limits<double>::infinity(), -1, 0});
+    generation_ = 0;
+  }
+  ++generation_;
+  const std::uint32_t reached = 2 * generation_;
+  const std::uint32_t closed = reached + 1;
+  // The open list pops by (f, insertion order), as a heap with an insertion counter would.
+  open_.clear();
+  const int start_index = (s.y() + 1) * pw + s.x() + 1;
+  const int goal_index = (g.y() + 1) * pw + g.x() + 1;
+  nodes_[start_index] = Node{0.0, -1, reached};
+  open_.push(Octile(s.x() - g.x(), s.y() - g.y()), start_index);
   bool found = false;
-  while (!open.empty()) {
-    const QueueEntry top = open.top();
-    open.pop();
-    if (closed[top.index]) continue;
-    closed[top.index] = 1;
-    if (top.index == goal_index) {
+  while (!open_.empty()) {
+    double f;
+    const int index = open_.pop(&f);
+    if (nodes_[index].stamp == closed) continue;
+    nodes_[index].stamp = closed;
+    if (index == goal_index) {
       found = true;
       break;
     }
@@ -106,15 +244,17 @@ GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const 
       return result;
     }
     ++result.expansions;
-    const int x = top.index % width;
-    const int y = top.index / width;
-    ForEachMove(grid, x, y, [&](int ni, double step) {
-      if (closed[ni]) return;
-      const double c = cost[top.index] + step;
-      if (c < cost[ni]) {
-        cost[ni] = c;
-        parent[ni] = top.index;
-        open.push({c + Octile(ni % width - g.x(), ni / width - g.y()), order++, ni});
+    const double base = nodes_[index].cost;
+    // Offset of this cell from the goal (grid cells); a move adds (kDx, kDy).
+    const int rx = index % pw - 1 - g.x();
+    const int ry = index / pw - 1 - g.y();
+    ForEachMove(free_.data(), pw, index, [&](int ni, int k) {
+      Node& node = nodes_[ni];
+      if (node.stamp == closed) return;
+      const double c = base + (k >= 4 ? kSqrt2 : 1.0);
+      if (node.stamp != reached || c < node.cost) {
+        node = Node{c, index, reached};
+        open_.push(c + Octile(rx + kDx[k], ry + kDy[k]), ni);
       }
     });
   }
@@ -124,7 +264,9 @@ GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const 
     result.message = "goal not reachable from start through free cells";
     return result;
   }
-  for (int i = goal_index; i != -1; i = parent[i]) result.cells.emplace_back(i % width, i / width);
+  for (int i = goal_index; i != -1; i = nodes_[i].parent) {
+    result.cells.emplace_back(i % pw - 1, i / pw - 1);
+  }
   std::reverse(result.cells.begin(), result.cells.end());
   result.points.push_back(start);
   for (std::size_t i = 1; i + 1 < result.cells.size(); ++i) {
@@ -144,10 +286,15 @@ GridDistanceField::GridDistanceField(const OccupancyGrid& grid, const Vec2& goal
     : grid_(grid), dist_(grid.cells().size(), std::numeric_limits<float>::infinity()) {
   if (grid.empty() || !goal.allFinite() || !(goal_radius >= 0.0)) return;
   const double res = grid.resolution();
-  // Distances in cells while searching, metres when stored.
-  std::vector<double> cost(dist_.size(), std::numeric_limits<double>::infinity());
-  std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<QueueEntry>> open;
-  std::int64_t order = 0;
+  // Distances in cells while searching, metres when stored. Pops come in the order of the
+  // distance (steps are >= 1 cell, so every push is above the pop that makes it), and the
+  // distances do not depend on the order among equal ones.
+  std::vector<std::uint8_t> free;
+  PadFreeCells(grid, &free);
+  const int width = grid.width();
+  const int pw = width + 2;
+  std::vector<double> cost(free.size(), std::numeric_limits<double>::infinity());
+  GridOpenList open;
   const Vec2i c = grid.WorldToCell(goal);
   const int reach = static_cast<int>(std::ceil(goal_radius / res)) + 1;
   for (int y = c.y() - reach; y <= c.y() + reach; ++y) {
@@ -155,23 +302,23 @@ GridDistanceField::GridDistanceField(const OccupancyGrid& grid, const Vec2& goal
       if (grid.IsBlocked(x, y)) continue;
       const double d = (grid.CellToWorld(x, y) - goal).norm();
       if (d > goal_radius && !(x == c.x() && y == c.y())) continue;
-      const int i = grid.Index(x, y);
+      const int i = (y + 1) * pw + x + 1;
       cost[i] = d / res;
-      open.push({cost[i], order++, i});
+      open.push(cost[i], i);
       has_seed_ = true;
     }
   }
-  const int width = grid.width();
   while (!open.empty()) {
-    const QueueEntry top = open.top();
-    open.pop();
-    if (top.f > cost[top.index]) continue;  // stale entry
-    dist_[top.index] = static_cast<float>(top.f * res);
-    ForEachMove(grid, top.index % width, top.index / width, [&](int ni, double step) {
-      const double nc = top.f + step;
+    double f;
+    const int index = open.pop(&f);
+    if (f > cost[index]) continue;  // stale entry
+    dist_[static_cast<std::size_t>(index / pw - 1) * width + index % pw - 1] =
+        static_cast<float>(f * res);
+    ForEachMove(free.data(), pw, index, [&](int ni, int k) {
+      const double nc = f + (k >= 4 ? kSqrt2 : 1.0);
       if (nc < cost[ni]) {
         cost[ni] = nc;
-        open.push({nc, order++, ni});
+        open.push(nc, ni);
       }
     });
   }

@@ -76,13 +76,21 @@ UnicycleState PropagateUnicycle(const UnicycleState& start, const CadrlAction& a
   const double w_target = std::clamp(action.omega, -params.omega_max, params.omega_max);
   const double dv = params.a_max * step, dw = params.alpha_max * step;
   if (samples) samples->clear();
+  // sin and cos of the last angle they were taken of: an arc step starts where the previous
+  // one ended, so unless the heading wrapped they are this step's sin(th0) and cos(th0).
+  double trig_angle = std::numeric_limits<double>::quiet_NaN(), trig_sin = 0.0, trig_cos = 1.0;
   for (int k = 0; k < steps; ++k) {
     const double v = s.v + std::clamp(v_target - s.v, -dv, dv);
     const double w = s.omega + std::clamp(w_target - s.omega, -dw, dw);
     const double th0 = s.yaw, th1 = th0 + w * step;
     if (std::abs(w) > kStraightOmega) {
-      s.position.x() += v / w * (std::sin(th1) - std::sin(th0));
-      s.position.y() -= v / w * (std::cos(th1) - std::cos(th0));
+      const double sin0 = th0 == trig_angle ? trig_sin : std::sin(th0);
+      const double cos0 = th0 == trig_angle ? trig_cos : std::cos(th0);
+      trig_angle = th1;
+      trig_sin = std::sin(th1);
+      trig_cos = std::cos(th1);
+      s.position.x() += v / w * (trig_sin - sin0);
+      s.position.y() -= v / w * (trig_cos - cos0);
     } else {
       const double thm = th0 + 0.5 * w * step;
       s.position += v * step * Vec2(std::cos(thm), std::sin(thm));
@@ -286,6 +294,31 @@ UnicycleState UnicycleFromObservation(const LocalObservation& obs) {
   return s;
 }
 
+namespace {
+
+// The smallest raw-ESDF clearance (minus the radius) over the look-ahead samples and the
+// braking distance along the final heading at the final speed; stops at the first value
+// below `stop` and returns it.
+double WallClearance(const StaticMap& map, const std::vector<Vec2>& samples,
+                     const UnicycleState& end, const RobotParams& params, double stop) {
+  double clearance = std::numeric_limits<double>::infinity();
+  for (const Vec2& p : samples) {
+    clearance = std::min(clearance, map.esdf.Distance(p) - params.radius);
+    if (clearance < stop) return clearance;
+  }
+  const double brake = end.v > 0.0 ? end.v * end.v / (2.0 * params.a_max) : 0.0;
+  const Vec2 heading(std::cos(end.yaw), std::sin(end.yaw));
+  const int brake_samples = static_cast<int>(std::ceil(brake / 0.1));
+  for (int k = 1; k <= brake_samples; ++k) {
+    const Vec2 p = end.position + (brake * k / brake_samples) * heading;
+    clearance = std::min(clearance, map.esdf.Distance(p) - params.radius);
+    if (clearance < stop) return clearance;
+  }
+  return clearance;
+}
+
+}  // namespace
+
 CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, std::mt19937_64* rng,
                                   bool never_stop) const {
   const RobotParams& params = obs.params;
@@ -330,20 +363,10 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, s
     const UnicycleState end = PropagateUnicycle(start, actions[a], params, T, step, &samples);
     ends[a] = end;
     if (check_walls) {
-      double clearance = std::numeric_limits<double>::infinity();
-      for (const Vec2& p : samples) {
-        clearance = std::min(clearance, obs.map->esdf.Distance(p) - params.radius);
-      }
-      // Braking distance along the final heading at the final speed.
-      const double brake = end.v > 0.0 ? end.v * end.v / (2.0 * params.a_max) : 0.0;
-      const Vec2 heading(std::cos(end.yaw), std::sin(end.yaw));
-      const int brake_samples = static_cast<int>(std::ceil(brake / 0.1));
-      for (int k = 1; k <= brake_samples; ++k) {
-        const Vec2 p = end.position + (brake * k / brake_samples) * heading;
-        clearance = std::min(clearance, obs.map->esdf.Distance(p) - params.radius);
-      }
-      wall_margin[a] = clearance;
-      if (clearance < options_.wall_clearance) {
+      // Stops at the first sample closer than wall_clearance: the action is rejected then,
+      // and its exact clearance matters only when every action is (computed below).
+      wall_margin[a] = WallClearance(*obs.map, samples, end, params, options_.wall_clearance);
+      if (wall_margin[a] < options_.wall_clearance) {
         admissible[a] = 0;
         ++rejected;
       }
@@ -410,6 +433,11 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, s
   if (rejected == num_actions) {
     // Every action comes too close to a wall: take the one that keeps the most clearance.
     d.wall_escape = true;
+    for (int a = 0; a < num_actions; ++a) {
+      const UnicycleState end = PropagateUnicycle(start, actions[a], params, T, step, &samples);
+      wall_margin[a] = WallClearance(*obs.map, samples, end, params,
+                                     -std::numeric_limits<double>::infinity());
+    }
     chosen = static_cast<int>(std::max_element(wall_margin.begin(), wall_margin.end()) -
                               wall_margin.begin());
   } else {
@@ -464,24 +492,6 @@ bool RobotSees(const StaticMap& map, const Vec2& robot, const Vec2& target, doub
   return map.SegmentClear(robot, target, map.SightClearance(robot, radius));
 }
 
-// The furthest point of the shortest grid path from `robot` to `subgoal` (on the inflated
-// map) that the robot's disc sees (RobotSees); the subgoal itself when it is visible or there
-// is no such path. The search is limited by expansions only, so the result is deterministic.
-Vec2 RecoveryCarrot(const StaticMap& map, const Vec2& robot, const Vec2& subgoal, double radius) {
-  if (RobotSees(map, robot, subgoal, radius)) return subgoal;
-  const GridPathResult path = FindGridPath(map.inflated, robot, subgoal,
-                                           Budget(std::numeric_limits<double>::infinity(), 200000));
-  if (!path.found()) return subgoal;
-  Vec2 carrot = subgoal;
-  bool any = false;
-  for (const Vec2& q : path.points) {
-    if (!RobotSees(map, robot, q, radius)) break;
-    carrot = q;
-    any = true;
-  }
-  return any ? carrot : subgoal;
-}
-
 }  // namespace
 
 std::string DefaultCadrlModelPath() { return std::string(STWP_LOCAL_MODELS_DIR) + "/cadrl.bin"; }
@@ -504,6 +514,55 @@ void CadrlPlanner::Reset(std::uint64_t seed) {
   have_last_ = false;
   last_time_ = -1e300;
   recovering_ = false;
+  recovery_map_ = nullptr;
+  carrot_valid_ = false;
+}
+
+// The furthest point of the shortest grid path from `robot` to `subgoal` (on the inflated
+// map) that the robot's disc sees (RobotSees); the subgoal itself when it is visible or there
+// is no such path. The search is limited by expansions only, so the result is deterministic.
+Vec2 CadrlPlanner::RecoveryCarrot(const StaticMap& map, const Vec2& robot, const Vec2& subgoal,
+                                  double radius, bool subgoal_hidden) {
+  // The carrot is a function of these four: while the robot turns in place it is reused.
+  if (carrot_valid_ && carrot_map_ == &map && robot == carrot_robot_ &&
+      subgoal == carrot_subgoal_ && radius == carrot_radius_) {
+    return carrot_;
+  }
+  carrot_valid_ = robot.allFinite() && subgoal.allFinite();
+  carrot_map_ = &map;
+  carrot_robot_ = robot;
+  carrot_subgoal_ = subgoal;
+  carrot_radius_ = radius;
+  carrot_ = FindCarrot(map, robot, subgoal, radius, subgoal_hidden);
+  return carrot_;
+}
+
+Vec2 CadrlPlanner::FindCarrot(const StaticMap& map, const Vec2& robot, const Vec2& subgoal,
+                              double radius, bool subgoal_hidden) {
+  if (!subgoal_hidden && RobotSees(map, robot, subgoal, radius)) return subgoal;
+  const Vec2i from = map.inflated.WorldToCell(robot);
+  const Vec2i to = map.inflated.WorldToCell(subgoal);
+  if (recovery_map_ != &map || from != recovery_from_ || to != recovery_to_ ||
+      !robot.allFinite() || !subgoal.allFinite()) {
+    recovery_path_ = recovery_search_.Find(
+        map.inflated, robot, subgoal, Budget(std::numeric_limits<double>::infinity(), 200000));
+    recovery_map_ = &map;
+    recovery_from_ = from;
+    recovery_to_ = to;
+  } else if (recovery_path_.found()) {
+    // Same cells: the same path; only its two end points move with the robot and the subgoal.
+    recovery_path_.points.front() = robot;
+    recovery_path_.points.back() = subgoal;
+  }
+  if (!recovery_path_.found()) return subgoal;
+  Vec2 carrot = subgoal;
+  bool any = false;
+  for (const Vec2& q : recovery_path_.points) {
+    if (!RobotSees(map, robot, q, radius)) break;
+    carrot = q;
+    any = true;
+  }
+  return any ? carrot : subgoal;
 }
 
 VelocityCommand CadrlPlanner::Act(const LocalObservation& obs) {
@@ -520,7 +579,11 @@ VelocityCommand CadrlPlanner::Act(const LocalObservation& obs) {
     }
     const bool check_walls = obs.map != nullptr && !obs.map->esdf.empty();
     const double sight = obs.params.radius + options.recovery_margin;
-    if (recovering_ && ((check_walls && RobotSees(*obs.map, p, obs.subgoal, sight)) ||
+    // Whether the disc sees the subgoal, asked once per decision (the carrot needs it too).
+    const bool was_recovering = recovering_;
+    const bool sees_subgoal =
+        recovering_ && check_walls && RobotSees(*obs.map, p, obs.subgoal, sight);
+    if (recovering_ && (sees_subgoal ||
                         obs.time - recovery_since_ >= options.recovery_time - 1e-9)) {
       recovering_ = false;
       stall_anchor_ = p;
@@ -535,7 +598,9 @@ VelocityCommand CadrlPlanner::Act(const LocalObservation& obs) {
     }
     if (recovering_) {
       LocalObservation steered = obs;
-      steered.subgoal = RecoveryCarrot(*obs.map, p, obs.subgoal, sight);
+      // A recovery that went on past the check above knows the subgoal is hidden.
+      steered.subgoal = RecoveryCarrot(*obs.map, p, obs.subgoal, sight,
+                                       was_recovering && !sees_subgoal);
       steered.subgoal_is_goal = obs.subgoal_is_goal && steered.subgoal == obs.subgoal;
       last_ = policy_.Decide(steered, 0.0, nullptr, true);
     } else {
