@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "stwp/backend/initial_path.hpp"
 #include "stwp/backend/trajectory_check.hpp"
@@ -97,12 +98,23 @@ std::vector<Vec2> SampleSpline(const UniformBspline& spline, double from, double
   return out;
 }
 
+// A copy of `spline` whose control points are all NaN (the injected kBackendNan fault).
+UniformBspline NanCopy(const UniformBspline& spline) {
+  UniformBspline out = spline;
+  out.mutable_control_points().setConstant(std::numeric_limits<double>::quiet_NaN());
+  return out;
+}
+
 SubgoalSelector MakeSelector(const SpatioTemporalWaypointsOptions& options) {
   ValidateOrThrow(options, "<options>", "SpatioTemporalWaypointsOptions");
   return SubgoalSelector(options.subgoal);
 }
 
 }  // namespace
+
+bool FiniteSpline(const UniformBspline& spline) {
+  return !spline.empty() && spline.control_points().allFinite();
+}
 
 SpatioTemporalWaypoints::SpatioTemporalWaypoints(const SpatioTemporalWaypointsOptions& options)
     : options_(options), selector_(MakeSelector(options)) {
@@ -126,6 +138,7 @@ void SpatioTemporalWaypoints::Reset(std::shared_ptr<const StaticMap> map, const 
   planner_->Reset(map_);
   caps_ = 0;
   pending_reason_.clear();
+  fallbacks_.clear();
   goal_ = goal;
   has_episode_ = true;
   global_replans_ = 0;
@@ -148,10 +161,16 @@ void SpatioTemporalWaypoints::Reset(std::shared_ptr<const StaticMap> map, const 
 void SpatioTemporalWaypoints::PlanGlobal(const Vec2& from, const Vec2& velocity, double time) {
   plan_ = planner_->Plan(from, goal_, velocity,
                          Budget(options_.global_budget_s, options_.global_max_expansions),
-                         nullptr, &caps_);
+                         nullptr, &caps_, &faults_, time);
   if (plan_.HasPath() && !plan_.trajectory.empty()) {
     landmarks_ = ComputeLandmarks(plan_.trajectory, goal_, options_.landmarks);
+    if (!plan_.ok()) {
+      fallbacks_.push_back({"partial_global_path",
+                            "landmarks on a global plan that is not ok: " + plan_.message});
+    }
   } else {
+    fallbacks_.push_back({"global_goal_only", "global plan failed (" + plan_.message +
+                                                  "): the goal is the only mid target"});
     Landmark goal;
     goal.position = goal_;
     goal.reason = LandmarkReason::kGoal;
@@ -180,8 +199,18 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
     fq.target = target;
     fq.obstacles = query.obstacles;
     fq.map = map_.get();
-    const Budget budget(options_.frontend_budget_s);
-    frontend_ = PlanFrontend(fq, options_.frontend, budget);
+    // Injected faults (test-only): a budget of 0 expansions, or no path at all.
+    const bool starved = faults_.Active(FaultKind::kFrontendBudget, query.time);
+    const Budget budget(options_.frontend_budget_s,
+                        starved ? 0 : std::numeric_limits<std::int64_t>::max());
+    if (faults_.Active(FaultKind::kFrontendNoPath, query.time)) {
+      frontend_ = FrontendResult();
+      frontend_.status = FrontendStatus::kNoPath;
+      frontend_.message = "injected fault frontend_no_path";
+    } else {
+      frontend_ = PlanFrontend(fq, options_.frontend, budget);
+      if (starved) frontend_.message = "injected fault frontend_budget: " + frontend_.message;
+    }
     CountWallClockCap(budget, &caps_);
     mid_.frontend_status = frontend_.status;
     if (frontend_.IsUsable()) {
@@ -198,6 +227,9 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
     }
     if (initial.empty()) {
       reason = std::string("front-end ") + ToString(frontend_.status) + ", straight line used";
+      fallbacks_.push_back({"frontend_straight_line", std::string("front-end ") +
+                                                          ToString(frontend_.status) + ": " +
+                                                          frontend_.message});
       points.clear();
       times.clear();
     }
@@ -230,12 +262,23 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
   }
   bool ok = false;
   UniformBspline result;
-  if (refiner_ == nullptr) {
+  const auto add_reason = [&reason](const std::string& text) {
+    reason += (reason.empty() ? "" : "; ") + text;
+  };
+  const bool injected_failure = faults_.Active(FaultKind::kBackendFailure, query.time);
+  if (injected_failure) {
+    // Injected fault (test-only): the back-end fails without returning a trajectory.
+    refine_ = RefineResult();
+    refine_.status = RefineStatus::kFailed;
+    refine_.fallback_reason = "injected fault backend_failure";
+    mid_.refine_status = refine_.status;
+    add_reason("back-end failed: " + refine_.fallback_reason);
+  } else if (refiner_ == nullptr) {
     // Ablation without a back-end: the initial spline, checked only for the report.
     result = initial;
     const TrajectoryCheck check = CheckTrajectory(initial, problem, TrajectoryCheckOptions());
     ok = check.collision_free();
-    if (!ok) reason += (reason.empty() ? "" : "; ") + ("unrefined path: " + check.Describe());
+    if (!ok) add_reason("unrefined path: " + check.Describe());
   } else {
     const Budget budget(options_.backend_budget_s, options_.backend_max_iterations);
     refine_ = refiner_->Refine(problem, budget);
@@ -246,11 +289,25 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
       result = refine_.spline;
       ok = true;
       if (refine_.status != RefineStatus::kSuccess) {
-        reason += (reason.empty() ? "" : "; ") + ("back-end fallback: " + refine_.fallback_reason);
+        add_reason("back-end fallback: " + refine_.fallback_reason);
+        fallbacks_.push_back({refine_.status == RefineStatus::kFallbackInitial ? "backend_initial"
+                                                                               : "backend_quintic",
+                              refine_.fallback_reason});
       }
     } else {
-      reason += (reason.empty() ? "" : "; ") + ("back-end failed: " + refine_.fallback_reason);
+      add_reason("back-end failed: " + refine_.fallback_reason);
     }
+  }
+  if (ok && faults_.Active(FaultKind::kBackendNan, query.time)) {
+    result = NanCopy(result);  // injected fault (test-only): "success" with NaN control points
+  }
+  if (ok && !FiniteSpline(result)) {
+    // Whatever the back-end says, a trajectory with non-finite control points is not used.
+    ok = false;
+    add_reason("back-end returned non-finite control points");
+    fallbacks_.push_back({"backend_non_finite", "the back-end reported " +
+                                                    std::string(ToString(mid_.refine_status)) +
+                                                    " with non-finite control points"});
   }
   mid_.backend_time_s = back_watch.Seconds();
 
@@ -258,15 +315,31 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
     trajectory_ = std::move(result);
     trajectory_time_ = query.time;
     has_trajectory_ = true;
-  } else if (!has_trajectory_ || query.time - trajectory_time_ > options_.keep_trajectory_s) {
-    // Nothing checked to keep: follow the initial path (the front-end checked it against the
-    // obstacles and walls it knows), flagged as a failure.
-    trajectory_ = initial;
-    trajectory_time_ = query.time;
-    has_trajectory_ = true;
-    reason += "; initial path used";
-  } else {
+  } else if (has_trajectory_ && query.time - trajectory_time_ <= options_.keep_trajectory_s) {
     reason += "; previous trajectory kept";
+    fallbacks_.push_back({"previous_trajectory",
+                          "mid plan failed; the trajectory of t = " +
+                              FormatNumber(std::round(trajectory_time_ * 100.0) / 100.0) +
+                              " s is kept"});
+  } else {
+    // Nothing checked to keep: the initial path, when it passes the dense check against the
+    // walls (the front-end planned it around the obstacles it knows); else no trajectory,
+    // and the subgoal is the mid target (Update).
+    const TrajectoryCheck check = CheckTrajectory(initial, problem, TrajectoryCheckOptions());
+    if (FiniteSpline(initial) && check.wall_free) {
+      trajectory_ = initial;
+      trajectory_time_ = query.time;
+      has_trajectory_ = true;
+      reason += "; initial path used";
+      fallbacks_.push_back({"initial_path", "mid plan failed; the initial path passed the wall "
+                                            "check"});
+    } else {
+      trajectory_ = UniformBspline();
+      has_trajectory_ = false;
+      reason += "; initial path rejected (" + check.Describe() + ")";
+      fallbacks_.push_back({"no_trajectory", "mid plan failed and the initial path hits a wall: " +
+                                                 check.Describe()});
+    }
   }
   mid_.ok = ok;
   mid_.reason = reason;
@@ -328,12 +401,13 @@ WaypointReport SpatioTemporalWaypoints::Update(const WaypointQuery& query) {
   const bool due = query.time - last_mid_time_ >= options_.replan_interval - 1e-9;
   const bool near_target = (robot - target).norm() < options_.landmark_reach_radius;
   if (!goal_near && (!has_trajectory_ || advanced || due || near_target)) {
+    const bool had_trajectory = has_trajectory_;
     const bool ok = PlanMid(query, target);
     report.mid_replanned = true;
     report.ok = ok;
     report.frontend_time_s = mid_.frontend_time_s;
     report.backend_time_s = mid_.backend_time_s;
-    const std::string why = !has_trajectory_ ? "first mid plan"
+    const std::string why = !had_trajectory ? "no trajectory yet"
                             : advanced       ? "mid target advanced"
                             : near_target    ? "near the mid target"
                                              : "replan interval";
@@ -356,9 +430,23 @@ WaypointReport SpatioTemporalWaypoints::Update(const WaypointQuery& query) {
   if (goal_near || !has_trajectory_) {
     subgoal.point = goal_near ? goal_ : target;
     subgoal.reason = goal_near ? SubgoalReason::kGoal : SubgoalReason::kLastSample;
+    if (!goal_near) {
+      fallbacks_.push_back({"landmark", "no checked mid-term trajectory: the subgoal is the mid "
+                                        "target (landmark " +
+                                            std::to_string(current_ + 1) + "/" +
+                                            std::to_string(landmarks_.size()) + ")"});
+    }
   } else {
     subgoal =
         selector_.Select(trajectory_, robot, goal_, query.time - trajectory_time_, map_.get());
+  }
+  // The last check: a finite subgoal where the robot fits, or a named fallback.
+  const Vec2 checked = GuardSubgoal(
+      *map_, subgoal.point, goal_, has_previous_subgoal_ ? &previous_subgoal_ : nullptr, robot,
+      std::string("subgoal selection (") + ToString(subgoal.reason) + ")", &report);
+  if (checked != subgoal.point) {
+    subgoal.point = checked;
+    subgoal.reason = SubgoalReason::kLastSample;
   }
   mid_.subgoal_time_s = subgoal_watch.Seconds();
   report.subgoal = subgoal.point;
@@ -376,6 +464,8 @@ WaypointReport SpatioTemporalWaypoints::Update(const WaypointQuery& query) {
     report.planned_path = SampleSpline(trajectory_, query.time - trajectory_time_, 0.1);
   }
   report.reason = reason;
+  report.fallbacks.insert(report.fallbacks.begin(), fallbacks_.begin(), fallbacks_.end());
+  fallbacks_.clear();
   report.wall_clock_caps = caps_;
   caps_ = 0;
   report.planning_time_s = watch.Seconds();

@@ -100,6 +100,10 @@ bool SimOptions::IsValid(std::string* error) const {
   if (!IsNonNegative(still_speed)) return fail("still_speed", still_speed, "finite and >= 0");
   if (!IsPositive(frozen_after_s)) return fail("frozen_after_s", frozen_after_s, "finite and > 0");
   if (blocked_after_stuck < 0) return fail("blocked_after_stuck", blocked_after_stuck, ">= 0");
+  if (!faults.IsValid(error)) {
+    if (error) *error = "SimOptions::" + *error;
+    return false;
+  }
   const struct {
     const char* name;
     const std::optional<double>& value;
@@ -195,6 +199,7 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
   result_.local_planner = "external";
   result_.generator = "none";
   result_.seed = seed;
+  result_.faults = options_.faults;
   result_.min_clearance = kInf;
   result_.min_wall_clearance = kInf;
   result_.min_obstacle_clearance = kInf;
@@ -295,6 +300,12 @@ void Simulator::ApplyWaypointReport(const WaypointReport& report) {
   t_frontend_.push_back(report.frontend_time_s);
   t_backend_.push_back(report.backend_time_s);
   t_generator_.push_back(report.planning_time_s);
+  for (const FallbackNote& f : report.fallbacks) {
+    ++result_.fallbacks[f.kind];
+    if (static_cast<int>(result_.fallback_events.size()) < EpisodeResult::kMaxFallbackEvents) {
+      result_.fallback_events.push_back(FallbackEvent{time(), f.kind, f.reason});
+    }
+  }
   if (!AllFinite(report.subgoal)) {
     Abort(EpisodeStatus::kPlannerError, "waypoint generator returned a non-finite subgoal");
     return;
@@ -323,6 +334,14 @@ void Simulator::UpdateObstacles() {
   }
   for (int k = 0; k < num_agents(); ++k)
     all_obstacles_[static_cast<std::size_t>(n + k)] = agents_[k];
+  // Injected teleports: the obstacle really is elsewhere while the fault lasts (it is sensed
+  // and collided with there).
+  for (const Fault& f : options_.faults.faults) {
+    if (f.kind != FaultKind::kObstacleTeleport || !f.ActiveAt(t)) continue;
+    if (f.obstacle < static_cast<int>(all_obstacles_.size())) {
+      all_obstacles_[static_cast<std::size_t>(f.obstacle)].position += f.offset;
+    }
+  }
 }
 
 double Simulator::WallDistance() const { return map_->esdf.Distance(robot_.position); }
@@ -367,6 +386,7 @@ bool Simulator::LineOfSight(const Vec2& from, const Vec2& to) const {
 
 void Simulator::Sense(std::vector<ObservedObstacle>* out) const {
   out->clear();
+  if (options_.faults.Active(FaultKind::kObservationDropout, time())) return;  // injected
   const double r2 = params_.sensing_range * params_.sensing_range;
   for (const ObservedObstacle& o : all_obstacles_) {
     if ((o.position - robot_.position).squaredNorm() > r2) continue;
@@ -620,6 +640,7 @@ EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticM
     r.generator = generator_name;
     r.local_planner = local_name;
     r.seed = seed;
+    r.faults = options.faults;
     r.final_distance_to_goal = (scenario.goal - scenario.start).norm();
     return r;
   };
@@ -706,6 +727,7 @@ EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticM
   const auto run = [&]() {
     local_planner->Reset(DeriveSeed(seed, 0, "local_planner"));
     if (generator) {
+      generator->SetFaultPlan(options.faults);
       Stopwatch w;
       generator->Reset(sim.map(), scenario.start, scenario.goal);
       generator_reset_s = w.Seconds();
@@ -828,6 +850,19 @@ std::string EpisodeResultToJson(const EpisodeResult& r, bool include_timings, in
   j["max_still_s"] = r.max_still_s;
   j["frozen"] = r.frozen;
   j["wall_clock_caps"] = r.wall_clock_caps;
+  nlohmann::ordered_json fallbacks = nlohmann::ordered_json::object();
+  for (const auto& [kind, count] : r.fallbacks) fallbacks[kind] = count;
+  j["fallbacks"] = fallbacks;
+  nlohmann::ordered_json fallback_events = nlohmann::ordered_json::array();
+  for (const FallbackEvent& e : r.fallback_events) {
+    fallback_events.push_back({{"time", e.time}, {"kind", e.kind}, {"reason", e.reason}});
+  }
+  j["fallback_events"] = fallback_events;
+  if (!r.faults.empty()) {
+    nlohmann::ordered_json faults = nlohmann::ordered_json::array();
+    for (const Fault& f : r.faults.faults) faults.push_back(f.Describe());
+    j["faults"] = faults;
+  }
   if (include_timings) {
     nlohmann::ordered_json t;
     t["global"] = SummaryJson(r.timings.global);

@@ -150,14 +150,24 @@ GlobalPlanner& LayeredGlobalPlanner::PlannerFor(const std::shared_ptr<const Stat
 }
 
 GlobalPlan LayeredGlobalPlanner::Plan(const Vec2& start, const Vec2& goal, const Vec2& velocity,
-                                      const Budget& budget, std::string* note,
-                                      int* wall_clock_caps) {
+                                      const Budget& given, std::string* note,
+                                      int* wall_clock_caps, const FaultPlan* faults,
+                                      double time) {
   if (base_planner_ == nullptr) {
     throw InputError("<input>", "LayeredGlobalPlanner", "", "Plan() before Reset()");
   }
   planned_on_ = layer_.map();
+  if (faults != nullptr && faults->Active(FaultKind::kGlobalNoPath, time)) {
+    GlobalPlan none;
+    none.status = HybridAStarStatus::kNoPath;
+    none.message = "injected fault global_no_path: the global planner found nothing";
+    return none;
+  }
+  const bool starved = faults != nullptr && faults->Active(FaultKind::kGlobalBudget, time);
+  const Budget budget(given.max_seconds(), starved ? 1 : given.max_iterations());
   GlobalPlan plan = PlannerFor(planned_on_).Plan(start, goal, velocity, budget);
   CountWallClockCap(budget, wall_clock_caps);
+  if (starved) plan.message = "injected fault global_budget (1 expansion): " + plan.message;
   if (!plan.ok() && planned_on_ != layer_.base()) {
     // The parked obstacles close every route: plan through them (they may move on).
     const Budget retry(budget.max_seconds(), budget.max_iterations());

@@ -54,11 +54,16 @@ SubsamplingWaypoints::SubsamplingWaypoints(const SubsamplingWaypointsOptions& op
     : options_(ValidateOrThrow(options, "<input>", "SubsamplingWaypointsOptions", "invalid")),
       planner_(options_.planner, options_.layer) {}
 
-std::string SubsamplingWaypoints::Replan(const Vec2& from) {
+std::string SubsamplingWaypoints::Replan(const Vec2& from, double time) {
   std::string note;
   plan_ = planner_.Plan(from, goal_, Vec2::Zero(),
                         Budget(options_.planning_budget_s, options_.planning_max_expansions),
-                        &note, &pending_caps_);
+                        &note, &pending_caps_, &faults_, time);
+  if (!plan_.ok()) {
+    pending_fallbacks_.push_back(
+        {"global_goal_only", "global plan failed (" + plan_.message + "): the goal is the only "
+                             "waypoint until the next replan"});
+  }
   waypoints_.clear();
   if (plan_.ok()) {
     // Every `spacing` metres along the path, then the goal; the start itself is not one.
@@ -77,7 +82,8 @@ void SubsamplingWaypoints::Reset(std::shared_ptr<const StaticMap> map, const Vec
   pending_caps_ = 0;
   pending_reason_.clear();
   pending_time_s_ = 0.0;
-  Replan(start);
+  pending_fallbacks_.clear();
+  Replan(start, 0.0);
   reset_planning_time_s_ = plan_.total_time_s;
   has_episode_ = true;
   planned_in_reset_ = true;
@@ -86,7 +92,7 @@ void SubsamplingWaypoints::Reset(std::shared_ptr<const StaticMap> map, const Vec
 
 std::string SubsamplingWaypoints::OnNoProgress(const WaypointQuery& query) {
   if (!has_episode_) return "none: no episode";
-  const std::string note = Replan(query.robot.position);
+  const std::string note = Replan(query.robot.position, query.time);
   pending_time_s_ += plan_.total_time_s;
   std::string reaction = "global replan from " + PointText(query.robot.position) + ": " +
                          (plan_.ok() ? FormatNumber(std::round(plan_.length * 10.0) / 10.0) + " m"
@@ -128,7 +134,7 @@ WaypointReport SubsamplingWaypoints::Update(const WaypointQuery& query) {
     // obstacles (one may have left), or when there is no plan.
     const bool detoured = planner_.map() != planner_.base();
     if (planner_.layer().Blocks(plan_.path, robot) || detoured || !plan_.ok()) {
-      const std::string note = Replan(robot);
+      const std::string note = Replan(robot, query.time);
       report.global_replanned = true;
       report.global_time_s += plan_.total_time_s;
       reasons.push_back("obstacle layer changed (" + planner_.layer().Describe() +
@@ -148,8 +154,14 @@ WaypointReport SubsamplingWaypoints::Update(const WaypointQuery& query) {
     reasons.push_back("reached waypoint, advanced to " + std::to_string(current_ + 1) + "/" +
                       std::to_string(last + 1));
   }
-  report.subgoal = waypoints_[current_];
-  report.subgoal_is_goal = current_ == last;
+  report.fallbacks = std::move(pending_fallbacks_);
+  pending_fallbacks_.clear();
+  report.subgoal = GuardSubgoal(*planner_.base(), waypoints_[current_], goal_,
+                                has_previous_ ? &previous_subgoal_ : nullptr, robot,
+                                "waypoint " + std::to_string(current_ + 1) + "/" +
+                                    std::to_string(last + 1),
+                                &report);
+  report.subgoal_is_goal = report.subgoal == goal_;
   MarkChange(&report, &has_previous_, &previous_subgoal_);
   for (std::size_t i = 0; i < reasons.size(); ++i) {
     report.reason += (i > 0 ? "; " : "") + reasons[i];
@@ -197,7 +209,7 @@ std::string SpatialHorizonWaypoints::Replan(const Vec2& from, const Vec2& veloci
   std::string note;
   plan_ = planner_.Plan(from, goal_, velocity,
                         Budget(options_.planning_budget_s, options_.planning_max_expansions),
-                        &note, &caps_);
+                        &note, &caps_, &faults_, std::isfinite(time) ? time : 0.0);
   map_ = planner_.map();
   progress_ = 0;
   last_replan_time_ = time;
@@ -360,8 +372,15 @@ WaypointReport SpatialHorizonWaypoints::Update(const WaypointQuery& query) {
       pick = FindSubgoal(robot, &index);
     }
     if (pick != Pick::kNone) {
-      report.subgoal = plan_.path[index];
-      report.subgoal_is_goal = index == static_cast<int>(plan_.path.size()) - 1 &&
+      if (!plan_.ok()) {
+        report.fallbacks.push_back(
+            {"partial_global_path", "subgoal on a global path that is not ok: " + plan_.message});
+      }
+      report.subgoal = GuardSubgoal(*planner_.base(), plan_.path[index], goal_,
+                                    has_previous_ ? &previous_subgoal_ : nullptr, robot,
+                                    "global path point " + std::to_string(index), &report);
+      report.subgoal_is_goal = report.subgoal == plan_.path[index] &&
+                               index == static_cast<int>(plan_.path.size()) - 1 &&
                                (plan_.path.back() - goal_).norm() < 1e-6;
       report.ok = plan_.ok();
       MarkChange(&report, &has_previous_, &previous_subgoal_);
@@ -378,6 +397,12 @@ WaypointReport SpatialHorizonWaypoints::Update(const WaypointQuery& query) {
       report.subgoal = has_previous_ ? previous_subgoal_ : goal_;
       report.subgoal_is_goal = (report.subgoal - goal_).norm() < 1e-9;
       report.ok = false;
+      report.fallbacks.push_back(
+          {report.subgoal_is_goal ? "goal" : "previous_subgoal",
+           "no path point ahead in the horizon annulus (" +
+               (plan_.HasPath() ? std::to_string(plan_.path.size()) + " path points"
+                                : "no global path: " + plan_.message) +
+               ")"});
       MarkChange(&report, &has_previous_, &previous_subgoal_);
       reasons.push_back("no path point qualifies; kept " +
                         std::string(report.subgoal_is_goal ? "the goal" : "the previous subgoal"));

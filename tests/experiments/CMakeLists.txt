@@ -59,3 +59,5 @@ if(TARGET stwp-plan)
            COMMAND ${CMAKE_COMMAND} -DPLAN=$<TARGET_FILE:stwp-plan> -DDATA=${STWP_PLAN_DIR}/testdata
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/plan_smoke -P ${STWP_PLAN_DIR}/smoke.cmake)
 endif()
+# Injected faults (core/faults.hpp): one test per fault, whole episodes with every arm.
+stwp_add_experiment_test(experiments_fault_injection_test fault_injection_test.cpp)

@@ -74,6 +74,9 @@ struct SpatioTemporalWaypointsOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// True when `spline` has control points and every one is finite.
+bool FiniteSpline(const UniformBspline& spline);
+
 /// What the last mid-planner run did (for reports, pictures and benchmarks).
 struct MidPlanReport {
   bool ran = false;
@@ -149,6 +152,7 @@ class SpatioTemporalWaypoints : public WaypointGenerator {
   Vec2 previous_subgoal_ = Vec2::Zero();
   int caps_ = 0;                // wall-clock caps since the last report
   std::string pending_reason_;  // set by OnNoProgress, reported by the next Update
+  std::vector<FallbackNote> fallbacks_;  // taken since the last report
 };
 
 }  // namespace stwp::backend

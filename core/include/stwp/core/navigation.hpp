@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "stwp/core/faults.hpp"
 #include "stwp/core/robot.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/types.hpp"
@@ -34,6 +35,14 @@ struct WaypointQuery {
   double sensing_range = 3.5;               ///< [m]: what is not in `obstacles` is not here
 };
 
+/// A named fallback a generator took instead of its normal output, and why: kinds are short
+/// snake_case names (docs/reliability.md#faults lists them), counted per episode in
+/// EpisodeResult::fallbacks.
+struct FallbackNote {
+  std::string kind;
+  std::string reason;
+};
+
 /// What a generator returns each time it is asked.
 struct WaypointReport {
   Vec2 subgoal = Vec2::Zero();
@@ -49,6 +58,9 @@ struct WaypointReport {
   int wall_clock_caps = 0;
   double global_time_s = 0.0, frontend_time_s = 0.0, backend_time_s = 0.0;
   std::vector<Vec2> planned_path;  ///< current mid-term (or global) plan, for pictures
+  /// Fallbacks taken in this call (empty: the normal path); the subgoal still comes from a
+  /// checked plan or from the last fallback listed.
+  std::vector<FallbackNote> fallbacks;
 };
 
 class WaypointGenerator {
@@ -68,7 +80,27 @@ class WaypointGenerator {
     (void)query;
     return "none";
   }
+  /// Test-only fault injection (core/faults.hpp). RunEpisode sets SimOptions::faults before
+  /// every Reset, so a generator reused across episodes never keeps an old plan.
+  void SetFaultPlan(const FaultPlan& plan) { faults_ = plan; }
+  const FaultPlan& fault_plan() const { return faults_; }
+
+ protected:
+  FaultPlan faults_;  ///< empty: no fault
 };
+
+/// The generators' last check before a subgoal leaves them (docs/reliability.md#faults):
+/// `candidate` is returned when it is finite and the robot disc there is clear of the static
+/// map (StaticMap::IsFree), or when it is `goal` (which the simulator validated). Otherwise
+/// the previous subgoal when there is one (`previous`, not null) and it passes the same check
+/// (fallback "previous_subgoal"), else the robot's own position (fallback "hold_position":
+/// the robot stops until a later call has a good subgoal). The fallback and `why` (what
+/// produced the candidate) are appended to report->fallbacks.
+Vec2 GuardSubgoal(const StaticMap& map, const Vec2& candidate, const Vec2& goal,
+                  const Vec2* previous, const Vec2& robot, const std::string& why,
+                  WaypointReport* report);
+/// Finite, and the robot disc at p is clear of the static map (or p is `goal`).
+bool SubgoalAcceptable(const StaticMap& map, const Vec2& p, const Vec2& goal);
 
 /// What a local planner sees each control step. It is fed the subgoal, never the far goal.
 struct LocalObservation {

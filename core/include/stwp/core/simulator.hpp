@@ -9,11 +9,13 @@
 //  * RunEpisode(): one whole episode with a generator (may be null) and a local planner.
 //  * Simulator: Reset / Observe / Step, for trainers that drive the world themselves.
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "stwp/core/faults.hpp"
 #include "stwp/core/navigation.hpp"
 #include "stwp/core/robot.hpp"
 #include "stwp/core/scenario.hpp"
@@ -62,6 +64,10 @@ struct SimOptions {
   std::optional<double> goal_tolerance;  ///< [m] (SPEC: 0.5-1.0); > 0
   std::optional<double> sensing_range;   ///< [m] (SPEC: 3.5); > 0
   std::optional<bool> holonomic;         ///< holonomic robot instead of differential drive
+  /// Test-only fault injection (core/faults.hpp, docs/reliability.md#faults); empty in every
+  /// normal run. The simulator applies kObservationDropout and kObstacleTeleport; RunEpisode
+  /// hands the plan to the generator for the others.
+  FaultPlan faults;
 
   /// Returns false and names the first bad field and the violated bound in *error.
   bool IsValid(std::string* error) const;
@@ -93,6 +99,13 @@ struct StageTimings {
   double generator_reset_s = 0.0;  ///< WaypointGenerator::Reset (the initial global plan)
   double episode_wall_s = 0.0;     ///< whole episode, simulator included
   double simulator_wall_s = 0.0;   ///< physics + sensing + bookkeeping only
+};
+
+/// One fallback a waypoint generator took (WaypointReport::fallbacks), with its time.
+struct FallbackEvent {
+  double time = 0.0;  ///< simulated time of the generator call [s]
+  std::string kind;
+  std::string reason;
 };
 
 /// One firing of RunEpisode's no-progress detector.
@@ -141,12 +154,19 @@ struct EpisodeResult {
   /// Planning calls whose wall-clock safety cap was reached (WaypointReport::wall_clock_caps):
   /// the outcome may then depend on the machine's load.
   int wall_clock_caps = 0;
+  /// Fallbacks the generator took, counted per kind (every one), and the first
+  /// kMaxFallbackEvents of them with time and reason.
+  std::map<std::string, int> fallbacks;
+  std::vector<FallbackEvent> fallback_events;
+  static constexpr int kMaxFallbackEvents = 50;
+  FaultPlan faults;  ///< the faults injected (SimOptions::faults; empty normally)
 
   StageTimings timings;  ///< wall-clock; excluded from the deterministic JSON
   EpisodeTrace trace;    ///< filled when SimOptions::record_trace
 };
 
-/// JSON of the metrics. Without timings the text is a pure function of (scenario, map,
+/// JSON of the metrics ("fallbacks": {kind: count}, "fallback_events"; "faults" only when
+/// faults were injected). Without timings the text is a pure function of (scenario, map,
 /// planners, options, seed): byte-identical across runs.
 std::string EpisodeResultToJson(const EpisodeResult& result, bool include_timings = true,
                                 int indent = 2);

@@ -85,8 +85,12 @@ class LayeredGlobalPlanner {
 
   /// Plans on the layered map; when the layer closes every route, on the base map (`note`
   /// says so). Adds 1 to *wall_clock_caps when the budget's wall clock ran out.
+  /// `faults` (test-only, core/faults.hpp) at simulated `time`: kGlobalNoPath returns a plan
+  /// with status kNoPath and no path without searching; kGlobalBudget gives the search a
+  /// budget of 1 expansion.
   GlobalPlan Plan(const Vec2& start, const Vec2& goal, const Vec2& velocity, const Budget& budget,
-                  std::string* note = nullptr, int* wall_clock_caps = nullptr);
+                  std::string* note = nullptr, int* wall_clock_caps = nullptr,
+                  const FaultPlan* faults = nullptr, double time = 0.0);
 
   const ObstacleLayer& layer() const { return layer_; }
   /// The map the last plan was made on.

@@ -62,8 +62,9 @@ class SubsamplingWaypoints : public WaypointGenerator {
   const ObstacleLayer& layer() const { return planner_.layer(); }
 
  private:
-  // Plans from `from` and lays the waypoints along the new path; returns a reason text.
-  std::string Replan(const Vec2& from);
+  // Plans from `from` at simulated `time` and lays the waypoints along the new path; returns
+  // a reason text.
+  std::string Replan(const Vec2& from, double time);
 
   SubsamplingWaypointsOptions options_;
   LayeredGlobalPlanner planner_;
@@ -79,6 +80,7 @@ class SubsamplingWaypoints : public WaypointGenerator {
   std::string pending_reason_;  // set by OnNoProgress, reported by the next Update
   double pending_time_s_ = 0.0;
   int pending_caps_ = 0;
+  std::vector<FallbackNote> pending_fallbacks_;  // of plans made outside Update
 };
 
 struct SpatialHorizonWaypointsOptions {
