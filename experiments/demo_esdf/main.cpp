@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <string>
 
+#include "../common/exit_codes.hpp"
 #include "stwp/core/budget.hpp"
 #include "stwp/core/esdf.hpp"
 #include "stwp/core/grid_path.hpp"
@@ -61,7 +62,7 @@ int main(int argc, char** argv) {
   app.add_option("--write-map", write_map,
                  "also save the map as map_server YAML + trinary PGM (how core/data/office/ "
                  "is produced)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = stwp::experiments::ParseCommandLine(app, argc, argv)) return *code;
 
   try {
     const bool office = map_path.empty();
@@ -141,9 +142,8 @@ int main(int argc, char** argv) {
                 office ? "office (built-in)" : map_path.c_str(), grid.width(), grid.height(),
                 grid.resolution(), esdf_ms, *lo, *hi);
     std::printf("wrote %s (%d x %d px)\n", out.c_str(), w, h);
-  } catch (const stwp::InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
+  } catch (const std::exception& e) {
+    return stwp::experiments::ExitCodeFor("stwp-demo-esdf", e);
   }
-  return 0;
+  return stwp::experiments::kExitDone;
 }

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "../common/exit_codes.hpp"
 #include "stwp/core/types.hpp"
 #include "stwp/local/cadrl.hpp"
 #include "stwp/local/crossing.hpp"
@@ -56,7 +57,7 @@ int main(int argc, char** argv) {
   app.add_option("--lookahead", lookahead, "CADRL: look-ahead horizon [s]");
   app.add_flag("--holonomic", holonomic, "holonomic robot instead of differential drive");
   app.add_flag("--per-episode", per_episode, "include every episode's outcome in the JSON");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = stwp::experiments::ParseCommandLine(app, argc, argv)) return *code;
 
   try {
     scene.robot_start = stwp::Vec2(0.0, -scene.circle_radius);
@@ -133,9 +134,8 @@ int main(int argc, char** argv) {
       if (!f) throw stwp::InputError(out, "--out", out, "cannot open for writing");
       f << j.dump(2) << "\n";
     }
-  } catch (const stwp::InputError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 2;
+  } catch (const std::exception& e) {
+    return stwp::experiments::ExitCodeFor("stwp-eval-local", e);
   }
-  return 0;
+  return stwp::experiments::kExitDone;
 }

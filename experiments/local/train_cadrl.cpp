@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/exit_codes.hpp"
 #include "stwp/core/budget.hpp"
 #include "stwp/core/types.hpp"
 #include "stwp/core/validation.hpp"
@@ -340,7 +341,7 @@ int main(int argc, char** argv) {
   auto* rl_opt = app.add_option("--episodes-rl", episodes_rl, "reinforcement-learning episodes");
   app.add_option("--out", out, "weight file to write");
   app.add_option("--max-minutes", max_minutes, "wall-clock budget; ends RL early when hit");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = stwp::experiments::ParseCommandLine(app, argc, argv)) return *code;
 
   try {
     if (!config.empty()) {
@@ -399,9 +400,8 @@ int main(int argc, char** argv) {
     std::cout << "wrote " << out << " (selected at RL episode " << r.selected_at_episode
               << ", validation success " << r.selected_validation_success << "; "
               << stwp::ToString(r.status) << ", " << r.total_seconds << " s)\n";
-  } catch (const InputError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 2;
+  } catch (const std::exception& e) {
+    return stwp::experiments::ExitCodeFor("stwp-train-cadrl", e);
   }
-  return 0;
+  return stwp::experiments::kExitDone;
 }

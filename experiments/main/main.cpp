@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "../common/exit_codes.hpp"
 #include "experiment.hpp"
 #include "records.hpp"
 
@@ -77,7 +78,7 @@ int main(int argc, char** argv) {
   merge_cmd->add_flag("--allow-partial", merge.allow_partial,
                       "write the report even though episodes are missing");
   app.require_subcommand(0, 1);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = stwp::experiments::ParseCommandLine(app, argc, argv)) return *code;
   if (merge_cmd->parsed()) {
     try {
       const auto merged = stwp::experiments::MergeRuns(merge);
@@ -86,8 +87,7 @@ int main(int argc, char** argv) {
                   merged.result.records.size(), merged.expected, merge.dirs.size(),
                   merge.out.c_str());
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "stwp-experiment merge: %s\n", e.what());
-      return 1;
+      return stwp::experiments::ExitCodeFor("stwp-experiment merge", e);
     }
     return 0;
   }
@@ -118,8 +118,7 @@ int main(int argc, char** argv) {
                 result.records.size(), run.records.size(), run.skipped, config.shard_index,
                 config.shard_count, run.sweep_tasks, run.wall_seconds, config.out.c_str());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "stwp-experiment: %s\n", e.what());
-    return 1;
+    return stwp::experiments::ExitCodeFor("stwp-experiment", e);
   }
   return 0;
 }

@@ -16,6 +16,7 @@
 
 #include <ctime>
 
+#include "../common/exit_codes.hpp"
 #include "stwp/core/budget.hpp"
 #include "stwp/core/map_io.hpp"
 #include "stwp/core/static_map.hpp"
@@ -141,7 +142,7 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_path, "write per-query results and the summary as JSON");
   app.add_option("--csv", csv_path, "write per-query results as CSV");
   app.add_option("--svg", svg_path, "write a picture of the map and the paths");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = stwp::experiments::ParseCommandLine(app, argc, argv)) return *code;
 
   try {
     const bool moving_ai = EndsWith(map_path, ".map");
@@ -370,9 +371,8 @@ int main(int argc, char** argv) {
       }
       svg.Save(svg_path);
     }
-    return solved == n ? 0 : 2;
-  } catch (const stwp::InputError& e) {
-    std::fprintf(stderr, "stwp-plan: %s\n", e.what());
-    return 1;
+    return solved == n ? stwp::experiments::kExitDone : stwp::experiments::kExitRunFailed;
+  } catch (const std::exception& e) {
+    return stwp::experiments::ExitCodeFor("stwp-plan", e);
   }
 }

@@ -1,6 +1,6 @@
 # Smoke test of stwp-plan (cmake -P): the .scen queries of a small room map are all solved
 # with a clear robot disc; a single query on the 0.2 m painting writes a picture; a missing
-# map file is a clear error naming it.
+# map file is a clear error naming it (exit status 2: bad input).
 file(MAKE_DIRECTORY ${OUT})
 execute_process(COMMAND ${PLAN} --map ${DATA}/rooms.map --scen ${DATA}/rooms.map.scen
                         --json ${OUT}/scen.json --csv ${OUT}/scen.csv
@@ -31,6 +31,6 @@ endif()
 
 execute_process(COMMAND ${PLAN} --map ${DATA}/missing.map --start 1,1 --goal 2,2
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 1 OR NOT err MATCHES "missing.map")
+if(NOT rc EQUAL 2 OR NOT err MATCHES "missing.map")
   message(FATAL_ERROR "a missing map should fail with its name (${rc}):\n${err}")
 endif()

@@ -17,6 +17,7 @@
 
 #include "generate.hpp"
 #include "picture.hpp"
+#include "../common/exit_codes.hpp"
 #include "stwp/backend/ceres_refiner.hpp"
 #include "stwp/backend/ipopt_refiner.hpp"
 #include "stwp/backend/problem_io.hpp"
@@ -258,7 +259,7 @@ int main(int argc, char** argv) {
                "rest-to-rest");
   app.add_option("--max-length", gen.problem.max_length, "generated start-goal distance [m]")
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = stwp::experiments::ParseCommandLine(app, argc, argv)) return *code;
   gen.problem.rest_to_rest = !constant_speed;
   s.print_points = !no_points;
 
@@ -270,7 +271,7 @@ int main(int argc, char** argv) {
     }
     if (problem.empty()) {
       std::fprintf(stderr, "stwp-refine: give --problem FILE|DIR or --generate DIR\n");
-      return 2;
+      return stwp::experiments::kExitBadInput;
     }
     if (s.repeat < 1) throw InputError("<flags>", "--repeat", std::to_string(s.repeat), ">= 1");
     auto refiner = MakeRefiner(s);
@@ -323,9 +324,8 @@ int main(int argc, char** argv) {
                         {"iterations_median", Percentile(iterations, 0.5)}}}}
                      .dump()
               << "\n";
-    return errors > 0 ? 1 : 0;
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "stwp-refine: %s\n", e.what());
-    return 2;
+    return errors > 0 ? stwp::experiments::kExitBadInput : stwp::experiments::kExitDone;
+  } catch (const std::exception& e) {
+    return stwp::experiments::ExitCodeFor("stwp-refine", e);
   }
 }

@@ -1,8 +1,8 @@
 // stwp-scenario-check: loads scenario files with stwp's loader (any supported format) and
 // prints, per file, the format, each scene's summary and the warnings.
 //   stwp-scenario-check [--strict] [--quiet] FILE...
-// Exit status: 0 every file loaded, 1 at least one did not (its InputError is printed),
-// 2 usage error.
+// Exit status (docs/reliability.md#exit-codes): 0 every file loaded; 2 bad input: at least
+// one did not (its InputError is printed), or a usage error.
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -68,5 +68,5 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("%zu loaded, %d failed\n", files.size() - static_cast<std::size_t>(failed), failed);
-  return failed == 0 ? 0 : 1;
+  return failed == 0 ? 0 : 2;
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/exit_codes.hpp"
 #include "stwp/core/scene_family.hpp"
 
 namespace {
@@ -95,7 +96,7 @@ int main(int argc, char** argv) {
   app.add_option("--overview-columns", overview_columns, "columns of the overview")
       ->check(CLI::Range(1, 20))
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = stwp::experiments::ParseCommandLine(app, argc, argv)) return *code;
 
   std::vector<stwp::SceneKind> kinds;
   for (const std::string& name : kind_names) {
@@ -105,7 +106,7 @@ int main(int argc, char** argv) {
                    "error: --kinds: unknown kind '%s' (expected office, field, warehouse, "
                    "maze or campus)\n",
                    name.c_str());
-      return 2;
+      return stwp::experiments::kExitBadInput;
     }
     kinds.push_back(*k);
   }
@@ -113,7 +114,7 @@ int main(int argc, char** argv) {
   std::string error;
   if (!options.IsValid(&error)) {
     std::fprintf(stderr, "error: %s\n", error.c_str());
-    return 2;
+    return stwp::experiments::kExitBadInput;
   }
 
   try {
@@ -158,9 +159,8 @@ int main(int argc, char** argv) {
         "wrote %zu scenes to %s (%d failed); generation %.0f ms per scene on average, "
         "%.0f ms at most\n",
         index.size(), out.c_str(), failed, 1e3 * total_seconds / count, 1e3 * max_seconds);
-    return failed ? 1 : 0;
-  } catch (const stwp::InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
+    return failed ? stwp::experiments::kExitRunFailed : stwp::experiments::kExitDone;
+  } catch (const std::exception& e) {
+    return stwp::experiments::ExitCodeFor("stwp-scenes", e);
   }
 }

@@ -61,3 +61,62 @@ if(TARGET stwp-plan)
 endif()
 # Injected faults (core/faults.hpp): one test per fault, whole episodes with every arm.
 stwp_add_experiment_test(experiments_fault_injection_test fault_injection_test.cpp)
+# Exit codes of the experiment binaries (docs/reliability.md#exit-codes): a bad flag or value
+# and a malformed input file exit 2, a good tiny run 0 (expect_exit.sh checks the exact code).
+set(STWP_EXIT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes)
+set(STWP_EXIT_OUT ${CMAKE_CURRENT_BINARY_DIR}/exit_codes)
+file(MAKE_DIRECTORY ${STWP_EXIT_OUT})
+function(stwp_add_exit_test name code target)
+  if(TARGET ${target})
+    add_test(NAME experiments_exit_${name}
+             COMMAND bash ${STWP_EXIT_DIR}/expect_exit.sh ${code} $<TARGET_FILE:${target}> ${ARGN})
+    set_tests_properties(experiments_exit_${name} PROPERTIES LABELS exit_codes)
+  endif()
+endfunction()
+set(tiny_run --obstacles 1 --speeds 0.5 --episodes 1 --generators goal-only --local straight
+             --time-limit 5 --traces 0)
+stwp_add_exit_test(experiment_bad_flag 2 stwp-experiment --no-such-flag)
+stwp_add_exit_test(experiment_bad_value 2 stwp-experiment --episodes many)
+stwp_add_exit_test(experiment_unknown_generator 2 stwp-experiment ${tiny_run} --generators bogus
+                   --out ${STWP_EXIT_OUT}/experiment_unknown)
+stwp_add_exit_test(experiment_malformed_scenario 2 stwp-experiment --map builtin:office
+                   --scenario ${STWP_EXIT_DIR}/malformed_scenario.json --episodes 1 --traces 0
+                   --out ${STWP_EXIT_OUT}/experiment_malformed)
+stwp_add_exit_test(experiment_good 0 stwp-experiment ${tiny_run} --out ${STWP_EXIT_OUT}/experiment_good)
+stwp_add_exit_test(experiment_merge_bad_flag 2 stwp-experiment merge --no-such-flag)
+stwp_add_exit_test(experiment_merge_missing_dir 2 stwp-experiment merge ${STWP_EXIT_OUT}/no_such_run
+                   --out ${STWP_EXIT_OUT}/merge_missing)
+stwp_add_exit_test(experiment_merge_good 0 stwp-experiment merge ${STWP_EXIT_OUT}/experiment_good
+                   --out ${STWP_EXIT_OUT}/merge_good)
+if(TEST experiments_exit_experiment_good)
+  set_tests_properties(experiments_exit_experiment_good PROPERTIES FIXTURES_SETUP exit_experiment_run)
+  set_tests_properties(experiments_exit_experiment_merge_good PROPERTIES FIXTURES_REQUIRED exit_experiment_run)
+endif()
+stwp_add_exit_test(plan_bad_flag 2 stwp-plan --no-such-flag)
+stwp_add_exit_test(plan_malformed_map 2 stwp-plan --map ${STWP_EXIT_DIR}/malformed_map.yaml
+                   --start 1,1 --goal 2,2)
+stwp_add_exit_test(plan_good 0 stwp-plan --map ${CMAKE_SOURCE_DIR}/experiments/plan/testdata/rooms.map
+                   --start 2.5,2.5 --goal 27.5,12.5)
+stwp_add_exit_test(refine_bad_flag 2 stwp-refine --no-such-flag)
+stwp_add_exit_test(refine_no_problem 2 stwp-refine)
+stwp_add_exit_test(refine_malformed_problem 2 stwp-refine --problem ${STWP_EXIT_DIR}/malformed_problem.json)
+stwp_add_exit_test(refine_good 0 stwp-refine --generate ${STWP_EXIT_OUT}/refine_problems --count 1
+                   --map ${CMAKE_SOURCE_DIR}/core/data/office/office.yaml)
+stwp_add_exit_test(scenes_bad_flag 2 stwp-scenes --no-such-flag --out ${STWP_EXIT_OUT}/scenes_bad)
+stwp_add_exit_test(scenes_bad_kind 2 stwp-scenes --kinds bogus --out ${STWP_EXIT_OUT}/scenes_bad)
+stwp_add_exit_test(scenes_good 0 stwp-scenes --count 1 --no-svg --out ${STWP_EXIT_OUT}/scenes_good)
+stwp_add_exit_test(scenario_check_bad_flag 2 stwp-scenario-check --no-such-flag x.json)
+stwp_add_exit_test(scenario_check_malformed 2 stwp-scenario-check ${STWP_EXIT_DIR}/malformed_scenario.json)
+stwp_add_exit_test(scenario_check_good 0 stwp-scenario-check
+                   ${CMAKE_SOURCE_DIR}/experiments/scenario_check/examples/classic.json)
+stwp_add_exit_test(train_cadrl_bad_flag 2 stwp-train-cadrl --no-such-flag)
+stwp_add_exit_test(train_cadrl_malformed_config 2 stwp-train-cadrl
+                   --config ${STWP_EXIT_DIR}/malformed_config.json --out ${STWP_EXIT_OUT}/cadrl_bad)
+stwp_add_exit_test(eval_local_bad_flag 2 stwp-eval-local --no-such-flag)
+stwp_add_exit_test(eval_local_malformed_weights 2 stwp-eval-local --local cadrl
+                   --weights ${STWP_EXIT_DIR}/malformed_config.json --episodes 1)
+stwp_add_exit_test(eval_local_good 0 stwp-eval-local --local orca --episodes 1 --agents 2)
+stwp_add_exit_test(demo_esdf_bad_flag 2 stwp-demo-esdf --no-such-flag)
+stwp_add_exit_test(demo_esdf_malformed_map 2 stwp-demo-esdf --map ${STWP_EXIT_DIR}/malformed_map.yaml
+                   --out ${STWP_EXIT_OUT}/esdf_bad.png)
+stwp_add_exit_test(demo_esdf_good 0 stwp-demo-esdf --out ${STWP_EXIT_OUT}/esdf_good.png)
