@@ -120,3 +120,16 @@ stwp_add_exit_test(demo_esdf_bad_flag 2 stwp-demo-esdf --no-such-flag)
 stwp_add_exit_test(demo_esdf_malformed_map 2 stwp-demo-esdf --map ${STWP_EXIT_DIR}/malformed_map.yaml
                    --out ${STWP_EXIT_OUT}/esdf_bad.png)
 stwp_add_exit_test(demo_esdf_good 0 stwp-demo-esdf --out ${STWP_EXIT_OUT}/esdf_good.png)
+stwp_add_exit_test(soak_bad_flag 2 stwp-soak --no-such-flag)
+stwp_add_exit_test(soak_unknown_arm 2 stwp-soak --arms bogus --episodes 1)
+stwp_add_exit_test(soak_good 0 stwp-soak --episodes 2 --time-limit 3 --quiet)
+# The soak (docs/reliability.md#soak): 100 seeded episodes on generated scenes with every arm,
+# CADRL and ORCA; the script checks the JSON (every episode has an outcome, no exception, no
+# planner error) besides the exit status. The full run is `stwp-soak --episodes 2000`.
+if(TARGET stwp-soak)
+  add_test(NAME experiments_soak
+           COMMAND ${CMAKE_COMMAND} -DSOAK=$<TARGET_FILE:stwp-soak> -DEPISODES=100
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/soak.json
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/soak_check.cmake)
+  set_tests_properties(experiments_soak PROPERTIES LABELS soak TIMEOUT 1800)
+endif()

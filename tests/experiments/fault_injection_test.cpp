@@ -152,8 +152,8 @@ TEST(Faults, BackendFailureKeepsThePreviousTrajectoryThenFallsBack) {
 }
 
 TEST(Faults, BackendNanControlPointsNeverReachTheRobot) {
-  // Before the check in ST-WP, the NaN spline went to the subgoal selector and the episode
-  // ended at once with "waypoint generator returned a non-finite subgoal".
+  // Before the check in ST-WP, the NaN spline went to the subgoal selector, which never
+  // returned (the episode hung in SubgoalSelector::Select -> Esdf::Interpolate).
   const FaultRun run = RunWithFaults("st-wp", SingleFault(FaultKind::kBackendNan, 1.0, 8.0));
   EXPECT_GT(Count(run.result, "backend_non_finite"), 0) << Fallbacks(run.result);
   ExpectEventsInJson(run, "backend_non_finite");
