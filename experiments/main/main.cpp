@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "../common/exit_codes.hpp"
 #include "experiment.hpp"
 #include "flags.hpp"
 #include "options.hpp"
@@ -64,14 +65,14 @@ int main(int argc, char** argv) {
     if (!file.empty()) stwp::experiments::ApplyConfigFile(file, &config);
   } catch (const stwp::experiments::OptionError& e) {
     std::fprintf(stderr, "stwp-experiment: %s\n", e.what());
-    return 2;
+    return stwp::experiments::kExitBadInput;
   }
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = stwp::experiments::ParseCommandLine(app, argc, argv)) return *code;
   try {
     stwp::experiments::ApplySets(sets, &config);
   } catch (const stwp::experiments::OptionError& e) {
     std::fprintf(stderr, "stwp-experiment: %s\n", e.what());
-    return 2;
+    return stwp::experiments::kExitBadInput;
   }
   if (list_options) {
     std::cout << stwp::experiments::DescribeOptions(config);
@@ -85,8 +86,7 @@ int main(int argc, char** argv) {
                   merged.result.records.size(), merged.expected, merge.dirs.size(),
                   merge.out.c_str());
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "stwp-experiment merge: %s\n", e.what());
-      return 1;
+      return stwp::experiments::ExitCodeFor("stwp-experiment merge", e);
     }
     return 0;
   }
@@ -118,8 +118,7 @@ int main(int argc, char** argv) {
         result.records.size(), run.records.size(), run.skipped, config.shard_index,
         config.shard_count, run.sweep_tasks, run.wall_seconds, config.out.c_str());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "stwp-experiment: %s\n", e.what());
-    return 1;
+    return stwp::experiments::ExitCodeFor("stwp-experiment", e);
   }
   return 0;
 }
