@@ -9,9 +9,13 @@ cd "$(dirname "$0")/.."
 jobs=${STWP_JOBS:-$(nproc)}
 start=$SECONDS
 # Prints a section header with the time spent so far, so a slow CI run shows where it went.
-# `times`' second line is the CPU time (user, sys) of everything this script ran so far.
+# `times`' second line is the CPU time (user, sys) of everything this script ran so far; it
+# must run in this shell (not in a pipe or $(...)) to see this shell's children.
+times_file=$(mktemp)
+trap 'rm -f "$times_file"' EXIT
 section() {
-  echo "== [$(( (SECONDS - start) / 60 ))m$(( (SECONDS - start) % 60 ))s, CPU $(times | tail -1)] $*"
+  times > "$times_file"
+  echo "== [$(( (SECONDS - start) / 60 ))m$(( (SECONDS - start) % 60 ))s, CPU $(tail -1 "$times_file")] $*"
 }
 section "Installing what is missing"
 ./install.sh
