@@ -33,7 +33,8 @@ section "Sanitizer build (clang, ASan + UBSan): the test suite and the fuzz harn
 # instrumentation, the harnesses link libFuzzer. -O1 without NDEBUG keeps it quick to compile,
 # fast enough to run, and Eigen's own checks on.
 cmake -S . -B build-asan -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" -DSTWP_BUILD_FUZZERS=ON -DSTWP_BUILD_BENCHMARKS=OFF > /dev/null
+  -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" -DSTWP_SANITIZE=ON -DSTWP_BUILD_FUZZERS=ON \
+  -DSTWP_BUILD_BENCHMARKS=OFF > /dev/null
 cmake --build build-asan -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan -LE fuzz --output-on-failure -j"$jobs" --timeout 1800

@@ -20,6 +20,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Equal sizes and equal values (Eigen's == requires equal sizes: with assertions on it aborts
+// instead of answering false).
+bool SameMatrix(const Eigen::Matrix2Xd& a, const Eigen::Matrix2Xd& b) {
+  return a.cols() == b.cols() && a == b;
+}
+
 class ProblemFiles : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -156,7 +162,7 @@ TEST_F(ProblemFiles, SaveThenLoadGivesTheSameProblem) {
   const std::string path = (dir_ / "saved.json").string();
   SaveRefineProblem(p, "maps/room.yaml", path, {{"note", "test"}});
   const LoadedProblem q = LoadRefineProblem(path, &cache);
-  EXPECT_TRUE(q.problem.initial.control_points() == p.initial.control_points());
+  EXPECT_TRUE(SameMatrix(q.problem.initial.control_points(), p.initial.control_points()));
   EXPECT_EQ(q.problem.initial.ts(), p.initial.ts());
   ASSERT_EQ(q.problem.obstacles.size(), p.obstacles.size());
   for (size_t i = 0; i < p.obstacles.size(); ++i) {
@@ -173,7 +179,7 @@ TEST(ProblemGenerator, SameSeedSameProblemAndTheLineHitsAnObstacle) {
   for (int i = 0; i < 5; ++i) {
     const RefineProblem a = GenerateLineProblem(map, o, 11, i);
     const RefineProblem b = GenerateLineProblem(map, o, 11, i);
-    EXPECT_TRUE(a.initial.control_points() == b.initial.control_points());
+    EXPECT_TRUE(SameMatrix(a.initial.control_points(), b.initial.control_points()));
     const Vec2 s = a.initial.Evaluate(0.0), g = a.initial.Evaluate(a.initial.duration());
     EXPECT_GE((g - s).norm(), o.min_length - 1e-6);
     EXPECT_LE((g - s).norm(), o.max_length + 1e-6);
@@ -184,8 +190,8 @@ TEST(ProblemGenerator, SameSeedSameProblemAndTheLineHitsAnObstacle) {
     EXPECT_TRUE(hits);
     EXPECT_EQ(a.obstacles.size(), 3u);
   }
-  EXPECT_FALSE(GenerateLineProblem(map, o, 11, 0).initial.control_points() ==
-               GenerateLineProblem(map, o, 12, 0).initial.control_points());
+  EXPECT_FALSE(SameMatrix(GenerateLineProblem(map, o, 11, 0).initial.control_points(),
+                          GenerateLineProblem(map, o, 12, 0).initial.control_points()));
 }
 
 TEST(ProblemGenerator, ControlPointSpacingSetsTheKnotSpan) {
