@@ -41,11 +41,13 @@ if(STWP_BUILD_FUZZERS)
     message(FATAL_ERROR "STWP_BUILD_FUZZERS needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
                         "configure with -DCMAKE_CXX_COMPILER=clang++ (tests/fuzz/run.sh does)")
   endif()
-  # Everything (the libraries the harnesses link included) gets libFuzzer's coverage
-  # instrumentation and ASan + UBSan (so STWP_SANITIZE adds nothing here); only the harnesses
-  # link libFuzzer's main. The test suite can share this build: tests/run_all.sh runs it and
-  # the harnesses from one tree.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+  # Everything gets ASan + UBSan (so STWP_SANITIZE adds nothing here); libFuzzer's coverage
+  # instrumentation only the code the harnesses fuzz (stwp_core, the harnesses and the files
+  # they compile in, tests/fuzz/CMakeLists.txt): on the rest of the tree it would cost 15-20 %
+  # compile time and slow every sanitized test for no gain. Only the harnesses link libFuzzer's
+  # main. The soak and the tests can share this build: tests/run_all.sh runs the soak and the
+  # harnesses from one tree.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
   if(STWP_FUZZ_COVERAGE)
@@ -138,6 +140,17 @@ function(stwp_add_executable name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS})
 endfunction()
 
+# Test sources compile at STWP_TEST_OPTIMIZATION in the optimised build types; the libraries
+# they test keep the build type's level. -O1 instead of -O3 takes 35-45 % less compile time on
+# them (GoogleTest, nlohmann-json and Eigen code; measured on the double-integrator and the
+# figures tests) and changes no result: without -ffast-math and FMA the optimisation level
+# does not change floating-point results on x86-64 (the main experiment's episode records are
+# byte-identical with -O1 and -O3 driver code). Only tests: in a binary, the linker keeps one
+# copy of each template instance (Eigen's float matrix product of CADRL, for instance), and
+# an -O1 copy from a driver source made a whole experiment 30 % slower (measured).
+set(STWP_TEST_OPTIMIZATION "-O1" CACHE STRING
+    "Optimisation of the test sources in Release/RelWithDebInfo/MinSizeRel builds; empty = the build type's")
+
 # stwp_add_benchmark(<name> SOURCES ... DEPS ...): a Google Benchmark binary in build/bin.
 function(stwp_add_benchmark name)
   if(STWP_BUILD_BENCHMARKS)
@@ -153,6 +166,10 @@ endfunction()
 function(stwp_add_test name source)
   add_executable(${name} ${source})
   target_compile_options(${name} PRIVATE ${STWP_WARNINGS})
+  if(STWP_TEST_OPTIMIZATION)
+    target_compile_options(${name} PRIVATE
+      $<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:${STWP_TEST_OPTIMIZATION}>)
+  endif()
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/common)
   target_compile_definitions(${name} PRIVATE

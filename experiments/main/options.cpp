@@ -85,6 +85,20 @@ bool ParseInteger(const std::string& raw, T* out, std::string* why) {
   return true;
 }
 
+/// A point as "x:y" (the separator cannot be a comma: a list splits at commas).
+bool ParsePoint(const std::string& raw, Vec2* out, std::string* why) {
+  const std::string t = Trim(raw);
+  const std::size_t colon = t.find(':');
+  double x = 0.0, y = 0.0;
+  if (colon == std::string::npos || !ParseDouble(t.substr(0, colon), &x, why) ||
+      !ParseDouble(t.substr(colon + 1), &y, why)) {
+    *why = "not a point x:y";
+    return false;
+  }
+  *out = Vec2(x, y);
+  return true;
+}
+
 bool ParseBool(const std::string& raw, bool* out, std::string* why) {
   const std::string t = Trim(raw);
   if (t == "true" || t == "1" || t == "yes" || t == "on") {
@@ -227,6 +241,15 @@ void OptionTable::Add(const std::string& name, std::vector<double>* p, const std
           return j;
         },
         ListSetter(p, ParseDouble)});
+}
+void OptionTable::Add(const std::string& name, std::vector<Vec2>* p, const std::string& doc) {
+  Push({name, "list of point (x:y)", doc, true,
+        [p] {
+          json j = json::array();
+          for (const Vec2& q : *p) j.push_back(json::array({NumberJson(q.x()), NumberJson(q.y())}));
+          return j;
+        },
+        ListSetter(p, ParsePoint)});
 }
 void OptionTable::Add(const std::string& name, std::vector<int>* p, const std::string& doc) {
   Push(
@@ -647,6 +670,8 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         "planning horizon T_h [s], > 0");
   t.Add("planners.st_wp.frontend.graph.slice_dt", &c.planners.st_wp.frontend.graph.slice_dt,
         "slice step [s], > 0 and <= horizon");
+  t.Add("planners.st_wp.frontend.graph.frame_points", &c.planners.st_wp.frontend.graph.frame_points,
+        "frame points in the robot frame at t = 0 (x ahead, y left) [m], finite");
   t.Add("planners.st_wp.frontend.graph.range_slack", &c.planners.st_wp.frontend.graph.range_slack,
         "Obstacles farther than RobotParams::sensing_range + this from the robot at t = 0 are left "
         "out of the graph [m], >= 0.");
@@ -875,9 +900,6 @@ json NamedOptionsJson(const ExperimentConfig& config) {
   return out;
 }
 
-namespace {
-
-/// The value of a JSON leaf as the setters take it.
 bool ValueFromJson(const json& j, OptionValue* v) {
   auto text = [](const json& x, std::string* out) {
     if (x.is_string()) {
@@ -895,13 +917,21 @@ bool ValueFromJson(const json& j, OptionValue* v) {
     v->is_list = true;
     for (const json& item : j) {
       std::string s;
-      if (!text(item, &s)) return false;
+      if (item.is_array() && item.size() == 2) {  // a point [x, y] of a list of points
+        std::string x, y;
+        if (!text(item[0], &x) || !text(item[1], &y)) return false;
+        s = x + ":" + y;
+      } else if (!text(item, &s)) {
+        return false;
+      }
       v->items.push_back(s);
     }
     return true;
   }
   return text(j, &v->text);
 }
+
+namespace {
 
 [[noreturn]] void Unknown(const OptionTable& table, const std::string& where,
                           const std::string& name) {

@@ -61,6 +61,8 @@ class OptionTable {
   void Add(const std::string& name, std::string* p, const std::string& doc);
   void Add(const std::string& name, std::vector<double>* p, const std::string& doc);
   void Add(const std::string& name, std::vector<int>* p, const std::string& doc);
+  /// Points as "x:y" items ("1:0,-1:3.5"); [x, y] pairs in a JSON / YAML file.
+  void Add(const std::string& name, std::vector<Vec2>* p, const std::string& doc);
   void Add(const std::string& name, std::vector<std::string>* p, const std::string& doc);
   void Add(const std::string& name, std::optional<double>* p, const std::string& doc);
   void Add(const std::string& name, std::optional<bool>* p, const std::string& doc);
@@ -74,6 +76,10 @@ class OptionTable {
   void Push(NamedOption option);
   std::vector<NamedOption> options_;
 };
+
+/// A JSON leaf as the setters take it: a string, number, bool or null as text, an array as a
+/// list of such texts (a pair [x, y] in it as the point "x:y"). False for anything else.
+bool ValueFromJson(const nlohmann::json& j, OptionValue* v);
 
 /// The options of the manifest (identity == true) as nested JSON ("sim.physics_dt" ->
 /// {"sim": {"physics_dt": ...}}); non-finite numbers as the strings "inf", "-inf", "nan".

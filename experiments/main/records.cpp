@@ -368,15 +368,8 @@ ExperimentConfig ConfigFromJson(const json& j, const std::string& source) {
       throw InputError(source, "configuration." + o.name, "", "missing");
     const json& v = node->at(leaf);
     OptionValue value;
-    if (v.is_array()) {
-      value.is_list = true;
-      for (const json& item : v)
-        value.items.push_back(item.is_string() ? item.get<std::string>() : item.dump());
-    } else {
-      value.text = v.is_string() ? v.get<std::string>() : v.dump();
-    }
-    std::string why;
-    if (!o.set(value, &why)) throw InputError(source, "configuration." + o.name, v.dump(), why);
+    std::string why = "not a value or a list of values";
+    if (!ValueFromJson(v, &value) || !o.set(value, &why)) throw InputError(source, "configuration." + o.name, v.dump(), why);
     ++leaves;
   }
   // Every field of the manifest is an option of this build.

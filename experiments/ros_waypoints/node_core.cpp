@@ -11,6 +11,54 @@
 
 namespace stwp::ros_bridge {
 
+namespace {
+const std::string kPlannerPrefix = "planners.";
+
+std::string Describe(const experiments::OptionValue& v) {
+  if (!v.is_list) return v.text;
+  std::string out = "[";
+  for (std::size_t i = 0; i < v.items.size(); ++i) out += (i ? ", " : "") + v.items[i];
+  return out + "]";
+}
+}  // namespace
+
+std::vector<std::string> PlannerOptionNames() {
+  experiments::ExperimentConfig config;
+  const experiments::OptionTable table(&config);
+  std::vector<std::string> names;
+  for (const experiments::NamedOption& o : table.options())
+    if (o.name.rfind(kPlannerPrefix, 0) == 0) names.push_back(o.name.substr(kPlannerPrefix.size()));
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+void SetPlannerOptions(const std::vector<NamedValue>& values, const std::string& source,
+                       experiments::PlannerSettings* settings) {
+  experiments::ExperimentConfig config;
+  config.planners = *settings;
+  const experiments::OptionTable table(&config);
+  for (const NamedValue& nv : values) {
+    const experiments::NamedOption* o = table.Find(kPlannerPrefix + nv.name);
+    if (o == nullptr) {
+      std::string near;
+      for (const std::string& n : table.Nearest(kPlannerPrefix + nv.name))
+        if (n.rfind(kPlannerPrefix, 0) == 0)
+          near += (near.empty() ? "" : ", ") + n.substr(kPlannerPrefix.size());
+      throw InputError(source, nv.name, Describe(nv.value),
+                       "not a planner option" + (near.empty() ? "" : "; nearest known: " + near));
+    }
+    std::string why;
+    if (!o->set(nv.value, &why)) throw InputError(source, nv.name, Describe(nv.value), why);
+  }
+  std::string error;
+  if (!config.planners.IsValid(&error)) {
+    std::string names;
+    for (const NamedValue& nv : values) names += (names.empty() ? "" : ", ") + nv.name;
+    throw InputError(source, names, "(as set)", "rejected: " + error);
+  }
+  *settings = config.planners;
+}
+
 bool GridThresholds::IsValid(std::string* error) const {
   const PrefixedFail fail(error, "GridThresholds::");
   if (occupied_threshold < 1 || occupied_threshold > 100) {

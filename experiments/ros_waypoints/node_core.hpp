@@ -12,6 +12,7 @@
 #include <tuple>
 #include <vector>
 
+#include "options.hpp"
 #include "planners.hpp"
 #include "stwp/core/navigation.hpp"
 #include "stwp/core/occupancy_grid.hpp"
@@ -125,6 +126,25 @@ struct WaypointNodeOptions {
   /// Returns false and names the first bad field and its bound in *error.
   bool IsValid(std::string* error) const;
 };
+
+/// Every module option of the waypoint generators by name: stwp-experiment's option names
+/// under "planners." without that prefix ("st_wp.ceres.max_iterations", "sub_wp.spacing",
+/// "backend", ...), sorted. The ROS node reads each as the private parameter of the same path
+/// with '/' for '.' (~st_wp/ceres/max_iterations).
+std::vector<std::string> PlannerOptionNames();
+
+/// One option value by name, as a parameter server gives it.
+struct NamedValue {
+  std::string name;  ///< a PlannerOptionNames() entry
+  experiments::OptionValue value;
+};
+
+/// Sets the named options of *settings in order, then validates the settings. Throws
+/// InputError (file `source`) naming the option and its value: an unknown name (with the
+/// nearest known names), a malformed value, or settings the modules reject; *settings is
+/// unchanged then.
+void SetPlannerOptions(const std::vector<NamedValue>& values, const std::string& source,
+                       experiments::PlannerSettings* settings);
 
 enum class NodeStatus {
   kWaitingForMap,

@@ -11,9 +11,11 @@
 #include <nav_msgs/Path.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -48,6 +50,80 @@ struct QueuedMarkers {
   visualization_msgs::MarkerArray::ConstPtr message;
   double received = 0.0;
 };
+
+// The node's own private parameters (topics, rate, shorthands); every other private
+// parameter must be a module option by name (PlannerOptionNames, '/' for '.').
+const std::set<std::string> kNodeParams = {
+    "generator", "backend", "ceres_solver", "use_frontend", "landmarks_final_goal_only",
+    "subgoal_lead", "obstacle_layer", "rate", "robot_radius", "sensing_range",
+    "occupied_threshold", "free_threshold", "obstacle_stale_s", "obstacle_radius", "frame_id",
+    "prediction_horizon", "prediction_step", "discovery_period", "map_topic", "odom_topic",
+    "goal_topic", "obstacles_topic", "obstacle_topic_pattern", "subgoal_topic",
+    "global_plan_topic", "mid_plan_topic", "landmarks_topic", "predictions_topic",
+    "diagnostics_topic"};
+
+std::string Describe(const experiments::OptionValue& v) {
+  if (!v.is_list) return v.text;
+  std::string out;
+  for (const std::string& item : v.items) out += (out.empty() ? "" : ",") + item;
+  return "[" + out + "]";
+}
+
+/// A parameter's value as the option table takes it; a point is a pair [x, y].
+experiments::OptionValue ToOptionValue(XmlRpc::XmlRpcValue& x, const std::string& key) {
+  const auto text = [&key](XmlRpc::XmlRpcValue& v) -> std::string {
+    switch (v.getType()) {
+      case XmlRpc::XmlRpcValue::TypeBoolean:
+        return static_cast<bool>(v) ? "true" : "false";
+      case XmlRpc::XmlRpcValue::TypeInt:
+        return std::to_string(static_cast<int>(v));
+      case XmlRpc::XmlRpcValue::TypeDouble: {
+        char buf[40];
+        std::snprintf(buf, sizeof buf, "%.17g", static_cast<double>(v));
+        return buf;
+      }
+      case XmlRpc::XmlRpcValue::TypeString:
+        return static_cast<std::string>(v);
+      default:
+        throw InputError("~", key, v.toXml(), "not a bool, number, string or list of them");
+    }
+  };
+  experiments::OptionValue out;
+  if (x.getType() != XmlRpc::XmlRpcValue::TypeArray) {
+    out.text = text(x);
+    return out;
+  }
+  out.is_list = true;
+  for (int i = 0; i < x.size(); ++i) {
+    if (x[i].getType() == XmlRpc::XmlRpcValue::TypeArray && x[i].size() == 2) {
+      out.items.push_back(text(x[i][0]) + ":" + text(x[i][1]));
+    } else {
+      out.items.push_back(text(x[i]));
+    }
+  }
+  return out;
+}
+
+/// Every private parameter that is not one of kNodeParams, as a module option by name
+/// (~st_wp/ceres/max_iterations -> st_wp.ceres.max_iterations), in name order.
+std::vector<NamedValue> ModuleOptionParams(ros::NodeHandle& pnh) {
+  std::vector<std::string> keys;
+  ros::param::getParamNames(keys);
+  std::sort(keys.begin(), keys.end());
+  const std::string ns = pnh.getNamespace() + "/";
+  std::vector<NamedValue> out;
+  for (const std::string& key : keys) {
+    if (key.rfind(ns, 0) != 0) continue;
+    const std::string rel = key.substr(ns.size());
+    if (kNodeParams.count(rel) > 0) continue;
+    XmlRpc::XmlRpcValue value;
+    if (!pnh.getParam(rel, value)) continue;
+    std::string dotted = rel;
+    std::replace(dotted.begin(), dotted.end(), '/', '.');
+    out.push_back({dotted, ToOptionValue(value, key)});
+  }
+  return out;
+}
 
 class RosWaypointNode {
  public:
@@ -85,6 +161,14 @@ class RosWaypointNode {
     pnh.param<std::string>("landmarks_topic", topics_.landmarks, topics_.landmarks);
     pnh.param<std::string>("predictions_topic", topics_.predictions, topics_.predictions);
     pnh.param<std::string>("diagnostics_topic", topics_.diagnostics, topics_.diagnostics);
+    const std::vector<NamedValue> named = ModuleOptionParams(pnh);
+    SetPlannerOptions(named, "~ (private parameters of " + pnh.getNamespace() + ")", &o.planner);
+    if (!named.empty()) {
+      std::string list;
+      for (const NamedValue& nv : named)
+        list += (list.empty() ? "" : ", ") + nv.name + "=" + Describe(nv.value);
+      ROS_INFO_STREAM("stwp_ros_waypoints: module options by name: " << list);
+    }
     core_ = std::make_unique<WaypointNodeCore>(o);  // throws InputError for bad params
     tracker_ = std::make_unique<ObstacleTracker>(o.tracker);
 
@@ -402,6 +486,9 @@ class RosWaypointNode {
 }  // namespace stwp::ros_bridge
 
 int main(int argc, char** argv) {
+  // Line-buffered, so a log file or pipe (roslaunch output="screen" into a file) has each line
+  // when it is written; the first lines would otherwise also miss /rosout, which connects later.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   ros::init(argc, argv, "stwp_ros_waypoints");
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");

@@ -1,7 +1,7 @@
 # Smoke test of stwp-run (cmake -P): one short generated office episode with an animation;
 # every output exists and is well formed (metrics JSON, CSV with one row per trace frame, SVG,
-# GIF with its magic bytes and more than one frame), and a missing animation tool is exit 2
-# with its name. -DRUN=<stwp-run> -DOUT=<dir>.
+# GIF with its magic bytes and more than one frame, MP4 when ffmpeg is there), and a missing
+# animation tool is exit 2 with its name. -DRUN=<stwp-run> -DOUT=<dir>.
 file(REMOVE_RECURSE ${OUT})
 set(args --obstacles 2 --speed 0.5 --generator sh-wp --local straight --time-limit 6
          --episode 1 --animate --frame-every 10 --fps 5 --frame-width 200)
@@ -104,10 +104,32 @@ if(NOT png_magic STREQUAL "89504e47")
   message(FATAL_ERROR "frame_00000.png is no PNG (${png_magic})")
 endif()
 
+# MP4: with ffmpeg on PATH (not a dependency of stwp), an ISO media file ('ftyp' box at byte
+# 4); without it, --format mp4 is exit 2 naming ffmpeg and its Debian package.
+find_program(FFMPEG ffmpeg)
+execute_process(COMMAND ${RUN} ${args} --format mp4 --out ${OUT}/v
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(FFMPEG)
+  if(NOT rc EQUAL 0 OR NOT EXISTS ${OUT}/v/episode.mp4)
+    message(FATAL_ERROR "--format mp4 with ${FFMPEG} (${rc}):\n${out}\n${err}")
+  endif()
+  file(READ ${OUT}/v/episode.mp4 ftyp OFFSET 4 LIMIT 4 HEX)
+  if(NOT ftyp STREQUAL "66747970")
+    message(FATAL_ERROR "episode.mp4 has no ftyp box at byte 4 (${ftyp})")
+  endif()
+  set(mp4 "MP4 by ${FFMPEG}")
+else()
+  if(NOT rc EQUAL 2 OR NOT err MATCHES "ffmpeg.*apt-get install --no-install-recommends ffmpeg"
+     OR EXISTS ${OUT}/v/metrics.json)
+    message(FATAL_ERROR "--format mp4 without ffmpeg should be exit 2 naming it (${rc}):\n${err}")
+  endif()
+  set(mp4 "no ffmpeg: --format mp4 refused as it should")
+endif()
+
 # Without the tools on PATH, --animate is a clear error (exit 2) before the episode runs.
 execute_process(COMMAND ${CMAKE_COMMAND} -E env PATH=${OUT}/no-such-dir ${RUN} ${args} --out ${OUT}/m
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 2 OR NOT err MATCHES "rsvg-convert.*librsvg2-bin" OR EXISTS ${OUT}/m/metrics.json)
   message(FATAL_ERROR "missing rsvg-convert should be exit 2 naming it (${rc}):\n${err}")
 endif()
-message(STATUS "stwp-run smoke: ${frames} trace frames, ${gif_frames} GIF frames")
+message(STATUS "stwp-run smoke: ${frames} trace frames, ${gif_frames} GIF frames; ${mp4}")

@@ -58,6 +58,15 @@ TEST(ExperimentRuns, SameSeedSameEpisodesUnderLoad) {
   config.jobs = 2;
   config.traces_per_cell = 0;
   config.sim.time_limit = 25.0;
+  // The work budgets (expansions, iterations) decide; the wall-clock caps are safety nets for
+  // a machine that is far slower than expected. A sanitizer build with every core busy is
+  // such a machine (a 0.5 s front-end cap fired there), so the caps are raised here: what
+  // this test shows is that nothing but a cap depends on the clock.
+  config.planners.sub_wp.planning_budget_s = 120.0;
+  config.planners.sh_wp.planning_budget_s = 120.0;
+  config.planners.st_wp.global_budget_s = 120.0;
+  config.planners.st_wp.frontend_budget_s = 120.0;
+  config.planners.st_wp.backend_budget_s = 120.0;
   ASSERT_EQ(config.generators.size(), 4u) << "goal-only is one of the default arms";
   config.out = FreshDir("stwp_runs_idle").string();
   const ExperimentResult idle = RunExperiment(config);

@@ -81,6 +81,8 @@ std::vector<std::pair<std::string, json>> Candidates(const NamedOption& o, const
   } else if (o.type == "list of double") {
     c.push_back({"0.7", json::array({0.7})});
     c.push_back({"0.5,1.5", json::array({0.5, 1.5})});
+  } else if (o.type == "list of point (x:y)") {
+    c.push_back({"1:0,-1:3.5", json::array({json::array({1.0, 0.0}), json::array({-1.0, 3.5})})});
   } else if (o.type == "list of int") {
     c.push_back({"3,4", json::array({3, 4})});
   } else if (o.type == "list of string") {
@@ -204,12 +206,19 @@ TEST(NamedOptions, UnknownNamesAndBadValuesAreNamed) {
   EXPECT_NE(ErrorOf({"planners.st_wp.ceres.block_layout=rows"}).find("not one of"),
             std::string::npos);
   EXPECT_EQ(ErrorOf({"sim.time_limit=null"}), "");
+  const std::string point = ErrorOf({"planners.st_wp.frontend.graph.frame_points=1:0,2"});
+  EXPECT_NE(point.find("item \"2\": not a point x:y"), std::string::npos) << point;
+  EXPECT_NE(ErrorOf({"planners.st_wp.frontend.graph.frame_points=1:nan"}).find("frame_points"),
+            std::string::npos)
+      << "IsValid names the non-finite point";
 
   const fs::path dir = FreshDir("stwp_named_options_errors");
   std::ofstream(dir / "bad.yaml") << "sim:\n  physics_dtt: 0.01\n";
   std::ofstream(dir / "list.json") << R"({"episodes": [1, 2]})";
   std::ofstream(dir / "broken.json") << "{\"episodes\": ";
   std::ofstream(dir / "run.toml") << "episodes = 2\n";
+  std::ofstream(dir / "points.yaml")
+      << "planners:\n  st_wp:\n    frontend:\n      graph:\n        frame_points: [[2, 0], [0, 4]]\n";
   auto file_error = [&](const char* name) {
     ExperimentConfig c;
     try {
@@ -227,6 +236,12 @@ TEST(NamedOptions, UnknownNamesAndBadValuesAreNamed) {
   EXPECT_NE(file_error("broken.json").find("malformed"), std::string::npos);
   EXPECT_NE(file_error("run.toml").find("not .json, .yaml or .yml"), std::string::npos);
   EXPECT_NE(file_error("missing.yaml").find("cannot be read"), std::string::npos);
+  ExperimentConfig points;
+  ApplyConfigFile((dir / "points.yaml").string(), &points);
+  const std::vector<Vec2>& f = points.planners.st_wp.frontend.graph.frame_points;
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_EQ(f[0], Vec2(2.0, 0.0));
+  EXPECT_EQ(f[1], Vec2(0.0, 4.0));
 }
 
 /// Runs the binary with `args`; returns its exit code, stdout in *out and stderr in *err.

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -199,6 +200,63 @@ TEST(WaypointNodeCore, RejectsBadOptions) {
   o.thresholds.free_threshold = 80;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("free_threshold"), std::string::npos) << error;
+}
+
+experiments::OptionValue Text(const std::string& t) {
+  experiments::OptionValue v;
+  v.text = t;
+  return v;
+}
+
+std::string SetError(const std::vector<NamedValue>& values, experiments::PlannerSettings* s) {
+  try {
+    SetPlannerOptions(values, "~", s);
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "~");
+    return e.what();
+  }
+  return "";
+}
+
+TEST(WaypointNodeCore, EveryModuleOptionByName) {
+  const std::vector<std::string> names = PlannerOptionNames();
+  EXPECT_GT(names.size(), 250u) << "every module of every generator";
+  for (const char* n : {"backend", "st_wp.ceres.max_iterations", "st_wp.frontend.graph.horizon",
+                        "sub_wp.spacing", "sh_wp.planning_budget_s", "cadrl.lookahead_time"})
+    EXPECT_TRUE(std::binary_search(names.begin(), names.end(), std::string(n))) << n;
+
+  experiments::PlannerSettings s;
+  experiments::OptionValue points;
+  points.is_list = true;
+  points.items = {"1:0", "-1:2"};
+  SetPlannerOptions({{"st_wp.ceres.max_iterations", Text("17")},
+                     {"sub_wp.spacing", Text("2.5")},
+                     {"backend", Text("ipopt")},
+                     {"st_wp.frontend.graph.frame_points", points}},
+                    "~", &s);
+  EXPECT_EQ(s.st_wp.ceres.max_iterations, 17);
+  EXPECT_EQ(s.sub_wp.spacing, 2.5);
+  EXPECT_EQ(s.backend, "ipopt");
+  ASSERT_EQ(s.st_wp.frontend.graph.frame_points.size(), 2u);
+  EXPECT_EQ(s.st_wp.frontend.graph.frame_points[1], Vec2(-1.0, 2.0));
+  // The node's generator is built from them.
+  WaypointNodeOptions o;
+  o.planner = s;
+  o.generator = "sub-wp";
+  EXPECT_NO_THROW(WaypointNodeCore{o});
+
+  // Typos, malformed and rejected values are named; the settings stay as they were.
+  const experiments::PlannerSettings before = s;
+  const std::string typo = SetError({{"st_wp.ceres.max_iteration", Text("3")}}, &s);
+  EXPECT_NE(typo.find("st_wp.ceres.max_iteration"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("nearest known: st_wp.ceres.max_iterations"), std::string::npos) << typo;
+  EXPECT_NE(SetError({{"sub_wp.spacing", Text("wide")}}, &s).find("not a number"),
+            std::string::npos);
+  const std::string rejected = SetError({{"sub_wp.spacing", Text("-1")}}, &s);
+  EXPECT_NE(rejected.find("sub_wp.spacing"), std::string::npos) << rejected;
+  EXPECT_NE(rejected.find("rejected"), std::string::npos) << rejected;
+  EXPECT_EQ(s.sub_wp.spacing, before.sub_wp.spacing);
+  EXPECT_EQ(s.st_wp.ceres.max_iterations, before.st_wp.ceres.max_iterations);
 }
 
 RobotState At(const Vec2& p) {

@@ -6,15 +6,19 @@ set(STWP_FUZZ_TIMEOUT 10 CACHE STRING "Seconds one input may take before it coun
 set(STWP_FUZZ_RSS_LIMIT_MB 2048 CACHE STRING "Memory limit of a fuzz run (-rss_limit_mb)")
 
 add_custom_target(stwp_fuzzers)
+# libFuzzer's coverage instrumentation on what is fuzzed: the readers (all in stwp_core), the
+# harnesses and what they compile in. The rest of the tree has ASan + UBSan only.
+set(STWP_FUZZ_INSTRUMENT -fsanitize=fuzzer-no-link)
+target_compile_options(stwp_core PRIVATE ${STWP_FUZZ_INSTRUMENT})
 add_library(stwp_fuzz_util STATIC fuzz_util.cpp)
-target_compile_options(stwp_fuzz_util PRIVATE ${STWP_WARNINGS})
+target_compile_options(stwp_fuzz_util PRIVATE ${STWP_WARNINGS} ${STWP_FUZZ_INSTRUMENT})
 
 # stwp_add_fuzzer(<name> SOURCES ... DEPS ...): binary build/bin/fuzz_<name> and ctest fuzz_<name>.
 function(stwp_add_fuzzer name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;INCLUDES" ${ARGN})
   set(target fuzz_${name})
   add_executable(${target} ${ARG_SOURCES})
-  target_compile_options(${target} PRIVATE ${STWP_WARNINGS})
+  target_compile_options(${target} PRIVATE ${STWP_WARNINGS} ${STWP_FUZZ_INSTRUMENT})
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${ARG_INCLUDES})
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} stwp_fuzz_util)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)

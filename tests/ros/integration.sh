@@ -57,6 +57,12 @@ cat > "$work/waypoints.launch" <<'LAUNCH'
   <node name="stwp_ros_waypoints" pkg="stwp_ros" type="stwp_ros_waypoints" output="screen">
     <param name="generator" value="st-wp"/>
     <param name="rate" value="10"/>
+    <!-- Module options by name, at their defaults for ST-WP (sub_wp is another arm), so the
+         subgoals still match stwp-run's: the node must read and apply them. -->
+    <rosparam>
+      st_wp: {backend_budget_s: 0.5, frontend: {graph: {frame_points: [[1, 0], [-1, 3.5], [-1, -3.5]]}}}
+      sub_wp: {spacing: 2.5}
+    </rosparam>
   </node>
 </launch>
 LAUNCH
@@ -64,6 +70,22 @@ setsid /usr/bin/python3 /usr/bin/roslaunch "$work/waypoints.launch" > "$work/nod
 node_pid=$!
 status=0
 timeout 180 "$test_bin" || status=$?
+expected="module options by name: st_wp.backend_budget_s=0.5, st_wp.frontend.graph.frame_points=[1:0,-1:3.5,-1:-3.5], sub_wp.spacing=2.5"
+# A misspelt module option stops a node at start (exit 2), naming it and the nearest name.
+if [ "$status" -eq 0 ]; then
+  bad_status=0
+  bad=$(timeout 60 "$node_bin" __name:=stwp_misspelt _st_wp/ceres/max_iteration:=3 2>&1) || bad_status=$?
+  if [ "$bad_status" -ne 2 ] || ! grep -qF "nearest known: st_wp.ceres.max_iterations" <<< "$bad"; then
+    echo "a misspelt module option: exit $bad_status (expected 2 naming the nearest option):"
+    echo "$bad" | tail -n 5
+    status=1
+  fi
+fi
+# The node's stdout is a pipe (buffered until it exits); rosout's log has every ROS_INFO now.
+if [ "$status" -eq 0 ] && ! grep -rqF "$expected" "$work/node.log" "$ROS_LOG_DIR"; then
+  echo "the node did not report the module options of the launch file ($expected)"
+  status=1
+fi
 if [ "$status" -ne 0 ]; then
   echo "---- node log"; tail -n 40 "$work/node.log" || true
   echo "---- roscore log"; tail -n 20 "$work/roscore.log" || true
