@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs exactly the Debian 12 packages stwp needs that are missing. Idempotent.
 set -euo pipefail
-PKGS=(build-essential cmake ninja-build pkg-config git
+PKGS=(build-essential cmake ninja-build pkg-config git python3
       libeigen3-dev libceres-dev libgoogle-glog-dev libgflags-dev libsuitesparse-dev
       libcgal-dev libgmp-dev libmpfr-dev coinor-libipopt-dev
       libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev

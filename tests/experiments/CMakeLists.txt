@@ -69,6 +69,13 @@ if(TARGET stwp-experiment)
   set_tests_properties(experiments_plot_py PROPERTIES
     ENVIRONMENT "STWP_EXPERIMENT=$<TARGET_FILE:stwp-experiment>" SKIP_RETURN_CODE 77)
 endif()
+# experiments/figures/pool_seeds.py (python3's standard library) on tiny runs of two seeds.
+if(TARGET stwp-experiment)
+  add_test(NAME experiments_pool_seeds
+    COMMAND bash ${CMAKE_SOURCE_DIR}/experiments/figures/pool_seeds_test.sh)
+  set_tests_properties(experiments_pool_seeds PROPERTIES
+    ENVIRONMENT "STWP_EXPERIMENT=$<TARGET_FILE:stwp-experiment>")
+endif()
 # stwp-run: its outputs (metrics, CSV, picture, GIF) and the main experiment's episode.
 if(TARGET stwp-run)
   set(STWP_RUN_DIR ${CMAKE_SOURCE_DIR}/experiments/run)
