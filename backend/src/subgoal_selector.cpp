@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "validation.hpp"
 
@@ -38,6 +39,8 @@ const char* ToString(SubgoalReason reason) {
       return "last_sample";
     case SubgoalReason::kVisible:
       return "last_visible";
+    case SubgoalReason::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }
@@ -69,6 +72,13 @@ bool LineOfSight(const StaticMap& map, const Vec2& a, const Vec2& b, double clea
 Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot, const Vec2& goal,
                                 double from_time, const StaticMap* map) const {
   Subgoal out;
+  if (!robot.allFinite() || !goal.allFinite() || std::isnan(from_time) || spline.empty() ||
+      !spline.control_points().allFinite()) {
+    out.point = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+    out.time = 0.0;
+    out.reason = SubgoalReason::kInvalidInput;
+    return out;
+  }
   if ((goal - robot).norm() <= options_.goal_radius) {
     out.point = goal;
     out.reason = SubgoalReason::kGoal;

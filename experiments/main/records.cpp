@@ -241,6 +241,22 @@ EpisodeRecord RecordFromLines(const std::string& episode_line, const std::string
   x.max_still_s = e.Number("max_still_s", 0.0);
   x.frozen = e.Get<bool>("frozen");
   x.wall_clock_caps = e.Get<int>("wall_clock_caps");
+  const json& fallbacks = e.At("fallbacks");
+  if (!fallbacks.is_object()) {
+    throw InputError(source, "fallbacks", fallbacks.dump().substr(0, 80), "an object {kind: count}");
+  }
+  for (const auto& item : fallbacks.items()) {
+    if (!item.value().is_number_integer() || item.value().get<long long>() < 0 ||
+        item.value().get<long long>() > std::numeric_limits<int>::max()) {
+      throw InputError(source, "fallbacks." + item.key(), item.value().dump(), "a count >= 0");
+    }
+    x.fallbacks[item.key()] = item.value().get<int>();
+  }
+  for (const json& f : e.At("fallback_events")) {
+    const Fields g(f, source, "fallback_events[].");
+    x.fallback_events.push_back(
+        FallbackEvent{g.Number("time", 0.0), g.Get<std::string>("kind"), g.Get<std::string>("reason")});
+  }
 
   // The task's generator name (as in --generators) is on the timings line.
   const Fields t(tj, source);

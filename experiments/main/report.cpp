@@ -33,6 +33,8 @@ struct Row {
       frozen_timeouts = 0, collisions = 0, stuck_events = 0, stuck_episodes = 0,
       wall_clock_caps = 0, ended_at_start = 0;
   int obstacles_placed = 0;  ///< summed over the episodes
+  std::map<std::string, int> fallbacks;  ///< fallback kind -> times taken, over the episodes
+  int fallback_episodes = 0;             ///< episodes with at least one fallback
   std::vector<double> time_to_goal, path_length, min_clearance, generator_p95, subgoals;
   double sim_time = 0.0, wall_time = 0.0;
 
@@ -49,6 +51,8 @@ struct Row {
     stuck_events += static_cast<int>(e.stuck_events.size());
     stuck_episodes += e.stuck_events.empty() ? 0 : 1;
     wall_clock_caps += e.wall_clock_caps;
+    for (const auto& [kind, count] : e.fallbacks) fallbacks[kind] += count;
+    fallback_episodes += e.fallbacks.empty() ? 0 : 1;
     ended_at_start += (e.status == EpisodeStatus::kUnreachable ||
                        e.status == EpisodeStatus::kInvalidStart ||
                        e.status == EpisodeStatus::kInvalidGoal ||
@@ -254,6 +258,8 @@ json RowJson(const Row& r) {
          {"stuck_events", r.stuck_events},
          {"stuck_episodes", r.stuck_episodes},
          {"wall_clock_caps", r.wall_clock_caps},
+         {"fallbacks", r.fallbacks},
+         {"fallback_episodes", r.fallback_episodes},
          {"collisions_total", r.collisions},
          {"collisions_mean", static_cast<double>(r.collisions) / r.episodes},
          {"obstacles_placed_mean", static_cast<double>(r.obstacles_placed) / r.episodes},
@@ -329,6 +335,20 @@ std::string SummaryText(const ExperimentConfig& config, const ExperimentResult& 
        << PairedMarkdown(paired) << "\n"
        << "Method: " << kPairedMethod << ".\n\n";
   }
+  // The fallbacks each arm took (EpisodeResult::fallbacks; the reasons are in episodes.jsonl).
+  md << "Fallbacks taken (kind: times, over all episodes of the arm):";
+  for (const Row& r : Totals(config, result, "")) {
+    md << " " << r.generator << ": ";
+    if (r.fallbacks.empty()) md << "none";
+    std::string sep;
+    for (const auto& [kind, count] : r.fallbacks) {
+      md << sep << kind << " " << count;
+      sep = ", ";
+    }
+    if (!r.fallbacks.empty()) md << " (in " << r.fallback_episodes << " of " << r.episodes << " episodes)";
+    md << ";";
+  }
+  md << "\n\n";
   int caps = 0, at_start = 0;
   for (const auto& r : result.records) {
     caps += r.result.wall_clock_caps;

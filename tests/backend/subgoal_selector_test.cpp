@@ -126,6 +126,33 @@ TEST(SubgoalSelector, AlongAPathCloseToAWallTheSubgoalMovesAhead) {
   }
 }
 
+TEST(SubgoalSelector, NonFiniteInputIsATypedAnswerNotAHang) {
+  const SubgoalSelector selector;
+  OccupancyGrid grid(100, 100, 0.1, Vec2::Zero());
+  const auto map = StaticMap::Build(std::move(grid), 0.3);
+  const double nan = std::nan("");
+  UniformBspline broken = Line(8.0);
+  broken.mutable_control_points()(0, 3) = nan;  // as a diverged refinement leaves it
+  const Vec2 robot(1.0, 1.0), goal(9.0, 1.0);
+  for (const StaticMap* m : {static_cast<const StaticMap*>(nullptr), map.get()}) {
+    const Subgoal s = selector.Select(broken, robot, goal, 0.0, m);
+    EXPECT_EQ(s.reason, SubgoalReason::kInvalidInput);
+    EXPECT_FALSE(s.point.allFinite()) << "the caller must fall back, not drive to it";
+    EXPECT_EQ(selector.Select(Line(8.0), Vec2(nan, 1.0), goal, 0.0, m).reason,
+              SubgoalReason::kInvalidInput);
+    EXPECT_EQ(selector.Select(Line(8.0), robot, Vec2(9.0, nan), 0.0, m).reason,
+              SubgoalReason::kInvalidInput);
+    EXPECT_EQ(selector.Select(Line(8.0), robot, goal, nan, m).reason,
+              SubgoalReason::kInvalidInput);
+    EXPECT_EQ(selector.Select(UniformBspline(), robot, goal, 0.0, m).reason,
+              SubgoalReason::kInvalidInput);
+    // The same inputs made finite are answered as usual.
+    EXPECT_NE(selector.Select(Line(8.0), robot, goal, 0.0, m).reason,
+              SubgoalReason::kInvalidInput);
+  }
+  EXPECT_STREQ(ToString(SubgoalReason::kInvalidInput), "invalid_input");
+}
+
 TEST(SubgoalSelector, RejectsBadOptions) {
   SubgoalOptions o;
   o.horizon = 0.5;  // <= tolerance

@@ -32,8 +32,10 @@ endif()
 stwp_add_experiment_test(experiments_scale_out_test scale_out_test.cpp)
 # The local shard driver: 2 shards of a tiny sweep, run as processes and merged.
 if(TARGET stwp-experiment)
+  # A fresh output directory: run_local_shards.sh resumes from what it finds there.
   add_test(NAME experiments_local_shards_smoke
-    COMMAND bash ${CMAKE_SOURCE_DIR}/experiments/cluster/run_local_shards.sh 2
+    COMMAND bash -c "rm -rf \"$1\" && exec bash \"$0\" 2 \"$1\" \"\${@:2}\""
+      ${CMAKE_SOURCE_DIR}/experiments/cluster/run_local_shards.sh
       ${CMAKE_CURRENT_BINARY_DIR}/local_shards_smoke
       --obstacles 2 --speeds 0.5 --episodes 2 --generators goal-only,sh-wp --local straight
       --time-limit 20 --traces 0)
@@ -117,10 +119,18 @@ stwp_add_experiment_test(experiments_fault_injection_test fault_injection_test.c
 set(STWP_EXIT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes)
 set(STWP_EXIT_OUT ${CMAKE_CURRENT_BINARY_DIR}/exit_codes)
 file(MAKE_DIRECTORY ${STWP_EXIT_OUT})
+# stwp_add_exit_test(<name> <code> <target> ARGS... [FRESH DIR...]): FRESH directories are
+# removed before the run (outputs a run would resume from).
 function(stwp_add_exit_test name code target)
+  cmake_parse_arguments(ARG "" "" "FRESH" ${ARGN})
+  set(fresh)
+  foreach(dir ${ARG_FRESH})
+    list(APPEND fresh --fresh ${dir})
+  endforeach()
   if(TARGET ${target})
     add_test(NAME experiments_exit_${name}
-             COMMAND bash ${STWP_EXIT_DIR}/expect_exit.sh ${code} $<TARGET_FILE:${target}> ${ARGN})
+             COMMAND bash ${STWP_EXIT_DIR}/expect_exit.sh ${fresh} ${code} $<TARGET_FILE:${target}>
+                     ${ARG_UNPARSED_ARGUMENTS})
     set_tests_properties(experiments_exit_${name} PROPERTIES LABELS exit_codes)
   endif()
 endfunction()
@@ -133,12 +143,13 @@ stwp_add_exit_test(experiment_unknown_generator 2 stwp-experiment ${tiny_run} --
 stwp_add_exit_test(experiment_malformed_scenario 2 stwp-experiment --map builtin:office
                    --scenario ${STWP_EXIT_DIR}/malformed_scenario.json --episodes 1 --traces 0
                    --out ${STWP_EXIT_OUT}/experiment_malformed)
-stwp_add_exit_test(experiment_good 0 stwp-experiment ${tiny_run} --out ${STWP_EXIT_OUT}/experiment_good)
+stwp_add_exit_test(experiment_good 0 stwp-experiment ${tiny_run} --out ${STWP_EXIT_OUT}/experiment_good
+                   FRESH ${STWP_EXIT_OUT}/experiment_good)
 stwp_add_exit_test(experiment_merge_bad_flag 2 stwp-experiment merge --no-such-flag)
 stwp_add_exit_test(experiment_merge_missing_dir 2 stwp-experiment merge ${STWP_EXIT_OUT}/no_such_run
                    --out ${STWP_EXIT_OUT}/merge_missing)
 stwp_add_exit_test(experiment_merge_good 0 stwp-experiment merge ${STWP_EXIT_OUT}/experiment_good
-                   --out ${STWP_EXIT_OUT}/merge_good)
+                   --out ${STWP_EXIT_OUT}/merge_good FRESH ${STWP_EXIT_OUT}/merge_good)
 if(TEST experiments_exit_experiment_good)
   set_tests_properties(experiments_exit_experiment_good PROPERTIES FIXTURES_SETUP exit_experiment_run)
   set_tests_properties(experiments_exit_experiment_merge_good PROPERTIES FIXTURES_REQUIRED exit_experiment_run)

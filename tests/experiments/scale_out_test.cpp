@@ -37,12 +37,12 @@ std::size_t Lines(const std::string& text) {
 
 /// 2 cells (2 obstacles at 0.5 and 1 m/s) x 2 episodes x {goal-only, sh-wp} with the straight
 /// driver: 8 short episodes on the office map.
-ExperimentConfig SmallSweep(const fs::path& out) {
+ExperimentConfig SmallSweep(const fs::path& out, const std::string& arm = "sh-wp") {
   ExperimentConfig config;
   config.obstacles = {2};
   config.speeds = {0.5, 1.0};
   config.episodes = 2;
-  config.generators = {"goal-only", "sh-wp"};
+  config.generators = {"goal-only", arm};
   config.local = "straight";
   config.sim.time_limit = 20.0;
   config.traces_per_cell = 0;
@@ -110,7 +110,9 @@ TEST(ScaleOut, FnvAndConfigurationRoundTrip) {
 
 TEST(ScaleOut, ThreeShardsMergedEqualTheUnshardedRun) {
   const fs::path root = FreshDir("stwp_scale_shards");
-  const ExperimentConfig whole = SmallSweep(root / "whole");
+  // ST-WP takes fallbacks in these episodes (front-end straight line, previous trajectory):
+  // they must survive the records.
+  const ExperimentConfig whole = SmallSweep(root / "whole", "st-wp");
   const ExperimentResult reference = RunAndReport(whole);
   ASSERT_EQ(reference.records.size(), 8u);
   const std::string expected = ReadFile(root / "whole" / "episodes.jsonl");
@@ -133,7 +135,7 @@ TEST(ScaleOut, ThreeShardsMergedEqualTheUnshardedRun) {
   std::set<std::string> seen;
   std::size_t total = 0;
   for (int k = 1; k <= 3; ++k) {
-    ExperimentConfig shard = SmallSweep(root / ("shard" + std::to_string(k)));
+    ExperimentConfig shard = SmallSweep(root / ("shard" + std::to_string(k)), "st-wp");
     shard.shard_index = k;
     shard.shard_count = 3;
     const ExperimentResult r = RunAndReport(shard);
@@ -167,12 +169,27 @@ TEST(ScaleOut, ThreeShardsMergedEqualTheUnshardedRun) {
     EXPECT_FALSE(ReadFile(root / "whole" / f).empty()) << f;
     EXPECT_TRUE(ReadFile(root / "merged" / f) == ReadFile(root / "whole" / f)) << f;
   }
-  EXPECT_NE(ReadFile(root / "merged" / "summary.md").find("sh-wp"), std::string::npos);
+  EXPECT_NE(ReadFile(root / "merged" / "summary.md").find("st-wp"), std::string::npos);
   const nlohmann::json summary = nlohmann::json::parse(ReadFile(root / "merged" / "summary.json"));
   const nlohmann::json ref_summary = nlohmann::json::parse(ReadFile(root / "whole" / "summary.json"));
   ASSERT_EQ(summary["rows"].size(), ref_summary["rows"].size());
-  for (std::size_t i = 0; i < summary["rows"].size(); ++i)
+  int fallback_rows = 0;
+  for (std::size_t i = 0; i < summary["rows"].size(); ++i) {
     EXPECT_EQ(summary["rows"][i]["success_rate"], ref_summary["rows"][i]["success_rate"]);
+    // Read back from the records, the fallbacks count as in the run that took them.
+    EXPECT_EQ(summary["rows"][i]["fallbacks"], ref_summary["rows"][i]["fallbacks"]) << i;
+    EXPECT_EQ(summary["rows"][i]["fallback_episodes"], ref_summary["rows"][i]["fallback_episodes"]);
+    fallback_rows += summary["rows"][i]["fallbacks"].empty() ? 0 : 1;
+  }
+  EXPECT_GT(fallback_rows, 0) << "ST-WP falls back in these episodes";
+  // The summary's fallback line (timing columns differ between runs; this must not).
+  const auto fallback_line = [](const std::string& md) {
+    const std::size_t at = md.find("Fallbacks taken");
+    return at == std::string::npos ? std::string() : md.substr(at, md.find('\n', at) - at);
+  };
+  const std::string line = fallback_line(ReadFile(root / "whole" / "summary.md"));
+  EXPECT_NE(line.find("st-wp: frontend_straight_line"), std::string::npos) << line;
+  EXPECT_EQ(fallback_line(ReadFile(root / "merged" / "summary.md")), line);
   const nlohmann::json manifest = ReadManifest(root / "merged");
   EXPECT_EQ(manifest["run"]["merged_from"].size(), 3u);
   EXPECT_TRUE(manifest["complete"].get<bool>());

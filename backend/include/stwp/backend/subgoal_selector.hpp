@@ -45,6 +45,10 @@ enum class SubgoalReason {
   kAnnulus,     ///< the furthest sample in the annulus
   kLastSample,  ///< no sample in the annulus: the spline's end
   kVisible,     ///< no visible sample in the annulus: the last visible one
+  /// A non-finite input (robot, goal, from_time, or a control point of the spline, which a
+  /// diverged refinement can leave in place): no sample is looked at and the point is NaN,
+  /// so the caller's subgoal check takes its fallback (ST-WP's GuardSubgoal names it).
+  kInvalidInput,
 };
 const char* ToString(SubgoalReason reason);
 
@@ -62,6 +66,7 @@ class SubgoalSelector {
   /// already behind the robot, e.g. the time since it was planned) are not considered,
   /// except that the last sample is always a candidate.
   /// With a map (and require_line_of_sight), hidden samples are skipped as described above.
+  /// A non-finite input gives SubgoalReason::kInvalidInput (never a hang or an exception).
   Subgoal Select(const UniformBspline& spline, const Vec2& robot, const Vec2& goal,
                  double from_time = 0.0, const StaticMap* map = nullptr) const;
   const SubgoalOptions& options() const { return options_; }
