@@ -75,7 +75,6 @@ Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot,
   if (!robot.allFinite() || !goal.allFinite() || std::isnan(from_time) || spline.empty() ||
       !spline.control_points().allFinite()) {
     out.point = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
-    out.time = 0.0;
     out.reason = SubgoalReason::kInvalidInput;
     return out;
   }

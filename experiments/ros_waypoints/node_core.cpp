@@ -13,14 +13,14 @@ namespace stwp::ros_bridge {
 
 namespace {
 const std::string kPlannerPrefix = "planners.";
-
-std::string Describe(const experiments::OptionValue& v) {
-  if (!v.is_list) return v.text;
-  std::string out = "[";
-  for (std::size_t i = 0; i < v.items.size(); ++i) out += (i ? ", " : "") + v.items[i];
-  return out + "]";
-}
 }  // namespace
+
+std::string DescribeValue(const experiments::OptionValue& v) {
+  if (!v.is_list) return v.text;
+  std::string out;
+  for (const std::string& item : v.items) out += (out.empty() ? "" : ",") + item;
+  return "[" + out + "]";
+}
 
 std::vector<std::string> PlannerOptionNames() {
   experiments::ExperimentConfig config;
@@ -44,11 +44,11 @@ void SetPlannerOptions(const std::vector<NamedValue>& values, const std::string&
       for (const std::string& n : table.Nearest(kPlannerPrefix + nv.name))
         if (n.rfind(kPlannerPrefix, 0) == 0)
           near += (near.empty() ? "" : ", ") + n.substr(kPlannerPrefix.size());
-      throw InputError(source, nv.name, Describe(nv.value),
+      throw InputError(source, nv.name, DescribeValue(nv.value),
                        "not a planner option" + (near.empty() ? "" : "; nearest known: " + near));
     }
     std::string why;
-    if (!o->set(nv.value, &why)) throw InputError(source, nv.name, Describe(nv.value), why);
+    if (!o->set(nv.value, &why)) throw InputError(source, nv.name, DescribeValue(nv.value), why);
   }
   std::string error;
   if (!config.planners.IsValid(&error)) {

@@ -139,6 +139,9 @@ struct NamedValue {
   experiments::OptionValue value;
 };
 
+/// A value as given: its text, or "[a,b,...]" for a list.
+std::string DescribeValue(const experiments::OptionValue& v);
+
 /// Sets the named options of *settings in order, then validates the settings. Throws
 /// InputError (file `source`) naming the option and its value: an unknown name (with the
 /// nearest known names), a malformed value, or settings the modules reject; *settings is

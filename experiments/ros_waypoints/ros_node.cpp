@@ -51,24 +51,6 @@ struct QueuedMarkers {
   double received = 0.0;
 };
 
-// The node's own private parameters (topics, rate, shorthands); every other private
-// parameter must be a module option by name (PlannerOptionNames, '/' for '.').
-const std::set<std::string> kNodeParams = {
-    "generator", "backend", "ceres_solver", "use_frontend", "landmarks_final_goal_only",
-    "subgoal_lead", "obstacle_layer", "rate", "robot_radius", "sensing_range",
-    "occupied_threshold", "free_threshold", "obstacle_stale_s", "obstacle_radius", "frame_id",
-    "prediction_horizon", "prediction_step", "discovery_period", "map_topic", "odom_topic",
-    "goal_topic", "obstacles_topic", "obstacle_topic_pattern", "subgoal_topic",
-    "global_plan_topic", "mid_plan_topic", "landmarks_topic", "predictions_topic",
-    "diagnostics_topic"};
-
-std::string Describe(const experiments::OptionValue& v) {
-  if (!v.is_list) return v.text;
-  std::string out;
-  for (const std::string& item : v.items) out += (out.empty() ? "" : ",") + item;
-  return "[" + out + "]";
-}
-
 /// A parameter's value as the option table takes it; a point is a pair [x, y].
 experiments::OptionValue ToOptionValue(XmlRpc::XmlRpcValue& x, const std::string& key) {
   const auto text = [&key](XmlRpc::XmlRpcValue& v) -> std::string {
@@ -104,9 +86,10 @@ experiments::OptionValue ToOptionValue(XmlRpc::XmlRpcValue& x, const std::string
   return out;
 }
 
-/// Every private parameter that is not one of kNodeParams, as a module option by name
-/// (~st_wp/ceres/max_iterations -> st_wp.ceres.max_iterations), in name order.
-std::vector<NamedValue> ModuleOptionParams(ros::NodeHandle& pnh) {
+/// Every private parameter that is not one of the node's own (`own`: topics, rate,
+/// shorthands), as a module option by name (~st_wp/ceres/max_iterations ->
+/// st_wp.ceres.max_iterations), in name order. SetPlannerOptions rejects unknown names.
+std::vector<NamedValue> ModuleOptionParams(ros::NodeHandle& pnh, const std::set<std::string>& own) {
   std::vector<std::string> keys;
   ros::param::getParamNames(keys);
   std::sort(keys.begin(), keys.end());
@@ -115,7 +98,7 @@ std::vector<NamedValue> ModuleOptionParams(ros::NodeHandle& pnh) {
   for (const std::string& key : keys) {
     if (key.rfind(ns, 0) != 0) continue;
     const std::string rel = key.substr(ns.size());
-    if (kNodeParams.count(rel) > 0) continue;
+    if (own.count(rel) > 0) continue;
     XmlRpc::XmlRpcValue value;
     if (!pnh.getParam(rel, value)) continue;
     std::string dotted = rel;
@@ -129,44 +112,48 @@ class RosWaypointNode {
  public:
   RosWaypointNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh) {
     WaypointNodeOptions o;
-    pnh.param<std::string>("generator", o.generator, o.generator);
-    pnh.param<std::string>("backend", o.planner.backend, o.planner.backend);
-    pnh.param<std::string>("ceres_solver", o.planner.ceres_solver, o.planner.ceres_solver);
-    pnh.param("use_frontend", o.planner.use_frontend, o.planner.use_frontend);
-    pnh.param("landmarks_final_goal_only", o.planner.landmarks_final_goal_only,
-              o.planner.landmarks_final_goal_only);
-    pnh.param("subgoal_lead", o.planner.subgoal_lead, o.planner.subgoal_lead);
-    pnh.param("obstacle_layer", o.planner.obstacle_layer, o.planner.obstacle_layer);
-    pnh.param("rate", o.rate_hz, o.rate_hz);
-    pnh.param("robot_radius", o.robot_radius, o.robot_radius);
-    pnh.param("sensing_range", o.sensing_range, o.sensing_range);
-    pnh.param("occupied_threshold", o.thresholds.occupied_threshold,
-              o.thresholds.occupied_threshold);
-    pnh.param("free_threshold", o.thresholds.free_threshold, o.thresholds.free_threshold);
-    pnh.param("obstacle_stale_s", o.tracker.stale_after_s, o.tracker.stale_after_s);
-    pnh.param("obstacle_radius", o.tracker.default_radius, o.tracker.default_radius);
-    pnh.param<std::string>("frame_id", frame_id_, frame_id_);
-    pnh.param("prediction_horizon", prediction_horizon_, prediction_horizon_);
-    pnh.param("prediction_step", prediction_step_, prediction_step_);
-    pnh.param("discovery_period", discovery_period_, discovery_period_);
-    pnh.param<std::string>("map_topic", topics_.map, topics_.map);
-    pnh.param<std::string>("odom_topic", topics_.odom, topics_.odom);
-    pnh.param<std::string>("goal_topic", topics_.goal, topics_.goal);
-    pnh.param<std::string>("obstacles_topic", topics_.obstacles, topics_.obstacles);
-    pnh.param<std::string>("obstacle_topic_pattern", topics_.obstacle_pattern,
-                           topics_.obstacle_pattern);
-    pnh.param<std::string>("subgoal_topic", topics_.subgoal, topics_.subgoal);
-    pnh.param<std::string>("global_plan_topic", topics_.global_plan, topics_.global_plan);
-    pnh.param<std::string>("mid_plan_topic", topics_.mid_plan, topics_.mid_plan);
-    pnh.param<std::string>("landmarks_topic", topics_.landmarks, topics_.landmarks);
-    pnh.param<std::string>("predictions_topic", topics_.predictions, topics_.predictions);
-    pnh.param<std::string>("diagnostics_topic", topics_.diagnostics, topics_.diagnostics);
-    const std::vector<NamedValue> named = ModuleOptionParams(pnh);
+    // The node's own parameters, each read and remembered: any other private parameter is a
+    // module option by name.
+    std::set<std::string> own;
+    const auto param = [&pnh, &own](const std::string& name, auto& value) {
+      own.insert(name);
+      pnh.param(name, value, value);
+    };
+    param("generator", o.generator);
+    param("backend", o.planner.backend);
+    param("ceres_solver", o.planner.ceres_solver);
+    param("use_frontend", o.planner.use_frontend);
+    param("landmarks_final_goal_only", o.planner.landmarks_final_goal_only);
+    param("subgoal_lead", o.planner.subgoal_lead);
+    param("obstacle_layer", o.planner.obstacle_layer);
+    param("rate", o.rate_hz);
+    param("robot_radius", o.robot_radius);
+    param("sensing_range", o.sensing_range);
+    param("occupied_threshold", o.thresholds.occupied_threshold);
+    param("free_threshold", o.thresholds.free_threshold);
+    param("obstacle_stale_s", o.tracker.stale_after_s);
+    param("obstacle_radius", o.tracker.default_radius);
+    param("frame_id", frame_id_);
+    param("prediction_horizon", prediction_horizon_);
+    param("prediction_step", prediction_step_);
+    param("discovery_period", discovery_period_);
+    param("map_topic", topics_.map);
+    param("odom_topic", topics_.odom);
+    param("goal_topic", topics_.goal);
+    param("obstacles_topic", topics_.obstacles);
+    param("obstacle_topic_pattern", topics_.obstacle_pattern);
+    param("subgoal_topic", topics_.subgoal);
+    param("global_plan_topic", topics_.global_plan);
+    param("mid_plan_topic", topics_.mid_plan);
+    param("landmarks_topic", topics_.landmarks);
+    param("predictions_topic", topics_.predictions);
+    param("diagnostics_topic", topics_.diagnostics);
+    const std::vector<NamedValue> named = ModuleOptionParams(pnh, own);
     SetPlannerOptions(named, "~ (private parameters of " + pnh.getNamespace() + ")", &o.planner);
     if (!named.empty()) {
       std::string list;
       for (const NamedValue& nv : named)
-        list += (list.empty() ? "" : ", ") + nv.name + "=" + Describe(nv.value);
+        list += (list.empty() ? "" : ", ") + nv.name + "=" + DescribeValue(nv.value);
       ROS_INFO_STREAM("stwp_ros_waypoints: module options by name: " << list);
     }
     core_ = std::make_unique<WaypointNodeCore>(o);  // throws InputError for bad params
