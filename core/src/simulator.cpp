@@ -339,10 +339,11 @@ void Simulator::ApplyWaypointReport(const WaypointReport& report) {
   }
 }
 
-void Simulator::RecordLocalPlanningTime(double seconds) {
+void Simulator::RecordLocalPlanningTime(double seconds, std::string note) {
   ++result_.local_calls;
   t_local_.push_back(seconds);
-  if (options_.record_trace) result_.trace.local_calls.push_back(LocalCall{time(), seconds});
+  if (options_.record_trace)
+    result_.trace.local_calls.push_back(LocalCall{time(), seconds, std::move(note)});
 }
 
 void Simulator::UpdateObstacles() {
@@ -769,7 +770,9 @@ EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticM
       if (k % local_every == 0) {
         Stopwatch w;
         command = local_planner->Act(sim.Observe());
-        sim.RecordLocalPlanningTime(w.Seconds());
+        const double seconds = w.Seconds();
+        sim.RecordLocalPlanningTime(seconds,
+                                    options.record_trace ? local_planner->Explain() : std::string());
       }
       sim.StepPhysics(command);
     }

@@ -1,12 +1,15 @@
-// stwp-eval-local: the CrowdNav-style circle-crossing test of a local planner.
+// stwp-eval-local: the CrowdNav-style circle-crossing test of a local planner, or the
+// corridor-crossing test (--scene corridor).
 //
 //   stwp-eval-local --local cadrl|orca|straight --episodes N --seed S [--weights FILE]
-//                   [--out FILE.json]
+//                   [--scene circle|corridor] [--out FILE.json]
 //
 // Five agents start on a 4 m circle and walk to the antipodal points (ORCA among themselves,
 // blind to the robot); the robot drives from (0, -4) to (0, 4). Episode e of seed S is the
 // same scene for every planner. Writes success, collision and timeout rates and the mean
-// time to goal as JSON.
+// time to goal as JSON. Corridor scenes: a 1.6-3 m corridor of 10-16 m with side recesses,
+// 1-4 obstacles crossing it wall to wall (half of them waiting until the robot is within
+// 3 m), sometimes one walking along it (CorridorCrossingOptions).
 #include <CLI/CLI.hpp>
 #include <fstream>
 #include <iostream>
@@ -29,6 +32,8 @@ int main(int argc, char** argv) {
   std::string weights = stwp::DefaultCadrlModelPath();
   std::string out;
   stwp::CircleCrossingOptions scene;
+  stwp::CorridorCrossingOptions corridor;
+  std::string scene_kind = "circle";
   stwp::CrossingWorldOptions world;
   bool orca_full_responsibility = false;
   bool per_episode = false;
@@ -43,6 +48,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "seed of the scenes");
   app.add_option("--weights", weights, "CADRL weight file");
   app.add_option("--out", out, "write the JSON summary here (stdout summary always)");
+  app.add_option("--scene", scene_kind, "circle (CrowdNav) | corridor")
+      ->check(CLI::IsMember({"circle", "corridor"}));
   app.add_option("--agents", scene.num_agents, "agents on the circle");
   app.add_option("--radius", scene.circle_radius, "circle radius [m]");
   app.add_option("--agent-speed", scene.agent_speed, "agents' preferred speed [m/s]");
@@ -88,12 +95,25 @@ int main(int argc, char** argv) {
       planner = std::make_unique<stwp::GoalSeekingPlanner>();
     }
     const stwp::CrossingEvalSummary s =
-        stwp::EvaluateCircleCrossing(planner.get(), scene, world, episodes, seed);
+        scene_kind == "corridor"
+            ? stwp::EvaluateCorridorCrossing(planner.get(), corridor, world, episodes, seed)
+            : stwp::EvaluateCircleCrossing(planner.get(), scene, world, episodes, seed);
     nlohmann::json j;
     j["planner"] = local;
     j["planner_options"] = planner_json;
     j["episodes"] = s.episodes;
     j["seed"] = seed;
+    j["scene_kind"] = scene_kind;
+    if (scene_kind == "corridor") {
+      j["corridor"] = {{"width", {corridor.min_width, corridor.max_width}},
+                       {"length", {corridor.min_length, corridor.max_length}},
+                       {"crossers", {corridor.min_crossers, corridor.max_crossers}},
+                       {"speed", {corridor.min_speed, corridor.max_speed}},
+                       {"trigger_fraction", corridor.trigger_fraction},
+                       {"along_fraction", corridor.along_fraction},
+                       {"max_doors", corridor.max_doors},
+                       {"time_limit", corridor.time_limit}};
+    }
     j["scene"] = {{"agents", scene.num_agents},
                   {"circle_radius", scene.circle_radius},
                   {"agent_speed", scene.agent_speed},

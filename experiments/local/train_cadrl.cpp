@@ -63,6 +63,36 @@ json ToJson(const stwp::CadrlOptions& o) {
             {"collision_margin", o.reward.collision_margin}}}};
 }
 
+/// Every field of the corridor scenes by name, for both directions (one list).
+template <typename Options, typename Visit>
+void CorridorFields(Options& o, Visit&& visit) {
+  visit("min_width", o.min_width);
+  visit("max_width", o.max_width);
+  visit("min_length", o.min_length);
+  visit("max_length", o.max_length);
+  visit("min_crossers", o.min_crossers);
+  visit("max_crossers", o.max_crossers);
+  visit("min_speed", o.min_speed);
+  visit("max_speed", o.max_speed);
+  visit("min_agent_radius", o.min_agent_radius);
+  visit("max_agent_radius", o.max_agent_radius);
+  visit("trigger_fraction", o.trigger_fraction);
+  visit("trigger_range", o.trigger_range);
+  visit("max_leg_skew", o.max_leg_skew);
+  visit("along_fraction", o.along_fraction);
+  visit("max_doors", o.max_doors);
+  visit("max_heading_offset", o.max_heading_offset);
+  visit("resolution", o.resolution);
+  visit("time_limit", o.time_limit);
+  visit("goal_tolerance", o.goal_tolerance);
+}
+
+json ToJson(const stwp::CorridorCrossingOptions& o) {
+  json j = json::object();
+  CorridorFields(o, [&j](const char* name, const auto& value) { j[name] = value; });
+  return j;
+}
+
 json ToJson(const stwp::CadrlTrainerOptions& o) {
   return {{"seed", o.seed},
           {"hidden", o.hidden},
@@ -89,6 +119,9 @@ json ToJson(const stwp::CadrlTrainerOptions& o) {
           {"target_update_episodes", o.target_update_episodes},
           {"keep_il_samples", o.keep_il_samples},
           {"free_space_fraction", o.free_space_fraction},
+          {"feature_set", o.feature_set},
+          {"corridor_fraction", o.corridor_fraction},
+          {"corridor_scenes", ToJson(o.corridor_scenes)},
           {"training_sensing_range", o.training_sensing_range},
           {"rl_sensing_range", o.rl_sensing_range},
           {"validation_every", o.validation_every},
@@ -148,6 +181,11 @@ void Read(Reader r, stwp::RandomCrossingOptions* o) {
   r.Finish();
 }
 
+void Read(Reader r, stwp::CorridorCrossingOptions* o) {
+  CorridorFields(*o, [&r](const char* name, auto& value) { r.Get(name, &value); });
+  r.Finish();
+}
+
 void Read(const json& j, const std::string& file, stwp::CadrlTrainerOptions* o) {
   Reader r(j, file, "");
   r.Get("seed", &o->seed);
@@ -198,6 +236,9 @@ void Read(const json& j, const std::string& file, stwp::CadrlTrainerOptions* o) 
   r.Get("target_update_episodes", &o->target_update_episodes);
   r.Get("keep_il_samples", &o->keep_il_samples);
   r.Get("free_space_fraction", &o->free_space_fraction);
+  r.Get("feature_set", &o->feature_set);
+  r.Get("corridor_fraction", &o->corridor_fraction);
+  Read(r.Child("corridor_scenes"), &o->corridor_scenes);
   r.Get("training_sensing_range", &o->training_sensing_range);
   r.Get("rl_sensing_range", &o->rl_sensing_range);
   r.Get("validation_every", &o->validation_every);
@@ -339,6 +380,13 @@ int main(int argc, char** argv) {
   auto* seed_opt = app.add_option("--seed", seed, "seed of every random choice");
   auto* il_opt = app.add_option("--episodes-il", episodes_il, "ORCA demonstration episodes");
   auto* rl_opt = app.add_option("--episodes-rl", episodes_rl, "reinforcement-learning episodes");
+  std::uint32_t feature_set = options.feature_set;
+  double corridor_fraction = options.corridor_fraction;
+  auto* fs_opt = app.add_option("--feature-set", feature_set,
+                                "network inputs: 3 = pairs + wall scan (default), 2 = pairs only");
+  auto* cf_opt = app.add_option("--corridor-fraction", corridor_fraction,
+                                "fraction of episodes in corridor scenes (default 0.5; 0 = open "
+                                "space only)");
   app.add_option("--out", out, "weight file to write");
   app.add_option("--max-minutes", max_minutes, "wall-clock budget; ends RL early when hit");
   if (const auto code = stwp::experiments::ParseCommandLine(app, argc, argv)) return *code;
@@ -359,6 +407,8 @@ int main(int argc, char** argv) {
     if (seed_opt->count()) options.seed = seed;
     if (il_opt->count()) options.episodes_il = episodes_il;
     if (rl_opt->count()) options.episodes_rl = episodes_rl;
+    if (fs_opt->count()) options.feature_set = feature_set;
+    if (cf_opt->count()) options.corridor_fraction = corridor_fraction;
     ValidateOrThrow(options, config, "options");
 
     std::string command;

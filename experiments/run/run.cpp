@@ -153,7 +153,7 @@ std::string TraceCsv(const EpisodeTrace& tr) {
   out << "frame,time,x,y,yaw,vx,vy,speed,omega,subgoal_x,subgoal_y,obstacles_in_range,"
          "gen_time,gen_ok,gen_subgoal_changed,gen_global_replanned,gen_mid_replanned,"
          "gen_wall_clock_caps,gen_reason,gen_ms,gen_global_ms,gen_frontend_ms,gen_backend_ms,"
-         "local_time,local_ms";
+         "local_time,local_ms,local_note";
   for (int i = 0; i < tr.num_obstacles(); ++i) out << ",o" << i << "_x,o" << i << "_y";
   out << "\n";
   const bool velocity = tr.robot_velocity.size() == tr.time.size();
@@ -185,9 +185,10 @@ std::string TraceCsv(const EpisodeTrace& tr) {
       out << ",,,,,,,,,,,";
     }
     if (l > 0) {
-      out << Fixed(tr.local_calls[l - 1].time, 3) << "," << Fixed(1e3 * tr.local_calls[l - 1].wall_s, 3);
+      const LocalCall& c = tr.local_calls[l - 1];
+      out << Fixed(c.time, 3) << "," << Fixed(1e3 * c.wall_s, 3) << "," << CsvField(c.note);
     } else {
-      out << ",";
+      out << ",,";
     }
     for (int i = 0; i < tr.num_obstacles(); ++i) {
       const Vec2& q = tr.ObstacleAt(f, i);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <utility>
 
@@ -20,15 +21,76 @@ namespace {
 
 constexpr double kStraightOmega = 1e-9;
 constexpr double kDummyDistance = 6.0;
+constexpr double kTwoPi = 6.28318530717958647692;
 
 }  // namespace
 
+int CadrlFeatureCount(std::uint32_t feature_set) {
+  if (feature_set == kCadrlFeatureSet) return kCadrlFeatures;
+  if (feature_set == kCadrlWallFeatureSet) return kCadrlFeatures + kCadrlWallRays;
+  return 0;
+}
+
+namespace {
+
+/// Angle of the goal-aligned frame's x axis (the heading when already on the goal).
+double GoalFrameAngle(const CadrlSelf& self) {
+  const Vec2 to_goal = self.goal - self.position;
+  return to_goal.norm() > 1e-9 ? std::atan2(to_goal.y(), to_goal.x()) : self.yaw;
+}
+
+}  // namespace
+
+namespace {
+
+/// Distance from p along the unit direction d to the first blocked square of `grid` (the
+/// outside counts as blocked), at most `cap`: an exact cell walk (Amanatides and Woo).
+double RayToBlockedSquare(const OccupancyGrid& grid, const Vec2& p, const Vec2& d, double cap) {
+  const double res = grid.resolution();
+  const Vec2 local = (p - grid.origin()) / res;
+  int ix = static_cast<int>(std::floor(local.x())), iy = static_cast<int>(std::floor(local.y()));
+  if (grid.IsBlocked(ix, iy)) return 0.0;
+  const int sx = d.x() > 0.0 ? 1 : -1, sy = d.y() > 0.0 ? 1 : -1;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double delta_x = d.x() != 0.0 ? res / std::abs(d.x()) : inf;
+  const double delta_y = d.y() != 0.0 ? res / std::abs(d.y()) : inf;
+  double next_x = d.x() != 0.0 ? (sx > 0 ? ix + 1 - local.x() : local.x() - ix) * delta_x : inf;
+  double next_y = d.y() != 0.0 ? (sy > 0 ? iy + 1 - local.y() : local.y() - iy) * delta_y : inf;
+  for (;;) {
+    double t;
+    if (next_x < next_y) {
+      t = next_x;
+      next_x += delta_x;
+      ix += sx;
+    } else {
+      t = next_y;
+      next_y += delta_y;
+      iy += sy;
+    }
+    if (t >= cap) return cap;
+    if (grid.IsBlocked(ix, iy)) return t;
+  }
+}
+
+}  // namespace
+
+void CadrlSenseWalls(const StaticMap& map, CadrlSelf* self) {
+  if (map.raw.empty() || !self->position.allFinite()) return;
+  const double phi = GoalFrameAngle(*self);
+  for (int k = 0; k < kCadrlWallRays; ++k) {
+    const double a = phi + kTwoPi * k / kCadrlWallRays;
+    self->wall_range[static_cast<std::size_t>(k)] =
+        RayToBlockedSquare(map.raw, self->position, Vec2(std::cos(a), std::sin(a)), kCadrlWallRange);
+  }
+}
+
 template <typename Scalar>
-void CadrlJointState(const CadrlSelf& self, const CadrlOther& other, Scalar* out) {
+void CadrlJointState(const CadrlSelf& self, const CadrlOther& other, Scalar* out,
+                     std::uint32_t feature_set) {
   const Vec2 to_goal = self.goal - self.position;
   const double dg = to_goal.norm();
   // Goal-aligned frame: x toward the goal (the heading when already on the goal).
-  const double phi = dg > 1e-9 ? std::atan2(to_goal.y(), to_goal.x()) : self.yaw;
+  const double phi = GoalFrameAngle(self);
   const double c = std::cos(phi), s = std::sin(phi);
   const auto rotate = [c, s](const Vec2& v) {
     return Vec2(c * v.x() + s * v.y(), -s * v.x() + c * v.y());
@@ -51,10 +113,15 @@ void CadrlJointState(const CadrlSelf& self, const CadrlOther& other, Scalar* out
   out[11] = static_cast<Scalar>(other.radius);
   out[12] = static_cast<Scalar>(self.radius + other.radius);
   out[13] = static_cast<Scalar>(rel.norm());
+  if (feature_set == kCadrlWallFeatureSet) {
+    for (int k = 0; k < kCadrlWallRays; ++k)
+      out[kCadrlFeatures + k] = static_cast<Scalar>(self.wall_range[static_cast<std::size_t>(k)]);
+  }
 }
 
-template void CadrlJointState<float>(const CadrlSelf&, const CadrlOther&, float*);
-template void CadrlJointState<double>(const CadrlSelf&, const CadrlOther&, double*);
+template void CadrlJointState<float>(const CadrlSelf&, const CadrlOther&, float*, std::uint32_t);
+template void CadrlJointState<double>(const CadrlSelf&, const CadrlOther&, double*,
+                                      std::uint32_t);
 
 CadrlOther CadrlDummyAgent(const CadrlSelf& self) {
   const Vec2 to_goal = self.goal - self.position;
@@ -206,11 +273,16 @@ CadrlPolicy::CadrlPolicy(std::shared_ptr<const ValueNetwork> network, CadrlOptio
   if (!network_ || network_->empty()) {
     throw InputError("<network>", "network", "", "CADRL needs a value network");
   }
-  if (network_->input_size() != kCadrlFeatures || network_->feature_set() != kCadrlFeatureSet) {
+  feature_set_ = network_->feature_set();
+  const int inputs = CadrlFeatureCount(feature_set_);
+  if (inputs == 0 || network_->input_size() != inputs) {
     throw InputError("<network>", "sizes[0]", std::to_string(network_->input_size()),
-                     "CADRL needs a network over " + std::to_string(kCadrlFeatures) +
-                         " joint-state features of feature set " +
-                         std::to_string(kCadrlFeatureSet));
+                     "CADRL needs a network of feature set " + std::to_string(kCadrlFeatureSet) +
+                         " (" + std::to_string(kCadrlFeatures) + " joint-state features) or " +
+                         std::to_string(kCadrlWallFeatureSet) + " (" +
+                         std::to_string(CadrlFeatureCount(kCadrlWallFeatureSet)) +
+                         ", with the wall scan); this one has feature set " +
+                         std::to_string(feature_set_));
   }
 }
 
@@ -252,11 +324,12 @@ double CadrlPolicy::StateValue(const CadrlSelf& self, const std::vector<CadrlOth
                                int* argmin) const {
   const std::vector<int> idx = SelectNeighbors(self, others);
   const int cols = std::max<int>(1, static_cast<int>(idx.size()));
-  Eigen::MatrixXd x(kCadrlFeatures, cols);
+  Eigen::MatrixXd x(CadrlFeatureCount(feature_set_), cols);
   if (idx.empty()) {
-    CadrlJointState(self, CadrlDummyAgent(self), x.col(0).data());
+    CadrlJointState(self, CadrlDummyAgent(self), x.col(0).data(), feature_set_);
   } else {
-    for (int j = 0; j < cols; ++j) CadrlJointState(self, others[idx[j]], x.col(j).data());
+    for (int j = 0; j < cols; ++j)
+      CadrlJointState(self, others[idx[j]], x.col(j).data(), feature_set_);
   }
   const Eigen::RowVectorXd v = network_->Evaluate(x);
   Eigen::Index best = 0;
@@ -275,6 +348,7 @@ CadrlSelf CadrlSelfFromObservation(const LocalObservation& obs) {
   self.goal = obs.subgoal;
   self.omega_max = obs.params.omega_max;
   self.a_max = obs.params.a_max;
+  if (obs.map != nullptr) CadrlSenseWalls(*obs.map, &self);
   return self;
 }
 
@@ -356,7 +430,8 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, s
   std::vector<char> admissible(static_cast<std::size_t>(num_actions), 1);
   std::vector<double> wall_margin(static_cast<std::size_t>(num_actions),
                                   std::numeric_limits<double>::infinity());
-  Eigen::MatrixXf features(kCadrlFeatures, num_actions * per_action);
+  const bool sense_walls = feature_set_ == kCadrlWallFeatureSet && check_walls;
+  Eigen::MatrixXf features(CadrlFeatureCount(feature_set_), num_actions * per_action);
   std::vector<Vec2> samples;
   int rejected = 0;
   for (int a = 0; a < num_actions; ++a) {
@@ -407,14 +482,16 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, s
     next.position = end.position;
     next.yaw = end.yaw;
     next.velocity = end.v * Vec2(std::cos(end.yaw), std::sin(end.yaw));
+    if (sense_walls) CadrlSenseWalls(*obs.map, &next);
     prior[a] = CadrlFreeSpaceValue(next, options_.goal_tolerance, options_.reward);
     if (idx.empty()) {
-      CadrlJointState(next, CadrlDummyAgent(next), features.col(a * per_action).data());
+      CadrlJointState(next, CadrlDummyAgent(next), features.col(a * per_action).data(),
+                      feature_set_);
     } else {
       for (int j = 0; j < per_action; ++j) {
         CadrlOther o = all_others[static_cast<std::size_t>(idx[j])];
         o.position += T * o.velocity;
-        CadrlJointState(next, o, features.col(a * per_action + j).data());
+        CadrlJointState(next, o, features.col(a * per_action + j).data(), feature_set_);
       }
     }
   }
@@ -496,12 +573,21 @@ bool RobotSees(const StaticMap& map, const Vec2& robot, const Vec2& target, doub
 
 std::string DefaultCadrlModelPath() { return std::string(STWP_LOCAL_MODELS_DIR) + "/cadrl.bin"; }
 
-namespace {
 std::shared_ptr<const ValueNetwork> LoadCadrlNetwork(const std::string& path) {
-  return std::make_shared<const ValueNetwork>(
-      ValueNetwork::Load(path, kCadrlFeatures, kCadrlFeatureSet));
+  ValueNetwork net = ValueNetwork::Load(path);
+  const int inputs = CadrlFeatureCount(net.feature_set());
+  if (inputs == 0) {
+    throw InputError(path, "feature_set", std::to_string(net.feature_set()),
+                     "a CADRL weight file has feature set " + std::to_string(kCadrlFeatureSet) +
+                         " or " + std::to_string(kCadrlWallFeatureSet));
+  }
+  if (net.input_size() != inputs) {
+    throw InputError(path, "sizes[0]", std::to_string(net.input_size()),
+                     "feature set " + std::to_string(net.feature_set()) + " has " +
+                         std::to_string(inputs) + " inputs");
+  }
+  return std::make_shared<const ValueNetwork>(std::move(net));
 }
-}  // namespace
 
 CadrlPlanner::CadrlPlanner(const std::string& weights_path, CadrlOptions options)
     : policy_(LoadCadrlNetwork(weights_path), std::move(options)) {}
@@ -615,6 +701,17 @@ VelocityCommand CadrlPlanner::Act(const LocalObservation& obs) {
   const double yaw = last_.predicted.yaw;
   cmd.velocity = last_.predicted.v * Vec2(std::cos(yaw), std::sin(yaw));
   return cmd;
+}
+
+std::string CadrlPlanner::Explain() const {
+  if (!have_last_) return {};
+  char text[160];
+  std::snprintf(text, sizeof text, "v=%.2f w=%.2f q=%.4f walls=%d/%d neighbours=%d%s%s%s",
+                last_.action.v, last_.action.omega, last_.q_value, last_.num_wall_rejected,
+                last_.num_actions, last_.num_neighbors_used, last_.wall_escape ? " wall_escape" : "",
+                last_.recovery ? " recovery" : (recovering_ ? " recovering" : ""),
+                last_.explored ? " explored" : "");
+  return text;
 }
 
 }  // namespace stwp

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 #include <numeric>
+#include <string>
 #include <utility>
 
 #include "stwp/core/random.hpp"
@@ -23,7 +24,8 @@ Snapshot Capture(const LocalObservation& obs) {
   return {CadrlSelfFromObservation(obs), CadrlOthersFromObservation(obs)};
 }
 
-using Features = Eigen::Matrix<double, kCadrlFeatures, 1>;
+/// A joint state of either feature set (no heap allocation).
+using Features = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kCadrlMaxFeatures, 1>;
 
 /// Fixed-capacity memory of (joint state, value target), oldest overwritten first.
 class ReplayMemory {
@@ -41,7 +43,7 @@ class ReplayMemory {
   }
   std::size_t size() const { return x_.size(); }
   void Sample(int n, std::mt19937_64* rng, Eigen::MatrixXd* x, Eigen::RowVectorXd* y) const {
-    x->resize(kCadrlFeatures, n);
+    x->resize(x_.front().size(), n);
     y->resize(n);
     for (int i = 0; i < n; ++i) {
       const std::size_t k = UniformIndex(*rng, x_.size());
@@ -57,9 +59,9 @@ class ReplayMemory {
   std::vector<double> y_;
 };
 
-Features PairFeatures(const CadrlSelf& self, const CadrlOther& other) {
-  Features f;
-  CadrlJointState(self, other, f.data());
+Features PairFeatures(const CadrlSelf& self, const CadrlOther& other, std::uint32_t feature_set) {
+  Features f(CadrlFeatureCount(feature_set));
+  CadrlJointState(self, other, f.data(), feature_set);
   return f;
 }
 
@@ -68,7 +70,8 @@ Features WorstPair(const CadrlPolicy& policy, const Snapshot& s) {
   int argmin = -1;
   policy.StateValue(s.self, s.others, &argmin);
   return PairFeatures(
-      s.self, argmin < 0 ? CadrlDummyAgent(s.self) : s.others[static_cast<std::size_t>(argmin)]);
+      s.self, argmin < 0 ? CadrlDummyAgent(s.self) : s.others[static_cast<std::size_t>(argmin)],
+      policy.feature_set());
 }
 
 double TrainBatches(ValueNetwork* net, AdamOptimizer* adam, const ReplayMemory& memory, int batches,
@@ -182,6 +185,14 @@ bool CadrlTrainerOptions::IsValid(std::string* error) const {
   if (!(teacher_noise >= 0.0 && teacher_noise <= 1.0)) {
     return Fail(error, "CadrlTrainerOptions::teacher_noise", teacher_noise, "in [0, 1]");
   }
+  if (CadrlFeatureCount(feature_set) == 0) {
+    return Fail(error, "CadrlTrainerOptions::feature_set", feature_set,
+                "2 (pairs only) or 3 (with the wall scan)");
+  }
+  if (!(corridor_fraction >= 0.0 && corridor_fraction <= 1.0)) {
+    return Fail(error, "CadrlTrainerOptions::corridor_fraction", corridor_fraction, "in [0, 1]");
+  }
+  if (!corridor_scenes.IsValid(error)) return false;
   if (!(training_sensing_range > 0.0)) {
     return Fail(error, "CadrlTrainerOptions::training_sensing_range", training_sensing_range,
                 "> 0");
@@ -203,22 +214,47 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
   const CadrlOptions& po = options.policy;
   const double T = options.decision_period;
   const double discount = CadrlDiscount(T, options.world.robot.v_max, po.reward);
-  std::vector<int> shape = {kCadrlFeatures};
+  const std::uint32_t fs = options.feature_set;
+  const int num_features = CadrlFeatureCount(fs);
+  std::vector<int> shape = {num_features};
   shape.insert(shape.end(), options.hidden.begin(), options.hidden.end());
   shape.push_back(1);
-  ValueNetwork net(shape, kCadrlFeatureSet);
+  ValueNetwork net(shape, fs);
   net.InitializeRandom(DeriveSeed(options.seed, 0, "cadrl-init"));
   std::mt19937_64 batch_rng = MakeRng(options.seed, 0, "cadrl-batches");
   ReplayMemory memory(options.replay_capacity);
   CrossingWorldOptions world_options = options.world;
   world_options.robot.sensing_range = options.training_sensing_range;
   CrossingWorld world(world_options);
-  // A scene of the given kind, or (free_space_fraction of the time) the same without agents.
-  const auto make_scene = [&](const RandomCrossingOptions& kind, std::mt19937_64* rng) {
+  // A scene of the given kind, or (free_space_fraction of the time) the same without agents;
+  // corridor_fraction of the episodes are corridor scenes instead (drawn from a stream of
+  // their own, so that corridor_fraction 0 leaves every other draw as it was).
+  const auto make_scene = [&](const RandomCrossingOptions& kind, int episode, const char* phase,
+                              std::mt19937_64* rng) {
+    if (options.corridor_fraction > 0.0) {
+      std::mt19937_64 pick = MakeRng(options.seed, static_cast<std::uint64_t>(episode),
+                                     std::string(phase) + "-corridor");
+      if (UniformReal(pick, 0.0, 1.0) < options.corridor_fraction) {
+        const bool free = UniformReal(pick, 0.0, 1.0) < options.free_space_fraction;
+        CrossingScene scene =
+            MakeCorridorCrossing(options.corridor_scenes, options.world.robot.radius, &pick);
+        if (free) {
+          scene.agents.clear();
+          scene.scripts.clear();
+        }
+        return scene;
+      }
+    }
     const bool free = UniformReal(*rng, 0.0, 1.0) < options.free_space_fraction;
     CrossingScene scene = MakeRandomCrossing(kind, rng);
     if (free) scene.agents.clear();
     return scene;
+  };
+  // The reward of one transition: a wall collision (possible near walls; the world ends the
+  // episode at it) counts as a collision.
+  const auto transition_reward = [&](double gap) {
+    const EpisodeResult& r = world.result();
+    return CadrlReward(r.wall_collisions > 0 ? -1.0 : gap, r.reached_goal, po.reward);
   };
 
   // ----- Imitation learning: ORCA demonstrations, value = discounted return.
@@ -229,7 +265,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
   int reached = 0;
   for (int e = 0; e < options.episodes_il; ++e) {
     std::mt19937_64 rng = MakeRng(options.seed, static_cast<std::uint64_t>(e), "il-scene");
-    world.Reset(make_scene(options.il_scenes, &rng),
+    world.Reset(make_scene(options.il_scenes, e, "il-scene", &rng),
                 DeriveSeed(options.seed, static_cast<std::uint64_t>(e), "il-episode"));
     OrcaPlanner teacher(options.teacher);
     std::vector<Snapshot> states;
@@ -246,8 +282,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
         cmd.v = a.v;
         cmd.omega = a.omega;
       }
-      const double gap = world.Advance(cmd, T);
-      rewards.push_back(CadrlReward(gap, world.result().reached_goal, po.reward));
+      rewards.push_back(transition_reward(world.Advance(cmd, T)));
     }
     const EpisodeResult& r = world.result();
     reached += r.reached_goal ? 1 : 0;
@@ -266,11 +301,11 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
       // The network learns what the free-space value misses.
       const double y = returns[t] - CadrlFreeSpaceValue(s.self, po.goal_tolerance, po.reward);
       if (s.others.empty()) {
-        il_x.push_back(PairFeatures(s.self, CadrlDummyAgent(s.self)));
+        il_x.push_back(PairFeatures(s.self, CadrlDummyAgent(s.self), fs));
         il_y.push_back(y);
       }
       for (const CadrlOther& o : s.others) {
-        il_x.push_back(PairFeatures(s.self, o));
+        il_x.push_back(PairFeatures(s.self, o, fs));
         il_y.push_back(y);
       }
     }
@@ -288,12 +323,13 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
   // Input normalisation from the demonstrations; a feature constant in them is switched off
   // (scale 0) so that the untrained weights behind it can never act.
   if (!il_x.empty()) {
-    Features mean = Features::Zero(), sq = Features::Zero();
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(num_features);
+    Eigen::VectorXd sq = Eigen::VectorXd::Zero(num_features);
     for (const Features& x : il_x) mean += x;
     mean /= static_cast<double>(il_x.size());
     for (const Features& x : il_x) sq += (x - mean).cwiseAbs2();
-    Eigen::VectorXd scale(kCadrlFeatures);
-    for (int i = 0; i < kCadrlFeatures; ++i) {
+    Eigen::VectorXd scale(num_features);
+    for (int i = 0; i < num_features; ++i) {
       const double sd = std::sqrt(sq(i) / static_cast<double>(il_x.size()));
       scale(i) = sd > 1e-6 ? 1.0 / sd : 0.0;
     }
@@ -314,7 +350,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
       int batches = 0;
       for (std::size_t b = 0; b < order.size(); b += options.batch_size) {
         const int n = static_cast<int>(std::min<std::size_t>(options.batch_size, order.size() - b));
-        x.resize(kCadrlFeatures, n);
+        x.resize(num_features, n);
         y.resize(n);
         for (int i = 0; i < n; ++i) {
           x.col(i) = il_x[order[b + i]];
@@ -355,10 +391,25 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
     p.timeout_rate = s.timeout_rate;
     p.mean_time_to_goal = s.mean_time_to_goal;
     p.epsilon = epsilon;
-    result.validation_seconds += watch.Seconds();
     emit(p);
     // Collisions count twice: once as a missed success and once more on their own.
-    const double score = s.success_rate - s.collision_rate;
+    double score = s.success_rate - s.collision_rate;
+    if (options.corridor_fraction > 0.0) {
+      // Trained for corridors too: selected on both, equally weighted.
+      CadrlPlanner corridor_planner(std::make_shared<const ValueNetwork>(net), po);
+      const CrossingEvalSummary c = EvaluateCorridorCrossing(
+          &corridor_planner, options.corridor_scenes, CrossingWorldOptions(),
+          options.validation_episodes, DeriveSeed(options.seed, 0, "validation-corridor"));
+      CadrlCurvePoint q = p;
+      q.phase = "validation-corridor";
+      q.success_rate = c.success_rate;
+      q.collision_rate = c.collision_rate;
+      q.timeout_rate = c.timeout_rate;
+      q.mean_time_to_goal = c.mean_time_to_goal;
+      emit(q);
+      score = 0.5 * (score + c.success_rate - c.collision_rate);
+    }
+    result.validation_seconds += watch.Seconds();
     if (score > best_score || (score == best_score && s.mean_time_to_goal < best_time)) {
       best_score = score;
       best_time = s.mean_time_to_goal;
@@ -393,7 +444,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
     const double epsilon =
         options.epsilon_start + (options.epsilon_end - options.epsilon_start) * frac;
     std::mt19937_64 rng = MakeRng(options.seed, static_cast<std::uint64_t>(e), "rl-scene");
-    world.Reset(make_scene(options.rl_scenes, &rng),
+    world.Reset(make_scene(options.rl_scenes, e, "rl-scene", &rng),
                 DeriveSeed(options.seed, static_cast<std::uint64_t>(e), "rl-episode"));
     const CadrlPolicy policy(std::make_shared<const ValueNetwork>(net), po);
     const CadrlPolicy target_policy(target, po);
@@ -406,8 +457,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
       VelocityCommand cmd;
       cmd.v = d.action.v;
       cmd.omega = d.action.omega;
-      const double gap = world.Advance(cmd, T);
-      rewards.push_back(CadrlReward(gap, world.result().reached_goal, po.reward));
+      rewards.push_back(transition_reward(world.Advance(cmd, T)));
     }
     const EpisodeResult& r = world.result();
     const bool terminal = r.reached_goal || r.collisions > 0;

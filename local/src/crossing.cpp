@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <utility>
 
@@ -161,6 +162,143 @@ CrossingScene MakeRandomCrossing(const RandomCrossingOptions& options, std::mt19
   return scene;
 }
 
+bool CorridorCrossingOptions::IsValid(std::string* error) const {
+  if (!(min_width >= 1.0 && max_width >= min_width && std::isfinite(max_width))) {
+    return Fail(error, "CorridorCrossingOptions::min_width", min_width,
+                ">= 1 and <= max_width (finite)");
+  }
+  if (!(min_length >= 4.0 && max_length >= min_length && max_length <= 200.0)) {
+    return Fail(error, "CorridorCrossingOptions::min_length", min_length,
+                ">= 4 and <= max_length <= 200");
+  }
+  if (min_crossers < 0 || max_crossers < min_crossers || max_crossers > 50) {
+    return Fail(error, "CorridorCrossingOptions::max_crossers", max_crossers,
+                ">= min_crossers >= 0, <= 50");
+  }
+  if (!(IsPositive(min_speed) && max_speed >= min_speed && std::isfinite(max_speed))) {
+    return Fail(error, "CorridorCrossingOptions::max_speed", max_speed, ">= min_speed > 0");
+  }
+  if (!(IsPositive(min_agent_radius) && max_agent_radius >= min_agent_radius &&
+        2.0 * max_agent_radius < min_width)) {
+    return Fail(error, "CorridorCrossingOptions::max_agent_radius", max_agent_radius,
+                ">= min_agent_radius > 0 and a diameter below min_width");
+  }
+  if (!(trigger_fraction >= 0.0 && trigger_fraction <= 1.0)) {
+    return Fail(error, "CorridorCrossingOptions::trigger_fraction", trigger_fraction, "in [0, 1]");
+  }
+  if (!IsPositive(trigger_range)) {
+    return Fail(error, "CorridorCrossingOptions::trigger_range", trigger_range, "finite and > 0");
+  }
+  if (!(std::isfinite(max_leg_skew) && max_leg_skew >= 0.0)) {
+    return Fail(error, "CorridorCrossingOptions::max_leg_skew", max_leg_skew, ">= 0");
+  }
+  if (!(along_fraction >= 0.0 && along_fraction <= 1.0)) {
+    return Fail(error, "CorridorCrossingOptions::along_fraction", along_fraction, "in [0, 1]");
+  }
+  if (max_doors < 0 || max_doors > 20) {
+    return Fail(error, "CorridorCrossingOptions::max_doors", max_doors, "in [0, 20]");
+  }
+  if (!(std::isfinite(max_heading_offset) && max_heading_offset >= 0.0)) {
+    return Fail(error, "CorridorCrossingOptions::max_heading_offset", max_heading_offset, ">= 0");
+  }
+  if (!(resolution >= 0.01 && resolution <= 0.2)) {
+    return Fail(error, "CorridorCrossingOptions::resolution", resolution, "in [0.01, 0.2]");
+  }
+  if (!IsPositive(time_limit)) {
+    return Fail(error, "CorridorCrossingOptions::time_limit", time_limit, "finite and > 0");
+  }
+  if (!IsPositive(goal_tolerance)) {
+    return Fail(error, "CorridorCrossingOptions::goal_tolerance", goal_tolerance,
+                "finite and > 0");
+  }
+  return true;
+}
+
+CrossingScene MakeCorridorCrossing(const CorridorCrossingOptions& options, double robot_radius,
+                                   std::mt19937_64* rng) {
+  ValidateOrThrow(options, "<options>", "CorridorCrossingOptions");
+  const double w = UniformReal(*rng, options.min_width, options.max_width);
+  const double length = UniformReal(*rng, options.min_length, options.max_length);
+  const double res = options.resolution;
+  // The corridor is [0, length] x [-w/2, w/2]; recesses reach up to 3 m beyond its walls;
+  // a 0.5 m wall ring closes everything.
+  const double depth_max = 3.0, ring = 0.5;
+  const Vec2 origin(-ring, -0.5 * w - depth_max - ring);
+  const int nx = static_cast<int>(std::ceil((length + 2.0 * ring) / res));
+  const int ny = static_cast<int>(std::ceil((w + 2.0 * depth_max + 2.0 * ring) / res));
+  OccupancyGrid grid(nx, ny, res, origin, Cell::kOccupied);
+  const auto carve = [&grid](const Vec2& lo, const Vec2& hi) {
+    grid.FillPolygon({lo, Vec2(hi.x(), lo.y()), hi, Vec2(lo.x(), hi.y())}, Cell::kFree);
+  };
+  carve(Vec2(0.0, -0.5 * w), Vec2(length, 0.5 * w));
+  const int doors = static_cast<int>(UniformIndex(*rng, static_cast<std::uint64_t>(options.max_doors + 1)));
+  for (int i = 0; i < doors; ++i) {
+    const double dw = UniformReal(*rng, 0.9, 1.5), depth = UniformReal(*rng, 1.0, depth_max);
+    const double x0 = UniformReal(*rng, 1.0, std::max(1.0, length - 1.0 - dw));
+    const bool up = UniformReal(*rng, 0.0, 1.0) < 0.5;
+    if (up) {
+      carve(Vec2(x0, 0.5 * w - res), Vec2(x0 + dw, 0.5 * w + depth));
+    } else {
+      carve(Vec2(x0, -0.5 * w - depth), Vec2(x0 + dw, -0.5 * w + res));
+    }
+  }
+  CrossingScene scene;
+  scene.map = StaticMap::Build(std::move(grid), robot_radius);
+  const double margin = robot_radius + 0.15;
+  const double half = 0.5 * w - margin;
+  scene.start = Vec2(UniformReal(*rng, margin, margin + 0.7), UniformReal(*rng, -half, half));
+  scene.goal = Vec2(length - margin, UniformReal(*rng, -half, half));
+  const Vec2 d = scene.goal - scene.start;
+  scene.start_yaw = WrapAngle(std::atan2(d.y(), d.x()) + UniformReal(*rng, -options.max_heading_offset,
+                                                                     options.max_heading_offset));
+  scene.time_limit = options.time_limit;
+  scene.goal_tolerance = options.goal_tolerance;
+  scene.agents_avoid_each_other = false;
+  const auto add = [&](const Vec2& a, const Vec2& b, double radius, double speed, double trigger,
+                       double phase) {
+    // The agent's position at the start must leave the robot room.
+    const Vec2 ab = b - a;
+    const double leg = ab.norm();
+    const double u = std::fmod(phase, 2.0 * leg);
+    const Vec2 at = trigger > 0.0 ? a : (u <= leg ? Vec2(a + ab * (u / leg)) : Vec2(b - ab * ((u - leg) / leg)));
+    if ((at - scene.start).norm() < robot_radius + radius + 1.0) return;
+    CrowdAgent agent;
+    agent.position = at;
+    agent.goal = b;
+    agent.radius = radius;
+    agent.preferred_speed = speed;
+    agent.max_speed = speed;
+    scene.agents.push_back(agent);
+    scene.scripts.push_back({a, b, trigger, trigger > 0.0 ? 0.0 : u});
+  };
+  const int crossers =
+      options.min_crossers +
+      static_cast<int>(UniformIndex(
+          *rng, static_cast<std::uint64_t>(options.max_crossers - options.min_crossers + 1)));
+  for (int i = 0; i < crossers; ++i) {
+    const double radius = UniformReal(*rng, options.min_agent_radius, options.max_agent_radius);
+    const double speed = UniformReal(*rng, options.min_speed, options.max_speed);
+    // Leg middles spread over the corridor, away from the robot's start.
+    const double xc = UniformReal(*rng, 2.0, length - 1.0);
+    const double skew = UniformReal(*rng, -options.max_leg_skew, options.max_leg_skew);
+    const double yw = 0.5 * w - radius - 0.02;
+    Vec2 a(xc - 0.5 * skew, -yw), b(xc + 0.5 * skew, yw);
+    if (UniformReal(*rng, 0.0, 1.0) < 0.5) std::swap(a, b);
+    const bool triggered = UniformReal(*rng, 0.0, 1.0) < options.trigger_fraction;
+    const double phase = UniformReal(*rng, 0.0, 2.0 * (b - a).norm());
+    add(a, b, radius, speed, triggered ? options.trigger_range : 0.0, phase);
+  }
+  if (UniformReal(*rng, 0.0, 1.0) < options.along_fraction) {
+    const double radius = UniformReal(*rng, options.min_agent_radius, options.max_agent_radius);
+    const double speed = UniformReal(*rng, options.min_speed, std::min(options.max_speed, 0.8));
+    const double yw = 0.5 * w - radius - 0.02;
+    const double y = UniformReal(*rng, -yw, yw);
+    const Vec2 a(length - 1.0, y), b(std::min(2.5, length - 2.0), y);
+    add(a, b, radius, speed, 0.0, UniformReal(*rng, 0.0, 2.0 * (a - b).norm()));
+  }
+  return scene;
+}
+
 SimOptions CrossingWorldOptions::DefaultSim() {
   SimOptions sim;
   sim.stop_after_collisions = 1;
@@ -187,9 +325,12 @@ void CrossingWorld::Reset(const CrossingScene& scene, std::uint64_t seed) {
   s.time_limit = scene.time_limit;
   s.goal_tolerance = scene.goal_tolerance;
   s.seed = seed;
-  sim_.Reset(s, map_, seed);
+  sim_.Reset(s, scene.map ? scene.map : map_, seed);
   crowd_ = scene.agents;
   for (const CrowdAgent& a : crowd_) sim_.AddAgent(a.position, a.velocity, a.radius);
+  travelled_.clear();
+  for (const AgentScript& script : scene.scripts)
+    travelled_.push_back(script.trigger_range > 0.0 ? -1.0 : script.phase);
 }
 
 void CrossingWorld::StepCrowd() {
@@ -199,7 +340,29 @@ void CrossingWorld::StepCrowd() {
   }
   const double dt = options_.sim.physics_dt;
   std::vector<Vec2> next;
-  if (scene_.agents_avoid_each_other) {
+  if (!scene_.scripts.empty()) {
+    // Scripted walkers: the velocity that lands each on its a-b-a cycle point after dt.
+    const Vec2 robot = sim_.robot().position;
+    for (std::size_t i = 0; i < crowd_.size(); ++i) {
+      const AgentScript& script = scene_.scripts[i];
+      double& s = travelled_[i];
+      if (s < 0.0) {
+        if ((robot - 0.5 * (script.a + script.b)).norm() > script.trigger_range) {
+          next.push_back(Vec2::Zero());
+          continue;
+        }
+        s = 0.0;
+      }
+      s += crowd_[i].preferred_speed * dt;
+      const Vec2 ab = script.b - script.a;
+      const double leg = ab.norm();
+      const double u = leg > 0.0 ? std::fmod(s, 2.0 * leg) : 0.0;
+      const Vec2 target = leg <= 0.0  ? script.a
+                          : u <= leg ? Vec2(script.a + ab * (u / leg))
+                                     : Vec2(script.b - ab * ((u - leg) / leg));
+      next.push_back((target - crowd_[i].position) / dt);
+    }
+  } else if (scene_.agents_avoid_each_other) {
     next = OrcaCrowdVelocities(crowd_, {}, nullptr, options_.crowd, dt);
   } else {
     for (const CrowdAgent& a : crowd_) {
@@ -237,10 +400,12 @@ double CrossingWorld::Advance(const VelocityCommand& command, double duration) {
   return gap;
 }
 
-CrossingEvalSummary EvaluateCircleCrossing(LocalPlanner* planner,
-                                           const CircleCrossingOptions& scene_options,
-                                           const CrossingWorldOptions& world_options, int episodes,
-                                           std::uint64_t seed) {
+namespace {
+
+CrossingEvalSummary EvaluateScenes(
+    LocalPlanner* planner, const std::function<CrossingScene(std::mt19937_64*)>& make_scene,
+    const char* stream, const CrossingWorldOptions& world_options, int episodes,
+    std::uint64_t seed) {
   if (planner == nullptr) throw InputError("<eval>", "planner", "null", "a planner is required");
   if (episodes < 1) {
     throw InputError("<eval>", "episodes", std::to_string(episodes), "must be >= 1");
@@ -256,8 +421,8 @@ CrossingEvalSummary EvaluateCircleCrossing(LocalPlanner* planner,
   const double period = world_options.sim.local_period;
   const double margin = world_options.sim.collision_distance - world_options.robot.radius;
   for (int e = 0; e < episodes; ++e) {
-    std::mt19937_64 rng = MakeRng(seed, static_cast<std::uint64_t>(e), "circle-crossing");
-    const CrossingScene scene = MakeCircleCrossing(scene_options, &rng);
+    std::mt19937_64 rng = MakeRng(seed, static_cast<std::uint64_t>(e), stream);
+    const CrossingScene scene = make_scene(&rng);
     world.Reset(scene, DeriveSeed(seed, static_cast<std::uint64_t>(e), "episode"));
     planner->Reset(DeriveSeed(seed, static_cast<std::uint64_t>(e), "planner"));
     double min_gap = world.CurrentGap();
@@ -301,6 +466,31 @@ CrossingEvalSummary EvaluateCircleCrossing(LocalPlanner* planner,
   summary.wall_seconds = total.Seconds();
   summary.mean_act_seconds = act_calls > 0 ? act_seconds / static_cast<double>(act_calls) : 0.0;
   return summary;
+}
+
+}  // namespace
+
+CrossingEvalSummary EvaluateCircleCrossing(LocalPlanner* planner,
+                                           const CircleCrossingOptions& scene_options,
+                                           const CrossingWorldOptions& world_options, int episodes,
+                                           std::uint64_t seed) {
+  ValidateOrThrow(scene_options, "<options>", "CircleCrossingOptions");
+  return EvaluateScenes(
+      planner, [&](std::mt19937_64* rng) { return MakeCircleCrossing(scene_options, rng); },
+      "circle-crossing", world_options, episodes, seed);
+}
+
+CrossingEvalSummary EvaluateCorridorCrossing(LocalPlanner* planner,
+                                             const CorridorCrossingOptions& scene_options,
+                                             const CrossingWorldOptions& world_options,
+                                             int episodes, std::uint64_t seed) {
+  ValidateOrThrow(scene_options, "<options>", "CorridorCrossingOptions");
+  return EvaluateScenes(
+      planner,
+      [&](std::mt19937_64* rng) {
+        return MakeCorridorCrossing(scene_options, world_options.robot.radius, rng);
+      },
+      "corridor-crossing", world_options, episodes, seed);
 }
 
 }  // namespace stwp

@@ -129,6 +129,9 @@ class LocalPlanner {
   /// Starts a new episode; planners with randomness derive it from `seed`.
   virtual void Reset(std::uint64_t seed) { (void)seed; }
   virtual VelocityCommand Act(const LocalObservation& observation) = 0;
+  /// A short, human-readable account of the last Act() (recorded in traces, printed by
+  /// stwp-run's trace.csv); empty by default.
+  virtual std::string Explain() const { return {}; }
 };
 
 }  // namespace stwp

@@ -197,8 +197,9 @@ class Simulator {
   void SetSubgoal(const Vec2& subgoal, bool is_goal);
   /// Sets the subgoal from a generator report and records its metrics and timings.
   void ApplyWaypointReport(const WaypointReport& report);
-  /// Records one local planner call and its wall time (for the timing summary).
-  void RecordLocalPlanningTime(double seconds);
+  /// Records one local planner call and its wall time (for the timing summary); `note`
+  /// (LocalPlanner::Explain) is kept in the trace.
+  void RecordLocalPlanningTime(double seconds, std::string note = {});
 
   // --- Stepping. A command is held until the next call. Both are no-ops once done().
   /// One physics step.

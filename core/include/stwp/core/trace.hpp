@@ -57,6 +57,9 @@ struct GeneratorCall {
 struct LocalCall {
   double time = 0.0;
   double wall_s = 0.0;
+  /// What the local planner says of this decision (LocalPlanner::Explain), e.g. CADRL's
+  /// chosen action, its value and the walls' vetoes; empty when it says nothing.
+  std::string note;
 };
 
 struct EpisodeTrace {

@@ -15,6 +15,7 @@
 // distance) comes closer to a wall than wall_clearance are rejected using the observation's
 // StaticMap. Design, deviations and measurements: docs/local.md.
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -24,6 +25,7 @@
 #include "stwp/core/grid_path.hpp"
 #include "stwp/core/navigation.hpp"
 #include "stwp/core/robot.hpp"
+#include "stwp/core/static_map.hpp"
 #include "stwp/core/types.hpp"
 #include "stwp/local/value_network.hpp"
 
@@ -37,6 +39,17 @@ constexpr std::uint32_t kCadrlFeatureSet = 2;
 constexpr double kCadrlMaxGoalDistanceFeature = 8.0;
 /// Number of joint-state features.
 constexpr int kCadrlFeatures = 14;
+/// Feature set 3 = the 14 features of set 2 followed by a coarse range scan of the walls
+/// around the robot (CadrlSelf::wall_range): a network that sees the walls it is among.
+constexpr std::uint32_t kCadrlWallFeatureSet = 3;
+/// Rays of the scan, evenly spaced, ray 0 towards the goal, counter-clockwise.
+constexpr int kCadrlWallRays = 8;
+/// Rays see walls up to this far from the robot's centre [m]; beyond, the range is this.
+constexpr double kCadrlWallRange = 3.0;
+/// Features of the largest feature set.
+constexpr int kCadrlMaxFeatures = kCadrlFeatures + kCadrlWallRays;
+/// Input size of a network of `feature_set` (2 or 3); 0 for an unknown set.
+int CadrlFeatureCount(std::uint32_t feature_set);
 
 /// The robot part of a joint state (world frame).
 struct CadrlSelf {
@@ -48,7 +61,19 @@ struct CadrlSelf {
   Vec2 goal = Vec2::Zero();
   double omega_max = 1.0;  ///< for the free-space value [rad/s]
   double a_max = 1.0;      ///< for the free-space value [m/s^2]
+  /// Distance from the centre to the nearest wall along each scan ray (CadrlSenseWalls),
+  /// capped at kCadrlWallRange; open space = all kCadrlWallRange. Feature set 3 only.
+  std::array<double, kCadrlWallRays> wall_range = {kCadrlWallRange, kCadrlWallRange,
+                                                   kCadrlWallRange, kCadrlWallRange,
+                                                   kCadrlWallRange, kCadrlWallRange,
+                                                   kCadrlWallRange, kCadrlWallRange};
 };
+
+/// Fills self->wall_range from the raw grid of `map`: along each ray from the centre, in the
+/// goal-aligned frame of CadrlJointState (ray k at angle goal direction + 2 pi k /
+/// kCadrlWallRays), the exact distance to the first blocked square (the outside of the grid
+/// counts as blocked), capped at kCadrlWallRange. An empty map leaves the open-space ranges.
+void CadrlSenseWalls(const StaticMap& map, CadrlSelf* self);
 
 /// Another agent (world frame).
 struct CadrlOther {
@@ -60,10 +85,12 @@ struct CadrlOther {
 /// The joint state in the robot-centric frame whose x axis points from the robot to its goal:
 ///  0 distance to goal (clipped at kCadrlMaxGoalDistanceFeature), 1 v_pref, 2-3 robot velocity, 4
 ///  robot radius, 5-6 cos/sin of the robot heading, 7-8 other's position relative to the robot,
-///  9-10 other's velocity, 11 other's radius, 12 combined radius, 13 centre distance.
-/// `out` receives kCadrlFeatures values.
+///  9-10 other's velocity, 11 other's radius, 12 combined radius, 13 centre distance; with
+///  feature set 3 (kCadrlWallFeatureSet) then 14-21 the wall ranges of self.wall_range.
+/// `out` receives CadrlFeatureCount(feature_set) values.
 template <typename Scalar>
-void CadrlJointState(const CadrlSelf& self, const CadrlOther& other, Scalar* out);
+void CadrlJointState(const CadrlSelf& self, const CadrlOther& other, Scalar* out,
+                     std::uint32_t feature_set = kCadrlFeatureSet);
 
 /// Stand-in neighbour when none is observed: stationary, far behind the robot (6 m opposite
 /// its goal direction), so the network scores free-space motion. Training uses it too.
@@ -185,8 +212,8 @@ struct CadrlDecision {
 /// The look-ahead policy around a value network (shared, read-only).
 class CadrlPolicy {
  public:
-  /// Throws InputError when the options are invalid or the network does not take
-  /// kCadrlFeatures inputs of feature set kCadrlFeatureSet.
+  /// Throws InputError when the options are invalid or the network is not of feature set
+  /// kCadrlFeatureSet or kCadrlWallFeatureSet with CadrlFeatureCount inputs.
   CadrlPolicy(std::shared_ptr<const ValueNetwork> network, CadrlOptions options);
 
   /// Candidate actions from the current state.
@@ -212,14 +239,19 @@ class CadrlPolicy {
 
   const CadrlOptions& options() const { return options_; }
   const ValueNetwork& network() const { return *network_; }
+  /// The network's feature set (2, or 3 = with the wall scan).
+  std::uint32_t feature_set() const { return feature_set_; }
 
  private:
   std::shared_ptr<const ValueNetwork> network_;
   CadrlOptions options_;
+  std::uint32_t feature_set_ = kCadrlFeatureSet;
 };
 
-/// The robot part of the joint state from an observation.
+/// The robot part of the joint state from an observation; with a map, the wall scan too.
 CadrlSelf CadrlSelfFromObservation(const LocalObservation& observation);
+/// Loads a CADRL weight file of either feature set (InputError naming the file otherwise).
+std::shared_ptr<const ValueNetwork> LoadCadrlNetwork(const std::string& path);
 /// Observed obstacles as CADRL agents.
 std::vector<CadrlOther> CadrlOthersFromObservation(const LocalObservation& observation);
 /// The unicycle state of the observed robot (signed speed from the velocity and heading).
@@ -238,6 +270,9 @@ class CadrlPlanner : public LocalPlanner {
   std::string name() const override { return "cadrl"; }
   void Reset(std::uint64_t seed) override;
   VelocityCommand Act(const LocalObservation& observation) override;
+  /// The last decision: action targets, Q value, wall-vetoed actions of all, neighbours in
+  /// the minimum, and the mode (wall escape, stall recovery).
+  std::string Explain() const override;
   const CadrlDecision& last_decision() const { return last_; }
   /// In the stall recovery (CadrlOptions::stall_time): steering to the carrot.
   bool recovering() const { return recovering_; }

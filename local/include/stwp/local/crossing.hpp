@@ -33,6 +33,17 @@ struct CircleCrossingOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// A scripted agent (corridor scenes): it walks a -> b -> a -> ... in straight lines at its
+/// preferred speed, blind to everyone, like the yoyo obstacles of the experiments.
+struct AgentScript {
+  Vec2 a = Vec2::Zero(), b = Vec2::Zero();
+  /// It waits at a until the robot comes this close to the middle of a-b [m]; 0 = it walks
+  /// from t = 0.
+  double trigger_range = 0.0;
+  /// Distance along its a-b-a cycle at which it starts [m] (when it walks from t = 0).
+  double phase = 0.0;
+};
+
 /// One sampled scene.
 struct CrossingScene {
   Vec2 start = Vec2::Zero();
@@ -42,6 +53,11 @@ struct CrossingScene {
   bool agents_avoid_each_other = true;
   double time_limit = 25.0;
   double goal_tolerance = 0.5;
+  /// The walls; null = the world's open square.
+  std::shared_ptr<const StaticMap> map;
+  /// Empty, or one per agent: then every agent follows its script (agents_avoid_each_other
+  /// is ignored).
+  std::vector<AgentScript> scripts;
 };
 
 /// CrowdNav's circle crossing: each agent at a uniformly random angle on the circle plus
@@ -67,6 +83,34 @@ struct RandomCrossingOptions {
   bool IsValid(std::string* error) const;
 };
 CrossingScene MakeRandomCrossing(const RandomCrossingOptions& options, std::mt19937_64* rng);
+
+/// Corridor scenes for training and testing near walls: a straight corridor with side
+/// recesses (doors), the robot driving from one end to the other, obstacles crossing the
+/// corridor wall to wall (some waiting until the robot comes near, as the experiments'
+/// triggered obstacles), sometimes one walking along it.
+struct CorridorCrossingOptions {
+  double min_width = 1.6, max_width = 3.0;     ///< corridor width [m]
+  double min_length = 10.0, max_length = 16.0;  ///< corridor length [m]
+  int min_crossers = 1, max_crossers = 4;      ///< obstacles crossing it
+  double min_speed = 0.2, max_speed = 1.0;     ///< obstacle speeds [m/s]
+  double min_agent_radius = 0.2, max_agent_radius = 0.4;  ///< [m]
+  /// Fraction of crossers that wait until the robot is within trigger_range of their leg's
+  /// middle; the others walk from t = 0 from a random point of their cycle.
+  double trigger_fraction = 0.5;
+  double trigger_range = 3.0;  ///< [m]
+  /// Largest offset along the corridor between a crossing leg's two ends (diagonal legs) [m].
+  double max_leg_skew = 1.0;
+  double along_fraction = 0.3;  ///< scenes with one obstacle walking along the corridor
+  int max_doors = 3;            ///< side recesses, 0.9-1.5 m wide, 1-3 m deep
+  double max_heading_offset = 1.5707963267948966;  ///< start heading off the goal [rad]
+  double resolution = 0.05;                         ///< map cells [m]
+  double time_limit = 30.0;
+  double goal_tolerance = 0.5;
+  bool IsValid(std::string* error) const;
+};
+/// `robot_radius` builds the map's inflation and keeps spawn points off the robot's start.
+CrossingScene MakeCorridorCrossing(const CorridorCrossingOptions& options, double robot_radius,
+                                   std::mt19937_64* rng);
 
 struct CrossingWorldOptions {
   /// Simulator settings; the world sets stop_after_collisions = 1 (an episode ends at the
@@ -106,6 +150,7 @@ class CrossingWorld {
   Simulator sim_;
   CrossingScene scene_;
   std::vector<CrowdAgent> crowd_;
+  std::vector<double> travelled_;  ///< scripted agents: distance along their cycle, < 0 = waiting
 };
 
 struct CrossingEpisodeOutcome {
@@ -136,5 +181,11 @@ CrossingEvalSummary EvaluateCircleCrossing(LocalPlanner* planner,
                                            const CircleCrossingOptions& scene_options,
                                            const CrossingWorldOptions& world_options, int episodes,
                                            std::uint64_t seed);
+/// The same over corridor scenes: episode e's scene comes from MakeRng(seed, e,
+/// "corridor-crossing"); wall collisions end an episode as collisions do.
+CrossingEvalSummary EvaluateCorridorCrossing(LocalPlanner* planner,
+                                             const CorridorCrossingOptions& scene_options,
+                                             const CrossingWorldOptions& world_options,
+                                             int episodes, std::uint64_t seed);
 
 }  // namespace stwp
