@@ -64,6 +64,7 @@ bool SpatioTemporalWaypointsOptions::IsValid(std::string* error) const {
          AtLeast(max_mid_failures, 1, p + "max_mid_failures", error) &&
          NonNegative(min_global_replan_interval, p + "min_global_replan_interval", error) &&
          NonNegative(keep_trajectory_s, p + "keep_trajectory_s", error) &&
+         NonNegative(hold_distance, p + "hold_distance", error) &&
          Positive(global_budget_s, p + "global_budget_s", error) &&
          (global_max_expansions >= 1 ||
           internal::Fail(error, p + "global_max_expansions", std::to_string(global_max_expansions),
@@ -451,6 +452,11 @@ WaypointReport SpatioTemporalWaypoints::Update(const WaypointQuery& query) {
   mid_.subgoal_time_s = subgoal_watch.Seconds();
   report.subgoal = subgoal.point;
   report.subgoal_is_goal = subgoal.reason == SubgoalReason::kGoal;
+  // The timed plan stays near the robot for the lead time: it waits, so the robot waits.
+  report.subgoal_hold = !report.subgoal_is_goal && has_trajectory_ &&
+                        (subgoal.reason == SubgoalReason::kLastSample ||
+                         subgoal.reason == SubgoalReason::kVisible) &&
+                        (subgoal.point - robot).norm() <= options_.hold_distance;
   report.subgoal_changed =
       !has_previous_subgoal_ || (subgoal.point - previous_subgoal_).norm() > 1e-9;
   if (report.subgoal_changed) {

@@ -166,6 +166,7 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
   still_s_ = 0.0;
   subgoal_ = scenario_.goal;
   subgoal_is_goal_ = true;
+  subgoal_hold_ = false;
   have_subgoal_ = false;
   agents_.clear();
 
@@ -280,7 +281,7 @@ void Simulator::SetAgentVelocity(int index, const Vec2& velocity) {
   SetAgent(index, agents_[index].position, velocity);
 }
 
-void Simulator::SetSubgoal(const Vec2& subgoal, bool is_goal) {
+void Simulator::SetSubgoal(const Vec2& subgoal, bool is_goal, bool hold) {
   if (!have_subgoal_ || subgoal != subgoal_) {
     ++result_.subgoal_count;
     if (options_.record_trace) {
@@ -290,6 +291,7 @@ void Simulator::SetSubgoal(const Vec2& subgoal, bool is_goal) {
   have_subgoal_ = true;
   subgoal_ = subgoal;
   subgoal_is_goal_ = is_goal;
+  subgoal_hold_ = hold;
 }
 
 void Simulator::ApplyWaypointReport(const WaypointReport& report) {
@@ -330,7 +332,7 @@ void Simulator::ApplyWaypointReport(const WaypointReport& report) {
     Abort(EpisodeStatus::kPlannerError, "waypoint generator returned a non-finite subgoal");
     return;
   }
-  SetSubgoal(report.subgoal, report.subgoal_is_goal);
+  SetSubgoal(report.subgoal, report.subgoal_is_goal, report.subgoal_hold);
   if (options_.record_trace && !report.planned_path.empty()) {
     auto& plans = result_.trace.plans;
     if (plans.empty() || plans.back().path != report.planned_path) {
@@ -424,6 +426,7 @@ const LocalObservation& Simulator::Observe() {
   observation_.params = params_;
   observation_.subgoal = subgoal_;
   observation_.subgoal_is_goal = subgoal_is_goal_;
+  observation_.subgoal_hold = subgoal_hold_;
   observation_.map = map_.get();
   Sense(&observation_.obstacles);
   return observation_;

@@ -104,6 +104,7 @@ json ToJson(const stwp::CadrlTrainerOptions& o) {
            {{"obstacles_reactive", o.teacher.obstacles_reactive},
             {"radius_margin", o.teacher.radius_margin},
             {"time_horizon", o.teacher.orca.time_horizon}}},
+          {"teacher_weights", o.teacher_weights},
           {"teacher_noise", o.teacher_noise},
           {"il_epochs", o.il_epochs},
           {"il_learning_rate", o.il_learning_rate},
@@ -221,6 +222,7 @@ void Read(const json& j, const std::string& file, stwp::CadrlTrainerOptions* o) 
     t.Get("time_horizon", &o->teacher.orca.time_horizon);
     t.Finish();
   }
+  r.Get("teacher_weights", &o->teacher_weights);
   r.Get("teacher_noise", &o->teacher_noise);
   r.Get("il_epochs", &o->il_epochs);
   r.Get("il_learning_rate", &o->il_learning_rate);
@@ -382,6 +384,9 @@ int main(int argc, char** argv) {
   auto* rl_opt = app.add_option("--episodes-rl", episodes_rl, "reinforcement-learning episodes");
   std::uint32_t feature_set = options.feature_set;
   double corridor_fraction = options.corridor_fraction;
+  std::string teacher_weights;
+  auto* tw_opt = app.add_option("--teacher-weights", teacher_weights,
+                                "imitate this CADRL weight file instead of ORCA");
   auto* fs_opt = app.add_option("--feature-set", feature_set,
                                 "network inputs: 3 = pairs + wall scan (default), 2 = pairs only");
   auto* cf_opt = app.add_option("--corridor-fraction", corridor_fraction,
@@ -408,6 +413,7 @@ int main(int argc, char** argv) {
     if (il_opt->count()) options.episodes_il = episodes_il;
     if (rl_opt->count()) options.episodes_rl = episodes_rl;
     if (fs_opt->count()) options.feature_set = feature_set;
+    if (tw_opt->count()) options.teacher_weights = teacher_weights;
     if (cf_opt->count()) options.corridor_fraction = corridor_fraction;
     ValidateOrThrow(options, config, "options");
 

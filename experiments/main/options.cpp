@@ -797,6 +797,9 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         "simulated seconds between global replans; >= 0");
   t.Add("planners.st_wp.keep_trajectory_s", &c.planners.st_wp.keep_trajectory_s,
         "A failed mid plan keeps the previous trajectory this long [s]; >= 0.");
+  t.Add("planners.st_wp.hold_distance", &c.planners.st_wp.hold_distance,
+        "a subgoal this close [m] because the timed plan waits is a hold: the local planner "
+        "stops there; 0 = never");
   t.Add("planners.st_wp.global_budget_s", &c.planners.st_wp.global_budget_s, "one global plan");
   t.Add("planners.st_wp.global_max_expansions", &c.planners.st_wp.global_max_expansions,
         "of one global plan; >= 1");

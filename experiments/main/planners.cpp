@@ -21,7 +21,8 @@ class StraightToSubgoal : public LocalPlanner {
     VelocityCommand c;
     const double dist = d.norm();
     // Slow down only for the final goal; an intermediate subgoal is driven through.
-    const double speed = o.subgoal_is_goal ? std::min(o.params.v_max, dist) : o.params.v_max;
+    const double speed =
+        o.subgoal_is_goal || o.subgoal_hold ? std::min(o.params.v_max, dist) : o.params.v_max;
     c.velocity = dist > 1e-9 ? Vec2(d / dist * speed) : Vec2::Zero();
     const double err = dist > 1e-9 ? WrapAngle(std::atan2(d.y(), d.x()) - o.robot.yaw) : 0.0;
     c.omega = std::clamp(2.0 * err, -o.params.omega_max, o.params.omega_max);

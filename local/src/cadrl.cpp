@@ -397,7 +397,7 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, s
                                   bool never_stop) const {
   const RobotParams& params = obs.params;
   CadrlSelf self = CadrlSelfFromObservation(obs);
-  if (!obs.subgoal_is_goal && options_.pass_through_distance > 0.0) {
+  if (!obs.subgoal_is_goal && !obs.subgoal_hold && options_.pass_through_distance > 0.0) {
     // Drive through an intermediate subgoal: decide for a goal at least
     // pass_through_distance away in its direction (the heading when on top of it).
     const Vec2 to_goal = self.goal - self.position;
@@ -676,7 +676,8 @@ VelocityCommand CadrlPlanner::Act(const LocalObservation& obs) {
       stall_since_ = obs.time;
     }
     // Stalled: no progress for stall_time while walls veto actions, away from the final goal.
-    const bool at_goal = obs.subgoal_is_goal && (obs.subgoal - p).norm() < options.goal_tolerance;
+    const bool at_goal = (obs.subgoal_is_goal || obs.subgoal_hold) &&
+                         (obs.subgoal - p).norm() < options.goal_tolerance;
     if (!recovering_ && options.stall_time > 0.0 && check_walls && have_last_ && !at_goal &&
         last_.num_wall_rejected > 0 && obs.time - stall_since_ >= options.stall_time - 1e-9) {
       recovering_ = true;
@@ -688,6 +689,7 @@ VelocityCommand CadrlPlanner::Act(const LocalObservation& obs) {
       steered.subgoal = RecoveryCarrot(*obs.map, p, obs.subgoal, sight,
                                        was_recovering && !sees_subgoal);
       steered.subgoal_is_goal = obs.subgoal_is_goal && steered.subgoal == obs.subgoal;
+      steered.subgoal_hold = obs.subgoal_hold && steered.subgoal == obs.subgoal;
       last_ = policy_.Decide(steered, 0.0, nullptr, true);
     } else {
       last_ = policy_.Decide(obs);

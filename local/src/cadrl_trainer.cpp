@@ -257,8 +257,11 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
     return CadrlReward(r.wall_collisions > 0 ? -1.0 : gap, r.reached_goal, po.reward);
   };
 
-  // ----- Imitation learning: ORCA demonstrations, value = discounted return.
+  // ----- Imitation learning: ORCA demonstrations (or those of a trained CADRL network,
+  // teacher_weights), value = discounted return.
   Stopwatch il_watch;
+  const std::shared_ptr<const ValueNetwork> teacher_network =
+      options.teacher_weights.empty() ? nullptr : LoadCadrlNetwork(options.teacher_weights);
   const CadrlPolicy action_set(std::make_shared<const ValueNetwork>(net), po);
   std::vector<Features> il_x;
   std::vector<double> il_y;
@@ -267,7 +270,11 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
     std::mt19937_64 rng = MakeRng(options.seed, static_cast<std::uint64_t>(e), "il-scene");
     world.Reset(make_scene(options.il_scenes, e, "il-scene", &rng),
                 DeriveSeed(options.seed, static_cast<std::uint64_t>(e), "il-episode"));
-    OrcaPlanner teacher(options.teacher);
+    OrcaPlanner orca_teacher(options.teacher);
+    std::unique_ptr<CadrlPlanner> cadrl_teacher;
+    if (teacher_network) cadrl_teacher = std::make_unique<CadrlPlanner>(teacher_network, po);
+    LocalPlanner& teacher =
+        cadrl_teacher ? static_cast<LocalPlanner&>(*cadrl_teacher) : orca_teacher;
     std::vector<Snapshot> states;
     std::vector<double> rewards;
     while (!world.done()) {

@@ -384,7 +384,8 @@ VelocityCommand OrcaPlanner::Act(const LocalObservation& obs) {
   Vec2 preferred = Vec2::Zero();
   if (dist > 1e-6) {
     double speed = robot.v_max;
-    if (obs.subgoal_is_goal) speed *= std::min(1.0, dist / options_.goal_slowdown_distance);
+    if (obs.subgoal_is_goal || obs.subgoal_hold)
+      speed *= std::min(1.0, dist / options_.goal_slowdown_distance);
     preferred = RotateClockwise(to_goal / dist * speed, options_.symmetry_breaking_angle);
   }
   std::vector<OrcaNeighbor> neighbors;

@@ -181,6 +181,47 @@ TEST(CadrlPolicy, DrivesThroughAnIntermediateSubgoal) {
       1e-12);
 }
 
+TEST(CadrlPolicy, StopsAtAHoldSubgoalInsteadOfPassingIt) {
+  // The same state as above with the subgoal marked as a hold (the generator's timed plan
+  // waits there): it is treated as an arrival, as the final goal is, not passed through.
+  auto zero = std::make_shared<const ValueNetwork>(ValueNetwork::DefaultShape(kCadrlFeatures),
+                                                   kCadrlFeatureSet);
+  const CadrlPolicy policy(zero, CadrlOptions());
+  LocalObservation obs;
+  obs.robot.velocity = Vec2(0.5, 0.0);
+  obs.subgoal = Vec2(0.3, 0.0);
+  obs.subgoal_is_goal = false;
+  obs.subgoal_hold = true;
+  const CadrlDecision hold = policy.Decide(obs);
+  EXPECT_NEAR(
+      hold.q_value,
+      CadrlDiscount(CadrlOptions().propagation_step, obs.params.v_max, CadrlRewardOptions()),
+      1e-12);
+  // Driven by the planner in the simulator, a robot sent to a hold subgoal 2 m ahead stops
+  // within the goal tolerance and stays; with a pass-through subgoal it drives on past it.
+  for (const bool with_hold : {true, false}) {
+    CadrlPlanner planner(zero, CadrlOptions());
+    Simulator sim;
+    Scenario scene;
+    scene.start = Vec2(0.0, 0.0);
+    scene.goal = Vec2(20.0, 0.0);
+    scene.time_limit = 12.0;
+    sim.Reset(scene, nullptr, 1);
+    sim.SetSubgoal(Vec2(2.0, 0.0), false, with_hold);
+    while (!sim.done()) {
+      const VelocityCommand cmd = planner.Act(sim.Observe());
+      sim.StepPhysics(cmd);
+    }
+    const double x = sim.robot().position.x();
+    if (with_hold) {
+      EXPECT_NEAR(x, 2.0, 0.5) << "stopped at the hold subgoal";
+      EXPECT_LT(sim.robot().velocity.norm(), 0.05);
+    } else {
+      EXPECT_GT(x, 3.0) << "drove through the subgoal";
+    }
+  }
+}
+
 TEST(CadrlPlanner, StallRecoveryLeavesADoorJamb) {
   // A wall across y = 1 with a 1.2 m door to the left of the robot; the goal is up and to the
   // right, so the straight line to it cuts the wall. The value (straight-line distance and

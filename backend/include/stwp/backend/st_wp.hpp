@@ -56,6 +56,12 @@ struct SpatioTemporalWaypointsOptions {
   double min_global_replan_interval = 2.0;  ///< simulated seconds between global replans; >= 0
   /// A failed mid plan keeps the previous trajectory this long [s]; >= 0.
   double keep_trajectory_s = 2.0;
+  /// A subgoal on the trajectory (not the goal) that is no further than this from the robot
+  /// [m] because the trajectory's next max_lead_time seconds stay that close (the plan waits
+  /// or creeps for a predicted obstacle) is sent as a hold (WaypointReport::subgoal_hold): the
+  /// local planner stops there instead of driving through it. 0 = never (every subgoal is a
+  /// point to pass); >= 0.
+  double hold_distance = 0.0;
   /// Wall-clock safety caps [s]; > 0. The work budgets decide (global_max_expansions, the
   /// front-end's max_expansions, backend_max_iterations), so that results do not depend on
   /// the machine's load; a cap that fires is counted (WaypointReport::wall_clock_caps).

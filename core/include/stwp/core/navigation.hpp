@@ -47,6 +47,9 @@ struct FallbackNote {
 struct WaypointReport {
   Vec2 subgoal = Vec2::Zero();
   bool subgoal_is_goal = false;
+  /// The generator asks the local planner to stop at the subgoal, not to drive through it:
+  /// its timed plan waits there (ST-WP). A local planner treats it as it treats the goal.
+  bool subgoal_hold = false;
   bool subgoal_changed = false;   ///< differs from the previous call's subgoal
   bool global_replanned = false;  ///< a global plan was (re)computed in this call
   bool mid_replanned = false;     ///< the mid planner ran in this call (ST-WP)
@@ -110,6 +113,7 @@ struct LocalObservation {
   RobotParams params;
   Vec2 subgoal = Vec2::Zero();
   bool subgoal_is_goal = false;
+  bool subgoal_hold = false;  ///< WaypointReport::subgoal_hold: stop there, do not pass it
   std::vector<ObservedObstacle> obstacles;  ///< within sensing range only
   const StaticMap* map = nullptr;           ///< the known static map (may be null)
 };

@@ -194,7 +194,7 @@ class Simulator {
   const ObservedObstacle& agent(int index) const { return agents_[index]; }
 
   // --- Subgoal.
-  void SetSubgoal(const Vec2& subgoal, bool is_goal);
+  void SetSubgoal(const Vec2& subgoal, bool is_goal, bool hold = false);
   /// Sets the subgoal from a generator report and records its metrics and timings.
   void ApplyWaypointReport(const WaypointReport& report);
   /// Records one local planner call and its wall time (for the timing summary); `note`
@@ -263,6 +263,7 @@ class Simulator {
   double still_s_ = 0.0;  ///< current run below still_speed [s]
   Vec2 subgoal_ = Vec2::Zero();
   bool subgoal_is_goal_ = true;
+  bool subgoal_hold_ = false;
   bool have_subgoal_ = false;
   std::vector<ObservedObstacle> agents_;
   std::vector<ObservedObstacle> all_obstacles_;

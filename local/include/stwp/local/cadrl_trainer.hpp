@@ -35,6 +35,10 @@ struct CadrlTrainerOptions {
   int episodes_il = 3000;  ///< demonstration episodes
   RandomCrossingOptions il_scenes = DefaultIlScenes();
   OrcaPlannerOptions teacher = DefaultTeacher();
+  /// Non-empty: the demonstrations come from this trained CADRL weight file (either feature
+  /// set; its own look-ahead policy with `policy`'s options) instead of ORCA, e.g. the
+  /// open-space model teaching the value of corridor states to a wall-aware network.
+  std::string teacher_weights;
   /// Per decision, the teacher's command is replaced by a random action of the policy's set
   /// with this probability: demonstrations then visit states off the teacher's own path
   /// (their returns are those of the perturbed teacher).
