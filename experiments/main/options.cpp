@@ -296,7 +296,8 @@ void OptionTable::Add(const std::string& name, EndpointPolicy* p, const std::str
 }
 void OptionTable::Add(const std::string& name, SmootherLinearSolver* p, const std::string& doc) {
   Push(EnumOption(name, p, doc,
-                  {SmootherLinearSolver::kEigenSparseCholesky,
+                  {SmootherLinearSolver::kBandedLevenbergMarquardt,
+                   SmootherLinearSolver::kEigenSparseCholesky,
                    SmootherLinearSolver::kSuiteSparseCholesky, SmootherLinearSolver::kDenseQr}));
 }
 void OptionTable::Add(const std::string& name, backend::CeresBlockLayout* p,
@@ -432,7 +433,7 @@ void AddGlobalPlanner(OptionTable* t, const std::string& prefix, GlobalPlannerOp
          "longest shortcut segment [m], > 0");
   t->Add(prefix + "smoothing.optimize", &o->smoothing.optimize, "false: fit and re-time only");
   t->Add(prefix + "smoothing.linear_solver", &o->smoothing.linear_solver,
-         "sparse linear solver of the smoothing solves");
+         "solver of the smoothing problem (banded_lm: our banded Levenberg-Marquardt; else Ceres)");
   t->Add(prefix + "path_spacing", &o->path_spacing,
          "arc-length spacing of GlobalPlan::path [m], > 0");
 }

@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "stwp/core/validation.hpp"
+#include "stwp/global/chain_least_squares.hpp"
 #include "stwp/global/smoothing_terms.hpp"
 
 namespace stwp {
@@ -40,6 +42,8 @@ void FixEnds(const Vec2& p0, const Vec2& v0, const Vec2& p1, const Vec2& v1, dou
 
 const char* ToString(SmootherLinearSolver solver) {
   switch (solver) {
+    case SmootherLinearSolver::kBandedLevenbergMarquardt:
+      return "banded_lm";
     case SmootherLinearSolver::kEigenSparseCholesky:
       return "eigen_sparse_cholesky";
     case SmootherLinearSolver::kSuiteSparseCholesky:
@@ -249,88 +253,122 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
   if (options_.optimize && free_end > free_begin) {
     for (int attempt = 0; attempt <= options_.max_rebounds; ++attempt) {
       Eigen::Matrix2Xd x = fitted.control_points();
-      ceres::Problem::Options problem_options;
-      problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-      ceres::Problem problem(problem_options);
-      std::vector<double*> block(n);
-      for (int i = 0; i < n; ++i) {
-        block[i] = x.col(i).data();
-        problem.AddParameterBlock(block[i], 2);
-        if (i < free_begin || i >= free_end) problem.SetParameterBlockConstant(block[i]);
-      }
+      // The residual terms, one per window (owned here; the Ceres problem only borrows them).
+      std::vector<std::unique_ptr<ceres::CostFunction>> functions;
+      std::vector<ChainTerm> terms;
+      auto add = [&](ceres::CostFunction* f, int first) {
+        functions.emplace_back(f);
+        terms.push_back({f, first});
+      };
       auto any_free = [&](int first, int count) {
         return first + count - 1 >= free_begin && first < free_end;
       };
       if (options_.lambda_smooth > 0.0) {
         for (int i = 0; i + 3 < n; ++i) {
-          if (!any_free(i, 4)) continue;
-          problem.AddResidualBlock(new JerkResidual(options_.lambda_smooth), nullptr, block[i],
-                                   block[i + 1], block[i + 2], block[i + 3]);
+          if (any_free(i, 4)) add(new JerkResidual(options_.lambda_smooth), i);
         }
       }
+      // The cost only needs a smooth approximation of the disc's clearance (the check below
+      // is exact): the inflated ESDF where the inflation is faithful (>= 4 cells per robot
+      // radius); on coarser maps the exact distance to the blocked squares (the cell-centre
+      // ESDF misses corners there by up to 0.2 cells, and splines it accepts fail the check).
       const bool fine = map_->raw.resolution() <= 0.25 * map_->robot_radius;
-      const Esdf* clearance_field = fine ? &map_->esdf_inflated : &map_->esdf;
-      const double clearance_offset = fine ? 0.0 : map_->robot_radius;
       const int m = options_.samples_per_span;
       for (int k = 0; k + 3 < n; ++k) {
         if (!any_free(k, 4)) continue;
         for (int j = 0; j < m; ++j) {
           const double u = (j + 0.5) / m;
-          // The cost only needs a smooth approximation of the disc's clearance (the check
-          // below is exact): the inflated ESDF where the inflation is faithful (>= 4 cells
-          // per robot radius), else the raw ESDF minus the radius.
-          problem.AddResidualBlock(new ClearanceResidual(clearance_field, u,
-                                                         options_.safe_distance + clearance_offset,
-                                                         lambda_clearance),
-                                   nullptr, block[k], block[k + 1], block[k + 2], block[k + 3]);
+          if (fine) {
+            add(new ClearanceResidual(&map_->esdf_inflated, u, options_.safe_distance,
+                                      lambda_clearance),
+                k);
+          } else {
+            add(new SquareClearanceResidual(map_.get(), u,
+                                            options_.safe_distance + map_->robot_radius,
+                                            lambda_clearance),
+                k);
+          }
         }
       }
       if (options_.lambda_feasibility > 0.0) {
         for (int i = 0; i + 1 < n; ++i) {
-          if (!any_free(i, 2)) continue;
-          problem.AddResidualBlock(
-              new VelocityLimitResidual(ts, options_.v_max, options_.lambda_feasibility), nullptr,
-              block[i], block[i + 1]);
+          if (any_free(i, 2)) {
+            add(new VelocityLimitResidual(ts, options_.v_max, options_.lambda_feasibility), i);
+          }
         }
         for (int i = 0; i + 2 < n; ++i) {
-          if (!any_free(i, 3)) continue;
-          problem.AddResidualBlock(
-              new AccelerationLimitResidual(ts, options_.a_max, options_.lambda_feasibility),
-              nullptr, block[i], block[i + 1], block[i + 2]);
+          if (any_free(i, 3)) {
+            add(new AccelerationLimitResidual(ts, options_.a_max, options_.lambda_feasibility), i);
+          }
         }
       }
-      ceres::Solver::Options solver_options;
-      solver_options.minimizer_type = ceres::TRUST_REGION;
-      switch (options_.linear_solver) {
-        case SmootherLinearSolver::kEigenSparseCholesky:
-          solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-          solver_options.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
-          break;
-        case SmootherLinearSolver::kSuiteSparseCholesky:
-          solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-          solver_options.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-          break;
-        case SmootherLinearSolver::kDenseQr:
-          solver_options.linear_solver_type = ceres::DENSE_QR;
-          break;
-      }
-      solver_options.max_num_iterations = options_.max_iterations;
-      solver_options.function_tolerance = options_.function_tolerance;
-      solver_options.num_threads = 1;
-      solver_options.logging_type = ceres::SILENT;
-      solver_options.minimizer_progress_to_stdout = false;
       const double remaining = budget.max_seconds() - budget.ElapsedSeconds();
-      if (std::isfinite(remaining)) {
-        solver_options.max_solver_time_in_seconds = std::max(1e-3, remaining);
+      bool usable = false;
+      if (options_.linear_solver == SmootherLinearSolver::kBandedLevenbergMarquardt) {
+        ChainLeastSquaresOptions lm;
+        lm.max_iterations = options_.max_iterations;
+        lm.function_tolerance = options_.function_tolerance;
+        if (std::isfinite(remaining)) lm.max_seconds = std::max(1e-3, remaining);
+        const ChainLeastSquaresSummary solved =
+            SolveChainLeastSquares(terms, free_begin, free_end, lm, &x);
+        ++s.solves;
+        s.iterations += solved.iterations;
+        if (attempt == 0) s.initial_cost = solved.initial_cost;
+        s.final_cost = solved.final_cost;
+        usable = solved.usable;
+        if (!usable) s.message = "banded LM: " + solved.message;
+      } else {
+        ceres::Problem::Options problem_options;
+        problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+        ceres::Problem problem(problem_options);
+        std::vector<double*> block(n);
+        for (int i = 0; i < n; ++i) {
+          block[i] = x.col(i).data();
+          problem.AddParameterBlock(block[i], 2);
+          if (i < free_begin || i >= free_end) problem.SetParameterBlockConstant(block[i]);
+        }
+        for (const ChainTerm& term : terms) {
+          std::vector<double*> blocks;
+          const int count = static_cast<int>(term.function->parameter_block_sizes().size());
+          for (int k = 0; k < count; ++k) blocks.push_back(block[term.first + k]);
+          problem.AddResidualBlock(const_cast<ceres::CostFunction*>(term.function), nullptr,
+                                   blocks);
+        }
+        ceres::Solver::Options solver_options;
+        solver_options.minimizer_type = ceres::TRUST_REGION;
+        switch (options_.linear_solver) {
+          case SmootherLinearSolver::kBandedLevenbergMarquardt:  // handled above
+          case SmootherLinearSolver::kEigenSparseCholesky:
+            solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+            solver_options.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+            break;
+          case SmootherLinearSolver::kSuiteSparseCholesky:
+            solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+            solver_options.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+            break;
+          case SmootherLinearSolver::kDenseQr:
+            solver_options.linear_solver_type = ceres::DENSE_QR;
+            break;
+        }
+        solver_options.max_num_iterations = options_.max_iterations;
+        solver_options.function_tolerance = options_.function_tolerance;
+        solver_options.num_threads = 1;
+        solver_options.logging_type = ceres::SILENT;
+        solver_options.minimizer_progress_to_stdout = false;
+        if (std::isfinite(remaining)) {
+          solver_options.max_solver_time_in_seconds = std::max(1e-3, remaining);
+        }
+        ceres::Solver::Summary ceres_summary;
+        ceres::Solve(solver_options, &problem, &ceres_summary);
+        ++s.solves;
+        s.iterations += static_cast<int>(ceres_summary.iterations.size());
+        if (attempt == 0) s.initial_cost = ceres_summary.initial_cost;
+        s.final_cost = ceres_summary.final_cost;
+        usable = ceres_summary.IsSolutionUsable();
+        if (!usable) s.message = "ceres: " + ceres_summary.message;
       }
-      ceres::Solver::Summary ceres_summary;
-      ceres::Solve(solver_options, &problem, &ceres_summary);
-      ++s.solves;
-      s.iterations += static_cast<int>(ceres_summary.iterations.size());
-      if (attempt == 0) s.initial_cost = ceres_summary.initial_cost;
-      s.final_cost = ceres_summary.final_cost;
-      if (!ceres_summary.IsSolutionUsable() || !x.allFinite()) {
-        s.message = "ceres: " + ceres_summary.message;
+      if (!usable || !x.allFinite()) {
+        if (usable) s.message = "smoother: non-finite control points";
         break;
       }
       UniformBspline smoothed(x, 3, ts);

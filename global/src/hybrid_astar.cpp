@@ -126,6 +126,7 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
   map_min_ = map_->raw.min_corner();
   map_max_ = map_->raw.max_corner();
   ResolveDerivedOptions();
+  BuildCellTables();
   hash_origin_ = map_->raw.min_corner();
   const Vec2 extent = map_->raw.max_corner() - hash_origin_;
   hash_width_ = std::max(1, static_cast<int>(std::ceil(extent.x() / options_.resolution)));
@@ -151,6 +152,74 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
     }
   }
   if (options_.obstacle_heuristic) BuildCoarseGrid();
+}
+
+void HybridAStar::BuildCellTables() {
+  const OccupancyGrid& raw = map_->raw;
+  const int w = raw.width(), h = raw.height();
+  const double res = raw.resolution();
+  small_disc_ = threshold_ < res;
+  cell_lower_.assign(static_cast<std::size_t>(w) * h, -std::numeric_limits<float>::infinity());
+  cell_mask_.assign(small_disc_ ? cell_lower_.size() : 0, 0);
+  const std::vector<double>& f = map_->esdf.data();
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) {
+      const std::size_t i = static_cast<std::size_t>(iy) * w + ix;
+      if (raw.IsBlocked(ix, iy)) continue;
+      // At a free centre the exact value is >= ESDF - (1/sqrt(2) - 1/2) cells, and it is
+      // 1-Lipschitz: >= ESDF - 0.9142 cells anywhere in the cell (rounded down for float).
+      const double bound = f[i] - 0.91422 * res;
+      float lower = static_cast<float>(bound);
+      if (static_cast<double>(lower) > bound) lower = std::nextafter(lower, -1e30f);
+      cell_lower_[i] = lower;
+      if (!small_disc_) continue;
+      std::uint16_t mask = 0;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (raw.IsBlocked(ix + dx, iy + dy)) mask |= 1u << ((dy + 1) * 3 + (dx + 1));
+        }
+      }
+      cell_mask_[i] = mask;
+    }
+  }
+}
+
+bool HybridAStar::PointClear(const Vec2& p, double* lower) const {
+  if (!InMap(p)) return false;
+  const OccupancyGrid& raw = map_->raw;
+  const double res = raw.resolution();
+  const double fx = (p.x() - map_min_.x()) / res, fy = (p.y() - map_min_.y()) / res;
+  const int ix = std::min(static_cast<int>(fx), raw.width() - 1);
+  const int iy = std::min(static_cast<int>(fy), raw.height() - 1);
+  const std::size_t i = static_cast<std::size_t>(iy) * raw.width() + ix;
+  const double cell = cell_lower_[i];
+  if (cell >= threshold_) {
+    *lower = cell;
+    return true;
+  }
+  if (cell == -std::numeric_limits<float>::infinity()) return false;  // blocked square
+  if (small_disc_) {
+    // Exact: distances from p to the blocked neighbours' squares (sides: to the shared edge;
+    // corners: to the shared corner).
+    *lower = 0.0;
+    const std::uint16_t mask = cell_mask_[i];
+    if (mask == 0) return true;
+    const double ax = (fx - ix) * res, bx = res - ax, ay = (fy - iy) * res, by = res - ay;
+    const double t = threshold_, t2 = t * t;
+    auto blocked = [&](int dx, int dy) { return (mask >> ((dy + 1) * 3 + (dx + 1))) & 1u; };
+    if ((blocked(-1, 0) && ax < t) || (blocked(1, 0) && bx < t) || (blocked(0, -1) && ay < t) ||
+        (blocked(0, 1) && by < t)) {
+      return false;
+    }
+    if ((blocked(-1, -1) && ax * ax + ay * ay < t2) || (blocked(1, -1) && bx * bx + ay * ay < t2) ||
+        (blocked(-1, 1) && ax * ax + by * by < t2) || (blocked(1, 1) && bx * bx + by * by < t2)) {
+      return false;
+    }
+    return true;
+  }
+  *lower = std::max(cell, map_->SquareDistanceLowerBound(p));
+  if (*lower >= threshold_) return true;
+  return map_->DiscClear(p, threshold_);
 }
 
 bool HybridAStar::MayHoldFreePoint(int ix, int iy) const {
@@ -267,8 +336,8 @@ double HybridAStar::GoalDistanceBound(const Vec2& p) const {
 }
 
 bool HybridAStar::IsFree(const Vec2& p) const {
-  if (!InMap(p)) return false;
-  return map_->DiscClear(p, threshold_);
+  double lower = 0.0;
+  return PointClear(p, &lower);
 }
 
 bool HybridAStar::IsSegmentFree(const TrajectorySegment& segment, double speed_bound) const {
@@ -286,10 +355,9 @@ bool HybridAStar::IsSegmentFree(const TrajectorySegment& segment, double speed_b
   int k = options_.distance_certificate ? 0 : 1;  // k = 0: the start, for its certificate
   while (k <= n) {
     const Vec2 p = segment.Position(segment.duration * k / n);
-    if (!InMap(p)) return false;
-    // The O(1) lower bound usually decides; in the band below it, the exact test.
-    const double lower = map_->SquareDistanceLowerBound(p);
-    if (lower < threshold_ && !map_->DiscClear(p, threshold_)) return false;
+    // The per-cell bound usually decides; below it, the exact test (O(1) on coarse maps).
+    double lower = 0.0;
+    if (!PointClear(p, &lower)) return false;
     if (!options_.distance_certificate || step <= 0.0) {
       ++k;
       continue;

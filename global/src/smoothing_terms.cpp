@@ -1,6 +1,8 @@
 #include "stwp/global/smoothing_terms.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace stwp {
 namespace {
@@ -64,6 +66,76 @@ bool ClearanceResidual::Evaluate(double const* const* q, double* r, double** jac
   for (int k = 0; k < 4; ++k) p += b_[k] * Vec2(q[k][0], q[k][1]);
   Vec2 gradient = Vec2::Zero();
   const double d = esdf_->DistanceWithGradient(p, &gradient);
+  if (!std::isfinite(d)) return false;
+  const bool active = d < safe_;
+  r[0] = active ? w_ * (safe_ - d) : 0.0;
+  if (jacobians != nullptr) {
+    for (int k = 0; k < 4; ++k) {
+      if (jacobians[k] == nullptr) continue;
+      jacobians[k][0] = active ? -w_ * b_[k] * gradient.x() : 0.0;
+      jacobians[k][1] = active ? -w_ * b_[k] * gradient.y() : 0.0;
+    }
+  }
+  return true;
+}
+
+double SquareDistanceWithGradient(const StaticMap& map, const Vec2& p, double reach,
+                                  Vec2* gradient) {
+  const OccupancyGrid& raw = map.raw;
+  gradient->setZero();
+  if (!p.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  const double res = raw.resolution();
+  const Vec2 lo = raw.min_corner(), hi = raw.max_corner();
+  const double fx = (p.x() - lo.x()) / res, fy = (p.y() - lo.y()) / res;
+  const int cx = static_cast<int>(std::floor(fx)), cy = static_cast<int>(std::floor(fy));
+  if (raw.IsBlocked(cx, cy)) {
+    // Inside a blocked square (or outside the grid): push out along the raw ESDF.
+    return map.esdf.DistanceWithGradient(p, gradient);
+  }
+  double best = reach;
+  Vec2 nearest = p;
+  // The grid edge (the outside counts as blocked).
+  const double edges[4] = {p.x() - lo.x(), hi.x() - p.x(), p.y() - lo.y(), hi.y() - p.y()};
+  const Vec2 normals[4] = {Vec2(1, 0), Vec2(-1, 0), Vec2(0, 1), Vec2(0, -1)};
+  for (int k = 0; k < 4; ++k) {
+    if (edges[k] < best) {
+      best = edges[k];
+      nearest = p - edges[k] * normals[k];
+    }
+  }
+  const int r = static_cast<int>(std::ceil(reach / res));
+  for (int iy = std::max(0, cy - r); iy <= std::min(raw.height() - 1, cy + r); ++iy) {
+    const double y0 = lo.y() + iy * res;
+    const double qy = std::clamp(p.y(), y0, y0 + res);
+    const double dy = std::abs(p.y() - qy);
+    if (dy >= best) continue;
+    for (int ix = std::max(0, cx - r); ix <= std::min(raw.width() - 1, cx + r); ++ix) {
+      if (!raw.IsBlocked(ix, iy)) continue;
+      const double x0 = lo.x() + ix * res;
+      const double qx = std::clamp(p.x(), x0, x0 + res);
+      const double d = std::hypot(p.x() - qx, dy);
+      if (d < best) {
+        best = d;
+        nearest = Vec2(qx, qy);
+      }
+    }
+  }
+  if (best < reach && best > 0.0) *gradient = (p - nearest) / best;
+  return best;
+}
+
+SquareClearanceResidual::SquareClearanceResidual(const StaticMap* map, double u, double safe,
+                                                 double weight)
+    : map_(map), safe_(safe), w_(std::sqrt(weight)) {
+  CubicBasis(u, b_);
+}
+
+bool SquareClearanceResidual::Evaluate(double const* const* q, double* r,
+                                       double** jacobians) const {
+  Vec2 p = Vec2::Zero();
+  for (int k = 0; k < 4; ++k) p += b_[k] * Vec2(q[k][0], q[k][1]);
+  Vec2 gradient = Vec2::Zero();
+  const double d = SquareDistanceWithGradient(*map_, p, safe_, &gradient);
   if (!std::isfinite(d)) return false;
   const bool active = d < safe_;
   r[0] = active ? w_ * (safe_ - d) : 0.0;

@@ -30,9 +30,12 @@
 
 namespace stwp {
 
-/// Linear solver of the Ceres trust-region steps. The normal equations are banded; for the
-/// few hundred unknowns of a global path Eigen's sparse Cholesky has the least overhead.
+/// Solver of the smoothing problem. The normal equations are banded: our own Levenberg-
+/// Marquardt on the band (chain_least_squares.hpp) is the default; the Ceres trust-region
+/// solvers are kept for comparison (for the few hundred unknowns of a global path Eigen's
+/// sparse Cholesky is the cheapest of them).
 enum class SmootherLinearSolver {
+  kBandedLevenbergMarquardt,  ///< SolveChainLeastSquares (banded Cholesky, no Ceres set-up)
   kEigenSparseCholesky,  ///< SPARSE_NORMAL_CHOLESKY with EIGEN_SPARSE
   kSuiteSparseCholesky,  ///< SPARSE_NORMAL_CHOLESKY with SUITE_SPARSE (CHOLMOD)
   kDenseQr,              ///< DENSE_QR (small problems, reference)
@@ -51,8 +54,8 @@ struct BsplineSmootherOptions {
   /// which its trajectories keep at samples 2 clearance apart).
   double min_clearance = 0.025;
   int samples_per_span = 3;            ///< clearance samples per knot span, >= 1
-  int max_iterations = 20;             ///< Ceres iterations per solve, >= 1
-  double function_tolerance = 1e-4;    ///< Ceres relative cost-change tolerance, > 0
+  int max_iterations = 20;             ///< solver iterations per solve, >= 1
+  double function_tolerance = 1e-4;    ///< relative cost-change tolerance, > 0
   int max_rebounds = 3;                ///< extra solves with doubled lambda_clearance, >= 0
   /// Before fitting, straighten the path: greedy string pulling over the raw path with
   /// segments that keep shortcut_clearance (raw points kept where the path runs closer), each
@@ -63,7 +66,7 @@ struct BsplineSmootherOptions {
   double shortcut_clearance = 0.1;    ///< exact disc clearance kept by shortcuts [m]
   double shortcut_max_length = 10.0;  ///< longest shortcut segment [m], > 0
   bool optimize = true;               ///< false: fit and re-time only
-  SmootherLinearSolver linear_solver = SmootherLinearSolver::kEigenSparseCholesky;
+  SmootherLinearSolver linear_solver = SmootherLinearSolver::kBandedLevenbergMarquardt;
 
   bool IsValid(std::string* error) const;
 };

@@ -191,6 +191,10 @@ class HybridAStar {
   void ResolveDerivedOptions();
   // The closed square of raw cell (ix, iy) may hold a point free by IsFree (conservative).
   bool MayHoldFreePoint(int ix, int iy) const;
+  // The search's point rule, exact; on success *lower is a lower bound of the exact square
+  // distance at p (for the certificate). O(1) except on fine maps near walls.
+  bool PointClear(const Vec2& p, double* lower) const;
+  void BuildCellTables();
 
   std::shared_ptr<const StaticMap> map_;
   HybridAStarOptions options_;
@@ -225,6 +229,13 @@ class HybridAStar {
   // Map cells whose centres are free by the search's rule (free) or not (occupied): the
   // coarse grid's cells and the fallback's graph.
   OccupancyGrid free_centres_;
+  // Per raw cell: a lower bound of the exact square distance over the whole cell (raw ESDF
+  // at the centre - 0.9143 cells; -inf when blocked), and the blocked 8-neighbours (bit
+  // (dy + 1) * 3 + (dx + 1); the outside counts as blocked) for the exact O(1) test when
+  // threshold_ < one cell (a disc that small reaches only the 8 neighbours).
+  std::vector<float> cell_lower_;
+  std::vector<std::uint16_t> cell_mask_;
+  bool small_disc_ = false;
 };
 
 }  // namespace stwp

@@ -5,6 +5,7 @@
 #include <ceres/ceres.h>
 
 #include "stwp/core/esdf.hpp"
+#include "stwp/core/static_map.hpp"
 
 namespace stwp {
 
@@ -31,6 +32,28 @@ class ClearanceResidual : public ceres::SizedCostFunction<1, 2, 2, 2, 2> {
 
  private:
   const Esdf* esdf_;
+  double b_[4];
+  double safe_, w_;
+};
+
+/// Exact distance from p to the nearest blocked SQUARE of map.raw (the outside of the grid
+/// counts as blocked) when it is below `reach`, with its gradient (the unit vector from the
+/// nearest blocked point to p); returns `reach` (gradient zero) when no square is closer.
+/// Inside a blocked square: the raw ESDF (<= 0) and its gradient. Scans the cells within reach.
+double SquareDistanceWithGradient(const StaticMap& map, const Vec2& p, double reach,
+                                  Vec2* gradient);
+
+/// Clearance on coarse maps: sqrt(weight) max(0, safe - d(p)) with d the exact distance to the
+/// blocked squares (SquareDistanceWithGradient), for maps whose cells are too coarse for the
+/// cell-centre ESDF to describe the walls (it misses corners by up to 0.2 cells).
+class SquareClearanceResidual : public ceres::SizedCostFunction<1, 2, 2, 2, 2> {
+ public:
+  /// `map` must outlive the residual.
+  SquareClearanceResidual(const StaticMap* map, double u, double safe, double weight);
+  bool Evaluate(double const* const* q, double* residuals, double** jacobians) const override;
+
+ private:
+  const StaticMap* map_;
   double b_[4];
   double safe_, w_;
 };
