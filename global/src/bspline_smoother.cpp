@@ -99,11 +99,11 @@ bool BsplineSmootherOptions::IsValid(std::string* error) const {
   return true;
 }
 
-bool BsplineSmoother::SegmentClear(const Vec2& a, const Vec2& b, double clearance) const {
-  // Samples at most half a cell apart, each with the robot disc grown by `clearance` clear of
-  // the squares (exact); a sample with square distance d certifies d - threshold of the
-  // segment around it (the distance is 1-Lipschitz), so those are skipped.
-  const double threshold = map_->robot_radius + clearance;
+bool BsplineSmoother::SegmentClear(const Vec2& a, const Vec2& b) const {
+  // Samples at most half a cell apart, each with the robot disc grown by shortcut_clearance
+  // clear of the squares (exact); a sample with square distance d certifies d - threshold of
+  // the segment around it (the distance is 1-Lipschitz), so those are skipped.
+  const double threshold = shortcut_test_.radius();
   const double length = (b - a).norm();
   const double step = 0.5 * map_->raw.resolution();
   const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
@@ -111,8 +111,8 @@ bool BsplineSmoother::SegmentClear(const Vec2& a, const Vec2& b, double clearanc
   int k = 0;
   while (k <= n) {
     const Vec2 p = a + (b - a) * (static_cast<double>(k) / n);
-    const double lower = map_->SquareDistanceLowerBound(p);
-    if (lower < threshold && !map_->DiscClear(p, threshold)) return false;
+    double lower = 0.0;
+    if (!shortcut_test_.Clear(p, &lower)) return false;
     k += 1 + (ds > 0.0 ? static_cast<int>(std::max(0.0, lower - threshold) / ds) : 0);
   }
   return true;
@@ -148,7 +148,7 @@ int BsplineSmoother::ShortcutSamples(const PolynomialTrajectory& trajectory,
       if (raw_arc[candidates[j]] - raw_arc[candidates[anchor]] > options_.shortcut_max_length) {
         break;
       }
-      if (SegmentClear(raw[candidates[anchor]], raw[candidates[j]], options_.shortcut_clearance)) {
+      if (SegmentClear(raw[candidates[anchor]], raw[candidates[j]])) {
         best = j;
       }
     }
@@ -207,6 +207,9 @@ BsplineSmoother::BsplineSmoother(std::shared_ptr<const StaticMap> map,
                      "needs a StaticMap with a raw grid and its ESDF");
   }
   ValidateOrThrow(options_, "<input>", "BsplineSmootherOptions", "invalid");
+  if (options_.shortcut) {
+    shortcut_test_ = DiscTest(map_.get(), map_->robot_radius + options_.shortcut_clearance);
+  }
 }
 
 UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, const Budget& budget,

@@ -1,6 +1,7 @@
 #include "stwp/global/hybrid_astar.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -126,7 +127,7 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
   map_min_ = map_->raw.min_corner();
   map_max_ = map_->raw.max_corner();
   ResolveDerivedOptions();
-  BuildCellTables();
+  disc_ = DiscTest(map_.get(), threshold_);
   hash_origin_ = map_->raw.min_corner();
   const Vec2 extent = map_->raw.max_corner() - hash_origin_;
   hash_width_ = std::max(1, static_cast<int>(std::ceil(extent.x() / options_.resolution)));
@@ -135,91 +136,36 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
       options_.velocity_bins > 0 ? options_.velocity_bins * options_.velocity_bins : 1;
   const std::size_t keys =
       static_cast<std::size_t>(hash_width_) * hash_height_ * num_velocity_keys_;
-  stamp_.assign(keys, 0);
-  key_node_.assign(keys, -1);
-  key_closed_.assign(keys, 0);
-  if (options_.connectivity_check) LabelComponents();
+  // Zeroed pages from calloc: only the keys a search touches are ever written, so the
+  // construction does not pay for the whole table (tens of MB on a 512 m x 512 m map).
+  keys_.reset(static_cast<KeyState*>(std::calloc(keys, sizeof(KeyState))));
+  num_keys_ = keys;
+  if (keys_ == nullptr) {
+    throw InputError("<input>", "HybridAStar::keys", std::to_string(keys), "cannot allocate");
+  }
   {
+    // Cells whose closed square may hold a free point: the connectivity labels and the
+    // candidates of the fallback's cell graph.
     const OccupancyGrid& grid = map_->raw;
+    std::vector<std::uint8_t> may_hold(static_cast<std::size_t>(grid.width()) * grid.height());
+    for (int iy = 0; iy < grid.height(); ++iy) {
+      for (int ix = 0; ix < grid.width(); ++ix) {
+        may_hold[static_cast<std::size_t>(iy) * grid.width() + ix] = MayHoldFreePoint(ix, iy);
+      }
+    }
+    if (options_.connectivity_check) LabelComponents(may_hold);
     free_centres_ = OccupancyGrid(grid.width(), grid.height(), grid.resolution(), grid.origin(),
                                   Cell::kOccupied);
     for (int iy = 0; iy < grid.height(); ++iy) {
       for (int ix = 0; ix < grid.width(); ++ix) {
-        if (MayHoldFreePoint(ix, iy) && IsFree(grid.CellToWorld(ix, iy))) {
+        if (may_hold[static_cast<std::size_t>(iy) * grid.width() + ix] &&
+            IsFree(grid.CellToWorld(ix, iy))) {
           free_centres_.set(ix, iy, Cell::kFree);
         }
       }
     }
   }
   if (options_.obstacle_heuristic) BuildCoarseGrid();
-}
-
-void HybridAStar::BuildCellTables() {
-  const OccupancyGrid& raw = map_->raw;
-  const int w = raw.width(), h = raw.height();
-  const double res = raw.resolution();
-  small_disc_ = threshold_ < res;
-  cell_lower_.assign(static_cast<std::size_t>(w) * h, -std::numeric_limits<float>::infinity());
-  cell_mask_.assign(small_disc_ ? cell_lower_.size() : 0, 0);
-  const std::vector<double>& f = map_->esdf.data();
-  for (int iy = 0; iy < h; ++iy) {
-    for (int ix = 0; ix < w; ++ix) {
-      const std::size_t i = static_cast<std::size_t>(iy) * w + ix;
-      if (raw.IsBlocked(ix, iy)) continue;
-      // At a free centre the exact value is >= ESDF - (1/sqrt(2) - 1/2) cells, and it is
-      // 1-Lipschitz: >= ESDF - 0.9142 cells anywhere in the cell (rounded down for float).
-      const double bound = f[i] - 0.91422 * res;
-      float lower = static_cast<float>(bound);
-      if (static_cast<double>(lower) > bound) lower = std::nextafter(lower, -1e30f);
-      cell_lower_[i] = lower;
-      if (!small_disc_) continue;
-      std::uint16_t mask = 0;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (raw.IsBlocked(ix + dx, iy + dy)) mask |= 1u << ((dy + 1) * 3 + (dx + 1));
-        }
-      }
-      cell_mask_[i] = mask;
-    }
-  }
-}
-
-bool HybridAStar::PointClear(const Vec2& p, double* lower) const {
-  if (!InMap(p)) return false;
-  const OccupancyGrid& raw = map_->raw;
-  const double res = raw.resolution();
-  const double fx = (p.x() - map_min_.x()) / res, fy = (p.y() - map_min_.y()) / res;
-  const int ix = std::min(static_cast<int>(fx), raw.width() - 1);
-  const int iy = std::min(static_cast<int>(fy), raw.height() - 1);
-  const std::size_t i = static_cast<std::size_t>(iy) * raw.width() + ix;
-  const double cell = cell_lower_[i];
-  if (cell >= threshold_) {
-    *lower = cell;
-    return true;
-  }
-  if (cell == -std::numeric_limits<float>::infinity()) return false;  // blocked square
-  if (small_disc_) {
-    // Exact: distances from p to the blocked neighbours' squares (sides: to the shared edge;
-    // corners: to the shared corner).
-    *lower = 0.0;
-    const std::uint16_t mask = cell_mask_[i];
-    if (mask == 0) return true;
-    const double ax = (fx - ix) * res, bx = res - ax, ay = (fy - iy) * res, by = res - ay;
-    const double t = threshold_, t2 = t * t;
-    auto blocked = [&](int dx, int dy) { return (mask >> ((dy + 1) * 3 + (dx + 1))) & 1u; };
-    if ((blocked(-1, 0) && ax < t) || (blocked(1, 0) && bx < t) || (blocked(0, -1) && ay < t) ||
-        (blocked(0, 1) && by < t)) {
-      return false;
-    }
-    if ((blocked(-1, -1) && ax * ax + ay * ay < t2) || (blocked(1, -1) && bx * bx + ay * ay < t2) ||
-        (blocked(-1, 1) && ax * ax + by * by < t2) || (blocked(1, 1) && bx * bx + by * by < t2)) {
-      return false;
-    }
-    return true;
-  }
-  *lower = std::max(cell, map_->SquareDistanceLowerBound(p));
-  if (*lower >= threshold_) return true;
-  return map_->DiscClear(p, threshold_);
 }
 
 bool HybridAStar::MayHoldFreePoint(int ix, int iy) const {
@@ -335,10 +281,7 @@ double HybridAStar::GoalDistanceBound(const Vec2& p) const {
   return std::max(0.0, d / kOctileExcess - std::sqrt(2.0) * res);
 }
 
-bool HybridAStar::IsFree(const Vec2& p) const {
-  double lower = 0.0;
-  return PointClear(p, &lower);
-}
+bool HybridAStar::IsFree(const Vec2& p) const { return disc_.Clear(p); }
 
 bool HybridAStar::IsSegmentFree(const TrajectorySegment& segment, double speed_bound) const {
   // Samples at s_k = k T / n, k = 1..n, at most sample_spacing_ (<= 2 clearance) apart along
@@ -357,7 +300,7 @@ bool HybridAStar::IsSegmentFree(const TrajectorySegment& segment, double speed_b
     const Vec2 p = segment.Position(segment.duration * k / n);
     // The per-cell bound usually decides; below it, the exact test (O(1) on coarse maps).
     double lower = 0.0;
-    if (!PointClear(p, &lower)) return false;
+    if (!disc_.Clear(p, &lower)) return false;
     if (!options_.distance_certificate || step <= 0.0) {
       ++k;
       continue;
@@ -460,37 +403,46 @@ bool HybridAStar::Nudge(const Vec2& p, Vec2* free_point) const {
   return std::isfinite(best);
 }
 
-void HybridAStar::LabelComponents() {
+void HybridAStar::LabelComponents(const std::vector<std::uint8_t>& candidate) {
   const OccupancyGrid& raw = map_->raw;
   const int w = raw.width(), h = raw.height();
-  component_.assign(static_cast<std::size_t>(w) * h, -1);
-  std::vector<std::uint8_t> candidate(component_.size(), 0);
+  // Breadth-first labelling on a copy padded by one non-candidate cell on every side, so the
+  // 8 neighbours of a cell are fixed index offsets (no bounds checks, no divisions).
+  const int pw = w + 2;
+  std::vector<int> label_of(static_cast<std::size_t>(pw) * (h + 2), -2);  // -2: not candidate
   for (int iy = 0; iy < h; ++iy) {
-    for (int ix = 0; ix < w; ++ix) candidate[static_cast<std::size_t>(iy) * w + ix] = MayHoldFreePoint(ix, iy);
+    for (int ix = 0; ix < w; ++ix) {
+      if (candidate[static_cast<std::size_t>(iy) * w + ix]) {
+        label_of[static_cast<std::size_t>(iy + 1) * pw + ix + 1] = -1;
+      }
+    }
   }
+  const int offsets[8] = {-pw - 1, -pw, -pw + 1, -1, 1, pw - 1, pw, pw + 1};
   std::vector<int> queue;
-  queue.reserve(component_.size());
+  queue.reserve(label_of.size());
   int label = 0;
-  for (int start = 0; start < w * h; ++start) {
-    if (component_[start] != -1 || !candidate[start]) continue;
-    component_[start] = label;
+  for (std::size_t start = 0; start < label_of.size(); ++start) {
+    if (label_of[start] != -1) continue;
+    label_of[start] = label;
     queue.clear();
-    queue.push_back(start);
+    queue.push_back(static_cast<int>(start));
     for (std::size_t head = 0; head < queue.size(); ++head) {
       const int c = queue[head];
-      const int cx = c % w, cy = c / w;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int nx = cx + dx, ny = cy + dy;
-          if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-          const int n = ny * w + nx;
-          if (component_[n] != -1 || !candidate[n]) continue;
-          component_[n] = label;
-          queue.push_back(n);
-        }
+      for (int o : offsets) {
+        const int n = c + o;
+        if (label_of[n] != -1) continue;
+        label_of[n] = label;
+        queue.push_back(n);
       }
     }
     ++label;
+  }
+  component_.assign(static_cast<std::size_t>(w) * h, -1);
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) {
+      component_[static_cast<std::size_t>(iy) * w + ix] =
+          std::max(-1, label_of[static_cast<std::size_t>(iy + 1) * pw + ix + 1]);
+    }
   }
 }
 
@@ -590,7 +542,7 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
   goal_ = result.goal_used;
   if (options_.obstacle_heuristic) ComputeGoalDistances();
   if (++generation_ == 0) {  // wrapped: clear the stamps once
-    std::fill(stamp_.begin(), stamp_.end(), 0);
+    for (std::size_t k = 0; k < num_keys_; ++k) keys_[k].stamp = 0;
     generation_ = 1;
   }
   nodes_.clear();
@@ -620,9 +572,7 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
     const int cell = PositionCell(root.p);
     root.key = Key(cell, root.v);
     nodes_.push_back(root);
-    stamp_[root.key] = generation_;
-    key_node_[root.key] = 0;
-    key_closed_[root.key] = 0;
+    keys_[root.key] = {generation_, 0, 0};
     heap_push(root.f, 0);
   }
   int best_node = 0;
@@ -655,8 +605,9 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
     }
     const HeapEntry entry = heap_pop();
     const Node node = nodes_[entry.node];
-    if (key_node_[node.key] != entry.node || key_closed_[node.key]) continue;  // stale
-    key_closed_[node.key] = 1;
+    KeyState& state = keys_[node.key];
+    if (state.node != entry.node || state.closed) continue;  // stale
+    state.closed = 1;
     ++result.expansions;
     if (options_.record_expansions) {
       const Vec2 parent = node.parent >= 0 ? nodes_[node.parent].p : node.p;
@@ -692,12 +643,13 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
       const int cell = PositionCell(p1);
       if (cell < 0 || cell == parent_cell) continue;
       const int key = Key(cell, v1);
-      const bool seen = stamp_[key] == generation_;
-      if (seen && key_closed_[key]) continue;
+      KeyState& child_state = keys_[key];
+      const bool seen = child_state.stamp == generation_;
+      if (seen && child_state.closed) continue;
       const double g = node.g + input_costs_[i];
       // (A child cut off from the goal on the coarse grid gets an infinite heuristic below and
       // is never expanded before a finite one.)
-      if (seen && key_node_[key] >= 0 && nodes_[key_node_[key]].g <= g) continue;
+      if (seen && child_state.node >= 0 && nodes_[child_state.node].g <= g) continue;
       // Speed along a constant-input primitive is the norm of a linear function of time:
       // its maximum is at an end.
       const TrajectorySegment segment = TrajectorySegment::ConstantInput(node.p, node.v, u, tau);
@@ -717,10 +669,10 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
       const int index = static_cast<int>(nodes_.size());
       nodes_.push_back(child);
       if (!seen) {
-        stamp_[key] = generation_;
-        key_closed_[key] = 0;
+        child_state.stamp = generation_;
+        child_state.closed = 0;
       }
-      key_node_[key] = index;
+      child_state.node = index;
       heap_push(child.f, index);
     }
     if (pool_full) break;

@@ -26,6 +26,7 @@
 #include "stwp/core/bspline.hpp"
 #include "stwp/core/budget.hpp"
 #include "stwp/core/static_map.hpp"
+#include "stwp/global/disc_test.hpp"
 #include "stwp/global/double_integrator.hpp"
 
 namespace stwp {
@@ -115,14 +116,15 @@ class BsplineSmoother {
   const BsplineSmootherOptions& options() const { return options_; }
 
  private:
-  // Inflated-ESDF value >= clearance along the segment (and inside the map).
-  bool SegmentClear(const Vec2& a, const Vec2& b, double clearance) const;
+  // The robot disc grown by shortcut_clearance clear of the squares along the segment.
+  bool SegmentClear(const Vec2& a, const Vec2& b) const;
   // Replaces the uniform-time samples by their images on the straightened path; returns the
   // number of its vertices.
   int ShortcutSamples(const PolynomialTrajectory& trajectory, std::vector<Vec2>* points) const;
 
   std::shared_ptr<const StaticMap> map_;
   BsplineSmootherOptions options_;
+  DiscTest shortcut_test_;  // robot_radius + shortcut_clearance (built once per map)
 };
 
 }  // namespace stwp

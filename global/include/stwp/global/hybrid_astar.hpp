@@ -16,6 +16,7 @@
 // 2 clearance) apart along the curve, which makes the robot disc (radius robot_radius)
 // collision-free along the whole curve, not only at the samples.
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
@@ -24,6 +25,7 @@
 #include "stwp/core/occupancy_grid.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/types.hpp"
+#include "stwp/global/disc_test.hpp"
 #include "stwp/global/double_integrator.hpp"
 
 namespace stwp {
@@ -182,7 +184,7 @@ class HybridAStar {
   double Heuristic(const Vec2& p, const Vec2& v, double* duration) const;
   bool TryShot(const Node& node, TrajectorySegment* shot, double* shot_cost) const;
   bool Nudge(const Vec2& p, Vec2* free_point) const;
-  void LabelComponents();
+  void LabelComponents(const std::vector<std::uint8_t>& candidate);  // per raw cell
   bool Connected(const Vec2& a, const Vec2& b) const;
   PolynomialTrajectory Reconstruct(int node) const;
   // Grid fallback from start to goal (both free by IsFree); false when no cell path exists.
@@ -191,10 +193,6 @@ class HybridAStar {
   void ResolveDerivedOptions();
   // The closed square of raw cell (ix, iy) may hold a point free by IsFree (conservative).
   bool MayHoldFreePoint(int ix, int iy) const;
-  // The search's point rule, exact; on success *lower is a lower bound of the exact square
-  // distance at p (for the certificate). O(1) except on fine maps near walls.
-  bool PointClear(const Vec2& p, double* lower) const;
-  void BuildCellTables();
 
   std::shared_ptr<const StaticMap> map_;
   HybridAStarOptions options_;
@@ -209,9 +207,16 @@ class HybridAStar {
   int hash_width_ = 0, hash_height_ = 0;
   int num_velocity_keys_ = 1;
   // Per-key search state, valid when stamp_[key] == generation_.
-  std::vector<std::uint32_t> stamp_;
-  std::vector<int> key_node_;
-  std::vector<std::uint8_t> key_closed_;
+  struct KeyState {
+    std::uint32_t stamp;  // valid when == generation_
+    int node;             // the open or closed node of this key
+    std::uint32_t closed;
+  };
+  struct FreeDeleter {
+    void operator()(KeyState* p) const { std::free(p); }
+  };
+  std::unique_ptr<KeyState[], FreeDeleter> keys_;
+  std::size_t num_keys_ = 0;
   std::uint32_t generation_ = 0;
   std::vector<Node> nodes_;
   std::vector<HeapEntry> heap_;
@@ -229,13 +234,7 @@ class HybridAStar {
   // Map cells whose centres are free by the search's rule (free) or not (occupied): the
   // coarse grid's cells and the fallback's graph.
   OccupancyGrid free_centres_;
-  // Per raw cell: a lower bound of the exact square distance over the whole cell (raw ESDF
-  // at the centre - 0.9143 cells; -inf when blocked), and the blocked 8-neighbours (bit
-  // (dy + 1) * 3 + (dx + 1); the outside counts as blocked) for the exact O(1) test when
-  // threshold_ < one cell (a disc that small reaches only the 8 neighbours).
-  std::vector<float> cell_lower_;
-  std::vector<std::uint16_t> cell_mask_;
-  bool small_disc_ = false;
+  DiscTest disc_;  // the point rule: robot_radius + clearance, exact, O(1) mostly
 };
 
 }  // namespace stwp

@@ -1,0 +1,47 @@
+#pragma once
+// The exact disc-versus-squares test for one fixed radius, with per-cell tables built once
+// per map (O(cells)) so that most queries cost O(1).
+//
+// A point p is clear when it lies inside the map and the disc of `radius` around it overlaps
+// no blocked cell square of map.raw (the outside of the map counts as blocked): the answer
+// of StaticMap::DiscClear, exactly. Per raw cell the table holds a lower bound of the exact
+// square distance over the whole cell (the raw ESDF at the centre minus 0.9143 cells: at a
+// free centre the exact value is at least the ESDF minus (1/sqrt(2) - 1/2) cells, and it is
+// 1-Lipschitz), which decides most points at once. Below it: when the radius is smaller than
+// a cell, the disc can only reach the 8 neighbours, whose blocked ones are kept per cell and
+// tested exactly in closed form (sides: the shared edge, corners: the shared corner);
+// otherwise StaticMap's four-centre bound and its boundary scan.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "stwp/core/static_map.hpp"
+#include "stwp/core/types.hpp"
+
+namespace stwp {
+
+class DiscTest {
+ public:
+  DiscTest() = default;
+  /// `map` must outlive the test; radius >= 0.
+  DiscTest(const StaticMap* map, double radius);
+
+  /// Exact; on success *lower is a lower bound of the exact square distance at p (so every
+  /// point within *lower - radius of p is clear too).
+  bool Clear(const Vec2& p, double* lower) const;
+  bool Clear(const Vec2& p) const {
+    double lower = 0.0;
+    return Clear(p, &lower);
+  }
+  double radius() const { return radius_; }
+
+ private:
+  const StaticMap* map_ = nullptr;
+  double radius_ = 0.0;
+  Vec2 min_ = Vec2::Zero(), max_ = Vec2::Zero();
+  bool small_disc_ = false;
+  std::vector<float> cell_lower_;
+  std::vector<std::uint16_t> cell_mask_;
+};
+
+}  // namespace stwp
