@@ -259,16 +259,16 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
       // The residual terms, one per window (owned here; the Ceres problem only borrows them).
       std::vector<std::unique_ptr<ceres::CostFunction>> functions;
       std::vector<ChainTerm> terms;
-      auto add = [&](ceres::CostFunction* f, int first) {
+      auto add = [&](ceres::CostFunction* f, int first, bool linear = false) {
         functions.emplace_back(f);
-        terms.push_back({f, first});
+        terms.push_back({f, first, linear});
       };
       auto any_free = [&](int first, int count) {
         return first + count - 1 >= free_begin && first < free_end;
       };
       if (options_.lambda_smooth > 0.0) {
         for (int i = 0; i + 3 < n; ++i) {
-          if (any_free(i, 4)) add(new JerkResidual(options_.lambda_smooth), i);
+          if (any_free(i, 4)) add(new JerkResidual(options_.lambda_smooth), i, true);
         }
       }
       // The cost only needs a smooth approximation of the disc's clearance (the check below

@@ -79,9 +79,15 @@ class Problem {
                 Band* normal) const {
     *cost = 0.0;
     const bool with_jacobian = gradient != nullptr;
+    const bool have_linear = !linear_.a.empty();
     if (with_jacobian) {
       gradient->setZero(size());
-      normal->Reset(size());
+      if (have_linear) {
+        *normal = linear_;
+      } else {
+        normal->Reset(size());
+        linear_.Reset(size());
+      }
     }
     double residuals[4];
     double jacobian_storage[4][8];
@@ -118,11 +124,17 @@ class Problem {
             ++count;
           }
         }
+        for (int a = 0; a < count; ++a) (*gradient)[index[a]] += value[a] * residuals[r];
+        if (term.linear && have_linear) continue;  // already in linear_
+        Band* target = term.linear ? &linear_ : normal;
         for (int a = 0; a < count; ++a) {
-          (*gradient)[index[a]] += value[a] * residuals[r];
-          for (int b = a; b < count; ++b) normal->at(index[a], index[b]) += value[a] * value[b];
+          for (int b = a; b < count; ++b) target->at(index[a], index[b]) += value[a] * value[b];
         }
       }
+    }
+    if (with_jacobian && !have_linear) {
+      for (std::size_t k = 0; k < linear_.a.size(); ++k) normal->a[k] += linear_.a[k];
+      if (linear_.a.empty()) linear_.a.assign(1, 0.0);  // (no linear terms: mark as done)
     }
     return std::isfinite(*cost);
   }
@@ -130,6 +142,7 @@ class Problem {
  private:
   const std::vector<ChainTerm>& terms_;
   int free_begin_, free_end_;
+  mutable Band linear_;  // J^T J of the linear terms, from the first Jacobian evaluation
 };
 
 }  // namespace

@@ -233,23 +233,30 @@ void HybridAStar::ComputeGoalDistances() {
       std::clamp(static_cast<int>((goal_.x() - map_min_.x()) / res), 0, coarse_width_ - 1);
   const int gy =
       std::clamp(static_cast<int>((goal_.y() - map_min_.y()) / res), 0, coarse_height_ - 1);
-  using Item = std::pair<float, int>;
-  std::vector<Item> heap;
-  auto greater = [](const Item& a, const Item& b) { return a.first > b.first; };
   const int start = gy * coarse_width_ + gx;
   if (start == coarse_goal_cell_) return;  // same goal cell as the last plan: still valid
   coarse_goal_cell_ = start;
   std::fill(coarse_distance_.begin(), coarse_distance_.end(),
             std::numeric_limits<float>::infinity());
+  coarse_settled_.assign(coarse_distance_.size(), 0);
+  coarse_heap_.clear();
   coarse_distance_[start] = 0.0f;
-  heap.push_back({0.0f, start});
-  const float straight = static_cast<float>(res),
-              diagonal = static_cast<float>(res * std::sqrt(2.0));
-  while (!heap.empty()) {
-    std::pop_heap(heap.begin(), heap.end(), greater);
-    const auto [d, c] = heap.back();
-    heap.pop_back();
+  coarse_heap_.push_back({0.0f, start});
+}
+
+void HybridAStar::SettleCoarse(int cell) const {
+  // Dijkstra from the goal's coarse cell, paused between look-ups and resumed only as far as
+  // a look-up needs: the operations, and so the values, are those of one uninterrupted run,
+  // but a search that stays near the straight route settles only part of the map.
+  auto greater = [](const CoarseItem& a, const CoarseItem& b) { return a.first > b.first; };
+  const float straight = static_cast<float>(options_.obstacle_heuristic_resolution),
+              diagonal = static_cast<float>(options_.obstacle_heuristic_resolution * std::sqrt(2.0));
+  while (!coarse_settled_[cell] && !coarse_heap_.empty()) {
+    std::pop_heap(coarse_heap_.begin(), coarse_heap_.end(), greater);
+    const auto [d, c] = coarse_heap_.back();
+    coarse_heap_.pop_back();
     if (d > coarse_distance_[c]) continue;
+    coarse_settled_[c] = 1;
     const int x = c % coarse_width_, y = c / coarse_width_;
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dx = -1; dx <= 1; ++dx) {
@@ -261,8 +268,8 @@ void HybridAStar::ComputeGoalDistances() {
         const float nd = d + ((dx != 0 && dy != 0) ? diagonal : straight);
         if (nd < coarse_distance_[n]) {
           coarse_distance_[n] = nd;
-          heap.push_back({nd, n});
-          std::push_heap(heap.begin(), heap.end(), greater);
+          coarse_heap_.push_back({nd, n});
+          std::push_heap(coarse_heap_.begin(), coarse_heap_.end(), greater);
         }
       }
     }
@@ -276,7 +283,11 @@ double HybridAStar::GoalDistanceBound(const Vec2& p) const {
   if (cx < 0 || cy < 0 || cx >= coarse_width_ || cy >= coarse_height_) {
     return std::numeric_limits<double>::infinity();
   }
-  const double d = coarse_distance_[static_cast<std::size_t>(cy) * coarse_width_ + cx];
+  const int cell = cy * coarse_width_ + cx;
+  // A blocked coarse cell other than the goal's is never reached (infinite distance).
+  if (!coarse_free_[cell] && cell != coarse_goal_cell_) return std::numeric_limits<double>::infinity();
+  SettleCoarse(cell);
+  const double d = coarse_distance_[cell];
   constexpr double kOctileExcess = 1.0823922002923940;  // 1 / cos(22.5 deg)
   return std::max(0.0, d / kOctileExcess - std::sqrt(2.0) * res);
 }

@@ -92,6 +92,11 @@ double SquareDistanceWithGradient(const StaticMap& map, const Vec2& p, double re
     // Inside a blocked square (or outside the grid): push out along the raw ESDF.
     return map.esdf.DistanceWithGradient(p, gradient);
   }
+  // O(1) exit: the raw ESDF at the cell's centre bounds the exact value over the whole cell
+  // from below (minus (1/sqrt(2) - 1/2) + 1/sqrt(2) cells; see DiscTest).
+  if (map.esdf.data()[static_cast<std::size_t>(cy) * raw.width() + cx] - 0.91422 * res >= reach) {
+    return reach;
+  }
   double best = reach;
   Vec2 nearest = p;
   // The grid edge (the outside counts as blocked).
@@ -113,7 +118,7 @@ double SquareDistanceWithGradient(const StaticMap& map, const Vec2& p, double re
       if (!raw.IsBlocked(ix, iy)) continue;
       const double x0 = lo.x() + ix * res;
       const double qx = std::clamp(p.x(), x0, x0 + res);
-      const double d = std::hypot(p.x() - qx, dy);
+      const double d = std::sqrt((p.x() - qx) * (p.x() - qx) + dy * dy);
       if (d < best) {
         best = d;
         nearest = Vec2(qx, qy);

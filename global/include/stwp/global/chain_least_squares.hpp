@@ -32,6 +32,9 @@ namespace stwp {
 struct ChainTerm {
   const ceres::CostFunction* function = nullptr;
   int first = 0;
+  /// The residuals are affine in the points (constant Jacobian, e.g. the jerk): their part of
+  /// J^T J is accumulated once per solve instead of at every step.
+  bool linear = false;
 };
 
 struct ChainLeastSquaresOptions {

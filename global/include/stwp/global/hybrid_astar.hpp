@@ -19,6 +19,7 @@
 #include <cstdlib>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "stwp/core/budget.hpp"
@@ -228,7 +229,12 @@ class HybridAStar {
   double GoalDistanceBound(const Vec2& p) const;  // metres; +inf when cut off
   int coarse_width_ = 0, coarse_height_ = 0;
   std::vector<std::uint8_t> coarse_free_;
-  std::vector<float> coarse_distance_;
+  // The distance field is filled lazily (SettleCoarse): a paused Dijkstra.
+  using CoarseItem = std::pair<float, int>;
+  void SettleCoarse(int cell) const;
+  mutable std::vector<float> coarse_distance_;
+  mutable std::vector<std::uint8_t> coarse_settled_;
+  mutable std::vector<CoarseItem> coarse_heap_;
   int coarse_goal_cell_ = -1;  // goal cell of coarse_distance_ (it depends on nothing else)
   int coarse_factor_ = 1;      // map cells per coarse cell side
   // Map cells whose centres are free by the search's rule (free) or not (occupied): the
