@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "stwp/core/map_io.hpp"
+#include "stwp/global/disc_test.hpp"
 #include "stwp/global/global_planner.hpp"
 #include "stwp/global/hybrid_astar.hpp"
 #include "test_worlds.hpp"
@@ -198,6 +199,46 @@ TEST_P(DiscClearanceAt, AcceptedMovesAndPlansAreCollisionFree) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Resolutions, DiscClearanceAt, ::testing::Values(0.01, 0.05, 0.2, 1.0, 2.0));
+
+class DiscTestAt : public ::testing::TestWithParam<double> {};
+
+// DiscTest answers exactly what a brute-force disc-versus-squares distance answers, for radii
+// below and above one cell, at points spread over the map and its walls; the lower bound it
+// returns with a clear point is one.
+TEST_P(DiscTestAt, MatchesBruteForce) {
+  const double res = GetParam();
+  const int k = std::max(1, static_cast<int>(std::lround(1.2 / res)));
+  const auto map = LoadText("disc_test_" + std::to_string(k) + ".map",
+                            Painted(MovingAiRoomsText(6, 2, 2, 2), k), res);
+  const Vec2 lo = map->raw.min_corner(), hi = map->raw.max_corner();
+  for (double radius : {0.35, 0.4, 0.9, 2.5}) {
+    const DiscTest test(map.get(), radius);
+    std::mt19937_64 rng = MakeRng(6, static_cast<std::uint64_t>(radius * 100), "disc-test");
+    int clear = 0, blocked = 0;
+    for (int n = 0; n < 4000; ++n) {
+      const Vec2 p(UniformReal(rng, lo.x() - 0.1, hi.x() + 0.1),
+                   UniformReal(rng, lo.y() - 0.1, hi.y() + 0.1));
+      const double exact = BruteForceSquareDistance(map->raw, p, radius + 10.0);
+      double lower = 0.0;
+      const bool answer = test.Clear(p, &lower);
+      ASSERT_EQ(answer, exact >= radius) << "p (" << p.transpose() << "), radius " << radius
+                                         << ", exact distance " << exact;
+      EXPECT_EQ(answer, map->DiscClear(p, radius));
+      if (answer) {
+        ++clear;
+        EXPECT_LE(lower, exact + 1e-9) << "p (" << p.transpose() << ")";
+      } else {
+        ++blocked;
+      }
+    }
+    if (radius < 0.5) {
+      EXPECT_GT(clear, 50) << "radius " << radius;
+    }
+    EXPECT_GT(blocked, 50) << "radius " << radius;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Resolutions, DiscTestAt, ::testing::Values(0.01, 0.05, 0.2, 1.0, 2.0));
 
 }  // namespace
 }  // namespace stwp

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "stwp/core/map_io.hpp"
 #include "stwp/core/office_map.hpp"
 #include "stwp/global/polyline.hpp"
 #include "test_worlds.hpp"
@@ -150,6 +151,34 @@ TEST(GlobalPlanner, SmoothingOffStillFeasible) {
   const Vec2 a = MazeCellCenter(0, 0), b = MazeCellCenter(5, 3);
   const GlobalPlan plan = planner.Plan(a, b);
   ExpectGoodPlan(*map, plan, a, b, o);
+}
+
+// Our banded Levenberg-Marquardt (the default) and Ceres' trust-region solver minimise the
+// same smoothing problem: on a 0.05 m maze and a 1 m room map both keep the optimised spline,
+// reach final costs within 20 % of each other, and give paths of nearly the same length.
+TEST(GlobalPlanner, BandedSolverAgreesWithCeres) {
+  const OccupancyGrid rooms = LoadMovingAiMap(
+      testing::WriteTextFile("banded_rooms.map", testing::MovingAiRoomsText(4, 3, 3, 6)), 1.0);
+  const std::vector<std::shared_ptr<const StaticMap>> maps = {
+      StaticMap::Build(MakeMaze(26, 6, 4), 0.3), StaticMap::Build(rooms, 0.3)};
+  const std::vector<std::pair<Vec2, Vec2>> queries = {
+      {MazeCellCenter(0, 0), MazeCellCenter(5, 3)}, {Vec2(1.5, 1.5), Vec2(19.5, 19.5)}};
+  for (std::size_t m = 0; m < maps.size(); ++m) {
+    GlobalPlannerOptions banded, ceres;
+    ceres.smoothing.linear_solver = SmootherLinearSolver::kEigenSparseCholesky;
+    GlobalPlanner a(maps[m], banded), b(maps[m], ceres);
+    const auto& [start, goal] = queries[m];
+    const GlobalPlan pa = a.Plan(start, goal), pb = b.Plan(start, goal);
+    ASSERT_TRUE(pa.ok()) << pa.message;
+    ASSERT_TRUE(pb.ok()) << pb.message;
+    EXPECT_EQ(pa.smoothing.outcome, SmoothingOutcome::kSmoothed) << pa.message;
+    EXPECT_EQ(pb.smoothing.outcome, SmoothingOutcome::kSmoothed) << pb.message;
+    EXPECT_NEAR(pa.smoothing.final_cost, pb.smoothing.final_cost,
+                0.2 * std::max(pa.smoothing.final_cost, pb.smoothing.final_cost) + 1e-6)
+        << "map " << m;
+    EXPECT_NEAR(pa.length, pb.length, 0.01 * pb.length) << "map " << m;
+    ExpectGoodPlan(*maps[m], pa, start, goal, banded);
+  }
 }
 
 TEST(GlobalPlanner, SameInputsSameOutput) {

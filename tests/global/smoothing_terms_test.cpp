@@ -9,6 +9,7 @@
 
 #include "stwp/core/random.hpp"
 #include "stwp/core/static_map.hpp"
+#include "test_worlds.hpp"
 
 namespace stwp {
 namespace {
@@ -109,6 +110,62 @@ TEST(SmoothingTerms, ClearanceJacobianNearWalls) {
     ExpectJacobiansMatch(residual, q);
   }
   EXPECT_GT(active, 5);
+}
+
+TEST(SmoothingTerms, SquareDistanceMatchesBruteForce) {
+  // 1 m cells, three blocked cells and the outside: the exact distance to the squares within
+  // the reach, and its gradient the unit vector away from the nearest blocked point.
+  OccupancyGrid grid(12, 10, 1.0, Vec2::Zero(), Cell::kFree);
+  grid.set(4, 4, Cell::kOccupied);
+  grid.set(5, 4, Cell::kOccupied);
+  grid.set(8, 6, Cell::kOccupied);
+  auto map = StaticMap::Build(grid, 0.3);
+  std::mt19937_64 rng = MakeRng(4, 0, "square-distance");
+  const double reach = 1.3;
+  for (int n = 0; n < 2000; ++n) {
+    const Vec2 p(UniformReal(rng, 0.0, 12.0), UniformReal(rng, 0.0, 10.0));
+    if (grid.IsBlockedWorld(p)) continue;
+    Vec2 g;
+    const double d = SquareDistanceWithGradient(*map, p, reach, &g);
+    const double exact = testing::BruteForceSquareDistance(grid, p, reach);
+    ASSERT_NEAR(d, exact, 1e-12) << "p (" << p.transpose() << ")";
+    if (d < reach) {
+      EXPECT_NEAR(g.norm(), 1.0, 1e-12);
+      // One step along the gradient increases the distance by that step (to first order).
+      const double h = 1e-6;
+      EXPECT_NEAR(testing::BruteForceSquareDistance(grid, p + h * g, reach + 1.0) - exact, h, 1e-8);
+    } else {
+      EXPECT_EQ(g.norm(), 0.0);
+    }
+  }
+}
+
+TEST(SmoothingTerms, SquareClearanceJacobian) {
+  // One convex obstacle (a 2 x 2 block of 1 m cells): the distance to it is differentiable
+  // outside it, and so is the residual.
+  OccupancyGrid grid(12, 12, 1.0, Vec2::Zero(), Cell::kFree);
+  for (int y = 5; y <= 6; ++y) {
+    for (int x = 5; x <= 6; ++x) grid.set(x, y, Cell::kOccupied);
+  }
+  auto map = StaticMap::Build(grid, 0.3);
+  std::mt19937_64 rng = MakeRng(3, 0, "square-clearance");
+  int active = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const Vec2 centre(UniformReal(rng, 4.2, 7.8), UniformReal(rng, 4.2, 7.8));
+    std::vector<Vec2> q(4);
+    for (Vec2& p : q) p = centre + Vec2(UniformReal(rng, -0.05, 0.05), UniformReal(rng, -0.05, 0.05));
+    const double u = UniformReal(rng, 0.1, 0.9);
+    double b[4];
+    CubicBasis(u, b);
+    Vec2 p = Vec2::Zero();
+    for (int k = 0; k < 4; ++k) p += b[k] * q[k];
+    const double d = testing::BruteForceSquareDistance(grid, p, 5.0);
+    if (d < 0.01 || d > 0.75) continue;  // outside the block, within the active band
+    ++active;
+    SquareClearanceResidual residual(map.get(), u, 0.8, 3.0);
+    ExpectJacobiansMatch(residual, q);
+  }
+  EXPECT_GT(active, 10);
 }
 
 TEST(SmoothingTerms, LimitJacobiansActiveAndInactive) {
