@@ -40,12 +40,12 @@ bool Factorise(Band* m) {
     double s = m->at(i, i);
     for (int k = std::max(0, i - kBand); k < i; ++k) s -= m->at(k, i) * m->at(k, i);
     if (!(s > 0.0) || !std::isfinite(s)) return false;
-    const double d = std::sqrt(s);
+    const double d = std::sqrt(s), inverse = 1.0 / d;
     m->at(i, i) = d;
     for (int j = i + 1; j <= std::min(n - 1, i + kBand); ++j) {
       double t = m->at(i, j);
       for (int k = std::max(0, j - kBand); k < i; ++k) t -= m->at(k, i) * m->at(k, j);
-      m->at(i, j) = t / d;
+      m->at(i, j) = t * inverse;
     }
   }
   return true;
