@@ -56,16 +56,17 @@ bool JerkResidual::Evaluate(double const* const* q, double* r, double** jacobian
   return true;
 }
 
-ClearanceResidual::ClearanceResidual(const Esdf* esdf, double u, double safe, double weight)
-    : esdf_(esdf), safe_(safe), w_(std::sqrt(weight)) {
+DistanceHingeResidual::DistanceHingeResidual(double u, double safe, double weight)
+    : safe_(safe), w_(std::sqrt(weight)) {
   CubicBasis(u, b_);
 }
 
-bool ClearanceResidual::Evaluate(double const* const* q, double* r, double** jacobians) const {
+bool DistanceHingeResidual::Evaluate(double const* const* q, double* r,
+                                     double** jacobians) const {
   Vec2 p = Vec2::Zero();
   for (int k = 0; k < 4; ++k) p += b_[k] * Vec2(q[k][0], q[k][1]);
   Vec2 gradient = Vec2::Zero();
-  const double d = esdf_->DistanceWithGradient(p, &gradient);
+  const double d = Distance(p, &gradient);
   if (!std::isfinite(d)) return false;
   const bool active = d < safe_;
   r[0] = active ? w_ * (safe_ - d) : 0.0;
@@ -77,6 +78,13 @@ bool ClearanceResidual::Evaluate(double const* const* q, double* r, double** jac
     }
   }
   return true;
+}
+
+ClearanceResidual::ClearanceResidual(const Esdf* esdf, double u, double safe, double weight)
+    : DistanceHingeResidual(u, safe, weight), esdf_(esdf) {}
+
+double ClearanceResidual::Distance(const Vec2& p, Vec2* gradient) const {
+  return esdf_->DistanceWithGradient(p, gradient);
 }
 
 double SquareDistanceWithGradient(const StaticMap& map, const Vec2& p, double reach,
@@ -131,27 +139,10 @@ double SquareDistanceWithGradient(const StaticMap& map, const Vec2& p, double re
 
 SquareClearanceResidual::SquareClearanceResidual(const StaticMap* map, double u, double safe,
                                                  double weight)
-    : map_(map), safe_(safe), w_(std::sqrt(weight)) {
-  CubicBasis(u, b_);
-}
+    : DistanceHingeResidual(u, safe, weight), map_(map) {}
 
-bool SquareClearanceResidual::Evaluate(double const* const* q, double* r,
-                                       double** jacobians) const {
-  Vec2 p = Vec2::Zero();
-  for (int k = 0; k < 4; ++k) p += b_[k] * Vec2(q[k][0], q[k][1]);
-  Vec2 gradient = Vec2::Zero();
-  const double d = SquareDistanceWithGradient(*map_, p, safe_, &gradient);
-  if (!std::isfinite(d)) return false;
-  const bool active = d < safe_;
-  r[0] = active ? w_ * (safe_ - d) : 0.0;
-  if (jacobians != nullptr) {
-    for (int k = 0; k < 4; ++k) {
-      if (jacobians[k] == nullptr) continue;
-      jacobians[k][0] = active ? -w_ * b_[k] * gradient.x() : 0.0;
-      jacobians[k][1] = active ? -w_ * b_[k] * gradient.y() : 0.0;
-    }
-  }
-  return true;
+double SquareClearanceResidual::Distance(const Vec2& p, Vec2* gradient) const {
+  return SquareDistanceWithGradient(*map_, p, safe(), gradient);
 }
 
 VelocityLimitResidual::VelocityLimitResidual(double ts, double limit, double weight)

@@ -59,6 +59,20 @@ void ExpectJacobiansMatch(const ceres::CostFunction& f, std::vector<Vec2> points
   EXPECT_TRUE(checker.Probe(blocks.data(), 1e-5, nullptr)) << JacobianTable(f, points);
 }
 
+// Four control points within `spread` of `centre` and a parameter u in [0.1, 0.9]; returns the
+// spline point sum_k b_k(u) Q_k.
+Vec2 RandomWindowPoint(std::mt19937_64& rng, const Vec2& centre, double spread,
+                       std::vector<Vec2>* q, double* u) {
+  q->assign(4, Vec2::Zero());
+  for (Vec2& c : *q) c = centre + Vec2(UniformReal(rng, -spread, spread), UniformReal(rng, -spread, spread));
+  *u = UniformReal(rng, 0.1, 0.9);
+  double b[4];
+  CubicBasis(*u, b);
+  Vec2 p = Vec2::Zero();
+  for (int k = 0; k < 4; ++k) p += b[k] * (*q)[k];
+  return p;
+}
+
 TEST(SmoothingTerms, CubicBasisIsAPartitionOfUnityWithKnotValues) {
   double b[4];
   for (double u : {0.0, 0.25, 0.5, 1.0}) {
@@ -92,13 +106,9 @@ TEST(SmoothingTerms, ClearanceJacobianNearWalls) {
   int active = 0;
   for (int trial = 0; trial < 40; ++trial) {
     const Vec2 centre(UniformReal(rng, 1.5, 4.5), UniformReal(rng, 1.5, 4.5));
-    std::vector<Vec2> q(4);
-    for (Vec2& p : q) p = centre + Vec2(UniformReal(rng, -0.1, 0.1), UniformReal(rng, -0.1, 0.1));
-    const double u = UniformReal(rng, 0.1, 0.9);
-    double b[4];
-    CubicBasis(u, b);
-    Vec2 p = Vec2::Zero();
-    for (int k = 0; k < 4; ++k) p += b[k] * q[k];
+    std::vector<Vec2> q;
+    double u = 0.0;
+    const Vec2 p = RandomWindowPoint(rng, centre, 0.1, &q, &u);
     // Skip samples within 1e-4 cell of a seam of the cell-centre lattice.
     const Vec2 f = (p / 0.05 - Vec2::Constant(0.5));
     const Vec2 frac = f - f.array().floor().matrix();
@@ -152,13 +162,9 @@ TEST(SmoothingTerms, SquareClearanceJacobian) {
   int active = 0;
   for (int trial = 0; trial < 60; ++trial) {
     const Vec2 centre(UniformReal(rng, 4.2, 7.8), UniformReal(rng, 4.2, 7.8));
-    std::vector<Vec2> q(4);
-    for (Vec2& p : q) p = centre + Vec2(UniformReal(rng, -0.05, 0.05), UniformReal(rng, -0.05, 0.05));
-    const double u = UniformReal(rng, 0.1, 0.9);
-    double b[4];
-    CubicBasis(u, b);
-    Vec2 p = Vec2::Zero();
-    for (int k = 0; k < 4; ++k) p += b[k] * q[k];
+    std::vector<Vec2> q;
+    double u = 0.0;
+    const Vec2 p = RandomWindowPoint(rng, centre, 0.05, &q, &u);
     const double d = testing::BruteForceSquareDistance(grid, p, 5.0);
     if (d < 0.01 || d > 0.75) continue;  // outside the block, within the active band
     ++active;

@@ -22,18 +22,33 @@ class JerkResidual : public ceres::SizedCostFunction<2, 2, 2, 2, 2> {
   double w_;
 };
 
-/// Clearance: sqrt(weight) max(0, safe - d(p)) with p = sum_k b_k(u) Q_k and d the (bilinear)
-/// ESDF; zero with zero Jacobian where d >= safe.
-class ClearanceResidual : public ceres::SizedCostFunction<1, 2, 2, 2, 2> {
+/// A hinge on a distance field at one point of a spline window: sqrt(weight) max(0, safe -
+/// d(p)) with p = sum_k b_k(u) Q_k; zero with zero Jacobian where d >= safe. The field is the
+/// subclass's.
+class DistanceHingeResidual : public ceres::SizedCostFunction<1, 2, 2, 2, 2> {
+ public:
+  DistanceHingeResidual(double u, double safe, double weight);
+  bool Evaluate(double const* const* q, double* residuals, double** jacobians) const override;
+
+ protected:
+  /// d(p) and its gradient; non-finite when undefined.
+  virtual double Distance(const Vec2& p, Vec2* gradient) const = 0;
+  double safe() const { return safe_; }
+
+ private:
+  double b_[4];
+  double safe_, w_;
+};
+
+/// Clearance on the (bilinear) ESDF.
+class ClearanceResidual : public DistanceHingeResidual {
  public:
   /// `esdf` must outlive the residual.
   ClearanceResidual(const Esdf* esdf, double u, double safe, double weight);
-  bool Evaluate(double const* const* q, double* residuals, double** jacobians) const override;
 
  private:
+  double Distance(const Vec2& p, Vec2* gradient) const override;
   const Esdf* esdf_;
-  double b_[4];
-  double safe_, w_;
 };
 
 /// Exact distance from p to the nearest blocked SQUARE of map.raw (the outside of the grid
@@ -46,16 +61,14 @@ double SquareDistanceWithGradient(const StaticMap& map, const Vec2& p, double re
 /// Clearance on coarse maps: sqrt(weight) max(0, safe - d(p)) with d the exact distance to the
 /// blocked squares (SquareDistanceWithGradient), for maps whose cells are too coarse for the
 /// cell-centre ESDF to describe the walls (it misses corners by up to 0.2 cells).
-class SquareClearanceResidual : public ceres::SizedCostFunction<1, 2, 2, 2, 2> {
+class SquareClearanceResidual : public DistanceHingeResidual {
  public:
   /// `map` must outlive the residual.
   SquareClearanceResidual(const StaticMap* map, double u, double safe, double weight);
-  bool Evaluate(double const* const* q, double* residuals, double** jacobians) const override;
 
  private:
+  double Distance(const Vec2& p, Vec2* gradient) const override;
   const StaticMap* map_;
-  double b_[4];
-  double safe_, w_;
 };
 
 /// Velocity limit: sqrt(weight) max(0, |(Q1 - Q0) / ts| - limit).
