@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 namespace stwp {
@@ -15,11 +16,20 @@ DiscTest::DiscTest(const StaticMap* map, double radius) : map_(map), radius_(rad
   small_disc_ = radius_ < res;
   cell_lower_.assign(static_cast<std::size_t>(w) * h, -std::numeric_limits<float>::infinity());
   cell_mask_.assign(small_disc_ ? cell_lower_.size() : 0, 0);
+  // Blocked cells padded by a blocked ring (the outside), so the 8 neighbours are fixed offsets.
+  const int pw = w + 2;
+  std::vector<std::uint8_t> blocked(static_cast<std::size_t>(pw) * (h + 2), 1);
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) {
+      blocked[static_cast<std::size_t>(iy + 1) * pw + ix + 1] = raw.IsBlocked(ix, iy) ? 1 : 0;
+    }
+  }
   const std::vector<double>& f = map_->esdf.data();
   for (int iy = 0; iy < h; ++iy) {
     for (int ix = 0; ix < w; ++ix) {
       const std::size_t i = static_cast<std::size_t>(iy) * w + ix;
-      if (raw.IsBlocked(ix, iy)) continue;
+      const std::size_t c = static_cast<std::size_t>(iy + 1) * pw + ix + 1;
+      if (blocked[c]) continue;
       const double bound = f[i] - 0.91422 * res;  // rounded down for the float
       float lower = static_cast<float>(bound);
       if (static_cast<double>(lower) > bound) lower = std::nextafter(lower, -1e30f);
@@ -27,8 +37,9 @@ DiscTest::DiscTest(const StaticMap* map, double radius) : map_(map), radius_(rad
       if (!small_disc_) continue;
       std::uint16_t mask = 0;
       for (int dy = -1; dy <= 1; ++dy) {
+        const std::uint8_t* row = blocked.data() + c + static_cast<std::ptrdiff_t>(dy) * pw;
         for (int dx = -1; dx <= 1; ++dx) {
-          if (raw.IsBlocked(ix + dx, iy + dy)) mask |= 1u << ((dy + 1) * 3 + (dx + 1));
+          if (row[dx]) mask |= 1u << ((dy + 1) * 3 + (dx + 1));
         }
       }
       cell_mask_[i] = mask;

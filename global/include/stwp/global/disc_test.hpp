@@ -23,7 +23,9 @@ namespace stwp {
 class DiscTest {
  public:
   DiscTest() = default;
-  /// `map` must outlive the test; radius >= 0.
+  /// `map` must outlive the test; radius >= 0. (For radius 0 a point is clear when it lies
+  /// inside the map and outside every blocked square; StaticMap::DiscClear(p, 0) says clear
+  /// everywhere.)
   DiscTest(const StaticMap* map, double radius);
 
   /// Exact; on success *lower is a lower bound of the exact square distance at p (so every
