@@ -207,7 +207,7 @@ class HybridAStar {
   Vec2 hash_origin_ = Vec2::Zero();
   int hash_width_ = 0, hash_height_ = 0;
   int num_velocity_keys_ = 1;
-  // Per-key search state, valid when stamp_[key] == generation_.
+  // Per-key search state, valid when keys_[key].stamp == generation_.
   struct KeyState {
     std::uint32_t stamp;  // valid when == generation_
     int node;             // the open or closed node of this key
