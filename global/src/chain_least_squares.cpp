@@ -33,19 +33,43 @@ struct Band {
   }
 };
 
-// In place: A = U^T U (U upper, same band). False when A is not positive definite.
+// In place: A = U^T U (U upper, same band). False when A is not positive definite. Rows with
+// the whole band inside the matrix take a path with constant trip counts (unrolled by the
+// compiler); the operations and their order are the same on both paths.
 bool Factorise(Band* m) {
   const int n = m->n;
+  double* a = m->a.data();
+  auto at = [a](int i, int j) -> double& { return a[static_cast<std::size_t>(i) * kStride + (j - i)]; };
   for (int i = 0; i < n; ++i) {
-    double s = m->at(i, i);
-    for (int k = std::max(0, i - kBand); k < i; ++k) s -= m->at(k, i) * m->at(k, i);
+    const bool interior = i >= kBand && i + kBand < n;
+    double s = at(i, i);
+    if (interior) {
+      for (int t = 0; t < kBand; ++t) {
+        const int k = i - kBand + t;
+        s -= at(k, i) * at(k, i);
+      }
+    } else {
+      for (int k = std::max(0, i - kBand); k < i; ++k) s -= at(k, i) * at(k, i);
+    }
     if (!(s > 0.0) || !std::isfinite(s)) return false;
     const double d = std::sqrt(s), inverse = 1.0 / d;
-    m->at(i, i) = d;
-    for (int j = i + 1; j <= std::min(n - 1, i + kBand); ++j) {
-      double t = m->at(i, j);
-      for (int k = std::max(0, j - kBand); k < i; ++k) t -= m->at(k, i) * m->at(k, j);
-      m->at(i, j) = t * inverse;
+    at(i, i) = d;
+    if (interior) {
+      for (int o = 1; o <= kBand; ++o) {
+        const int j = i + o;
+        double t = at(i, j);
+        for (int q = 0; q < kBand - o; ++q) {
+          const int k = j - kBand + q;
+          t -= at(k, i) * at(k, j);
+        }
+        at(i, j) = t * inverse;
+      }
+    } else {
+      for (int j = i + 1; j <= std::min(n - 1, i + kBand); ++j) {
+        double t = at(i, j);
+        for (int k = std::max(0, j - kBand); k < i; ++k) t -= at(k, i) * at(k, j);
+        at(i, j) = t * inverse;
+      }
     }
   }
   return true;
@@ -54,15 +78,27 @@ bool Factorise(Band* m) {
 // Solves U^T U x = b for the factor of Factorise.
 void Solve(const Band& u, Eigen::VectorXd* x) {
   const int n = u.n;
+  double* v = x->data();
   for (int i = 0; i < n; ++i) {
-    double s = (*x)[i];
-    for (int k = std::max(0, i - kBand); k < i; ++k) s -= u.at(k, i) * (*x)[k];
-    (*x)[i] = s / u.at(i, i);
+    double s = v[i];
+    if (i >= kBand) {
+      for (int t = 0; t < kBand; ++t) {
+        const int k = i - kBand + t;
+        s -= u.at(k, i) * v[k];
+      }
+    } else {
+      for (int k = 0; k < i; ++k) s -= u.at(k, i) * v[k];
+    }
+    v[i] = s / u.at(i, i);
   }
   for (int i = n - 1; i >= 0; --i) {
-    double s = (*x)[i];
-    for (int j = i + 1; j <= std::min(n - 1, i + kBand); ++j) s -= u.at(i, j) * (*x)[j];
-    (*x)[i] = s / u.at(i, i);
+    double s = v[i];
+    if (i + kBand < n) {
+      for (int o = 1; o <= kBand; ++o) s -= u.at(i, i + o) * v[i + o];
+    } else {
+      for (int j = i + 1; j < n; ++j) s -= u.at(i, j) * v[j];
+    }
+    v[i] = s / u.at(i, i);
   }
 }
 
