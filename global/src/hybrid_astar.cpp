@@ -1,6 +1,7 @@
 #include "stwp/global/hybrid_astar.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -126,6 +127,7 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
   map_min_ = map_->raw.min_corner();
   map_max_ = map_->raw.max_corner();
   ResolveDerivedOptions();
+  disc_ = DiscTest(map_.get(), threshold_);
   hash_origin_ = map_->raw.min_corner();
   const Vec2 extent = map_->raw.max_corner() - hash_origin_;
   hash_width_ = std::max(1, static_cast<int>(std::ceil(extent.x() / options_.resolution)));
@@ -134,17 +136,30 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
       options_.velocity_bins > 0 ? options_.velocity_bins * options_.velocity_bins : 1;
   const std::size_t keys =
       static_cast<std::size_t>(hash_width_) * hash_height_ * num_velocity_keys_;
-  stamp_.assign(keys, 0);
-  key_node_.assign(keys, -1);
-  key_closed_.assign(keys, 0);
-  if (options_.connectivity_check) LabelComponents();
+  // Zeroed pages from calloc: only the keys a search touches are ever written, so the
+  // construction does not pay for the whole table (tens of MB on a 512 m x 512 m map).
+  keys_.reset(static_cast<KeyState*>(std::calloc(keys, sizeof(KeyState))));
+  num_keys_ = keys;
+  if (keys_ == nullptr) {
+    throw InputError("<input>", "HybridAStar::keys", std::to_string(keys), "cannot allocate");
+  }
   {
+    // Cells whose closed square may hold a free point: the connectivity labels and the
+    // candidates of the fallback's cell graph.
     const OccupancyGrid& grid = map_->raw;
+    std::vector<std::uint8_t> may_hold(static_cast<std::size_t>(grid.width()) * grid.height());
+    for (int iy = 0; iy < grid.height(); ++iy) {
+      for (int ix = 0; ix < grid.width(); ++ix) {
+        may_hold[static_cast<std::size_t>(iy) * grid.width() + ix] = MayHoldFreePoint(ix, iy);
+      }
+    }
+    if (options_.connectivity_check) LabelComponents(may_hold);
     free_centres_ = OccupancyGrid(grid.width(), grid.height(), grid.resolution(), grid.origin(),
                                   Cell::kOccupied);
     for (int iy = 0; iy < grid.height(); ++iy) {
       for (int ix = 0; ix < grid.width(); ++ix) {
-        if (MayHoldFreePoint(ix, iy) && IsFree(grid.CellToWorld(ix, iy))) {
+        if (may_hold[static_cast<std::size_t>(iy) * grid.width() + ix] &&
+            IsFree(grid.CellToWorld(ix, iy))) {
           free_centres_.set(ix, iy, Cell::kFree);
         }
       }
@@ -218,23 +233,30 @@ void HybridAStar::ComputeGoalDistances() {
       std::clamp(static_cast<int>((goal_.x() - map_min_.x()) / res), 0, coarse_width_ - 1);
   const int gy =
       std::clamp(static_cast<int>((goal_.y() - map_min_.y()) / res), 0, coarse_height_ - 1);
-  using Item = std::pair<float, int>;
-  std::vector<Item> heap;
-  auto greater = [](const Item& a, const Item& b) { return a.first > b.first; };
   const int start = gy * coarse_width_ + gx;
   if (start == coarse_goal_cell_) return;  // same goal cell as the last plan: still valid
   coarse_goal_cell_ = start;
   std::fill(coarse_distance_.begin(), coarse_distance_.end(),
             std::numeric_limits<float>::infinity());
+  coarse_settled_.assign(coarse_distance_.size(), 0);
+  coarse_heap_.clear();
   coarse_distance_[start] = 0.0f;
-  heap.push_back({0.0f, start});
-  const float straight = static_cast<float>(res),
-              diagonal = static_cast<float>(res * std::sqrt(2.0));
-  while (!heap.empty()) {
-    std::pop_heap(heap.begin(), heap.end(), greater);
-    const auto [d, c] = heap.back();
-    heap.pop_back();
+  coarse_heap_.push_back({0.0f, start});
+}
+
+void HybridAStar::SettleCoarse(int cell) const {
+  // Dijkstra from the goal's coarse cell, paused between look-ups and resumed only as far as
+  // a look-up needs: the operations, and so the values, are those of one uninterrupted run,
+  // but a search that stays near the straight route settles only part of the map.
+  auto greater = [](const CoarseItem& a, const CoarseItem& b) { return a.first > b.first; };
+  const float straight = static_cast<float>(options_.obstacle_heuristic_resolution),
+              diagonal = static_cast<float>(options_.obstacle_heuristic_resolution * std::sqrt(2.0));
+  while (!coarse_settled_[cell] && !coarse_heap_.empty()) {
+    std::pop_heap(coarse_heap_.begin(), coarse_heap_.end(), greater);
+    const auto [d, c] = coarse_heap_.back();
+    coarse_heap_.pop_back();
     if (d > coarse_distance_[c]) continue;
+    coarse_settled_[c] = 1;
     const int x = c % coarse_width_, y = c / coarse_width_;
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dx = -1; dx <= 1; ++dx) {
@@ -246,8 +268,8 @@ void HybridAStar::ComputeGoalDistances() {
         const float nd = d + ((dx != 0 && dy != 0) ? diagonal : straight);
         if (nd < coarse_distance_[n]) {
           coarse_distance_[n] = nd;
-          heap.push_back({nd, n});
-          std::push_heap(heap.begin(), heap.end(), greater);
+          coarse_heap_.push_back({nd, n});
+          std::push_heap(coarse_heap_.begin(), coarse_heap_.end(), greater);
         }
       }
     }
@@ -261,15 +283,16 @@ double HybridAStar::GoalDistanceBound(const Vec2& p) const {
   if (cx < 0 || cy < 0 || cx >= coarse_width_ || cy >= coarse_height_) {
     return std::numeric_limits<double>::infinity();
   }
-  const double d = coarse_distance_[static_cast<std::size_t>(cy) * coarse_width_ + cx];
+  const int cell = cy * coarse_width_ + cx;
+  // A blocked coarse cell other than the goal's is never reached (infinite distance).
+  if (!coarse_free_[cell] && cell != coarse_goal_cell_) return std::numeric_limits<double>::infinity();
+  SettleCoarse(cell);
+  const double d = coarse_distance_[cell];
   constexpr double kOctileExcess = 1.0823922002923940;  // 1 / cos(22.5 deg)
   return std::max(0.0, d / kOctileExcess - std::sqrt(2.0) * res);
 }
 
-bool HybridAStar::IsFree(const Vec2& p) const {
-  if (!InMap(p)) return false;
-  return map_->DiscClear(p, threshold_);
-}
+bool HybridAStar::IsFree(const Vec2& p) const { return disc_.Clear(p); }
 
 bool HybridAStar::IsSegmentFree(const TrajectorySegment& segment, double speed_bound) const {
   // Samples at s_k = k T / n, k = 1..n, at most sample_spacing_ (<= 2 clearance) apart along
@@ -286,10 +309,9 @@ bool HybridAStar::IsSegmentFree(const TrajectorySegment& segment, double speed_b
   int k = options_.distance_certificate ? 0 : 1;  // k = 0: the start, for its certificate
   while (k <= n) {
     const Vec2 p = segment.Position(segment.duration * k / n);
-    if (!InMap(p)) return false;
-    // The O(1) lower bound usually decides; in the band below it, the exact test.
-    const double lower = map_->SquareDistanceLowerBound(p);
-    if (lower < threshold_ && !map_->DiscClear(p, threshold_)) return false;
+    // The per-cell bound usually decides; below it, the exact test (O(1) on coarse maps).
+    double lower = 0.0;
+    if (!disc_.Clear(p, &lower)) return false;
     if (!options_.distance_certificate || step <= 0.0) {
       ++k;
       continue;
@@ -392,37 +414,46 @@ bool HybridAStar::Nudge(const Vec2& p, Vec2* free_point) const {
   return std::isfinite(best);
 }
 
-void HybridAStar::LabelComponents() {
+void HybridAStar::LabelComponents(const std::vector<std::uint8_t>& candidate) {
   const OccupancyGrid& raw = map_->raw;
   const int w = raw.width(), h = raw.height();
-  component_.assign(static_cast<std::size_t>(w) * h, -1);
-  std::vector<std::uint8_t> candidate(component_.size(), 0);
+  // Breadth-first labelling on a copy padded by one non-candidate cell on every side, so the
+  // 8 neighbours of a cell are fixed index offsets (no bounds checks, no divisions).
+  const int pw = w + 2;
+  std::vector<int> label_of(static_cast<std::size_t>(pw) * (h + 2), -2);  // -2: not candidate
   for (int iy = 0; iy < h; ++iy) {
-    for (int ix = 0; ix < w; ++ix) candidate[static_cast<std::size_t>(iy) * w + ix] = MayHoldFreePoint(ix, iy);
+    for (int ix = 0; ix < w; ++ix) {
+      if (candidate[static_cast<std::size_t>(iy) * w + ix]) {
+        label_of[static_cast<std::size_t>(iy + 1) * pw + ix + 1] = -1;
+      }
+    }
   }
+  const int offsets[8] = {-pw - 1, -pw, -pw + 1, -1, 1, pw - 1, pw, pw + 1};
   std::vector<int> queue;
-  queue.reserve(component_.size());
+  queue.reserve(label_of.size());
   int label = 0;
-  for (int start = 0; start < w * h; ++start) {
-    if (component_[start] != -1 || !candidate[start]) continue;
-    component_[start] = label;
+  for (std::size_t start = 0; start < label_of.size(); ++start) {
+    if (label_of[start] != -1) continue;
+    label_of[start] = label;
     queue.clear();
-    queue.push_back(start);
+    queue.push_back(static_cast<int>(start));
     for (std::size_t head = 0; head < queue.size(); ++head) {
       const int c = queue[head];
-      const int cx = c % w, cy = c / w;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int nx = cx + dx, ny = cy + dy;
-          if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-          const int n = ny * w + nx;
-          if (component_[n] != -1 || !candidate[n]) continue;
-          component_[n] = label;
-          queue.push_back(n);
-        }
+      for (int o : offsets) {
+        const int n = c + o;
+        if (label_of[n] != -1) continue;
+        label_of[n] = label;
+        queue.push_back(n);
       }
     }
     ++label;
+  }
+  component_.assign(static_cast<std::size_t>(w) * h, -1);
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) {
+      component_[static_cast<std::size_t>(iy) * w + ix] =
+          std::max(-1, label_of[static_cast<std::size_t>(iy + 1) * pw + ix + 1]);
+    }
   }
 }
 
@@ -522,7 +553,7 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
   goal_ = result.goal_used;
   if (options_.obstacle_heuristic) ComputeGoalDistances();
   if (++generation_ == 0) {  // wrapped: clear the stamps once
-    std::fill(stamp_.begin(), stamp_.end(), 0);
+    for (std::size_t k = 0; k < num_keys_; ++k) keys_[k].stamp = 0;
     generation_ = 1;
   }
   nodes_.clear();
@@ -552,9 +583,7 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
     const int cell = PositionCell(root.p);
     root.key = Key(cell, root.v);
     nodes_.push_back(root);
-    stamp_[root.key] = generation_;
-    key_node_[root.key] = 0;
-    key_closed_[root.key] = 0;
+    keys_[root.key] = {generation_, 0, 0};
     heap_push(root.f, 0);
   }
   int best_node = 0;
@@ -587,8 +616,9 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
     }
     const HeapEntry entry = heap_pop();
     const Node node = nodes_[entry.node];
-    if (key_node_[node.key] != entry.node || key_closed_[node.key]) continue;  // stale
-    key_closed_[node.key] = 1;
+    KeyState& state = keys_[node.key];
+    if (state.node != entry.node || state.closed) continue;  // stale
+    state.closed = 1;
     ++result.expansions;
     if (options_.record_expansions) {
       const Vec2 parent = node.parent >= 0 ? nodes_[node.parent].p : node.p;
@@ -624,12 +654,13 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
       const int cell = PositionCell(p1);
       if (cell < 0 || cell == parent_cell) continue;
       const int key = Key(cell, v1);
-      const bool seen = stamp_[key] == generation_;
-      if (seen && key_closed_[key]) continue;
+      KeyState& child_state = keys_[key];
+      const bool seen = child_state.stamp == generation_;
+      if (seen && child_state.closed) continue;
       const double g = node.g + input_costs_[i];
       // (A child cut off from the goal on the coarse grid gets an infinite heuristic below and
       // is never expanded before a finite one.)
-      if (seen && key_node_[key] >= 0 && nodes_[key_node_[key]].g <= g) continue;
+      if (seen && child_state.node >= 0 && nodes_[child_state.node].g <= g) continue;
       // Speed along a constant-input primitive is the norm of a linear function of time:
       // its maximum is at an end.
       const TrajectorySegment segment = TrajectorySegment::ConstantInput(node.p, node.v, u, tau);
@@ -649,10 +680,10 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
       const int index = static_cast<int>(nodes_.size());
       nodes_.push_back(child);
       if (!seen) {
-        stamp_[key] = generation_;
-        key_closed_[key] = 0;
+        child_state.stamp = generation_;
+        child_state.closed = 0;
       }
-      key_node_[key] = index;
+      child_state.node = index;
       heap_push(child.f, index);
     }
     if (pool_full) break;

@@ -16,14 +16,17 @@
 // 2 clearance) apart along the curve, which makes the robot disc (radius robot_radius)
 // collision-free along the whole curve, not only at the samples.
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "stwp/core/budget.hpp"
 #include "stwp/core/occupancy_grid.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/types.hpp"
+#include "stwp/global/disc_test.hpp"
 #include "stwp/global/double_integrator.hpp"
 
 namespace stwp {
@@ -182,7 +185,7 @@ class HybridAStar {
   double Heuristic(const Vec2& p, const Vec2& v, double* duration) const;
   bool TryShot(const Node& node, TrajectorySegment* shot, double* shot_cost) const;
   bool Nudge(const Vec2& p, Vec2* free_point) const;
-  void LabelComponents();
+  void LabelComponents(const std::vector<std::uint8_t>& candidate);  // per raw cell
   bool Connected(const Vec2& a, const Vec2& b) const;
   PolynomialTrajectory Reconstruct(int node) const;
   // Grid fallback from start to goal (both free by IsFree); false when no cell path exists.
@@ -204,10 +207,17 @@ class HybridAStar {
   Vec2 hash_origin_ = Vec2::Zero();
   int hash_width_ = 0, hash_height_ = 0;
   int num_velocity_keys_ = 1;
-  // Per-key search state, valid when stamp_[key] == generation_.
-  std::vector<std::uint32_t> stamp_;
-  std::vector<int> key_node_;
-  std::vector<std::uint8_t> key_closed_;
+  // Per-key search state, valid when keys_[key].stamp == generation_.
+  struct KeyState {
+    std::uint32_t stamp;  // valid when == generation_
+    int node;             // the open or closed node of this key
+    std::uint32_t closed;
+  };
+  struct FreeDeleter {
+    void operator()(KeyState* p) const { std::free(p); }
+  };
+  std::unique_ptr<KeyState[], FreeDeleter> keys_;
+  std::size_t num_keys_ = 0;
   std::uint32_t generation_ = 0;
   std::vector<Node> nodes_;
   std::vector<HeapEntry> heap_;
@@ -219,12 +229,18 @@ class HybridAStar {
   double GoalDistanceBound(const Vec2& p) const;  // metres; +inf when cut off
   int coarse_width_ = 0, coarse_height_ = 0;
   std::vector<std::uint8_t> coarse_free_;
-  std::vector<float> coarse_distance_;
+  // The distance field is filled lazily (SettleCoarse): a paused Dijkstra.
+  using CoarseItem = std::pair<float, int>;
+  void SettleCoarse(int cell) const;
+  mutable std::vector<float> coarse_distance_;
+  mutable std::vector<std::uint8_t> coarse_settled_;
+  mutable std::vector<CoarseItem> coarse_heap_;
   int coarse_goal_cell_ = -1;  // goal cell of coarse_distance_ (it depends on nothing else)
   int coarse_factor_ = 1;      // map cells per coarse cell side
   // Map cells whose centres are free by the search's rule (free) or not (occupied): the
   // coarse grid's cells and the fallback's graph.
   OccupancyGrid free_centres_;
+  DiscTest disc_;  // the point rule: robot_radius + clearance, exact, O(1) mostly
 };
 
 }  // namespace stwp
