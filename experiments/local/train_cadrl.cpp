@@ -388,10 +388,10 @@ int main(int argc, char** argv) {
   auto* tw_opt = app.add_option("--teacher-weights", teacher_weights,
                                 "imitate this CADRL weight file instead of ORCA");
   auto* fs_opt = app.add_option("--feature-set", feature_set,
-                                "network inputs: 3 = pairs + wall scan (default), 2 = pairs only");
+                                "network inputs: 2 = pairs only (default), 3 = pairs + wall scan");
   auto* cf_opt = app.add_option("--corridor-fraction", corridor_fraction,
-                                "fraction of episodes in corridor scenes (default 0.5; 0 = open "
-                                "space only)");
+                                "fraction of episodes in corridor scenes (default 0 = open space "
+                                "only)");
   app.add_option("--out", out, "weight file to write");
   app.add_option("--max-minutes", max_minutes, "wall-clock budget; ends RL early when hit");
   if (const auto code = stwp::experiments::ParseCommandLine(app, argc, argv)) return *code;

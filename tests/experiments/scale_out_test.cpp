@@ -15,6 +15,7 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -188,7 +189,8 @@ TEST(ScaleOut, ThreeShardsMergedEqualTheUnshardedRun) {
     return at == std::string::npos ? std::string() : md.substr(at, md.find('\n', at) - at);
   };
   const std::string line = fallback_line(ReadFile(root / "whole" / "summary.md"));
-  EXPECT_NE(line.find("st-wp: frontend_straight_line"), std::string::npos) << line;
+  // ST-WP's part names at least one fallback kind with its count.
+  EXPECT_TRUE(std::regex_search(line, std::regex("st-wp: [a-z_]+ [0-9]+"))) << line;
   EXPECT_EQ(fallback_line(ReadFile(root / "merged" / "summary.md")), line);
   const nlohmann::json manifest = ReadManifest(root / "merged");
   EXPECT_EQ(manifest["run"]["merged_from"].size(), 3u);

@@ -3,6 +3,7 @@
 // mazes and corridors, a reference 8-connected Dijkstra and dense collision checks.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -290,11 +291,13 @@ inline std::string Painted(const std::string& text, int k) {
   return out;
 }
 
-/// Writes `text` to a file named `name` in the test's working directory; returns its path.
+/// Writes `text` to a file named `name` in the system's temporary directory (never the
+/// working directory: a test run from the source tree must not write into it); returns its path.
 inline std::string WriteTextFile(const std::string& name, const std::string& text) {
-  std::ofstream out(name);
+  const std::string path = (std::filesystem::temp_directory_path() / ("stwp_" + name)).string();
+  std::ofstream out(path);
   out << text;
-  return name;
+  return path;
 }
 
 /// Distance from p to the union of the blocked squares of `grid` and its outside (0 inside

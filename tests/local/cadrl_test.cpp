@@ -198,7 +198,7 @@ TEST(CadrlPolicy, StopsAtAHoldSubgoalInsteadOfPassingIt) {
       CadrlDiscount(CadrlOptions().propagation_step, obs.params.v_max, CadrlRewardOptions()),
       1e-12);
   // Driven by the planner in the simulator, a robot sent to a hold subgoal 2 m ahead stops
-  // within the goal tolerance and stays; with a pass-through subgoal it drives on past it.
+  // within the goal tolerance and stays; a pass-through subgoal it crosses at full speed.
   for (const bool with_hold : {true, false}) {
     CadrlPlanner planner(zero, CadrlOptions());
     Simulator sim;
@@ -206,18 +206,22 @@ TEST(CadrlPolicy, StopsAtAHoldSubgoalInsteadOfPassingIt) {
     scene.start = Vec2(0.0, 0.0);
     scene.goal = Vec2(20.0, 0.0);
     scene.time_limit = 12.0;
-    sim.Reset(scene, nullptr, 1);
+    const auto open = StaticMap::Build(OccupancyGrid(500, 100, 0.05, Vec2(-2.0, -2.5)), 0.3);
+    sim.Reset(scene, open, 1);
     sim.SetSubgoal(Vec2(2.0, 0.0), false, with_hold);
+    double crossing_speed = -1.0;  // speed where the robot first reaches x = 2 (-1: never)
     while (!sim.done()) {
       const VelocityCommand cmd = planner.Act(sim.Observe());
       sim.StepPhysics(cmd);
+      if (crossing_speed < 0.0 && sim.robot().position.x() >= 2.0)
+        crossing_speed = sim.robot().velocity.norm();
     }
-    const double x = sim.robot().position.x();
     if (with_hold) {
-      EXPECT_NEAR(x, 2.0, 0.5) << "stopped at the hold subgoal";
+      EXPECT_NEAR(sim.robot().position.x(), 2.0, 0.5) << "stopped at the hold subgoal";
       EXPECT_LT(sim.robot().velocity.norm(), 0.05);
+      EXPECT_LT(crossing_speed, 0.5);
     } else {
-      EXPECT_GT(x, 3.0) << "drove through the subgoal";
+      EXPECT_GT(crossing_speed, 0.9) << "passed the subgoal at speed";
     }
   }
 }

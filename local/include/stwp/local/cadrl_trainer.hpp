@@ -67,14 +67,14 @@ struct CadrlTrainerOptions {
   /// Fraction of IL and RL episodes with no agent at all: they teach the free-space value
   /// that the dummy agent stands for.
   double free_space_fraction = 0.2;
-  /// The network's inputs: kCadrlWallFeatureSet (3) = the pair features plus the robot's
-  /// wall scan; kCadrlFeatureSet (2) = pairs only (the first committed model).
-  std::uint32_t feature_set = kCadrlWallFeatureSet;
+  /// The network's inputs: kCadrlFeatureSet (2, the committed model) = pairs only;
+  /// kCadrlWallFeatureSet (3) = the pair features plus the robot's wall scan.
+  std::uint32_t feature_set = kCadrlFeatureSet;
   /// Fraction of IL and RL episodes in corridor scenes (walls, crossing and triggered
   /// obstacles) instead of open-space crossings; with it > 0 validation (model selection)
   /// weighs the corridor scenes equally with the circle crossing. 0 = open space only (the
-  /// first committed model).
-  double corridor_fraction = 0.5;
+  /// committed model; docs/local.md has what corridor training gave so far).
+  double corridor_fraction = 0.0;
   CorridorCrossingOptions corridor_scenes;
   /// Sensing range of the robot while training [m]. Larger than the deployed 3.5 m so that
   /// a pair's value target is the value of exactly that pair (an agent the robot cannot see
