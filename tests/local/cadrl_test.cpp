@@ -27,6 +27,21 @@ std::shared_ptr<const ValueNetwork> RandomCadrlNetwork(std::uint64_t seed) {
   return net;
 }
 
+/// A network that outputs 0: the value is the free-space value alone.
+std::shared_ptr<const ValueNetwork> ZeroNetwork() {
+  return std::make_shared<const ValueNetwork>(ValueNetwork::DefaultShape(kCadrlFeatures),
+                                              kCadrlFeatureSet);
+}
+
+/// 0.3 m from an intermediate subgoal (inside the 0.5 m goal tolerance), moving towards it.
+LocalObservation NearSubgoal() {
+  LocalObservation obs;
+  obs.robot.velocity = Vec2(0.5, 0.0);
+  obs.subgoal = Vec2(0.3, 0.0);
+  obs.subgoal_is_goal = false;
+  return obs;
+}
+
 Vec2 Rotate(const Vec2& v, double a) {
   return Vec2(std::cos(a) * v.x() - std::sin(a) * v.y(), std::sin(a) * v.x() + std::cos(a) * v.y());
 }
@@ -163,13 +178,9 @@ TEST(CadrlPolicy, DrivesThroughAnIntermediateSubgoal) {
   // 0.3 m from a subgoal (inside the 0.5 m goal tolerance), moving towards it. As the final
   // goal that is arrival and every action scores the same; as an intermediate subgoal it is a
   // point to pass: the robot keeps going at full speed, straight on.
-  auto zero = std::make_shared<const ValueNetwork>(ValueNetwork::DefaultShape(kCadrlFeatures),
-                                                   kCadrlFeatureSet);
+  const auto zero = ZeroNetwork();
   const CadrlPolicy policy(zero, CadrlOptions());
-  LocalObservation obs;
-  obs.robot.velocity = Vec2(0.5, 0.0);
-  obs.subgoal = Vec2(0.3, 0.0);
-  obs.subgoal_is_goal = false;
+  LocalObservation obs = NearSubgoal();
   const CadrlDecision through = policy.Decide(obs);
   EXPECT_DOUBLE_EQ(through.action.v, obs.params.v_max);
   EXPECT_DOUBLE_EQ(through.action.omega, 0.0);
@@ -184,13 +195,9 @@ TEST(CadrlPolicy, DrivesThroughAnIntermediateSubgoal) {
 TEST(CadrlPolicy, StopsAtAHoldSubgoalInsteadOfPassingIt) {
   // The same state as above with the subgoal marked as a hold (the generator's timed plan
   // waits there): it is treated as an arrival, as the final goal is, not passed through.
-  auto zero = std::make_shared<const ValueNetwork>(ValueNetwork::DefaultShape(kCadrlFeatures),
-                                                   kCadrlFeatureSet);
+  const auto zero = ZeroNetwork();
   const CadrlPolicy policy(zero, CadrlOptions());
-  LocalObservation obs;
-  obs.robot.velocity = Vec2(0.5, 0.0);
-  obs.subgoal = Vec2(0.3, 0.0);
-  obs.subgoal_is_goal = false;
+  LocalObservation obs = NearSubgoal();
   obs.subgoal_hold = true;
   const CadrlDecision hold = policy.Decide(obs);
   EXPECT_NEAR(
@@ -295,8 +302,7 @@ TEST(CadrlFreeSpaceValue, PrefersCloserAlignedAndFasterStates) {
 TEST(CadrlPlanner, WithAZeroNetworkTheFreeSpaceValueAloneReachesTheGoal) {
   // The network only adds what the free-space value misses; with nothing learned and
   // nobody around, the look-ahead alone must drive to the goal, from any heading.
-  auto zero = std::make_shared<const ValueNetwork>(ValueNetwork::DefaultShape(kCadrlFeatures),
-                                                   kCadrlFeatureSet);
+  const auto zero = ZeroNetwork();
   CadrlPlanner planner(zero, CadrlOptions());
   CrossingWorld world;
   for (double yaw : {kPi / 2, 0.0, -kPi / 2, 3.0}) {
