@@ -18,6 +18,7 @@
 #include <string>
 
 #include "../common/exit_codes.hpp"
+#include "corridor_json.hpp"
 #include "stwp/core/types.hpp"
 #include "stwp/local/cadrl.hpp"
 #include "stwp/local/crossing.hpp"
@@ -105,14 +106,7 @@ int main(int argc, char** argv) {
     j["seed"] = seed;
     j["scene_kind"] = scene_kind;
     if (scene_kind == "corridor") {
-      j["corridor"] = {{"width", {corridor.min_width, corridor.max_width}},
-                       {"length", {corridor.min_length, corridor.max_length}},
-                       {"crossers", {corridor.min_crossers, corridor.max_crossers}},
-                       {"speed", {corridor.min_speed, corridor.max_speed}},
-                       {"trigger_fraction", corridor.trigger_fraction},
-                       {"along_fraction", corridor.along_fraction},
-                       {"max_doors", corridor.max_doors},
-                       {"time_limit", corridor.time_limit}};
+      j["corridor"] = stwp::experiments::ToJson(corridor);
     }
     j["scene"] = {{"agents", scene.num_agents},
                   {"circle_radius", scene.circle_radius},

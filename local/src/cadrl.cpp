@@ -23,25 +23,11 @@ constexpr double kStraightOmega = 1e-9;
 constexpr double kDummyDistance = 6.0;
 constexpr double kTwoPi = 6.28318530717958647692;
 
-}  // namespace
-
-int CadrlFeatureCount(std::uint32_t feature_set) {
-  if (feature_set == kCadrlFeatureSet) return kCadrlFeatures;
-  if (feature_set == kCadrlWallFeatureSet) return kCadrlFeatures + kCadrlWallRays;
-  return 0;
-}
-
-namespace {
-
 /// Angle of the goal-aligned frame's x axis (the heading when already on the goal).
 double GoalFrameAngle(const CadrlSelf& self) {
   const Vec2 to_goal = self.goal - self.position;
   return to_goal.norm() > 1e-9 ? std::atan2(to_goal.y(), to_goal.x()) : self.yaw;
 }
-
-}  // namespace
-
-namespace {
 
 /// Distance from p along the unit direction d to the first blocked square of `grid` (the
 /// outside counts as blocked), at most `cap`: an exact cell walk (Amanatides and Woo).
@@ -73,6 +59,12 @@ double RayToBlockedSquare(const OccupancyGrid& grid, const Vec2& p, const Vec2& 
 }
 
 }  // namespace
+
+int CadrlFeatureCount(std::uint32_t feature_set) {
+  if (feature_set == kCadrlFeatureSet) return kCadrlFeatures;
+  if (feature_set == kCadrlWallFeatureSet) return kCadrlFeatures + kCadrlWallRays;
+  return 0;
+}
 
 void CadrlSenseWalls(const StaticMap& map, CadrlSelf* self) {
   if (map.raw.empty() || !self->position.allFinite()) return;
@@ -338,7 +330,7 @@ double CadrlPolicy::StateValue(const CadrlSelf& self, const std::vector<CadrlOth
   return CadrlFreeSpaceValue(self, options_.goal_tolerance, options_.reward) + value;
 }
 
-CadrlSelf CadrlSelfFromObservation(const LocalObservation& obs) {
+CadrlSelf CadrlSelfFromObservation(const LocalObservation& obs, std::uint32_t feature_set) {
   CadrlSelf self;
   self.position = obs.robot.position;
   self.velocity = obs.robot.velocity;
@@ -348,7 +340,7 @@ CadrlSelf CadrlSelfFromObservation(const LocalObservation& obs) {
   self.goal = obs.subgoal;
   self.omega_max = obs.params.omega_max;
   self.a_max = obs.params.a_max;
-  if (obs.map != nullptr) CadrlSenseWalls(*obs.map, &self);
+  if (feature_set == kCadrlWallFeatureSet && obs.map != nullptr) CadrlSenseWalls(*obs.map, &self);
   return self;
 }
 

@@ -20,8 +20,8 @@ struct Snapshot {
   std::vector<CadrlOther> others;
 };
 
-Snapshot Capture(const LocalObservation& obs) {
-  return {CadrlSelfFromObservation(obs), CadrlOthersFromObservation(obs)};
+Snapshot Capture(const LocalObservation& obs, std::uint32_t feature_set) {
+  return {CadrlSelfFromObservation(obs, feature_set), CadrlOthersFromObservation(obs)};
 }
 
 /// A joint state of either feature set (no heap allocation).
@@ -231,23 +231,22 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
   // their own, so that corridor_fraction 0 leaves every other draw as it was).
   const auto make_scene = [&](const RandomCrossingOptions& kind, int episode, const char* phase,
                               std::mt19937_64* rng) {
+    std::mt19937_64 pick;
+    bool corridor = false;
     if (options.corridor_fraction > 0.0) {
-      std::mt19937_64 pick = MakeRng(options.seed, static_cast<std::uint64_t>(episode),
-                                     std::string(phase) + "-corridor");
-      if (UniformReal(pick, 0.0, 1.0) < options.corridor_fraction) {
-        const bool free = UniformReal(pick, 0.0, 1.0) < options.free_space_fraction;
-        CrossingScene scene =
-            MakeCorridorCrossing(options.corridor_scenes, options.world.robot.radius, &pick);
-        if (free) {
-          scene.agents.clear();
-          scene.scripts.clear();
-        }
-        return scene;
-      }
+      pick = MakeRng(options.seed, static_cast<std::uint64_t>(episode),
+                     std::string(phase) + "-corridor");
+      corridor = UniformReal(pick, 0.0, 1.0) < options.corridor_fraction;
     }
-    const bool free = UniformReal(*rng, 0.0, 1.0) < options.free_space_fraction;
-    CrossingScene scene = MakeRandomCrossing(kind, rng);
-    if (free) scene.agents.clear();
+    std::mt19937_64* source = corridor ? &pick : rng;
+    const bool free = UniformReal(*source, 0.0, 1.0) < options.free_space_fraction;
+    CrossingScene scene =
+        corridor ? MakeCorridorCrossing(options.corridor_scenes, options.world.robot.radius, source)
+                 : MakeRandomCrossing(kind, source);
+    if (free) {
+      scene.agents.clear();
+      scene.scripts.clear();
+    }
     return scene;
   };
   // The reward of one transition: a wall collision (possible near walls; the world ends the
@@ -279,7 +278,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
     std::vector<double> rewards;
     while (!world.done()) {
       const LocalObservation& obs = world.Observe();
-      states.push_back(Capture(obs));
+      states.push_back(Capture(obs, fs));
       VelocityCommand cmd = teacher.Act(obs);
       if (options.teacher_noise > 0.0 && UniformReal(rng, 0.0, 1.0) < options.teacher_noise) {
         const std::vector<CadrlAction> actions =
@@ -403,9 +402,8 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
     double score = s.success_rate - s.collision_rate;
     if (options.corridor_fraction > 0.0) {
       // Trained for corridors too: selected on both, equally weighted.
-      CadrlPlanner corridor_planner(std::make_shared<const ValueNetwork>(net), po);
       const CrossingEvalSummary c = EvaluateCorridorCrossing(
-          &corridor_planner, options.corridor_scenes, CrossingWorldOptions(),
+          &planner, options.corridor_scenes, CrossingWorldOptions(),
           options.validation_episodes, DeriveSeed(options.seed, 0, "validation-corridor"));
       CadrlCurvePoint q = p;
       q.phase = "validation-corridor";
@@ -459,7 +457,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
     std::vector<double> rewards;
     while (!world.done()) {
       const LocalObservation& obs = world.Observe();
-      states.push_back(Capture(obs));
+      states.push_back(Capture(obs, fs));
       const CadrlDecision d = policy.Decide(obs, epsilon, &rng);
       VelocityCommand cmd;
       cmd.v = d.action.v;
@@ -468,7 +466,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
     }
     const EpisodeResult& r = world.result();
     const bool terminal = r.reached_goal || r.collisions > 0;
-    const Snapshot final_state = Capture(world.Observe());
+    const Snapshot final_state = Capture(world.Observe(), fs);
     for (std::size_t t = 0; t < states.size(); ++t) {
       double y = rewards[t];
       const bool last = t + 1 == states.size();

@@ -18,6 +18,15 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kSpawnTries = 1000;
 
+/// The point `s` metres along the cycle a -> b -> a of a scripted agent (a for a zero leg).
+Vec2 YoyoPoint(const Vec2& a, const Vec2& b, double s) {
+  const Vec2 ab = b - a;
+  const double leg = ab.norm();
+  if (leg <= 0.0) return a;
+  const double u = std::fmod(s, 2.0 * leg);
+  return u <= leg ? Vec2(a + ab * (u / leg)) : Vec2(b - ab * ((u - leg) / leg));
+}
+
 // Places agents on a circle (CrowdNav's rejection sampling): a start is redrawn while it lies
 // within the radii + gap of any placed start or goal (the robot's included).
 void PlaceAgents(const Vec2& robot_start, const Vec2& robot_goal, double robot_radius,
@@ -257,10 +266,8 @@ CrossingScene MakeCorridorCrossing(const CorridorCrossingOptions& options, doubl
   const auto add = [&](const Vec2& a, const Vec2& b, double radius, double speed, double trigger,
                        double phase) {
     // The agent's position at the start must leave the robot room.
-    const Vec2 ab = b - a;
-    const double leg = ab.norm();
-    const double u = std::fmod(phase, 2.0 * leg);
-    const Vec2 at = trigger > 0.0 ? a : (u <= leg ? Vec2(a + ab * (u / leg)) : Vec2(b - ab * ((u - leg) / leg)));
+    const double u = std::fmod(phase, 2.0 * (b - a).norm());
+    const Vec2 at = trigger > 0.0 ? a : YoyoPoint(a, b, u);
     if ((at - scene.start).norm() < robot_radius + radius + 1.0) return;
     CrowdAgent agent;
     agent.position = at;
@@ -354,13 +361,7 @@ void CrossingWorld::StepCrowd() {
         s = 0.0;
       }
       s += crowd_[i].preferred_speed * dt;
-      const Vec2 ab = script.b - script.a;
-      const double leg = ab.norm();
-      const double u = leg > 0.0 ? std::fmod(s, 2.0 * leg) : 0.0;
-      const Vec2 target = leg <= 0.0  ? script.a
-                          : u <= leg ? Vec2(script.a + ab * (u / leg))
-                                     : Vec2(script.b - ab * ((u - leg) / leg));
-      next.push_back((target - crowd_[i].position) / dt);
+      next.push_back((YoyoPoint(script.a, script.b, s) - crowd_[i].position) / dt);
     }
   } else if (scene_.agents_avoid_each_other) {
     next = OrcaCrowdVelocities(crowd_, {}, nullptr, options_.crowd, dt);

@@ -42,6 +42,11 @@ LocalObservation NearSubgoal() {
   return obs;
 }
 
+/// Q of a look-ahead that arrives at its first step: the goal reward discounted by one step.
+double ArrivalQ(const LocalObservation& obs) {
+  return CadrlDiscount(CadrlOptions().propagation_step, obs.params.v_max, CadrlRewardOptions());
+}
+
 Vec2 Rotate(const Vec2& v, double a) {
   return Vec2(std::cos(a) * v.x() - std::sin(a) * v.y(), std::sin(a) * v.x() + std::cos(a) * v.y());
 }
@@ -186,10 +191,7 @@ TEST(CadrlPolicy, DrivesThroughAnIntermediateSubgoal) {
   EXPECT_DOUBLE_EQ(through.action.omega, 0.0);
   obs.subgoal_is_goal = true;
   const CadrlDecision arrive = policy.Decide(obs);
-  EXPECT_NEAR(
-      arrive.q_value,
-      CadrlDiscount(CadrlOptions().propagation_step, obs.params.v_max, CadrlRewardOptions()),
-      1e-12);
+  EXPECT_NEAR(arrive.q_value, ArrivalQ(obs), 1e-12);
 }
 
 TEST(CadrlPolicy, StopsAtAHoldSubgoalInsteadOfPassingIt) {
@@ -200,20 +202,17 @@ TEST(CadrlPolicy, StopsAtAHoldSubgoalInsteadOfPassingIt) {
   LocalObservation obs = NearSubgoal();
   obs.subgoal_hold = true;
   const CadrlDecision hold = policy.Decide(obs);
-  EXPECT_NEAR(
-      hold.q_value,
-      CadrlDiscount(CadrlOptions().propagation_step, obs.params.v_max, CadrlRewardOptions()),
-      1e-12);
+  EXPECT_NEAR(hold.q_value, ArrivalQ(obs), 1e-12);
   // Driven by the planner in the simulator, a robot sent to a hold subgoal 2 m ahead stops
   // within the goal tolerance and stays; a pass-through subgoal it crosses at full speed.
+  Scenario scene;
+  scene.start = Vec2(0.0, 0.0);
+  scene.goal = Vec2(20.0, 0.0);
+  scene.time_limit = 12.0;
+  const auto open = StaticMap::Build(OccupancyGrid(500, 100, 0.05, Vec2(-2.0, -2.5)), 0.3);
   for (const bool with_hold : {true, false}) {
     CadrlPlanner planner(zero, CadrlOptions());
     Simulator sim;
-    Scenario scene;
-    scene.start = Vec2(0.0, 0.0);
-    scene.goal = Vec2(20.0, 0.0);
-    scene.time_limit = 12.0;
-    const auto open = StaticMap::Build(OccupancyGrid(500, 100, 0.05, Vec2(-2.0, -2.5)), 0.3);
     sim.Reset(scene, open, 1);
     sim.SetSubgoal(Vec2(2.0, 0.0), false, with_hold);
     double crossing_speed = -1.0;  // speed where the robot first reaches x = 2 (-1: never)

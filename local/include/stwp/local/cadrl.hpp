@@ -248,8 +248,10 @@ class CadrlPolicy {
   std::uint32_t feature_set_ = kCadrlFeatureSet;
 };
 
-/// The robot part of the joint state from an observation; with a map, the wall scan too.
-CadrlSelf CadrlSelfFromObservation(const LocalObservation& observation);
+/// The robot part of the joint state from an observation; for feature set 3 with a map, the
+/// wall scan too (the other sets never read it, so it is not computed for them).
+CadrlSelf CadrlSelfFromObservation(const LocalObservation& observation,
+                                   std::uint32_t feature_set = kCadrlFeatureSet);
 /// Loads a CADRL weight file of either feature set (InputError naming the file otherwise).
 std::shared_ptr<const ValueNetwork> LoadCadrlNetwork(const std::string& path);
 /// Observed obstacles as CADRL agents.
