@@ -26,11 +26,16 @@ option(STWP_FUZZ_COVERAGE "Add source-based coverage instrumentation to the fuzz
 # The optional ROS 1 bridge stwp_ros_waypoints and its integration test (ctest -L ros); needs
 # the Debian ROS packages of experiments/ros_waypoints/install_ros.sh. The library never does.
 option(STWP_BUILD_ROS "Build the ROS 1 node stwp_ros_waypoints and its ros-labelled test" OFF)
+# tests/run_all.sh turns this on under CI (CI=true), for the GCC and the clang build alike.
+option(STWP_WERROR "Treat compiler warnings in stwp's own code as errors" OFF)
 
 set(STWP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   # clang has no -Wshadow=local; its -Wshadow is the nearest (locals and globals, not fields).
   list(TRANSFORM STWP_WARNINGS REPLACE "^-Wshadow=local$" "-Wshadow")
+endif()
+if(STWP_WERROR)
+  list(APPEND STWP_WARNINGS -Werror)
 endif()
 if(STWP_SANITIZE AND NOT STWP_BUILD_FUZZERS)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -178,11 +183,29 @@ function(stwp_add_test name source)
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
+# Tests that take more than ~5 s on the 2-core machine carry the label `slow`, every other one
+# `fast` (`ctest -L fast` is the quick loop while editing). Each tests/ folder calls
+# stwp_label_tests() last; a test's own labels (soak, fuzz, ros, exit_codes) are kept.
+set(STWP_SLOW_TESTS global_any_map_test experiments_scale_out_test backend_refiner_test
+    experiments_plot_py experiments_experiment_runs_test sim_scene_family_test
+    experiments_run_same_episode experiments_pool_seeds backend_ipopt_threads_test
+    install_consumer experiments_soak ros_waypoints_integration)
+function(stwp_label_tests)
+  get_property(tests DIRECTORY PROPERTY TESTS)
+  foreach(test ${tests})
+    if(test IN_LIST STWP_SLOW_TESTS OR test MATCHES "^fuzz_")
+      set_property(TEST ${test} APPEND PROPERTY LABELS slow)
+    else()
+      set_property(TEST ${test} APPEND PROPERTY LABELS fast)
+    endif()
+  endforeach()
+endfunction()
+
 # ---------------------------------------------------------------------------
 # Modules, in pipeline order. A module links only core and modules upstream of it.
 # ---------------------------------------------------------------------------
 add_subdirectory(core)
-foreach(module global frontend backend local)
+foreach(module sim global frontend backend local waypoints)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
@@ -191,7 +214,7 @@ endforeach()
 add_library(stwp_stwp INTERFACE)
 add_library(stwp::stwp ALIAS stwp_stwp)
 set_target_properties(stwp_stwp PROPERTIES EXPORT_NAME stwp)
-foreach(module core global frontend backend local)
+foreach(module core sim global frontend backend local waypoints)
   if(TARGET stwp_${module})
     target_link_libraries(stwp_stwp INTERFACE stwp_${module})
   endif()
@@ -248,7 +271,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/stwpConfigVersion.c
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/stwpConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/stwpConfigVersion.cmake
   DESTINATION ${STWP_CMAKE_DIR})
-install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/core/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/stwp/core/data)
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/sim/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/stwp/sim/data)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/local/models)
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/local/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/stwp/local/models)
 endif()

@@ -2,9 +2,9 @@ file(GLOB STWP_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.
 stwp_add_library(core
   SOURCES ${STWP_CORE_SOURCES}
   DEPS Eigen3::Eigen
-  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json PNG::PNG)
+  PRIVATE_DEPS yaml-cpp PNG::PNG)
 
 file(GLOB STWP_CORE_BENCH CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 if(STWP_CORE_BENCH)
-  stwp_add_benchmark(stwp-bench-core SOURCES ${STWP_CORE_BENCH} DEPS stwp::core)
+  stwp_add_benchmark(stwp-bench-core SOURCES ${STWP_CORE_BENCH} DEPS stwp::core stwp::sim)
 endif()

@@ -8,4 +8,4 @@ stwp_add_library(frontend
   DEPS stwp::core
   PRIVATE_DEPS CGAL::CGAL)
 
-stwp_add_benchmark(stwp-bench-frontend SOURCES bench/frontend_bench.cpp DEPS stwp::frontend)
+stwp_add_benchmark(stwp-bench-frontend SOURCES bench/frontend_bench.cpp DEPS stwp::frontend stwp::sim)

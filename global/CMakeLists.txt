@@ -1,4 +1,5 @@
-# stwp::global — hybrid A*, global B-spline smoothing, landmarks, SUB-WP and SH-WP (SPEC §2, §5).
+# stwp::global — hybrid A*, global B-spline smoothing, landmarks (docs/global.md). The
+# generators built on the global plan (SUB-WP, SH-WP) are in waypoints/.
 file(GLOB STWP_GLOBAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 stwp_add_library(global
   SOURCES ${STWP_GLOBAL_SOURCES}
@@ -6,5 +7,5 @@ stwp_add_library(global
 
 file(GLOB STWP_GLOBAL_BENCH CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 if(STWP_GLOBAL_BENCH)
-  stwp_add_benchmark(stwp-bench-global SOURCES ${STWP_GLOBAL_BENCH} DEPS stwp::global)
+  stwp_add_benchmark(stwp-bench-global SOURCES ${STWP_GLOBAL_BENCH} DEPS stwp::global stwp::sim)
 endif()

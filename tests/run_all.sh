@@ -12,6 +12,9 @@ jobs=${STWP_JOBS:-$(nproc)}
 # keeps the generator it was made with.
 export CMAKE_GENERATOR=${CMAKE_GENERATOR:-Ninja}
 start=$SECONDS
+# Under CI every warning of stwp's own code is an error (GCC and clang builds alike).
+werror=OFF
+if [ "${CI:-}" = true ]; then werror=ON; fi
 # Prints a section header with the time spent so far, so a slow CI run shows where it went.
 # `times`' second line is the CPU time (user, sys) of everything this script ran so far; it
 # must run in this shell (not in a pipe or $(...)) to see this shell's children.
@@ -25,7 +28,7 @@ section "Installing what is missing"
 ./install.sh
 
 section "Release build and tests"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DSTWP_WERROR=$werror > /dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs" --timeout 900
 
@@ -39,7 +42,8 @@ section "Sanitizer build (clang, ASan + UBSan): the soak and the fuzz harnesses 
 # -O1 without NDEBUG keeps it quick to compile, fast enough to run, and Eigen's own checks on.
 # The whole test suite under the sanitizers is tests/sanitize.sh (docs/reliability.md).
 cmake -S . -B build-asan -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" -DSTWP_BUILD_FUZZERS=ON -DSTWP_BUILD_BENCHMARKS=OFF > /dev/null
+  -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1" -DSTWP_BUILD_FUZZERS=ON -DSTWP_BUILD_BENCHMARKS=OFF \
+  -DSTWP_WERROR=$werror > /dev/null
 cmake --build build-asan -j"$jobs" --target stwp-soak stwp_fuzzers
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan -L soak --output-on-failure -j"$jobs" --timeout 1800

@@ -1,5 +1,5 @@
-// stwp-bench-backend: B-spline refinement (Ceres with each solver choice vs Ipopt) and the
-// whole ST-WP mid-planner cycle (front-end + back-end + subgoal).
+// stwp-bench-backend: B-spline refinement (Ceres with each solver choice vs Ipopt). The whole
+// ST-WP mid-planner cycle (front-end + back-end + subgoal) is in stwp-bench-waypoints.
 //
 //   Horizon/<solver>/<obstacles>: a 3 s horizon on the built-in office map, 33 control
 //     points (ts = 0.1 s, 0.6 m/s), a straight initial line through furniture or walls with
@@ -12,9 +12,6 @@
 //     without the shared data.
 //   Map1Fine/<solver>: the same 200 lines at a 0.4 s knot span (`--spacing 0 --ts 0.4`):
 //     control points 0.17 m apart on average, twice as many.
-//   StWpCycle/<backend>/<obstacles>: SpatioTemporalWaypoints::PlanMid plus the subgoal on
-//     the office map, robot in a random free spot, mid target 5 m away, 0 / 10 / 20 observed
-//     obstacles. 100 seeded scenes, cycled.
 //
 // Each reports, over all calls, the percentiles of the wall time (p50_ms, p95_ms) and of the
 // thread CPU time (cpu_p50_ms, cpu_p95_ms: what "on one core" means on a shared machine),
@@ -23,7 +20,6 @@
 //
 //   build/bin/stwp-bench-backend --benchmark_filter=Map1
 #include <benchmark/benchmark.h>
-#include <time.h>
 
 #include <cmath>
 #include <filesystem>
@@ -37,23 +33,15 @@
 #include "stwp/backend/problem_generator.hpp"
 #include "stwp/backend/problem_io.hpp"
 #include "stwp/backend/trajectory_check.hpp"
-#include "stwp/core/office_map.hpp"
+#include "stwp/core/budget.hpp"
 #include "stwp/core/random.hpp"
 #include "stwp/core/stats.hpp"
-#ifdef STWP_BACKEND_HAS_STWP
-#include "stwp/backend/st_wp.hpp"
-#endif
+#include "stwp/sim/office_map.hpp"
 
 namespace stwp::backend {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-double ThreadSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 std::shared_ptr<const StaticMap> OfficeMap() {
   static const std::shared_ptr<const StaticMap> map = StaticMap::Build(MakeOfficeMap(), 0.3);
@@ -140,9 +128,9 @@ void RunRefinements(benchmark::State& state, const std::vector<RefineProblem>& p
   for (auto _ : state) {
     const RefineProblem& p = problems[k++ % problems.size()];
     const Stopwatch watch;
-    const double c0 = ThreadSeconds();
+    const double c0 = ThreadCpuSeconds();
     const RefineResult r = refiner->Refine(p);
-    cpu.push_back(ThreadSeconds() - c0);
+    cpu.push_back(ThreadCpuSeconds() - c0);
     wall.push_back(watch.Seconds());
     benchmark::DoNotOptimize(r.spline.control_points().data());
     ++calls;
@@ -177,83 +165,6 @@ const char* kSolvers[] = {"dense_qr",
                           "ipopt",
                           "ipopt_lbfgs"};
 
-#ifdef STWP_BACKEND_HAS_STWP
-struct CycleScene {
-  WaypointQuery query;
-  Vec2 target;
-};
-
-const std::vector<CycleScene>& CycleScenes(int obstacles) {
-  static std::map<int, std::vector<CycleScene>> cache;
-  auto it = cache.find(obstacles);
-  if (it != cache.end()) return it->second;
-  const auto map = OfficeMap();
-  std::vector<CycleScene> scenes;
-  auto rng = MakeRng(99, static_cast<std::uint64_t>(obstacles), "stwp-cycle");
-  const Vec2 lo = map->raw.min_corner(), hi = map->raw.max_corner();
-  while (scenes.size() < 100) {
-    CycleScene s;
-    s.query.robot.position =
-        Vec2(UniformReal(rng, lo.x(), hi.x()), UniformReal(rng, lo.y(), hi.y()));
-    if (!map->IsFree(s.query.robot.position, 0.2)) continue;
-    const double heading = UniformReal(rng, -kPi, kPi);
-    s.query.robot.yaw = heading;
-    s.query.robot.velocity = 0.5 * Vec2(std::cos(heading), std::sin(heading));
-    const double ta = heading + UniformReal(rng, -kPi / 3, kPi / 3);
-    s.target = s.query.robot.position + 5.0 * Vec2(std::cos(ta), std::sin(ta));
-    if (!map->raw.InBoundsWorld(s.target) || !map->IsFree(s.target, 0.2)) continue;
-    static const double kSpeeds[] = {0.3, 0.5, 1.0};
-    while (static_cast<int>(s.query.obstacles.size()) < obstacles) {
-      const double r = 3.5 * std::sqrt(UniformReal(rng, 0.0, 1.0));
-      const double a = UniformReal(rng, -kPi, kPi);
-      ObservedObstacle o;
-      o.id = static_cast<int>(s.query.obstacles.size());
-      o.position = s.query.robot.position + r * Vec2(std::cos(a), std::sin(a));
-      if ((o.position - s.query.robot.position).norm() < 1.0) continue;
-      const double h = UniformReal(rng, -kPi, kPi);
-      o.velocity = kSpeeds[UniformIndex(rng, 3)] * Vec2(std::cos(h), std::sin(h));
-      s.query.obstacles.push_back(o);
-    }
-    scenes.push_back(s);
-  }
-  return cache[obstacles] = scenes;
-}
-
-void BM_StWpCycle(benchmark::State& state, const std::string& backend) {
-  SpatioTemporalWaypointsOptions o;
-  StwpBackendFromString(backend, &o.backend);
-  SpatioTemporalWaypoints generator(o);
-  generator.Reset(OfficeMap(), OfficeStart(), OfficeGoal());
-  const std::vector<CycleScene>& scenes = CycleScenes(static_cast<int>(state.range(0)));
-  SubgoalSelector selector(o.subgoal);
-  std::vector<double> wall, cpu, front, back;
-  int calls = 0, success = 0;
-  double iterations = 0.0, smoothness = 0.0;
-  size_t k = 0;
-  for (auto _ : state) {
-    const CycleScene& s = scenes[k++ % scenes.size()];
-    const Stopwatch watch;
-    const double c0 = ThreadSeconds();
-    const bool ok = generator.PlanMid(s.query, s.target);
-    const Subgoal sg = selector.Select(generator.trajectory(), s.query.robot.position, OfficeGoal(),
-                                       0.0, OfficeMap().get());
-    cpu.push_back(ThreadSeconds() - c0);
-    wall.push_back(watch.Seconds());
-    benchmark::DoNotOptimize(sg.point.data());
-    front.push_back(generator.last_mid_plan().frontend_time_s);
-    back.push_back(generator.last_mid_plan().backend_time_s);
-    ++calls;
-    success += ok;
-    iterations += generator.last_mid_plan().refine_iterations;
-    smoothness += generator.last_refine().final_cost.smoothness;
-  }
-  Report(state, wall, cpu, calls, success, success, iterations, smoothness);
-  state.counters["frontend_p95_ms"] = 1e3 * Percentile(front, 0.95);
-  state.counters["backend_p95_ms"] = 1e3 * Percentile(back, 0.95);
-  state.counters["frontend_p50_ms"] = 1e3 * Percentile(front, 0.5);
-  state.counters["backend_p50_ms"] = 1e3 * Percentile(back, 0.5);
-}
-#endif
 
 void RegisterAll() {
   for (const char* solver : kSolvers) {
@@ -272,16 +183,6 @@ void RegisterAll() {
           ->Unit(benchmark::kMillisecond);
     }
   }
-#ifdef STWP_BACKEND_HAS_STWP
-  for (const char* backend : {"ceres", "ipopt", "none"}) {
-    benchmark::RegisterBenchmark((std::string("StWpCycle/") + backend).c_str(), BM_StWpCycle,
-                                 backend)
-        ->Arg(0)
-        ->Arg(10)
-        ->Arg(20)
-        ->Unit(benchmark::kMillisecond);
-  }
-#endif
 }
 
 }  // namespace

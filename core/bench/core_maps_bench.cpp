@@ -11,8 +11,8 @@
 #include "stwp/core/esdf.hpp"
 #include "stwp/core/grid_path.hpp"
 #include "stwp/core/map_io.hpp"
-#include "stwp/core/office_map.hpp"
 #include "stwp/core/random.hpp"
+#include "stwp/sim/office_map.hpp"
 
 namespace stwp {
 namespace {

@@ -1,2 +1,2 @@
 # Small demo: the built-in office map (or a map_server YAML) and its signed ESDF as a PNG.
-stwp_add_executable(stwp-demo-esdf SOURCES main.cpp DEPS stwp::core CLI11::CLI11)
+stwp_add_executable(stwp-demo-esdf SOURCES main.cpp DEPS stwp::sim CLI11::CLI11)

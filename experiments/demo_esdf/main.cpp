@@ -15,7 +15,7 @@
 #include "stwp/core/grid_path.hpp"
 #include "stwp/core/image.hpp"
 #include "stwp/core/map_io.hpp"
-#include "stwp/core/office_map.hpp"
+#include "stwp/sim/office_map.hpp"
 
 namespace {
 
@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e6));
   app.add_flag("!--no-route", route, "do not draw the start-goal route on the office map");
   app.add_option("--write-map", write_map,
-                 "also save the map as map_server YAML + trinary PGM (how core/data/office/ "
+                 "also save the map as map_server YAML + trinary PGM (how sim/data/office/ "
                  "is produced)");
   if (const auto code = stwp::experiments::ParseCommandLine(app, argc, argv)) return *code;
 

@@ -14,13 +14,13 @@
 #include <optional>
 #include <thread>
 
+#include "records.hpp"
 #include "stwp/core/budget.hpp"
 #include "stwp/core/map_io.hpp"
-#include "stwp/core/office_map.hpp"
 #include "stwp/core/random.hpp"
-#include "stwp/core/scenario.hpp"
 #include "stwp/core/validation.hpp"
-#include "records.hpp"
+#include "stwp/sim/office_map.hpp"
+#include "stwp/sim/scenario.hpp"
 
 namespace stwp::experiments {
 

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "planners.hpp"
-#include "stwp/core/simulator.hpp"
 #include "stwp/core/static_map.hpp"
+#include "stwp/sim/simulator.hpp"
 
 namespace stwp::experiments {
 

@@ -13,7 +13,7 @@
 #include <tuple>
 
 #include "records.hpp"
-#include "stwp/core/svg.hpp"
+#include "stwp/sim/svg.hpp"
 
 namespace stwp::experiments {
 

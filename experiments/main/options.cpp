@@ -556,7 +556,7 @@ OptionTable::OptionTable(ExperimentConfig* config) {
   t.Add("traces_per_cell", &c.traces_per_cell, "episodes per cell whose trace is drawn");
   for (NamedOption& o : options_)
     if (o.name == "jobs" || o.name == "out" || o.name == "traces_per_cell") o.identity = false;
-  // SimOptions (core/simulator.hpp); record_trace is decided per episode by traces_per_cell.
+  // SimOptions (sim/simulator.hpp); record_trace is decided per episode by traces_per_cell.
   t.Add("sim.physics_dt", &c.sim.physics_dt, "physics step [s]; > 0 and <= 0.05");
   t.Add("sim.waypoint_period", &c.sim.waypoint_period,
         "waypoint generator period [s]; a multiple of physics_dt");

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <limits>
 
-#include "stwp/backend/st_wp.hpp"
-#include "stwp/global/waypoint_generators.hpp"
 #include "stwp/local/cadrl.hpp"
 #include "stwp/local/orca.hpp"
+#include "stwp/waypoints/st_wp.hpp"
+#include "stwp/waypoints/waypoint_generators.hpp"
 
 namespace stwp::experiments {
 namespace {
@@ -42,10 +42,10 @@ OrcaPlannerOptions ExperimentOrcaOptions() {
   return o;
 }
 
-backend::SpatioTemporalWaypointsOptions EffectiveStWpOptions(const PlannerSettings& settings) {
-  backend::SpatioTemporalWaypointsOptions o = settings.st_wp;
+SpatioTemporalWaypointsOptions EffectiveStWpOptions(const PlannerSettings& settings) {
+  SpatioTemporalWaypointsOptions o = settings.st_wp;
   o.layer.enabled = settings.obstacle_layer;
-  if (!backend::StwpBackendFromString(settings.backend, &o.backend)) {
+  if (!StwpBackendFromString(settings.backend, &o.backend)) {
     throw InputError("<flags>", "--backend", settings.backend,
                      "unknown; known: ceres, ipopt, none");
   }
@@ -104,7 +104,7 @@ std::unique_ptr<WaypointGenerator> MakeGenerator(const std::string& name,
     return std::make_unique<SpatialHorizonWaypoints>(o);
   }
   if (name == "st-wp") {
-    return std::make_unique<backend::SpatioTemporalWaypoints>(EffectiveStWpOptions(settings));
+    return std::make_unique<SpatioTemporalWaypoints>(EffectiveStWpOptions(settings));
   }
   throw InputError("<flags>", "--generators", name, "unknown generator; known: st-wp, sh-wp, sub-wp, goal-only");
 }

@@ -4,11 +4,11 @@
 #include <string>
 #include <vector>
 
-#include "stwp/backend/st_wp.hpp"
 #include "stwp/core/navigation.hpp"
-#include "stwp/global/waypoint_generators.hpp"
 #include "stwp/local/cadrl.hpp"
 #include "stwp/local/orca.hpp"
+#include "stwp/waypoints/st_wp.hpp"
+#include "stwp/waypoints/waypoint_generators.hpp"
 
 namespace stwp::experiments {
 
@@ -35,7 +35,7 @@ struct PlannerSettings {
   bool obstacle_layer = true;
   SubsamplingWaypointsOptions sub_wp;                 ///< SUB-WP
   SpatialHorizonWaypointsOptions sh_wp;               ///< SH-WP
-  backend::SpatioTemporalWaypointsOptions st_wp;      ///< ST-WP (see the shorthands above)
+  SpatioTemporalWaypointsOptions st_wp;      ///< ST-WP (see the shorthands above)
   OrcaPlannerOptions orca = ExperimentOrcaOptions();  ///< --local orca
   CadrlOptions cadrl;                                 ///< --local cadrl
 
@@ -45,7 +45,7 @@ struct PlannerSettings {
 
 /// The ST-WP options the settings give: st_wp with the shorthands applied. Throws InputError
 /// naming the flag for an unknown backend or Ceres solver or a non-finite subgoal_lead.
-backend::SpatioTemporalWaypointsOptions EffectiveStWpOptions(const PlannerSettings& settings);
+SpatioTemporalWaypointsOptions EffectiveStWpOptions(const PlannerSettings& settings);
 
 /// Known generator names: "st-wp", "sh-wp", "sub-wp", "goal-only". Throws InputError for
 /// others.

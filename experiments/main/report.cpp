@@ -12,7 +12,7 @@
 #include "records.hpp"
 #include "stats.hpp"
 #include "stwp/core/stats.hpp"
-#include "stwp/core/svg.hpp"
+#include "stwp/sim/svg.hpp"
 #include "stwp_build_info.hpp"
 
 namespace stwp::experiments {

@@ -20,8 +20,8 @@
 #include "stwp/core/budget.hpp"
 #include "stwp/core/map_io.hpp"
 #include "stwp/core/static_map.hpp"
-#include "stwp/core/svg.hpp"
 #include "stwp/global/global_planner.hpp"
+#include "stwp/sim/svg.hpp"
 
 namespace {
 

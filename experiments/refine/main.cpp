@@ -21,6 +21,7 @@
 #include "stwp/backend/ceres_refiner.hpp"
 #include "stwp/backend/ipopt_refiner.hpp"
 #include "stwp/backend/problem_io.hpp"
+#include "stwp/core/budget.hpp"
 #include "stwp/core/stats.hpp"
 #include "stwp/core/validation.hpp"
 
@@ -114,13 +115,6 @@ std::unique_ptr<BsplineRefiner> MakeRefiner(const RunSettings& s) {
     return std::make_unique<IpoptRefiner>(o);
   }
   throw InputError("<flags>", "--backend", s.backend, "expected ceres | ipopt");
-}
-
-// CPU time of this thread: less disturbed than the wall clock on a shared machine.
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 struct Outcome {

@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <utility>
 
-#include "stwp/backend/st_wp.hpp"
 #include "stwp/core/validation.hpp"
+#include "stwp/waypoints/st_wp.hpp"
 
 namespace stwp::ros_bridge {
 
@@ -334,7 +334,7 @@ NodeStep WaypointNodeCore::Step() {
   step.query_time = query.time;
   step.obstacles = std::move(query.obstacles);
   step.global_path = generator_->GlobalPath();
-  if (const auto* st = dynamic_cast<const backend::SpatioTemporalWaypoints*>(generator_.get())) {
+  if (const auto* st = dynamic_cast<const SpatioTemporalWaypoints*>(generator_.get())) {
     for (const Landmark& l : st->landmarks()) step.landmarks.push_back(l.position);
   }
   const double t = step.report.planning_time_s;

@@ -15,8 +15,8 @@
 
 #include "records.hpp"
 #include "stwp/core/budget.hpp"
-#include "stwp/core/svg.hpp"
 #include "stwp/core/validation.hpp"
+#include "stwp/sim/svg.hpp"
 
 extern char** environ;
 

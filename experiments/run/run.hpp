@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "experiment.hpp"
-#include "stwp/core/trace.hpp"
+#include "stwp/sim/trace.hpp"
 
 namespace stwp::experiments {
 

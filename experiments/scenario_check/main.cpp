@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "stwp/core/scenario.hpp"
+#include "stwp/sim/scenario.hpp"
 
 namespace {
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "../common/exit_codes.hpp"
-#include "stwp/core/scene_family.hpp"
+#include "stwp/sim/scene_family.hpp"
 
 namespace {
 

@@ -17,9 +17,9 @@
 #include "planners.hpp"
 #include "stwp/core/budget.hpp"
 #include "stwp/core/random.hpp"
-#include "stwp/core/scene_family.hpp"
-#include "stwp/core/simulator.hpp"
 #include "stwp/core/validation.hpp"
+#include "stwp/sim/scene_family.hpp"
+#include "stwp/sim/simulator.hpp"
 
 namespace stwp::experiments {
 namespace {

@@ -12,16 +12,16 @@
 //
 //   build/bin/stwp-bench-frontend --benchmark_filter=PlanFrontend
 #include <benchmark/benchmark.h>
-#include <time.h>
 
 #include <cmath>
 #include <vector>
 
-#include "stwp/core/office_map.hpp"
+#include "stwp/core/budget.hpp"
 #include "stwp/core/random.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/stats.hpp"
 #include "stwp/frontend/frontend.hpp"
+#include "stwp/sim/office_map.hpp"
 
 namespace stwp {
 namespace {
@@ -31,12 +31,6 @@ constexpr int kScenes = 200;
 
 /// CPU time of the calling thread [s]: unlike the wall clock it does not count the time the
 /// thread waits for a core on a busy machine.
-double ThreadSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 std::vector<FrontendQuery> MakeScenes(int num_obstacles) {
   const FrontendOptions opt;
   std::vector<FrontendQuery> scenes;
@@ -89,9 +83,9 @@ void BM_PlanFrontend(benchmark::State& state) {
   for (auto _ : state) {
     const FrontendQuery& q = scenes[static_cast<std::size_t>(i++ % kScenes)];
     Stopwatch watch;
-    const double cpu0 = ThreadSeconds();
+    const double cpu0 = ThreadCpuSeconds();
     const FrontendResult r = PlanFrontend(q, opt);
-    cpu.push_back(ThreadSeconds() - cpu0);
+    cpu.push_back(ThreadCpuSeconds() - cpu0);
     wall.push_back(watch.Seconds());
     reached += r.status == FrontendStatus::kReached;
     expansions += r.expansions;
@@ -170,9 +164,9 @@ void BM_PlanFrontendOffice(benchmark::State& state) {
   for (auto _ : state) {
     const FrontendQuery& q = scenes.queries[static_cast<std::size_t>(i++ % kScenes)];
     Stopwatch watch;
-    const double cpu0 = ThreadSeconds();
+    const double cpu0 = ThreadCpuSeconds();
     const FrontendResult r = PlanFrontend(q, opt);
-    cpu.push_back(ThreadSeconds() - cpu0);
+    cpu.push_back(ThreadCpuSeconds() - cpu0);
     wall.push_back(watch.Seconds());
     reached += r.status == FrontendStatus::kReached;
     expansions += r.expansions;
@@ -196,9 +190,9 @@ void BM_GraphBuild(benchmark::State& state) {
   for (auto _ : state) {
     const FrontendQuery& q = scenes[static_cast<std::size_t>(i++ % kScenes)];
     Stopwatch watch;
-    const double cpu0 = ThreadSeconds();
+    const double cpu0 = ThreadCpuSeconds();
     graph.Build(q.robot, q.target, q.obstacles, opt.robot, opt.graph);
-    cpu.push_back(ThreadSeconds() - cpu0);
+    cpu.push_back(ThreadCpuSeconds() - cpu0);
     wall.push_back(watch.Seconds());
     benchmark::DoNotOptimize(graph.num_slices());
   }

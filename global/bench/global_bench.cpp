@@ -15,12 +15,12 @@
 #include <string>
 #include <vector>
 
+#include "../../tests/common/test_worlds.hpp"
 #include "stwp/core/map_io.hpp"
-#include "stwp/core/office_map.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/global/global_planner.hpp"
 #include "stwp/global/landmarks.hpp"
-#include "../../tests/global/test_worlds.hpp"
+#include "stwp/sim/office_map.hpp"
 
 namespace stwp {
 namespace {

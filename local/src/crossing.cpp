@@ -8,8 +8,8 @@
 
 #include "stwp/core/budget.hpp"
 #include "stwp/core/random.hpp"
-#include "stwp/core/scenario.hpp"
 #include "stwp/core/validation.hpp"
+#include "stwp/sim/scenario.hpp"
 
 namespace stwp {
 

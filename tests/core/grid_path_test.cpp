@@ -12,8 +12,8 @@
 #include <tuple>
 #include <vector>
 
-#include "stwp/core/office_map.hpp"
 #include "stwp/core/random.hpp"
+#include "stwp/sim/office_map.hpp"
 
 namespace stwp {
 namespace {

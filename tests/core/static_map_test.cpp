@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "stwp/core/office_map.hpp"
+#include "stwp/sim/office_map.hpp"
 
 namespace stwp {
 namespace {

@@ -25,7 +25,7 @@ if(TARGET stwp-scenario-check)
 endif()
 # stwp-scenes end to end: a tiny family written, read back, and written again identically.
 if(TARGET stwp-scenes)
-  stwp_add_test(experiments_scenes_binary_test scenes_binary_test.cpp stwp::core)
+  stwp_add_test(experiments_scenes_binary_test scenes_binary_test.cpp stwp::sim)
   add_dependencies(experiments_scenes_binary_test stwp-scenes)
 endif()
 # Shards, resume after a stop or a SIGKILL, merge and manifests (experiments/main/records.cpp).
@@ -108,7 +108,7 @@ endif()
 if(TARGET stwp-refine)
   add_test(NAME experiments_refine_smoke
            COMMAND ${CMAKE_COMMAND} -DREFINE=$<TARGET_FILE:stwp-refine>
-                   -DMAP=${CMAKE_SOURCE_DIR}/core/data/office/office.yaml
+                   -DMAP=${CMAKE_SOURCE_DIR}/sim/data/office/office.yaml
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/refine_smoke
                    -P ${CMAKE_SOURCE_DIR}/experiments/refine/smoke.cmake)
 endif()
@@ -163,7 +163,7 @@ stwp_add_exit_test(refine_bad_flag 2 stwp-refine --no-such-flag)
 stwp_add_exit_test(refine_no_problem 2 stwp-refine)
 stwp_add_exit_test(refine_malformed_problem 2 stwp-refine --problem ${STWP_EXIT_DIR}/malformed_problem.json)
 stwp_add_exit_test(refine_good 0 stwp-refine --generate ${STWP_EXIT_OUT}/refine_problems --count 1
-                   --map ${CMAKE_SOURCE_DIR}/core/data/office/office.yaml)
+                   --map ${CMAKE_SOURCE_DIR}/sim/data/office/office.yaml)
 stwp_add_exit_test(scenes_bad_flag 2 stwp-scenes --no-such-flag --out ${STWP_EXIT_OUT}/scenes_bad)
 stwp_add_exit_test(scenes_bad_kind 2 stwp-scenes --kinds bogus --out ${STWP_EXIT_OUT}/scenes_bad)
 stwp_add_exit_test(scenes_good 0 stwp-scenes --count 1 --no-svg --out ${STWP_EXIT_OUT}/scenes_good)
@@ -197,3 +197,4 @@ if(TARGET stwp-soak)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/soak_check.cmake)
   set_tests_properties(experiments_soak PROPERTIES LABELS soak TIMEOUT 1800)
 endif()
+stwp_label_tests()

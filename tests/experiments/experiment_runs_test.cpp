@@ -15,10 +15,10 @@
 
 #include "experiment.hpp"
 #include "experiment_files.hpp"
-#include "stwp/core/map_io.hpp"
-#include "stwp/core/office_map.hpp"
-#include "stwp/core/scenario.hpp"
 #include "rooms.hpp"
+#include "stwp/core/map_io.hpp"
+#include "stwp/sim/office_map.hpp"
+#include "stwp/sim/scenario.hpp"
 
 namespace stwp::experiments {
 namespace {

@@ -14,8 +14,8 @@
 #include "planners.hpp"
 #include "stwp/core/faults.hpp"
 #include "stwp/core/random.hpp"
-#include "stwp/core/scene_family.hpp"
-#include "stwp/core/simulator.hpp"
+#include "stwp/sim/scene_family.hpp"
+#include "stwp/sim/simulator.hpp"
 
 namespace stwp {
 namespace {

@@ -11,8 +11,8 @@
 
 #include "experiment.hpp"
 #include "stwp/core/map_io.hpp"
-#include "stwp/core/scenario.hpp"
-#include "stwp/core/svg.hpp"
+#include "stwp/sim/scenario.hpp"
+#include "stwp/sim/svg.hpp"
 
 namespace stwp::experiments {
 namespace {

@@ -15,7 +15,7 @@
 #include "experiment_files.hpp"
 #include "figures.hpp"
 #include "stats.hpp"
-#include "stwp/core/office_map.hpp"
+#include "stwp/sim/office_map.hpp"
 
 namespace stwp::experiments {
 namespace {

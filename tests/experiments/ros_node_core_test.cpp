@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "stwp/core/office_map.hpp"
+#include "stwp/sim/office_map.hpp"
 
 namespace stwp::ros_bridge {
 namespace {

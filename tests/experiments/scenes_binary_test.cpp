@@ -12,7 +12,7 @@
 
 #include "files.hpp"
 #include "stwp/core/map_io.hpp"
-#include "stwp/core/scenario.hpp"
+#include "stwp/sim/scenario.hpp"
 
 namespace {
 

@@ -8,12 +8,12 @@
 #include <memory>
 #include <string>
 
-#include "stwp/backend/st_wp.hpp"
-#include "stwp/core/office_map.hpp"
 #include "stwp/core/random.hpp"
-#include "stwp/core/simulator.hpp"
-#include "stwp/global/waypoint_generators.hpp"
 #include "stwp/local/cadrl.hpp"
+#include "stwp/sim/office_map.hpp"
+#include "stwp/sim/simulator.hpp"
+#include "stwp/waypoints/st_wp.hpp"
+#include "stwp/waypoints/waypoint_generators.hpp"
 
 namespace stwp {
 namespace {
@@ -21,7 +21,7 @@ namespace {
 std::unique_ptr<WaypointGenerator> Generator(const std::string& name) {
   if (name == "SUB-WP") return std::make_unique<SubsamplingWaypoints>();
   if (name == "SH-WP") return std::make_unique<SpatialHorizonWaypoints>();
-  return std::make_unique<backend::SpatioTemporalWaypoints>();
+  return std::make_unique<SpatioTemporalWaypoints>();
 }
 
 class ZeroObstacleOffice : public ::testing::TestWithParam<std::string> {};

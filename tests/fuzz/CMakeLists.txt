@@ -6,10 +6,12 @@ set(STWP_FUZZ_TIMEOUT 10 CACHE STRING "Seconds one input may take before it coun
 set(STWP_FUZZ_RSS_LIMIT_MB 2048 CACHE STRING "Memory limit of a fuzz run (-rss_limit_mb)")
 
 add_custom_target(stwp_fuzzers)
-# libFuzzer's coverage instrumentation on what is fuzzed: the readers (all in stwp_core), the
-# harnesses and what they compile in. The rest of the tree has ASan + UBSan only.
+# libFuzzer's coverage instrumentation on what is fuzzed: the readers (the map readers in
+# stwp_core, the scenario reader in stwp_sim), the harnesses and what they compile in. The rest
+# of the tree has ASan + UBSan only.
 set(STWP_FUZZ_INSTRUMENT -fsanitize=fuzzer-no-link)
 target_compile_options(stwp_core PRIVATE ${STWP_FUZZ_INSTRUMENT})
+target_compile_options(stwp_sim PRIVATE ${STWP_FUZZ_INSTRUMENT})
 add_library(stwp_fuzz_util STATIC fuzz_util.cpp)
 target_compile_options(stwp_fuzz_util PRIVATE ${STWP_WARNINGS} ${STWP_FUZZ_INSTRUMENT})
 
@@ -37,7 +39,7 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
 stwp_add_fuzzer(ros_map SOURCES fuzz_ros_map.cpp DEPS stwp::core)
 stwp_add_fuzzer(movingai SOURCES fuzz_movingai.cpp DEPS stwp::core)
-stwp_add_fuzzer(scenario SOURCES fuzz_scenario.cpp DEPS stwp::core)
+stwp_add_fuzzer(scenario SOURCES fuzz_scenario.cpp DEPS stwp::sim)
 # The problem reader and RefineProblem::IsValid are the two backend files the harness needs;
 # they use only core, so they are compiled in directly instead of building the whole backend
 # (and with it Ceres, Ipopt and the CGAL front-end).
@@ -46,3 +48,4 @@ stwp_add_fuzzer(refine_problem
           ${PROJECT_SOURCE_DIR}/backend/src/refine_problem.cpp
   INCLUDES ${PROJECT_SOURCE_DIR}/backend/include
   DEPS stwp::core nlohmann_json::nlohmann_json)
+stwp_label_tests()

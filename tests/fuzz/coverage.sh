@@ -16,7 +16,7 @@ cmake -S . -B build-fuzz-cov -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Rel
 cmake --build build-fuzz-cov -j"$jobs" --target stwp_fuzzers
 rm -rf "$out" && mkdir -p "$out"
 export TMPDIR=$out ASAN_OPTIONS=detect_leaks=0
-readers="core/src/map_io.cpp core/src/image.cpp core/src/scenario.cpp backend/src/problem_io.cpp"
+readers="core/src/map_io.cpp core/src/image.cpp sim/src/scenario.cpp backend/src/problem_io.cpp"
 harnesses="ros_map movingai scenario refine_problem"
 objects=(build-fuzz-cov/bin/fuzz_ros_map)
 for h in $harnesses; do

@@ -7,8 +7,8 @@
 #include <cmath>
 
 #include "stwp/core/map_io.hpp"
-#include "stwp/core/office_map.hpp"
 #include "stwp/global/polyline.hpp"
+#include "stwp/sim/office_map.hpp"
 #include "test_worlds.hpp"
 
 namespace stwp {

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "stwp/core/office_map.hpp"
+#include "stwp/sim/office_map.hpp"
 #include "test_worlds.hpp"
 
 namespace stwp {

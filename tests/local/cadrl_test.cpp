@@ -10,10 +10,10 @@
 #include <string>
 
 #include "stwp/core/random.hpp"
-#include "stwp/core/simulator.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/local/crossing.hpp"
 #include "stwp/local/goal_seeking.hpp"
+#include "stwp/sim/simulator.hpp"
 
 namespace stwp {
 namespace {

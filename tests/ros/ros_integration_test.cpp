@@ -23,8 +23,8 @@
 #include <vector>
 
 #include "node_core.hpp"
-#include "stwp/core/office_map.hpp"
-#include "stwp/core/trace.hpp"
+#include "stwp/sim/office_map.hpp"
+#include "stwp/sim/trace.hpp"
 
 namespace stwp::ros_bridge {
 namespace {

@@ -2,7 +2,7 @@
 #include <cstdio>
 
 #include "stwp/core/esdf.hpp"
-#include "stwp/core/office_map.hpp"
+#include "stwp/sim/office_map.hpp"
 
 int main() {
   const stwp::OccupancyGrid office = stwp::MakeOfficeMap();

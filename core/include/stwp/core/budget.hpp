@@ -49,4 +49,8 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_;
 };
 
+/// CPU time of the calling thread [s] (CLOCK_THREAD_CPUTIME_ID): what a benchmark on a shared
+/// machine reports as "on one core".
+double ThreadCpuSeconds();
+
 }  // namespace stwp

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "stwp/core/navigation.hpp"
-#include "stwp/core/simulator.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/local/orca.hpp"
+#include "stwp/sim/simulator.hpp"
 
 namespace stwp {
 

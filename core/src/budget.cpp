@@ -1,0 +1,13 @@
+#include "stwp/core/budget.hpp"
+
+#include <time.h>
+
+namespace stwp {
+
+double ThreadCpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace stwp
