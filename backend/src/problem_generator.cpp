@@ -83,7 +83,7 @@ RefineProblem GenerateLineProblem(std::shared_ptr<const StaticMap> map,
     if (!map->raw.InBoundsWorld(goal) || !map->IsFree(goal, options.end_clearance)) continue;
     if (options.require_obstacle && !LineHitsObstacle(*map, start, goal)) continue;
     const GridPathResult detour = FindGridPath(map->inflated, start, goal, Budget(1.0, 400000));
-    if (!detour.found() || detour.length > options.max_detour_ratio * length) continue;
+    if (!detour.ok() || detour.length > options.max_detour_ratio * length) continue;
 
     RefineProblem problem;
     problem.map = map;

@@ -72,6 +72,12 @@ Vec2 EvaluateSegment(const Eigen::Matrix2Xd& q, int p, double ts, int k, double 
 
 }  // namespace
 
+std::array<double, 4> CubicBasis(double u) {
+  const double u2 = u * u, u3 = u2 * u, m = 1.0 - u;
+  return {m * m * m / 6.0, (3.0 * u3 - 6.0 * u2 + 4.0) / 6.0,
+          (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) / 6.0, u3 / 6.0};
+}
+
 bool BsplineFitOptions::IsValid(std::string* error) const {
   const struct {
     const char* name;

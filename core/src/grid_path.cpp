@@ -240,7 +240,7 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
       result.status = GridPathStatus::kTimeout;
       result.message =
           "budget exhausted after " + std::to_string(result.expansions) + " expansions";
-      result.seconds = watch.Seconds();
+      result.time_s = watch.Seconds();
       return result;
     }
     ++result.expansions;
@@ -258,7 +258,7 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
       }
     });
   }
-  result.seconds = watch.Seconds();
+  result.time_s = watch.Seconds();
   if (!found) {
     result.status = GridPathStatus::kNoPath;
     result.message = "goal not reachable from start through free cells";

@@ -124,8 +124,8 @@ int main(int argc, char** argv) {
     j["mean_time_to_goal"] = s.mean_time_to_goal;
     j["mean_path_length"] = s.mean_path_length;
     j["mean_min_gap"] = s.mean_min_gap;
-    j["wall_seconds"] = s.wall_seconds;
-    j["mean_act_ms"] = 1e3 * s.mean_act_seconds;
+    j["wall_time_s"] = s.wall_time_s;
+    j["mean_act_ms"] = 1e3 * s.mean_act_time_s;
     if (per_episode) {
       for (const stwp::CrossingEpisodeOutcome& o : s.outcomes) {
         j["outcomes"].push_back({{"episode", o.episode},
@@ -141,7 +141,7 @@ int main(int argc, char** argv) {
     }
     std::cout << local << ": episodes " << s.episodes << "  success " << s.success_rate
               << "  collision " << s.collision_rate << "  timeout " << s.timeout_rate
-              << "  mean time to goal " << s.mean_time_to_goal << " s  (" << s.wall_seconds
+              << "  mean time to goal " << s.mean_time_to_goal << " s  (" << s.wall_time_s
               << " s wall)\n";
     if (!out.empty()) {
       std::ofstream f(out);

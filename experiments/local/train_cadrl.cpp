@@ -227,11 +227,11 @@ void WriteCsv(const std::vector<stwp::CadrlCurvePoint>& curve, const std::string
   std::ofstream f(path);
   if (!f) throw InputError(path, "curve csv", "", "cannot open for writing");
   f << "phase,step,loss,success_rate,collision_rate,timeout_rate,mean_time_to_goal,epsilon,"
-       "wall_seconds\n";
+       "wall_time_s\n";
   for (const auto& p : curve) {
     f << p.phase << ',' << p.step << ',' << p.loss << ',' << p.success_rate << ','
       << p.collision_rate << ',' << p.timeout_rate << ',' << p.mean_time_to_goal << ',' << p.epsilon
-      << ',' << p.wall_seconds << '\n';
+      << ',' << p.wall_time_s << '\n';
   }
 }
 
@@ -405,7 +405,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "[%7.1f s] %-10s %5d  loss %.5f  success %.3f  collision %.3f  timeout %.3f"
                    "  time %.2f  eps %.2f\n",
-                   p.wall_seconds, p.phase.c_str(), p.step, p.loss, p.success_rate,
+                   p.wall_time_s, p.phase.c_str(), p.step, p.loss, p.success_rate,
                    p.collision_rate, p.timeout_rate, p.mean_time_to_goal, p.epsilon);
     };
     stwp::CadrlTrainingResult r = stwp::TrainCadrl(options, budget, progress);
@@ -420,15 +420,15 @@ int main(int argc, char** argv) {
                      {"il_demonstrations_kept", r.il_demonstrations_kept},
                      {"il_teacher_success", r.il_teacher_success},
                      {"rl_episodes_run", r.rl_episodes_run},
-                     {"il_seconds", r.il_seconds},
-                     {"rl_seconds", r.rl_seconds},
-                     {"validation_seconds", r.validation_seconds},
-                     {"total_seconds", r.total_seconds}};
+                     {"il_time_s", r.il_time_s},
+                     {"rl_time_s", r.rl_time_s},
+                     {"validation_time_s", r.validation_time_s},
+                     {"total_time_s", r.total_time_s}};
     std::ofstream f(out + ".config.json");
     f << cfg.dump(2) << "\n";
     std::cout << "wrote " << out << " (selected at RL episode " << r.selected_at_episode
               << ", validation success " << r.selected_validation_success << "; "
-              << stwp::ToString(r.status) << ", " << r.total_seconds << " s)\n";
+              << stwp::ToString(r.status) << ", " << r.total_time_s << " s)\n";
   } catch (const std::exception& e) {
     return stwp::experiments::ExitCodeFor("stwp-train-cadrl", e);
   }

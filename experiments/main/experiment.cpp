@@ -537,14 +537,14 @@ ExperimentResult RunExperiment(const ExperimentConfig& config) {
   for (auto& th : threads) th.join();
   if (config.progress && finished > 0) std::fprintf(stderr, "\n");
   if (!first_error.empty()) throw std::runtime_error(first_error);
-  result.wall_seconds = wall.Seconds();
+  result.wall_time_s = wall.Seconds();
   if (config.write_records) {
     manifest["end_time"] = NowIso8601();
     manifest["complete"] = result.complete;
     manifest["episodes"] = {{"in_shard", result.shard_tasks},
                             {"resumed", result.skipped},
                             {"run", result.records.size()}};
-    manifest["wall_seconds"] = result.wall_seconds;
+    manifest["wall_time_s"] = result.wall_time_s;
     WriteFileAtomically(out / "manifest.json", manifest.dump(2) + "\n");
   }
   return result;

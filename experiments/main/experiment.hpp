@@ -100,7 +100,7 @@ struct EpisodeRecord {
 
 struct ExperimentResult {
   std::vector<EpisodeRecord> records;
-  double wall_seconds = 0.0;
+  double wall_time_s = 0.0;
   std::size_t sweep_tasks = 0;  ///< (cell, episode, generator) runs of the whole sweep
   std::size_t shard_tasks = 0;  ///< of them in this shard
   std::size_t skipped = 0;      ///< write_records: shard tasks whose record was complete already

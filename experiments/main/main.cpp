@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
         "%.1f s; report in %s/ (manifest.json, summary.md, summary.json, episodes.jsonl, "
         "timings.jsonl, success.svg, figure.csv/.svg/.png, records/, traces/, overlays/)\n",
         result.records.size(), run.records.size(), run.skipped, config.shard_index,
-        config.shard_count, run.sweep_tasks, run.wall_seconds, config.out.c_str());
+        config.shard_count, run.sweep_tasks, run.wall_time_s, config.out.c_str());
   } catch (const std::exception& e) {
     return stwp::experiments::ExitCodeFor("stwp-experiment", e);
   }

@@ -596,7 +596,7 @@ ExperimentResult OrderedResult(const std::map<TaskKey, EpisodeRecord>& records,
     const auto it = records.find(k);
     if (it == records.end()) continue;
     result.records.push_back(it->second);
-    result.wall_seconds += it->second.result.timings.episode_wall_s;
+    result.wall_time_s += it->second.result.timings.episode_wall_s;
   }
   return result;
 }

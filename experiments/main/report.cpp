@@ -494,7 +494,7 @@ void WriteReport(const ExperimentConfig& config, const ExperimentResult& result)
   json summary;
   summary["stwp_version"] = STWP_VERSION_STRING;
   summary["config"] = ConfigJson(config);
-  summary["wall_seconds"] = result.wall_seconds;
+  summary["wall_time_s"] = result.wall_time_s;
   summary["success_rule"] = "paper: goal reached with < 2 collisions (headline); *_lt3: the "
                             "authors' evaluation script, < 3 collisions";
   for (const Row& r : rows) summary["rows"].push_back(RowJson(r));

@@ -182,7 +182,7 @@ json RunOne(const std::string& path, BsplineRefiner* refiner, const RunSettings&
     for (int j = 0; j < q.cols(); ++j) cps.push_back({q(0, j), q(1, j)});
     out["control_points"] = cps;
   }
-  outcome->usable = result.usable();
+  outcome->usable = result.ok();
   outcome->collision_free = result.check.collision_free();
   outcome->refined_collision_free = refined_check.collision_free();
   outcome->time_ms = Percentile(total_ms, 0.5);

@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(config.seed), stwp::ToString(r.result.status),
                 r.result.collisions, r.result.time);
     if (o.animate) {
-      std::printf("animation: %d frames in %.1f s\n", run.animation_frames, run.animation_seconds);
+      std::printf("animation: %d frames in %.1f s\n", run.animation_frames, run.animation_time_s);
     }
     for (const std::string& f : run.files) std::printf("wrote %s\n", f.c_str());
   } catch (const stwp::experiments::MissingToolError& e) {

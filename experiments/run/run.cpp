@@ -277,7 +277,7 @@ RunOutput RunOne(const RunOptions& options) {
     const Stopwatch watch;
     const fs::path target = out / ("episode." + options.animation_format);
     output.animation_frames = WriteAnimation(options, r, tools, target);
-    output.animation_seconds = watch.Seconds();
+    output.animation_time_s = watch.Seconds();
     files.push_back(target.string());
     if (options.keep_frames) files.push_back((out / "frames").string() + "/");
   }

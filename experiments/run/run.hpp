@@ -34,7 +34,7 @@ struct RunOutput {
   EpisodeRecord record;
   std::vector<std::string> files;  ///< every file written, in order
   int animation_frames = 0;
-  double animation_seconds = 0.0;  ///< wall time spent on the animation [s]
+  double animation_time_s = 0.0;  ///< wall time spent on the animation [s]
 };
 
 /// The per-frame CSV of a trace: one header line, then one line per frame (frame, time, robot

@@ -121,13 +121,13 @@ int main(int argc, char** argv) {
     std::vector<stwp::SceneIndexEntry> index;
     std::vector<stwp::GeneratedScene> shown;
     int failed = 0;
-    double total_seconds = 0.0, max_seconds = 0.0;
+    double total_time_s = 0.0, max_seconds = 0.0;
     for (int i = 0; i < count; ++i) {
       const stwp::SceneKind kind = kinds[static_cast<std::size_t>(i) % kinds.size()];
       const std::string name = stwp::SceneName(kind, i);
       stwp::GeneratedScene scene = stwp::GenerateScene(kind, stwp::SceneSeed(seed, i), options);
-      total_seconds += scene.seconds;
-      max_seconds = std::max(max_seconds, scene.seconds);
+      total_time_s += scene.time_s;
+      max_seconds = std::max(max_seconds, scene.time_s);
       if (!scene.ok()) {
         std::fprintf(stderr, "%s: %s\n", name.c_str(), scene.message.c_str());
         ++failed;
@@ -141,7 +141,7 @@ int main(int argc, char** argv) {
       index.push_back(stwp::MakeIndexEntry(scene, name));
       std::printf("%-14s %5.1f x %4.1f m  route %5.1f m  %s  (%.0f ms)\n", name.c_str(),
                   index.back().width, index.back().height, scene.route_length,
-                  scene.summary.Brief().c_str(), 1e3 * scene.seconds);
+                  scene.summary.Brief().c_str(), 1e3 * scene.time_s);
       if (static_cast<int>(shown.size()) < overview_count && !overview.empty()) {
         shown.push_back(std::move(scene));
       }
@@ -158,7 +158,7 @@ int main(int argc, char** argv) {
     std::printf(
         "wrote %zu scenes to %s (%d failed); generation %.0f ms per scene on average, "
         "%.0f ms at most\n",
-        index.size(), out.c_str(), failed, 1e3 * total_seconds / count, 1e3 * max_seconds);
+        index.size(), out.c_str(), failed, 1e3 * total_time_s / count, 1e3 * max_seconds);
     return failed ? stwp::experiments::kExitRunFailed : stwp::experiments::kExitDone;
   } catch (const std::exception& e) {
     return stwp::experiments::ExitCodeFor("stwp-scenes", e);

@@ -72,13 +72,13 @@ FrontendResult PlanFrontend(const FrontendQuery& query, const FrontendOptions& o
     bad.message = e.what();
     return bad;
   }
-  const double graph_seconds = total.Seconds();
+  const double graph_time_s = total.Seconds();
   const StateTimeAStar search(options.search, options.robot);
   FrontendResult res = search.Search(graph, query.robot, query.obstacles, query.map, budget);
   res.target_clipped = res.target_clipped || clipped;
   if (pulled_back) res.message += " (clipped target was in a wall: pulled back towards the robot)";
-  res.graph_seconds = graph_seconds;
-  res.total_seconds = total.Seconds();
+  res.graph_time_s = graph_time_s;
+  res.total_time_s = total.Seconds();
   return res;
 }
 

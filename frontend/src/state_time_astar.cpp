@@ -583,7 +583,7 @@ const char* ToString(FrontendStatus status) {
   return "?";
 }
 
-bool FrontendResult::IsUsable() const {
+bool FrontendResult::ok() const {
   return (status == FrontendStatus::kReached || status == FrontendStatus::kApproximate ||
           status == FrontendStatus::kTimeout) &&
          path.size() >= 2;
@@ -610,8 +610,8 @@ std::string FrontendResult::BriefReport() const {
      << rejected_wall << ", shortened " << shortened << ", duplicates " << duplicates << "), "
      << graph_obstacles << " obstacles in graph, path " << path.size() << " points / "
      << path_duration << " s, " << distance_to_target << " m short of target; graph "
-     << graph_seconds * 1e3 << " ms, search " << search_seconds * 1e3 << " ms, total "
-     << total_seconds * 1e3 << " ms";
+     << graph_time_s * 1e3 << " ms, search " << search_time_s * 1e3 << " ms, total "
+     << total_time_s * 1e3 << " ms";
   return os.str();
 }
 
@@ -668,8 +668,8 @@ FrontendResult StateTimeAStar::Search(const TimedDelaunayGraph& graph, const Rob
   }
   stwp::Search search(options_, robot_, graph, obstacles, map);
   FrontendResult res = search.Run(robot, budget);
-  res.search_seconds = watch.Seconds();
-  res.total_seconds = res.search_seconds;
+  res.search_time_s = watch.Seconds();
+  res.total_time_s = res.search_time_s;
   return res;
 }
 

@@ -775,7 +775,7 @@ bool HybridAStar::GridFallback(const Vec2& start_point, const Vec2& start_veloci
   Vec2 a, b;
   if (!anchor(start, &a) || !anchor(goal, &b)) return false;
   const GridPathResult cells = FindGridPath(free_centres_, a, b);
-  if (!cells.found()) return false;
+  if (!cells.ok()) return false;
   std::vector<Vec2> route = {start};
   for (const Vec2i& c : cells.cells) route.push_back(free_centres_.CellToWorld(c.x(), c.y()));
   route.push_back(goal);

@@ -627,12 +627,12 @@ Vec2 CadrlPlanner::FindCarrot(const StaticMap& map, const Vec2& robot, const Vec
     recovery_map_ = &map;
     recovery_from_ = from;
     recovery_to_ = to;
-  } else if (recovery_path_.found()) {
+  } else if (recovery_path_.ok()) {
     // Same cells: the same path; only its two end points move with the robot and the subgoal.
     recovery_path_.points.front() = robot;
     recovery_path_.points.back() = subgoal;
   }
-  if (!recovery_path_.found()) return subgoal;
+  if (!recovery_path_.ok()) return subgoal;
   Vec2 carrot = subgoal;
   bool any = false;
   for (const Vec2& q : recovery_path_.points) {

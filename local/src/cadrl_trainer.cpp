@@ -206,7 +206,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
   Stopwatch total;
   CadrlTrainingResult result;
   const auto emit = [&](CadrlCurvePoint p) {
-    p.wall_seconds = total.Seconds();
+    p.wall_time_s = total.Seconds();
     result.curve.push_back(p);
     if (progress) progress(p);
   };
@@ -378,7 +378,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
   }
   il_x.clear();
   il_y.clear();
-  result.il_seconds = il_watch.Seconds();
+  result.il_time_s = il_watch.Seconds();
 
   // ----- Validation helper (model selection on the circle crossing, own seeds).
   double best_score = -2.0, best_time = 0.0;
@@ -414,7 +414,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
       emit(q);
       score = 0.5 * (score + c.success_rate - c.collision_rate);
     }
-    result.validation_seconds += watch.Seconds();
+    result.validation_time_s += watch.Seconds();
     if (score > best_score || (score == best_score && s.mean_time_to_goal < best_time)) {
       best_score = score;
       best_time = s.mean_time_to_goal;
@@ -508,13 +508,13 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
       validate(e + 1, epsilon);
     }
   }
-  result.rl_seconds = rl_watch.Seconds();
+  result.rl_time_s = rl_watch.Seconds();
   result.final_network = net;
   if (result.network.empty()) {
     result.network = net;
     result.selected_at_episode = result.rl_episodes_run;
   }
-  result.total_seconds = total.Seconds();
+  result.total_time_s = total.Seconds();
   if (result.message.empty()) result.message = "completed";
   return result;
 }

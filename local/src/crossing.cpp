@@ -464,8 +464,8 @@ CrossingEvalSummary EvaluateScenes(
   summary.mean_time_to_goal = successes > 0 ? sum_time / successes : 0.0;
   summary.mean_path_length = successes > 0 ? sum_path / successes : 0.0;
   summary.mean_min_gap = sum_gap / episodes;
-  summary.wall_seconds = total.Seconds();
-  summary.mean_act_seconds = act_calls > 0 ? act_seconds / static_cast<double>(act_calls) : 0.0;
+  summary.wall_time_s = total.Seconds();
+  summary.mean_act_time_s = act_calls > 0 ? act_seconds / static_cast<double>(act_calls) : 0.0;
   return summary;
 }
 

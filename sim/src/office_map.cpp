@@ -227,7 +227,7 @@ GridPathResult PlacementRoute(const OccupancyGrid& map, const OccupancyGrid& inf
   if (options.route_clearance > 0.0) {
     const double wide_inflation = options.robot_radius + options.route_clearance;
     GridPathResult route = FindGridPath(map.Inflated(wide_inflation), start, goal);
-    if (route.found()) {
+    if (route.ok()) {
       if (inflation) *inflation = wide_inflation;
       return route;
     }
@@ -249,7 +249,7 @@ std::vector<Vec2> CrowdRoute(const OccupancyGrid& map, const Vec2& start, const 
   ValidateOrThrow(options, "<crowd scenario>", "options");
   const GridPathResult route =
       PlacementRoute(map, map.Inflated(options.robot_radius), start, goal, options);
-  return route.found() ? route.points : std::vector<Vec2>{};
+  return route.ok() ? route.points : std::vector<Vec2>{};
 }
 
 std::vector<OfficeDoor> DoorsOnRoute(const std::vector<OfficeDoor>& doors,
@@ -287,7 +287,7 @@ CrowdScenario MakeCrowd(const OccupancyGrid& map, const Vec2& start, const Vec2&
   double route_inflation = options.robot_radius;
   const GridPathResult route =
       PlacementRoute(map, inflated, start, goal, options, &route_inflation);
-  if (!route.found()) {
+  if (!route.ok()) {
     throw InputError(source, "goal", Point(goal), "not reachable from start: " + route.message);
   }
 

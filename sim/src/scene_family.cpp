@@ -330,7 +330,7 @@ bool PickStartGoal(const SceneLayout& l, const Esdf& esdf, const OccupancyGrid& 
       const Vec2 g = candidates[pick];
       candidates.erase(candidates.begin() + static_cast<std::ptrdiff_t>(pick));
       GridPathResult path = FindGridPath(inflated, s, g);
-      if (path.found() && path.length >= o.min_route && path.length <= o.max_route) {
+      if (path.ok() && path.length >= o.min_route && path.length <= o.max_route) {
         out->start = s;
         out->goal = g;
         out->path = std::move(path);
@@ -793,7 +793,7 @@ GeneratedScene GenerateScene(SceneKind kind, std::uint64_t seed, const SceneFami
     ObstaclePlacer(layout, esdf, inflated, o, seed, attempt, &out).Run();
     out.status = SceneStatus::kOk;
     out.message.clear();
-    out.seconds = watch.Seconds();
+    out.time_s = watch.Seconds();
     return out;
   }
   out.status = SceneStatus::kNoLayout;
@@ -801,7 +801,7 @@ GeneratedScene GenerateScene(SceneKind kind, std::uint64_t seed, const SceneFami
                 FormatNumber(o.min_route) + "-" + FormatNumber(o.max_route) +
                 " m apart along the grid route in " + std::to_string(o.max_layout_attempts) +
                 " attempts (seed " + std::to_string(seed) + ")";
-  out.seconds = watch.Seconds();
+  out.time_s = watch.Seconds();
   return out;
 }
 

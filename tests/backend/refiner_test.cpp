@@ -24,7 +24,7 @@ using testing::SeededScene;
 // Independent re-check of a returned trajectory with the default check options.
 void ExpectUsableAndValid(const RefineProblem& problem, const RefineResult& r,
                           const std::string& what) {
-  ASSERT_TRUE(r.usable()) << what << ": " << r.message;
+  ASSERT_TRUE(r.ok()) << what << ": " << r.message;
   const TrajectoryCheck c = CheckTrajectory(r.spline, problem, TrajectoryCheckOptions());
   EXPECT_TRUE(c.wall_free) << what << ": " << c.Describe();
   EXPECT_TRUE(c.obstacle_free) << what << ": " << c.Describe();
@@ -72,7 +72,7 @@ TEST(Refiners, SeededScenesAreCollisionFreeAndWithinLimits) {
         } else if (r.status == RefineStatus::kSuccess) {
           ++dynamic_successes[name];
         }
-        if (r.usable()) {
+        if (r.ok()) {
           ExpectUsableAndValid(problem, r, what);
         } else {
           EXPECT_FALSE(r.check.ok()) << what;
@@ -219,12 +219,12 @@ TEST(Refiners, InterruptedOrFailedSolvesNeverReturnAnUncheckedTrajectory) {
       const TrajectoryCheck again =
           CheckTrajectory(r.spline, problem, refiner->refine_options().check);
       EXPECT_EQ(again.ok(), r.check.ok()) << what;
-      EXPECT_EQ(r.usable(), r.check.ok()) << what << ": " << r.message;
+      EXPECT_EQ(r.ok(), r.check.ok()) << what << ": " << r.message;
       if (iterations == 0) {
         EXPECT_EQ(r.solver_status, SolverStatus::kIterationLimit) << what;
         EXPECT_NE(r.status, RefineStatus::kSuccess) << what;
       }
-      if (!r.usable()) {
+      if (!r.ok()) {
         EXPECT_FALSE(r.fallback_reason.empty()) << what;
       }
     }
@@ -238,7 +238,7 @@ TEST(Refiners, ImpossibleProblemFailsWithoutAUsableTrajectory) {
   for (auto& refiner : {MakeCeres(), std::unique_ptr<BsplineRefiner>(new IpoptRefiner())}) {
     const RefineResult r = refiner->Refine(problem);
     EXPECT_EQ(r.status, RefineStatus::kFailed) << r.message;
-    EXPECT_FALSE(r.usable());
+    EXPECT_FALSE(r.ok());
     EXPECT_FALSE(r.check.wall_free);
     EXPECT_NE(r.message.find("no fallback passed"), std::string::npos) << r.message;
   }
@@ -260,7 +260,7 @@ TEST(Refiners, InvalidInputIsReportedWithTheField) {
   RefineResult r = MakeCeres()->Refine(problem);
   EXPECT_EQ(r.status, RefineStatus::kInvalidInput);
   EXPECT_NE(r.message.find("obstacles[0].radius"), std::string::npos) << r.message;
-  EXPECT_FALSE(r.usable());
+  EXPECT_FALSE(r.ok());
 
   problem = SeededScene(1, 0);
   problem.clearance = 0.0;

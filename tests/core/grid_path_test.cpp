@@ -113,7 +113,7 @@ TEST(GridPathSearchTest, ReusedSearchMatchesAFreshOne) {
     EXPECT_EQ(reused.points, fresh.points) << "query " << q;
     EXPECT_EQ(reused.expansions, fresh.expansions) << "query " << q;
     EXPECT_EQ(reused.length, fresh.length) << "query " << q;
-    found += reused.found();
+    found += reused.ok();
     timeouts += reused.status == GridPathStatus::kTimeout;
   }
   // The queries exercise both outcomes.
@@ -140,7 +140,7 @@ TEST(GridPathSearchTest, PathsAreAsShortAsTheDistanceField) {
         const GridPathResult r = search.Find(*g, start, goal);
         const Vec2i sc = g->WorldToCell(start);
         const Vec2 centre = g->CellToWorld(sc.x(), sc.y());
-        if (!r.found()) {
+        if (!r.ok()) {
           EXPECT_FALSE(std::isfinite(field.At(centre, 0.0)) && !g->IsBlocked(sc.x(), sc.y()));
           continue;
         }

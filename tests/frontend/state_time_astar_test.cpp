@@ -381,7 +381,7 @@ TEST(PlanFrontend, RandomScenesAreSafeAndHonourTheBudget) {
       ++reached;
       EXPECT_LE(r.distance_to_target, opt.search.goal_tolerance);
     }
-    if (r.IsUsable()) ++usable;
+    if (r.ok()) ++usable;
     if (!r.start_in_collision) {
       EXPECT_GE(MinSafetyMargin(r, q, opt), -1e-6);
     }
@@ -398,7 +398,7 @@ TEST(PlanFrontend, ExhaustedBudgetReturnsAtOnce) {
   FrontendResult r = PlanFrontend(q, opt, Budget(0.0));
   EXPECT_EQ(r.status, FrontendStatus::kTimeout) << r.BriefReport();
   EXPECT_EQ(r.expansions, 0);
-  EXPECT_FALSE(r.IsUsable());
+  EXPECT_FALSE(r.ok());
   ExpectConsistent(r, q, opt);
   // One expansion: the best child of the start, safe.
   r = PlanFrontend(q, opt, Budget(INFINITY, 1));

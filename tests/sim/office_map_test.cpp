@@ -60,7 +60,7 @@ TEST(OfficeMapTest, StartAndGoalAreFreeConnectedAndFarApart) {
   EXPECT_FALSE(inflated.IsBlockedWorld(OfficeStart()));
   EXPECT_FALSE(inflated.IsBlockedWorld(OfficeGoal()));
   const GridPathResult route = FindGridPath(inflated, OfficeStart(), OfficeGoal());
-  ASSERT_TRUE(route.found()) << route.message;
+  ASSERT_TRUE(route.ok()) << route.message;
   const double straight = (OfficeGoal() - OfficeStart()).norm();
   EXPECT_GT(straight, 20.0);
   // The route has to go through doors and along the corridor, not straight across.
@@ -97,7 +97,7 @@ TEST(OfficeMapTest, DoorsArePassable) {
     for (double t : {-0.6, 0.0, 0.6}) {
       const Vec2 p = door.center + t * door.across;
       EXPECT_FALSE(inflated.IsBlockedWorld(p)) << t;
-      EXPECT_TRUE(FindGridPath(inflated, OfficeStart(), p).found()) << t;
+      EXPECT_TRUE(FindGridPath(inflated, OfficeStart(), p).ok()) << t;
     }
   }
 }
@@ -113,8 +113,8 @@ TEST(OfficeMapTest, DefaultRouteHasNoGapNarrowerThan1p3m) {
   // (same doors) and hardly longer: no door or furniture gap on it is narrower.
   const GridPathResult narrow = FindGridPath(InflatedOffice(), OfficeStart(), OfficeGoal());
   const GridPathResult wide = FindGridPath(Office().Inflated(0.65), OfficeStart(), OfficeGoal());
-  ASSERT_TRUE(narrow.found());
-  ASSERT_TRUE(wide.found()) << wide.message;
+  ASSERT_TRUE(narrow.ok());
+  ASSERT_TRUE(wide.ok()) << wide.message;
   const std::vector<std::string> doors = Names(DoorsOnRoute(OfficeDoors(), narrow.points));
   EXPECT_EQ(doors, (std::vector<std::string>{"B1-corridor", "T4-corridor", "T4-T5"}));
   EXPECT_EQ(Names(DoorsOnRoute(OfficeDoors(), wide.points)), doors);
@@ -473,14 +473,14 @@ TEST(GridPathTest, ShortestPathOnSmallGrids) {
   OccupancyGrid g(10, 10, 1.0, Vec2(0.0, 0.0));
   // Empty grid: octile distance.
   GridPathResult r = FindGridPath(g, Vec2(0.5, 0.5), Vec2(9.5, 4.5));
-  ASSERT_TRUE(r.found());
+  ASSERT_TRUE(r.ok());
   EXPECT_NEAR(r.length, 4.0 * std::sqrt(2.0) + 5.0, 1e-9);  // dx = 9, dy = 4
   EXPECT_EQ(r.cells.front(), Vec2i(0, 0));
   EXPECT_EQ(r.cells.back(), Vec2i(9, 4));
   // A wall with a gap forces a detour; consecutive cells are neighbours and free.
   for (int iy = 0; iy < 9; ++iy) g.set(5, iy, Cell::kOccupied);
   r = FindGridPath(g, Vec2(0.5, 0.5), Vec2(9.5, 0.5));
-  ASSERT_TRUE(r.found());
+  ASSERT_TRUE(r.ok());
   for (std::size_t i = 0; i < r.cells.size(); ++i) {
     EXPECT_FALSE(g.IsBlocked(r.cells[i].x(), r.cells[i].y()));
     if (i > 0) {

@@ -104,7 +104,7 @@ TEST(GridDistanceField, EqualsTheGridPathLengthOnRandomGrids) {
       const Vec2 p = g.CellToWorld(x, y);
       const GridPathResult path = FindGridPath(g, p, goal);
       const double d = field.At(p, 0.0);
-      if (path.found()) {
+      if (path.ok()) {
         // The A* counts steps between cell centres: res per straight, res sqrt(2) per diagonal.
         double steps = 0.0;
         for (std::size_t i = 1; i < path.cells.size(); ++i) {

@@ -115,7 +115,7 @@ TEST(SceneFamilyTest, EveryKindKeepsTheRulesOverManySeeds) {
       EXPECT_FALSE(inflated.IsBlockedWorld(sc.start));
       EXPECT_FALSE(inflated.IsBlockedWorld(sc.goal));
       const GridPathResult route = FindGridPath(inflated, sc.start, sc.goal);
-      ASSERT_TRUE(route.found()) << route.message;
+      ASSERT_TRUE(route.ok()) << route.message;
       EXPECT_GE(route.length, o.min_route);
       EXPECT_LE(route.length, o.max_route);
       EXPECT_NEAR(route.length, s.route_length, 1e-9);
@@ -182,7 +182,7 @@ TEST(SceneFamilyTest, EveryKindKeepsTheRulesOverManySeeds) {
       for (const StaticCircle& c : NeverTriggeredDiscs(s)) blocked.FillCircle(c.center, c.radius);
       const GridPathResult detour =
           FindGridPath(blocked.Inflated(o.robot_radius), sc.start, sc.goal);
-      ASSERT_TRUE(detour.found()) << detour.message;
+      ASSERT_TRUE(detour.ok()) << detour.message;
       EXPECT_LE(detour.length, o.max_route);
       EXPECT_LE(detour.length, s.blocked_route_length + 0.2);  // a coarse route when detoured
       for (std::size_t k = 0; k < sc.dynamic_obstacles.size(); ++k) {
@@ -212,7 +212,7 @@ TEST(SceneFamilyTest, AnotherResolutionKeepsTheRoute) {
     EXPECT_DOUBLE_EQ(s.grid.resolution(), 0.1);
     const GridPathResult route =
         FindGridPath(s.grid.Inflated(o.robot_radius), s.scenario.start, s.scenario.goal);
-    ASSERT_TRUE(route.found());
+    ASSERT_TRUE(route.ok());
     EXPECT_GE(route.length, o.min_route);
     EXPECT_LE(route.length, o.max_route);
     for (const OfficeDoor& d : s.doors) {
@@ -292,7 +292,7 @@ TEST(SceneFamilyTest, BlockingOptionMakesScenesWithoutAWayRound) {
     OccupancyGrid blocked = s.grid;
     for (const StaticCircle& c : NeverTriggeredDiscs(s)) blocked.FillCircle(c.center, c.radius);
     closed += !FindGridPath(blocked.Inflated(bad.robot_radius), s.scenario.start, s.scenario.goal)
-                   .found();
+                   .ok();
   }
   EXPECT_GT(closed, 0);
 }

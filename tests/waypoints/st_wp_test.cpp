@@ -63,7 +63,7 @@ Episode Drive(SpatioTemporalWaypoints* generator, int obstacles, double max_time
     if (r.mid_replanned) {
       if (!r.ok) ++e.mid_failures;
       const MidPlanReport& mid = generator->last_mid_plan();
-      if (mid.ok && generator->last_refine().usable() && !generator->last_refine().check.ok()) {
+      if (mid.ok && generator->last_refine().ok() && !generator->last_refine().check.ok()) {
         ++e.unsafe_trajectories;
       }
     }

@@ -223,7 +223,7 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
     }
     CountWallClockCap(budget, &caps_);
     mid_.frontend_status = frontend_.status;
-    if (frontend_.IsUsable()) {
+    if (frontend_.ok()) {
       for (const TimedPoint& tp : frontend_.path) {
         points.push_back(tp.p);
         times.push_back(tp.t);
@@ -295,7 +295,7 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
     CountWallClockCap(budget, &caps_);
     mid_.refine_status = refine_.status;
     mid_.refine_iterations = refine_.iterations;
-    if (refine_.usable()) {
+    if (refine_.ok()) {
       result = refine_.spline;
       ok = true;
       if (refine_.status != RefineStatus::kSuccess) {

@@ -4,15 +4,9 @@
 // fixed combination of four control points; cost weight * |B(t) - g|^2.
 #include "stwp/backend/penalty.hpp"
 #include "stwp/backend/point_combination.hpp"
+#include "stwp/core/bspline.hpp"
 
 namespace stwp::backend {
-
-/// Uniform cubic B-spline basis at the local parameter u in [0, 1] of a segment.
-inline std::array<double, 4> CubicBasis(double u) {
-  const double u2 = u * u, u3 = u2 * u, m = 1.0 - u;
-  return {m * m * m / 6.0, (3.0 * u3 - 6.0 * u2 + 4.0) / 6.0,
-          (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) / 6.0, u3 / 6.0};
-}
 
 struct FitnessTerm {
   static constexpr int kNumPoints = 4;

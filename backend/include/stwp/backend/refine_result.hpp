@@ -66,10 +66,10 @@ struct RefineResult {
   ActiveConstraints constraints;  ///< the {p, v} pairs and dynamic links at the end
   TrajectoryCheck check;          ///< dense check of the returned spline (always filled)
   UniformBspline refined;         ///< the optimiser's spline before any fallback
-  UniformBspline spline;          ///< the returned trajectory (see usable())
+  UniformBspline spline;          ///< the returned trajectory (see ok())
 
   /// True when `spline` passed the dense check (success or a fallback).
-  bool usable() const {
+  bool ok() const {
     return status == RefineStatus::kSuccess || status == RefineStatus::kFallbackInitial ||
            status == RefineStatus::kFallbackQuintic;
   }

@@ -9,11 +9,17 @@
 // v = (Q_{k+2} - Q_k) / (2 ts), a = (Q_k - 2 Q_{k+1} + Q_{k+2}) / ts^2.
 // See docs/core-model.md for the conventions and the fit rows.
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "stwp/core/types.hpp"
 
 namespace stwp {
+
+/// The four uniform cubic B-spline basis functions at the local parameter u in [0, 1] of a
+/// segment: B(t) = sum_k b_k(u) Q_{s+k} on segment s. The one copy every optimiser uses (the
+/// global smoother's and the back-end's terms).
+std::array<double, 4> CubicBasis(double u);
 
 /// Row weights of UniformBspline::FitCubic. The defaults weight every row equally (the
 /// EGO-Planner fit); raise boundary_weight to enforce the end conditions more strictly.

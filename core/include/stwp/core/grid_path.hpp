@@ -21,8 +21,8 @@ struct GridPathResult {
   std::vector<Vec2> points;  ///< world points: start, the cell centres between, goal
   double length = 0.0;       ///< [m] polyline length of `points`
   std::int64_t expansions = 0;
-  double seconds = 0.0;
-  bool found() const { return status == GridPathStatus::kFound; }
+  double time_s = 0.0;
+  bool ok() const { return status == GridPathStatus::kFound; }
 };
 
 /// Shortest 8-connected path between the cells containing start and goal over the free cells

@@ -123,10 +123,10 @@ struct FrontendResult {
   int duplicates = 0;
   int graph_obstacles = 0;  ///< obstacles in the graph (within sensing range)
   // Timings [s].
-  double graph_seconds = 0.0, search_seconds = 0.0, total_seconds = 0.0;
+  double graph_time_s = 0.0, search_time_s = 0.0, total_time_s = 0.0;
 
   /// True when the path moves the robot and ends reasonably: reached, approximate or timeout.
-  bool IsUsable() const;
+  bool ok() const;
   /// Robot position at time t [s] along the actions (exact, not interpolated from `path`):
   /// the start before t = 0 or without actions, the end of the path after it.
   Vec2 PositionAt(double t) const;

@@ -102,7 +102,7 @@ struct CadrlCurvePoint {
   double success_rate = 0.0, collision_rate = 0.0, timeout_rate = 0.0;
   double mean_time_to_goal = 0.0;
   double epsilon = 0.0;
-  double wall_seconds = 0.0;  ///< since training started
+  double wall_time_s = 0.0;  ///< since training started
 };
 
 enum class CadrlTrainingStatus {
@@ -122,7 +122,7 @@ struct CadrlTrainingResult {
   std::vector<CadrlCurvePoint> curve;
   int il_samples = 0, il_demonstrations_kept = 0, rl_episodes_run = 0;
   double il_teacher_success = 0.0;  ///< fraction of demonstrations that reached the goal
-  double il_seconds = 0.0, rl_seconds = 0.0, validation_seconds = 0.0, total_seconds = 0.0;
+  double il_time_s = 0.0, rl_time_s = 0.0, validation_time_s = 0.0, total_time_s = 0.0;
 };
 
 /// Trains from scratch. `progress` (may be empty) receives every curve point as it is made.

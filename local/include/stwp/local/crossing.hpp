@@ -169,8 +169,8 @@ struct CrossingEvalSummary {
   double mean_time_to_goal = 0.0;  ///< over successful episodes [s]
   double mean_path_length = 0.0;   ///< over successful episodes [m]
   double mean_min_gap = 0.0;       ///< over all episodes [m]
-  double wall_seconds = 0.0;       ///< wall time of the whole evaluation
-  double mean_act_seconds = 0.0;   ///< wall time per Act() call
+  double wall_time_s = 0.0;       ///< wall time of the whole evaluation
+  double mean_act_time_s = 0.0;   ///< wall time per Act() call
   std::vector<CrossingEpisodeOutcome> outcomes;
 };
 

@@ -128,7 +128,7 @@ struct GeneratedScene {
   double blocked_route_length = 0.0;
   SceneSummary summary;
   int layout_attempts = 0;  ///< layouts tried
-  double seconds = 0.0;     ///< generation wall time (not part of the scene)
+  double time_s = 0.0;  ///< generation wall time (not part of the scene)
   bool ok() const { return status == SceneStatus::kOk; }
 };
 
