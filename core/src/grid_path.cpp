@@ -191,6 +191,13 @@ GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const 
 
 GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start,
                                     const Vec2& goal, const Budget& budget) {
+  return Find(grid, start, goal, budget, LowerBound(), 1.0, false);
+}
+
+GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start,
+                                    const Vec2& goal, const Budget& budget,
+                                    const LowerBound& lower_bound, double weight,
+                                    bool same_grid) {
   Stopwatch watch;
   GridPathResult result;
   const Vec2i s = grid.WorldToCell(start);
@@ -209,12 +216,14 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
   }
   const int width = grid.width();
   const int pw = width + 2;  // padded row length (PadFreeCells)
-  PadFreeCells(grid, &free_);
+  const std::size_t padded = static_cast<std::size_t>(pw) * (grid.height() + 2);
+  if (!same_grid || free_.size() != padded) PadFreeCells(grid, &free_);
   const std::size_t n = free_.size();
   // A new generation marks every cell untouched; the array is cleared only when its size
   // changes or the stamps would overflow.
   if (nodes_.size() != n || generation_ >= (std::numeric_limits<std::uint32_t>::max() >> 1)) {
-    nodes_.assign(n, Node{std::numeric_limits<double>::infinity(), -1, 0});
+    nodes_ = decltype(nodes_)();
+    nodes_.resize(n);  // zero (stamp 0 = untouched), mapped lazily
     generation_ = 0;
   }
   ++generation_;
@@ -225,7 +234,11 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
   const int start_index = (s.y() + 1) * pw + s.x() + 1;
   const int goal_index = (g.y() + 1) * pw + g.x() + 1;
   nodes_[start_index] = Node{0.0, -1, reached};
-  open_.push(Octile(s.x() - g.x(), s.y() - g.y()), start_index);
+  auto heuristic = [&](int dx, int dy) {
+    const double octile = Octile(dx, dy);
+    return weight * (lower_bound ? std::max(octile, lower_bound(g.x() + dx, g.y() + dy)) : octile);
+  };
+  open_.push(heuristic(s.x() - g.x(), s.y() - g.y()), start_index);
   bool found = false;
   while (!open_.empty()) {
     double f;
@@ -254,7 +267,7 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
       const double c = base + (k >= 4 ? kSqrt2 : 1.0);
       if (node.stamp != reached || c < node.cost) {
         node = Node{c, index, reached};
-        open_.push(c + Octile(rx + kDx[k], ry + kDy[k]), ni);
+        open_.push(c + heuristic(rx + kDx[k], ry + kDy[k]), ni);
       }
     });
   }

@@ -113,6 +113,7 @@ int main(int argc, char** argv) {
   double cell_size = 1.0, robot_radius = 0.3;
   int paint = 1, per_bucket = 0, spread = 0, max_queries = 0, repeat = 1;
   bool search_only = false, no_fallback = false;
+  double fallback_weight = stwp::HybridAStarOptions().fallback_heuristic_weight;
   app.add_option("--map", map_path, "map_server YAML or MovingAI .map")->required();
   app.add_option("--cell-size", cell_size, "metres per MovingAI cell")
       ->check(CLI::Range(1e-3, 1e3))
@@ -139,6 +140,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--search-only", search_only, "hybrid A* only (no smoothing)");
   app.add_flag("--no-fallback", no_fallback, "disable the search's grid fallback");
+  app.add_option("--fallback-weight", fallback_weight,
+                 "weight on the grid fallback's A* heuristic (HybridAStarOptions::fallback_heuristic_weight)")
+      ->check(CLI::Range(1.0, 100.0))
+      ->capture_default_str();
   app.add_option("--json", json_path, "write per-query results and the summary as JSON");
   app.add_option("--csv", csv_path, "write per-query results as CSV");
   app.add_option("--svg", svg_path, "write a picture of the map and the paths");
@@ -169,6 +174,7 @@ int main(int argc, char** argv) {
     const double build_ms = 1e3 * build_watch.Seconds();
     stwp::GlobalPlannerOptions options;
     options.search.grid_fallback = !no_fallback;
+    options.search.fallback_heuristic_weight = fallback_weight;
     stwp::Stopwatch construct_watch;
     const double construct_cpu0 = ThreadCpuMs();
     stwp::GlobalPlanner planner(map, options);

@@ -212,6 +212,19 @@ BsplineSmoother::BsplineSmoother(std::shared_ptr<const StaticMap> map,
   }
 }
 
+BsplineSmoother::BsplineSmoother(std::shared_ptr<const StaticMap> map,
+                                 const BsplineSmootherOptions& options, const DiscTest& tables)
+    : BsplineSmoother(std::move(map), [&options] {
+        BsplineSmootherOptions o = options;
+        o.shortcut = false;  // the shortcut test comes from `tables` below
+        return o;
+      }()) {
+  options_ = options;
+  if (options_.shortcut) {
+    shortcut_test_ = tables.WithRadius(map_->robot_radius + options_.shortcut_clearance);
+  }
+}
+
 UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, const Budget& budget,
                                        SmoothingSummary* summary) const {
   Stopwatch watch;

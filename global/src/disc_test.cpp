@@ -14,37 +14,64 @@ DiscTest::DiscTest(const StaticMap* map, double radius) : map_(map), radius_(rad
   min_ = raw.min_corner();
   max_ = raw.max_corner();
   small_disc_ = radius_ < res;
-  cell_lower_.assign(static_cast<std::size_t>(w) * h, -std::numeric_limits<float>::infinity());
-  cell_mask_.assign(small_disc_ ? cell_lower_.size() : 0, 0);
-  // Blocked cells padded by a blocked ring (the outside), so the 8 neighbours are fixed offsets.
-  const int pw = w + 2;
-  std::vector<std::uint8_t> blocked(static_cast<std::size_t>(pw) * (h + 2), 1);
-  for (int iy = 0; iy < h; ++iy) {
-    for (int ix = 0; ix < w; ++ix) {
-      blocked[static_cast<std::size_t>(iy + 1) * pw + ix + 1] = raw.IsBlocked(ix, iy) ? 1 : 0;
+  auto tables = std::make_shared<Tables>();
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  tables->cell_lower.resize(n);
+  const Cell* cells = raw.cells().data();
+  const double* f = map_->esdf.data().data();
+  constexpr float kBlocked = -std::numeric_limits<float>::infinity();
+  // The bound, rounded down for the float: a float's relative rounding error is at most
+  // 2^-24 < 1.2e-7 of its value, so subtracting that much (and a femtometre) keeps it below.
+  const double margin = 0.91422 * res;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (cells[i] != Cell::kFree) {
+      tables->cell_lower[i] = kBlocked;
+      continue;
     }
+    const double bound = f[i] - margin;
+    tables->cell_lower[i] = static_cast<float>(bound - 1.2e-7 * std::abs(bound) - 1e-15);
   }
-  const std::vector<double>& f = map_->esdf.data();
-  for (int iy = 0; iy < h; ++iy) {
-    for (int ix = 0; ix < w; ++ix) {
-      const std::size_t i = static_cast<std::size_t>(iy) * w + ix;
-      const std::size_t c = static_cast<std::size_t>(iy + 1) * pw + ix + 1;
-      if (blocked[c]) continue;
-      const double bound = f[i] - 0.91422 * res;  // rounded down for the float
-      float lower = static_cast<float>(bound);
-      if (static_cast<double>(lower) > bound) lower = std::nextafter(lower, -1e30f);
-      cell_lower_[i] = lower;
-      if (!small_disc_) continue;
-      std::uint16_t mask = 0;
-      for (int dy = -1; dy <= 1; ++dy) {
-        const std::uint8_t* row = blocked.data() + c + static_cast<std::ptrdiff_t>(dy) * pw;
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (row[dx]) mask |= 1u << ((dy + 1) * 3 + (dx + 1));
-        }
+  if (small_disc_) {
+    // Blocked cells padded by a blocked ring (the outside), so the 8 neighbours are fixed
+    // offsets.
+    const int pw = w + 2;
+    std::vector<std::uint8_t> blocked(static_cast<std::size_t>(pw) * (h + 2), 1);
+    for (int iy = 0; iy < h; ++iy) {
+      for (int ix = 0; ix < w; ++ix) {
+        blocked[static_cast<std::size_t>(iy + 1) * pw + ix + 1] =
+            cells[static_cast<std::size_t>(iy) * w + ix] != Cell::kFree ? 1 : 0;
       }
-      cell_mask_[i] = mask;
+    }
+    tables->cell_mask.assign(n, 0);
+    for (int iy = 0; iy < h; ++iy) {
+      for (int ix = 0; ix < w; ++ix) {
+        const std::size_t i = static_cast<std::size_t>(iy) * w + ix;
+        const std::size_t c = static_cast<std::size_t>(iy + 1) * pw + ix + 1;
+        if (blocked[c]) continue;
+        std::uint16_t mask = 0;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const std::uint8_t* row = blocked.data() + c + static_cast<std::ptrdiff_t>(dy) * pw;
+          for (int dx = -1; dx <= 1; ++dx) {
+            if (row[dx]) mask |= 1u << ((dy + 1) * 3 + (dx + 1));
+          }
+        }
+        tables->cell_mask[i] = mask;
+      }
     }
   }
+  cell_lower_ = tables->cell_lower.data();
+  cell_mask_ = tables->cell_mask.empty() ? nullptr : tables->cell_mask.data();
+  tables_ = std::move(tables);
+}
+
+DiscTest DiscTest::WithRadius(double radius) const {
+  if (map_ == nullptr || (radius < map_->raw.resolution() && cell_mask_ == nullptr)) {
+    return DiscTest(map_, radius);
+  }
+  DiscTest out = *this;
+  out.radius_ = radius;
+  out.small_disc_ = radius < map_->raw.resolution();
+  return out;
 }
 
 bool DiscTest::Clear(const Vec2& p, double* lower) const {

@@ -95,6 +95,9 @@ bool HybridAStarOptions::IsValid(std::string* error) const {
     return fail("nudge_max_distance", nudge_max_distance, "> 0");
   }
   if (max_nodes < 0) return fail("max_nodes", static_cast<double>(max_nodes), ">= 0");
+  if (!(std::isfinite(fallback_heuristic_weight) && fallback_heuristic_weight >= 1.0)) {
+    return fail("fallback_heuristic_weight", fallback_heuristic_weight, ">= 1");
+  }
   if (fallback_expansions < 0) {
     return fail("fallback_expansions", static_cast<double>(fallback_expansions), ">= 0");
   }
@@ -147,34 +150,27 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
     // Cells whose closed square may hold a free point: the connectivity labels and the
     // candidates of the fallback's cell graph.
     const OccupancyGrid& grid = map_->raw;
-    std::vector<std::uint8_t> may_hold(static_cast<std::size_t>(grid.width()) * grid.height());
-    for (int iy = 0; iy < grid.height(); ++iy) {
-      for (int ix = 0; ix < grid.width(); ++ix) {
-        may_hold[static_cast<std::size_t>(iy) * grid.width() + ix] = MayHoldFreePoint(ix, iy);
-      }
+    const std::size_t n = static_cast<std::size_t>(grid.width()) * grid.height();
+    const Cell* cells = grid.cells().data();
+    const double* f = map_->esdf.data().data();
+    // At a free centre the raw ESDF is >= the exact square distance, which grows by at most
+    // half a cell diagonal inside the cell; a blocked square holds no free point.
+    const double reach = grid.resolution() * 0.70710678118654752;
+    std::vector<std::uint8_t> may_hold(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      may_hold[i] = cells[i] == Cell::kFree && f[i] + reach >= threshold_;
     }
     if (options_.connectivity_check) LabelComponents(may_hold);
     free_centres_ = OccupancyGrid(grid.width(), grid.height(), grid.resolution(), grid.origin(),
                                   Cell::kOccupied);
     for (int iy = 0; iy < grid.height(); ++iy) {
+      const std::uint8_t* row = may_hold.data() + static_cast<std::size_t>(iy) * grid.width();
       for (int ix = 0; ix < grid.width(); ++ix) {
-        if (may_hold[static_cast<std::size_t>(iy) * grid.width() + ix] &&
-            IsFree(grid.CellToWorld(ix, iy))) {
-          free_centres_.set(ix, iy, Cell::kFree);
-        }
+        if (row[ix] && IsFree(grid.CellToWorld(ix, iy))) free_centres_.set(ix, iy, Cell::kFree);
       }
     }
   }
   if (options_.obstacle_heuristic) BuildCoarseGrid();
-}
-
-bool HybridAStar::MayHoldFreePoint(int ix, int iy) const {
-  // At a free centre the raw ESDF is >= the exact square distance, which grows by at most
-  // half a cell diagonal inside the cell; a blocked square holds no free point.
-  const OccupancyGrid& raw = map_->raw;
-  if (raw.IsBlocked(ix, iy)) return false;
-  const double f = map_->esdf.data()[static_cast<std::size_t>(iy) * raw.width() + ix];
-  return f + raw.resolution() * 0.70710678118654752 >= threshold_;
 }
 
 void HybridAStar::ResolveDerivedOptions() {
@@ -214,15 +210,16 @@ void HybridAStar::BuildCoarseGrid() {
   coarse_free_.assign(static_cast<std::size_t>(coarse_width_) * coarse_height_, 0);
   coarse_distance_.assign(coarse_free_.size(), std::numeric_limits<float>::infinity());
   // A coarse cell is free when it holds a map cell whose centre is free by the search's rule.
-  // (Every free point lies in a cell that MayHoldFreePoint, but marking those makes narrow
+  // (Every free point lies in a cell that may hold one, but marking those makes narrow
   // gaps the robot cannot pass look open and the heuristic much weaker; a free point in a
   // coarse cell without a free centre gets an infinite bound, and the grid fallback keeps
   // the search complete.)
+  const Cell* centres = free_centres_.cells().data();
   for (int iy = 0; iy < h; ++iy) {
+    std::uint8_t* coarse_row = coarse_free_.data() + static_cast<std::size_t>(iy / m) * coarse_width_;
+    const Cell* row = centres + static_cast<std::size_t>(iy) * w;
     for (int ix = 0; ix < w; ++ix) {
-      if (!free_centres_.IsBlocked(ix, iy)) {
-        coarse_free_[static_cast<std::size_t>(iy / m) * coarse_width_ + ix / m] = 1;
-      }
+      if (row[ix] == Cell::kFree) coarse_row[ix / m] = 1;
     }
   }
 }
@@ -277,6 +274,12 @@ void HybridAStar::SettleCoarse(int cell) const {
 }
 
 double HybridAStar::GoalDistanceBound(const Vec2& p) const {
+  const double d = CoarseGoalDistance(p);
+  constexpr double kOctileExcess = 1.0823922002923940;  // 1 / cos(22.5 deg)
+  return std::max(0.0, d / kOctileExcess - std::sqrt(2.0) * options_.obstacle_heuristic_resolution);
+}
+
+double HybridAStar::CoarseGoalDistance(const Vec2& p) const {
   const double res = options_.obstacle_heuristic_resolution;
   const int cx = static_cast<int>((p.x() - map_min_.x()) / res);
   const int cy = static_cast<int>((p.y() - map_min_.y()) / res);
@@ -287,9 +290,7 @@ double HybridAStar::GoalDistanceBound(const Vec2& p) const {
   // A blocked coarse cell other than the goal's is never reached (infinite distance).
   if (!coarse_free_[cell] && cell != coarse_goal_cell_) return std::numeric_limits<double>::infinity();
   SettleCoarse(cell);
-  const double d = coarse_distance_[cell];
-  constexpr double kOctileExcess = 1.0823922002923940;  // 1 / cos(22.5 deg)
-  return std::max(0.0, d / kOctileExcess - std::sqrt(2.0) * res);
+  return coarse_distance_[cell];
 }
 
 bool HybridAStar::IsFree(const Vec2& p) const { return disc_.Clear(p); }
@@ -415,57 +416,71 @@ bool HybridAStar::Nudge(const Vec2& p, Vec2* free_point) const {
 }
 
 void HybridAStar::LabelComponents(const std::vector<std::uint8_t>& candidate) {
+  // Labels per run of consecutive candidate cells in a row (far fewer runs than cells on
+  // fine maps): union-find over the runs, a run joined to the runs of the row below that it
+  // touches 8-connectedly (their x ranges overlap once widened by one cell).
   const OccupancyGrid& raw = map_->raw;
   const int w = raw.width(), h = raw.height();
-  // Breadth-first labelling on a copy padded by one non-candidate cell on every side, so the
-  // 8 neighbours of a cell are fixed index offsets (no bounds checks, no divisions).
-  const int pw = w + 2;
-  std::vector<int> label_of(static_cast<std::size_t>(pw) * (h + 2), -2);  // -2: not candidate
+  run_row_start_.assign(static_cast<std::size_t>(h) + 1, 0);
+  run_begin_.clear();
+  run_end_.clear();
+  std::vector<int> parent;
+  auto find = [&parent](int r) {
+    while (parent[r] != r) {
+      parent[r] = parent[parent[r]];
+      r = parent[r];
+    }
+    return r;
+  };
   for (int iy = 0; iy < h; ++iy) {
-    for (int ix = 0; ix < w; ++ix) {
-      if (candidate[static_cast<std::size_t>(iy) * w + ix]) {
-        label_of[static_cast<std::size_t>(iy + 1) * pw + ix + 1] = -1;
+    run_row_start_[iy] = static_cast<int>(run_begin_.size());
+    const std::uint8_t* row = candidate.data() + static_cast<std::size_t>(iy) * w;
+    for (int ix = 0; ix < w;) {
+      if (!row[ix]) {
+        ++ix;
+        continue;
+      }
+      const int begin = ix;
+      while (ix < w && row[ix]) ++ix;
+      run_begin_.push_back(begin);
+      run_end_.push_back(ix);
+      parent.push_back(static_cast<int>(parent.size()));
+    }
+    if (iy == 0) continue;
+    // Two pointers over this row's and the previous row's runs (both sorted by x).
+    int p = run_row_start_[iy - 1];
+    const int p_end = run_row_start_[iy];
+    for (int r = run_row_start_[iy]; r < static_cast<int>(run_begin_.size()); ++r) {
+      while (p < p_end && run_end_[p] < run_begin_[r]) ++p;  // ends left of r's widened range
+      for (int q = p; q < p_end && run_begin_[q] <= run_end_[r]; ++q) {
+        const int a = find(r), b = find(q);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
       }
     }
   }
-  const int offsets[8] = {-pw - 1, -pw, -pw + 1, -1, 1, pw - 1, pw, pw + 1};
-  std::vector<int> queue;
-  queue.reserve(label_of.size());
-  int label = 0;
-  for (std::size_t start = 0; start < label_of.size(); ++start) {
-    if (label_of[start] != -1) continue;
-    label_of[start] = label;
-    queue.clear();
-    queue.push_back(static_cast<int>(start));
-    for (std::size_t head = 0; head < queue.size(); ++head) {
-      const int c = queue[head];
-      for (int o : offsets) {
-        const int n = c + o;
-        if (label_of[n] != -1) continue;
-        label_of[n] = label;
-        queue.push_back(n);
-      }
-    }
-    ++label;
-  }
-  component_.assign(static_cast<std::size_t>(w) * h, -1);
-  for (int iy = 0; iy < h; ++iy) {
-    for (int ix = 0; ix < w; ++ix) {
-      component_[static_cast<std::size_t>(iy) * w + ix] =
-          std::max(-1, label_of[static_cast<std::size_t>(iy + 1) * pw + ix + 1]);
-    }
-  }
+  run_row_start_[h] = static_cast<int>(run_begin_.size());
+  run_label_.resize(parent.size());
+  for (std::size_t r = 0; r < parent.size(); ++r) run_label_[r] = find(static_cast<int>(r));
+}
+
+int HybridAStar::ComponentOf(int ix, int iy) const {
+  const auto first = run_begin_.begin() + run_row_start_[iy];
+  const auto last = run_begin_.begin() + run_row_start_[iy + 1];
+  const auto it = std::upper_bound(first, last, ix);  // first run starting right of ix
+  if (it == first) return -1;
+  const std::size_t r = static_cast<std::size_t>(it - run_begin_.begin()) - 1;
+  return ix < run_end_[r] ? run_label_[r] : -1;
 }
 
 bool HybridAStar::Connected(const Vec2& a, const Vec2& b) const {
-  if (component_.empty()) return true;
-  // A free point lies in a map cell that MayHoldFreePoint, and a continuous free path moves
+  if (run_row_start_.empty()) return true;
+  // A free point lies in a map cell that may hold one, and a continuous free path moves
   // between 8-adjacent such cells, so free points in different components are disconnected.
   const OccupancyGrid& raw = map_->raw;
   const Vec2i ca = raw.WorldToCell(a), cb = raw.WorldToCell(b);
   if (!raw.InBounds(ca.x(), ca.y()) || !raw.InBounds(cb.x(), cb.y())) return false;
-  const int la = component_[raw.Index(ca.x(), ca.y())];
-  const int lb = component_[raw.Index(cb.x(), cb.y())];
+  const int la = ComponentOf(ca.x(), ca.y());
+  const int lb = ComponentOf(cb.x(), cb.y());
   return la >= 0 && la == lb;
 }
 
@@ -700,9 +715,10 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
       result.trajectory = std::move(fallback);
       result.cost = fallback_cost;
       result.grid_fallback = true;
-      return finish(HybridAStarStatus::kExact, "reached the goal by the grid fallback (" + why +
-                                                   " after " + std::to_string(result.expansions) +
-                                                   " expansions)" + notes);
+      return finish(HybridAStarStatus::kExact,
+                    "reached the goal by the grid fallback (" + why + " after " +
+                        std::to_string(result.expansions) + " expansions; grid path after " +
+                        std::to_string(last_grid_expansions_) + " cell expansions)" + notes);
     }
   }
   if (best_node == 0) {
@@ -774,7 +790,24 @@ bool HybridAStar::GridFallback(const Vec2& start_point, const Vec2& start_veloci
   };
   Vec2 a, b;
   if (!anchor(start, &a) || !anchor(goal, &b)) return false;
-  const GridPathResult cells = FindGridPath(free_centres_, a, b);
+  // A* over the free centres, ranked also by the goal's coarse distance field: the coarse
+  // cells' octile distance less two coarse diagonals and |b - goal|, which (up to the coarse
+  // cells' rounding) bounds the octile length of a path over the centres from below. On large
+  // maps with long detours it expands a band along the route instead of everything closer.
+  GridPathSearch::LowerBound lower_bound;
+  if (options_.obstacle_heuristic) {
+    const double slack =
+        (b - goal).norm() + 2.0 * std::sqrt(2.0) * options_.obstacle_heuristic_resolution;
+    lower_bound = [this, slack, res](int ix, int iy) {
+      const double d = CoarseGoalDistance(free_centres_.CellToWorld(ix, iy));
+      return std::isfinite(d) ? std::max(0.0, (d - slack) / res) : 0.0;
+    };
+  }
+  const GridPathResult cells =
+      grid_search_.Find(free_centres_, a, b, Budget(), lower_bound,
+                        options_.fallback_heuristic_weight, grid_search_used_);
+  grid_search_used_ = true;
+  last_grid_expansions_ = cells.expansions;
   if (!cells.found()) return false;
   std::vector<Vec2> route = {start};
   for (const Vec2i& c : cells.cells) route.push_back(free_centres_.CellToWorld(c.x(), c.y()));

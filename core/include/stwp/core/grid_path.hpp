@@ -2,6 +2,9 @@
 // 8-connected A* shortest path on an occupancy grid (cell centres, no corner cutting). Used
 // to lay scenarios across a map's route and as a reference length for planners' tests.
 #include <cstdint>
+#include <cstdlib>
+#include <functional>
+#include <new>
 #include <string>
 #include <utility>
 #include <vector>
@@ -80,6 +83,21 @@ class GridPathSearch {
   GridPathResult Find(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal,
                       const Budget& budget = Budget());
 
+  /// A lower bound [cells] of the path length from cell (ix, iy) to the goal's cell, such as a
+  /// coarse distance field: the search ranks cells by max(octile, it), which expands far fewer
+  /// cells on maps with long detours. With a bound that is admissible but not consistent the
+  /// path may be longer than the shortest one (closed cells are not reopened).
+  using LowerBound = std::function<double(int ix, int iy)>;
+  /// Find with an extra lower bound (may be empty) and a weight w >= 1 on the heuristic:
+  /// cells are ranked by cost + w max(octile, lower_bound), so the path is at most w times
+  /// the shortest (for an admissible bound) and far fewer cells are expanded where many
+  /// paths are equally short (open areas). `same_grid`: `grid` is the grid of the previous
+  /// call on this object, unchanged, so its padded copy is kept (saves a pass over a large
+  /// grid).
+  GridPathResult Find(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal,
+                      const Budget& budget, const LowerBound& lower_bound, double weight,
+                      bool same_grid);
+
 
  private:
   struct Node {
@@ -89,8 +107,34 @@ class GridPathSearch {
     /// untouched by this search.
     std::uint32_t stamp;
   };
+  /// Memory from calloc, elements left as allocated (zero): a large array's pages are
+  /// mapped only when a search first touches them, so a search that expands a band of a
+  /// 25-million-cell grid pays for that band, not for clearing the whole array.
+  template <class T>
+  struct ZeroedAllocator {
+    using value_type = T;
+    ZeroedAllocator() = default;
+    template <class U>
+    ZeroedAllocator(const ZeroedAllocator<U>&) {}
+    T* allocate(std::size_t n) {
+      void* p = std::calloc(n, sizeof(T));
+      if (p == nullptr) throw std::bad_alloc();
+      return static_cast<T*>(p);
+    }
+    void deallocate(T* p, std::size_t) { std::free(p); }
+    template <class U>
+    void construct(U*) {}  // already zero
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+      ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+    template <class U>
+    bool operator==(const ZeroedAllocator<U>&) const { return true; }
+    template <class U>
+    bool operator!=(const ZeroedAllocator<U>&) const { return false; }
+  };
   std::vector<std::uint8_t> free_;  ///< the grid's free cells with a blocked ring
-  std::vector<Node> nodes_;         ///< per padded cell
+  std::vector<Node, ZeroedAllocator<Node>> nodes_;  ///< per padded cell; stamp 0: untouched
   std::uint32_t generation_ = 0;
   GridOpenList open_;  ///< keyed by f = cost + heuristic
 };

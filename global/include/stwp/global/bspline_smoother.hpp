@@ -107,6 +107,10 @@ class BsplineSmoother {
  public:
   /// Throws InputError for a null map or invalid options.
   BsplineSmoother(std::shared_ptr<const StaticMap> map, const BsplineSmootherOptions& options);
+  /// The same, taking the shortcut's per-cell disc tables from `tables` (a DiscTest of the
+  /// same map, e.g. the search's; see DiscTest::WithRadius) instead of building them.
+  BsplineSmoother(std::shared_ptr<const StaticMap> map, const BsplineSmootherOptions& options,
+                  const DiscTest& tables);
 
   /// Smooths `trajectory` (non-empty). The spline starts at trajectory.Position(0) with the
   /// trajectory's start velocity and ends at its last position with its end velocity.

@@ -27,6 +27,10 @@ class DiscTest {
   /// inside the map and outside every blocked square; StaticMap::DiscClear(p, 0) says clear
   /// everywhere.)
   DiscTest(const StaticMap* map, double radius);
+  /// The same test for another radius, sharing this test's per-cell tables (they do not
+  /// depend on the radius) when they serve it; built anew only when `radius` is below a cell
+  /// and this test kept no neighbour masks.
+  DiscTest WithRadius(double radius) const;
 
   /// Exact; on success *lower is a lower bound of the exact square distance at p (so every
   /// point within *lower - radius of p is clear too).
@@ -42,8 +46,13 @@ class DiscTest {
   double radius_ = 0.0;
   Vec2 min_ = Vec2::Zero(), max_ = Vec2::Zero();
   bool small_disc_ = false;
-  std::vector<float> cell_lower_;
-  std::vector<std::uint16_t> cell_mask_;
+  struct Tables {
+    std::vector<float> cell_lower;          // per raw cell; -inf in a blocked square
+    std::vector<std::uint16_t> cell_mask;   // blocked 8 neighbours; only for small discs
+  };
+  std::shared_ptr<const Tables> tables_;
+  const float* cell_lower_ = nullptr;
+  const std::uint16_t* cell_mask_ = nullptr;
 };
 
 }  // namespace stwp

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "stwp/core/budget.hpp"
+#include "stwp/core/grid_path.hpp"
 #include "stwp/core/occupancy_grid.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/types.hpp"
@@ -103,6 +104,10 @@ struct HybridAStarOptions {
   /// followed by rest-to-rest cubics (a stop at every corner; smoothing removes the stops). It makes the search complete on the cell graph: when
   /// start and goal are connected through free cell centres the result is EXACT.
   bool grid_fallback = true;
+  /// Weight w >= 1 on the fallback's A* heuristic (the octile distance and the obstacle
+  /// heuristic's coarse field): its cell path is at most about w times the shortest, and on
+  /// large maps it expands a band along the route instead of every equally short cell path.
+  double fallback_heuristic_weight = 1.2;
   bool record_expansions = false;    ///< keep the expanded nodes for pictures
 
   /// Returns false and names the first bad field and the violated bound in *error.
@@ -162,6 +167,8 @@ class HybridAStar {
   bool IsSegmentFree(const TrajectorySegment& segment, double speed_bound) const;
 
   const HybridAStarOptions& options() const { return options_; }
+  /// The point rule's disc test (its per-cell tables serve other radii: DiscTest::WithRadius).
+  const DiscTest& disc_test() const { return disc_; }
   const StaticMap& map() const { return *map_; }
 
  private:
@@ -192,8 +199,6 @@ class HybridAStar {
   bool GridFallback(const Vec2& start, const Vec2& start_velocity, const Vec2& goal,
                     PolynomialTrajectory* trajectory, double* cost) const;
   void ResolveDerivedOptions();
-  // The closed square of raw cell (ix, iy) may hold a point free by IsFree (conservative).
-  bool MayHoldFreePoint(int ix, int iy) const;
 
   std::shared_ptr<const StaticMap> map_;
   HybridAStarOptions options_;
@@ -221,12 +226,16 @@ class HybridAStar {
   std::uint32_t generation_ = 0;
   std::vector<Node> nodes_;
   std::vector<HeapEntry> heap_;
-  // Connected-component label per ESDF cell (-1 blocked).
-  std::vector<int> component_;
+  // Connected components of the cells that may hold a free point, per run of such cells in
+  // a row: row iy's runs are [run_row_start_[iy], run_row_start_[iy + 1]), run r covers
+  // x in [run_begin_[r], run_end_[r]) and has component run_label_[r]. Empty: no check.
+  std::vector<int> run_row_start_, run_begin_, run_end_, run_label_;
+  int ComponentOf(int ix, int iy) const;  // -1: not a candidate cell
   // Obstacle heuristic: coarse free mask and the current plan's distance-to-goal field.
   void BuildCoarseGrid();
   void ComputeGoalDistances();
   double GoalDistanceBound(const Vec2& p) const;  // metres; +inf when cut off
+  double CoarseGoalDistance(const Vec2& p) const;  // the field's octile value [m]; +inf: cut off
   int coarse_width_ = 0, coarse_height_ = 0;
   std::vector<std::uint8_t> coarse_free_;
   // The distance field is filled lazily (SettleCoarse): a paused Dijkstra.
@@ -240,6 +249,10 @@ class HybridAStar {
   // Map cells whose centres are free by the search's rule (free) or not (occupied): the
   // coarse grid's cells and the fallback's graph.
   OccupancyGrid free_centres_;
+  // The fallback's grid search, its arrays kept between plans (allocated at the first one).
+  mutable GridPathSearch grid_search_;
+  mutable bool grid_search_used_ = false;
+  mutable std::int64_t last_grid_expansions_ = 0;
   DiscTest disc_;  // the point rule: robot_radius + clearance, exact, O(1) mostly
 };
 
