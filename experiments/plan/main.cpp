@@ -114,6 +114,7 @@ int main(int argc, char** argv) {
   int paint = 1, per_bucket = 0, spread = 0, max_queries = 0, repeat = 1;
   bool search_only = false, no_fallback = false;
   double fallback_weight = stwp::HybridAStarOptions().fallback_heuristic_weight;
+  long long fallback_expansions = 0;
   app.add_option("--map", map_path, "map_server YAML or MovingAI .map")->required();
   app.add_option("--cell-size", cell_size, "metres per MovingAI cell")
       ->check(CLI::Range(1e-3, 1e3))
@@ -143,6 +144,11 @@ int main(int argc, char** argv) {
   app.add_option("--fallback-weight", fallback_weight,
                  "weight on the grid fallback's A* heuristic (HybridAStarOptions::fallback_heuristic_weight)")
       ->check(CLI::Range(1.0, 100.0))
+      ->capture_default_str();
+  app.add_option("--fallback-expansions", fallback_expansions,
+                 "kinodynamic expansions before the grid fallback (HybridAStarOptions::"
+                 "fallback_expansions; 0: derived)")
+      ->check(CLI::Range(0LL, 1000000000LL))
       ->capture_default_str();
   app.add_option("--json", json_path, "write per-query results and the summary as JSON");
   app.add_option("--csv", csv_path, "write per-query results as CSV");
@@ -175,6 +181,7 @@ int main(int argc, char** argv) {
     stwp::GlobalPlannerOptions options;
     options.search.grid_fallback = !no_fallback;
     options.search.fallback_heuristic_weight = fallback_weight;
+    options.search.fallback_expansions = fallback_expansions;
     stwp::Stopwatch construct_watch;
     const double construct_cpu0 = ThreadCpuMs();
     stwp::GlobalPlanner planner(map, options);

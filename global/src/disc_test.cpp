@@ -74,6 +74,17 @@ DiscTest DiscTest::WithRadius(double radius) const {
   return out;
 }
 
+bool DiscTest::CentreClear(int ix, int iy) const {
+  const OccupancyGrid& raw = map_->raw;
+  const std::size_t i = static_cast<std::size_t>(iy) * raw.width() + ix;
+  if (raw.cells()[i] != Cell::kFree) return false;
+  const double f = map_->esdf.data()[i], res = raw.resolution();
+  const double slack = 1e-9 * (1.0 + std::abs(f));  // rounding of the ESDF's sqrt
+  if (f - 0.20710678118654757 * res > radius_ + slack) return true;
+  if (f < radius_ - slack) return false;
+  return Clear(raw.CellToWorld(ix, iy));
+}
+
 bool DiscTest::Clear(const Vec2& p, double* lower) const {
   *lower = 0.0;
   if (!(p.x() >= min_.x() && p.y() >= min_.y() && p.x() < max_.x() && p.y() < max_.y())) {

@@ -98,6 +98,10 @@ bool HybridAStarOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(fallback_heuristic_weight) && fallback_heuristic_weight >= 1.0)) {
     return fail("fallback_heuristic_weight", fallback_heuristic_weight, ">= 1");
   }
+  if (!IsPositive(fallback_area)) return fail("fallback_area", fallback_area, "> 0");
+  if (!IsPositive(fallback_expansions_per_step)) {
+    return fail("fallback_expansions_per_step", fallback_expansions_per_step, "> 0");
+  }
   if (fallback_expansions < 0) {
     return fail("fallback_expansions", static_cast<double>(fallback_expansions), ">= 0");
   }
@@ -166,7 +170,7 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
     for (int iy = 0; iy < grid.height(); ++iy) {
       const std::uint8_t* row = may_hold.data() + static_cast<std::size_t>(iy) * grid.width();
       for (int ix = 0; ix < grid.width(); ++ix) {
-        if (row[ix] && IsFree(grid.CellToWorld(ix, iy))) free_centres_.set(ix, iy, Cell::kFree);
+        if (row[ix] && disc_.CentreClear(ix, iy)) free_centres_.set(ix, iy, Cell::kFree);
       }
     }
   }
@@ -612,7 +616,9 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
       if (std::isfinite(d)) route = std::max(route, d);
     }
     const double steps = route / (options_.v_max * options_.tau);
-    fallback_limit = std::max<std::int64_t>(10000, static_cast<std::int64_t>(20.0 * steps));
+    const double floor = options_.fallback_area / (options_.resolution * options_.resolution);
+    fallback_limit = static_cast<std::int64_t>(
+        std::max(std::round(floor), std::floor(options_.fallback_expansions_per_step * steps)));
   }
 
   while (!heap_.empty()) {

@@ -240,5 +240,53 @@ TEST_P(DiscTestAt, MatchesBruteForce) {
 
 INSTANTIATE_TEST_SUITE_P(Resolutions, DiscTestAt, ::testing::Values(0.01, 0.05, 0.2, 1.0, 2.0));
 
+class DiscTestTablesAt : public ::testing::TestWithParam<double> {};
+
+// CentreClear (the ESDF bounds at a cell centre) answers what the brute-force distance
+// answers at that centre, and a test made by WithRadius from another radius's tables answers
+// what a test built for its own radius answers.
+TEST_P(DiscTestTablesAt, CentreRuleAndSharedTablesAreExact) {
+  const double res = GetParam();
+  const int k = std::max(1, static_cast<int>(std::lround(1.2 / res)));
+  const auto map = LoadText("disc_tables_" + std::to_string(k) + ".map",
+                            Painted(MovingAiRoomsText(7, 2, 2, 2), k), res);
+  const Vec2 lo = map->raw.min_corner(), hi = map->raw.max_corner();
+  // Tables with the neighbour masks (a radius below a cell on the 1 m and 2 m maps), and
+  // without them (2.5 m), which WithRadius must not reuse for a radius below a cell.
+  const DiscTest base(map.get(), 0.35), wide(map.get(), 2.5);
+  for (double radius : {0.35, 0.4, 0.9, 2.5}) {
+    const DiscTest own(map.get(), radius);
+    const DiscTest shared = base.WithRadius(radius), from_wide = wide.WithRadius(radius);
+    EXPECT_EQ(shared.radius(), radius);
+    std::mt19937_64 rng = MakeRng(7, static_cast<std::uint64_t>(radius * 100), "disc-tables");
+    int clear = 0, blocked = 0;
+    for (int n = 0; n < 3000; ++n) {
+      const int ix = static_cast<int>(UniformIndex(rng, static_cast<std::size_t>(map->raw.width())));
+      const int iy = static_cast<int>(UniformIndex(rng, static_cast<std::size_t>(map->raw.height())));
+      const Vec2 c = map->raw.CellToWorld(ix, iy);
+      const double distance =
+          map->raw.IsBlocked(ix, iy) ? -1.0 : BruteForceSquareDistance(map->raw, c, radius + 10.0);
+      // Centres lie on the lattice of the squares: skip the exact ties (distance == radius up
+      // to rounding), where the two computations may round to different sides.
+      if (std::abs(distance - radius) < 1e-9) continue;
+      const bool exact = distance >= radius;
+      ASSERT_EQ(own.CentreClear(ix, iy), exact) << "cell (" << ix << ", " << iy << "), radius " << radius;
+      ASSERT_EQ(shared.CentreClear(ix, iy), exact);
+      (exact ? clear : blocked) += 1;
+      const Vec2 p(UniformReal(rng, lo.x(), hi.x()), UniformReal(rng, lo.y(), hi.y()));
+      double lower_own = 0.0, lower_shared = 0.0;
+      ASSERT_EQ(shared.Clear(p, &lower_shared), own.Clear(p, &lower_own)) << "p (" << p.transpose() << ")";
+      EXPECT_EQ(lower_shared, lower_own);
+      ASSERT_EQ(from_wide.Clear(p), own.Clear(p)) << "p (" << p.transpose() << ")";
+    }
+    if (radius < 0.5) {
+      EXPECT_GT(clear, 50) << "radius " << radius;
+    }
+    EXPECT_GT(blocked, 50) << "radius " << radius;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Resolutions, DiscTestTablesAt, ::testing::Values(0.05, 0.2, 1.0, 2.0));
+
 }  // namespace
 }  // namespace stwp

@@ -39,6 +39,9 @@ class DiscTest {
     double lower = 0.0;
     return Clear(p, &lower);
   }
+  /// Clear(centre of raw cell (ix, iy)), the same answer, mostly from the ESDF alone: at a
+  /// free centre the exact square distance lies in [ESDF - (1/sqrt(2) - 1/2) cells, ESDF].
+  bool CentreClear(int ix, int iy) const;
   double radius() const { return radius_; }
 
  private:

@@ -96,9 +96,14 @@ struct HybridAStarOptions {
   std::int64_t max_nodes = 0;
   /// When the search has not reached the goal after this many expansions, or ends with the
   /// node pool full or the open list empty, the grid fallback runs (if on). >= 0; 0 =
-  /// derived: max(10 000, 20 * (obstacle-heuristic distance start-goal) / (v_max tau)), i.e.
-  /// 20 expansions per primitive length of the shortest free route.
+  /// derived from the map and the query: max(fallback_area / resolution^2,
+  /// fallback_expansions_per_step * d / (v_max tau)), d = the obstacle-heuristic distance
+  /// from start to goal (at least the straight one): a fixed area's worth of hash cells for
+  /// short routes (10 000 on 0.1 m hash cells), and so many expansions per primitive length
+  /// of the shortest free route.
   std::int64_t fallback_expansions = 0;
+  double fallback_area = 100.0;               ///< [m^2], > 0 (see fallback_expansions)
+  double fallback_expansions_per_step = 10.0;  ///< > 0 (see fallback_expansions)
   /// Grid fallback: a shortest 8-connected path over the map cells whose centres are free by
   /// the search's rule (no corner cutting), string-pulled with the search's segment check and
   /// followed by rest-to-rest cubics (a stop at every corner; smoothing removes the stops). It makes the search complete on the cell graph: when
