@@ -157,6 +157,18 @@ OccupancyGrid OccupancyGrid::Inflated(double radius) const {
   return out;
 }
 
+OccupancyGrid OccupancyGrid::Subdivided(int k) const {
+  if (k < 1) throw InputError(kGridSource, "subdivision", std::to_string(k), "must be >= 1");
+  if (k == 1) return *this;
+  OccupancyGrid out(width_ * k, height_ * k, resolution_ / k, origin_);
+  for (int iy = 0; iy < out.height_; ++iy) {
+    const Cell* src = cells_.data() + static_cast<std::size_t>(iy / k) * width_;
+    Cell* dst = out.cells_.data() + static_cast<std::size_t>(iy) * out.width_;
+    for (int ix = 0; ix < out.width_; ++ix) dst[ix] = src[ix / k];
+  }
+  return out;
+}
+
 int OccupancyGrid::CountBlocked() const {
   return static_cast<int>(
       std::count_if(cells_.begin(), cells_.end(), [](Cell c) { return c != Cell::kFree; }));

@@ -56,17 +56,6 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// Each cell of `grid` as k x k cells of resolution / k.
-stwp::OccupancyGrid Paint(const stwp::OccupancyGrid& grid, int k) {
-  if (k == 1) return grid;
-  stwp::OccupancyGrid out(grid.width() * k, grid.height() * k, grid.resolution() / k,
-                          grid.origin());
-  for (int iy = 0; iy < out.height(); ++iy) {
-    for (int ix = 0; ix < out.width(); ++ix) out.set(ix, iy, grid.at(ix / k, iy / k));
-  }
-  return out;
-}
-
 // Smallest exact clearance of the robot disc over points at most 1 cm apart on the path
 // (capped at 0.5 m); between the points it is at most 5 mm lower.
 double PathClearance(const stwp::StaticMap& map, const std::vector<Vec2>& path) {
@@ -176,7 +165,7 @@ int main(int argc, char** argv) {
     const int file_height = file_grid.height();
     const double file_cell = file_grid.resolution();
     stwp::Stopwatch build_watch;
-    auto map = stwp::StaticMap::Build(Paint(file_grid, paint), robot_radius);
+    auto map = stwp::StaticMap::Build(file_grid.Subdivided(paint), robot_radius);
     const double build_ms = 1e3 * build_watch.Seconds();
     stwp::GlobalPlannerOptions options;
     options.search.grid_fallback = !no_fallback;

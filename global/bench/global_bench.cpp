@@ -154,16 +154,16 @@ OccupancyGrid FromText(const std::string& name, const std::string& text) {
   return grid;
 }
 
-// City: blocks of 6-20 cells separated by streets of 2-4 cells, 256 x 256.
-OccupancyGrid MakeCity(std::uint64_t seed) {
+// City: blocks of 6-20 cells separated by streets of 2-4 cells, n x n (256 by default).
+OccupancyGrid MakeCity(std::uint64_t seed, int n = 256) {
   std::mt19937_64 rng = MakeRng(seed, 0, "bench-city");
-  OccupancyGrid grid(256, 256, 1.0, Vec2::Zero(), Cell::kFree);
+  OccupancyGrid grid(n, n, 1.0, Vec2::Zero(), Cell::kFree);
   auto spans = [&]() {
     std::vector<std::pair<int, int>> out;  // [begin, end) of blocks
     int x = 2 + static_cast<int>(UniformIndex(rng, 3));
-    while (x < 254) {
+    while (x < n - 2) {
       const int len = 6 + static_cast<int>(UniformIndex(rng, 15));
-      out.push_back({x, std::min(254, x + len)});
+      out.push_back({x, std::min(n - 2, x + len)});
       x += len + 2 + static_cast<int>(UniformIndex(rng, 3));
     }
     return out;
@@ -227,6 +227,23 @@ struct QueryWorld {
 std::vector<std::pair<Vec2, Vec2>> PickQueries(GlobalPlanner& planner, int count,
                                                std::uint64_t seed) {
   const OccupancyGrid& raw = planner.map()->raw;
+  if (raw.cells().size() > 4000000) {
+    // Large maps: random cell centres until free (no list of every free centre).
+    std::mt19937_64 rng = MakeRng(seed, 1, "bench-queries-large");
+    const double diagonal = (raw.max_corner() - raw.min_corner()).norm();
+    auto draw = [&]() {
+      return raw.CellToWorld(static_cast<int>(UniformIndex(rng, static_cast<std::uint64_t>(raw.width()))),
+                             static_cast<int>(UniformIndex(rng, static_cast<std::uint64_t>(raw.height()))));
+    };
+    std::vector<std::pair<Vec2, Vec2>> out;
+    for (int attempt = 0; attempt < 400 * count && static_cast<int>(out.size()) < count; ++attempt) {
+      const Vec2 a = draw(), b = draw();
+      if ((a - b).norm() < 0.25 * diagonal) continue;
+      if (!planner.search().IsFree(a) || !planner.search().IsFree(b)) continue;
+      if (planner.Plan(a, b).ok()) out.push_back({a, b});
+    }
+    return out;
+  }
   std::vector<Vec2> free = testing::FreeCellCentres(raw);
   std::vector<std::pair<Vec2, Vec2>> out;
   if (free.empty()) return out;
@@ -251,6 +268,8 @@ const QueryWorld* Kind(const std::string& kind) {
   if (kind == "city") grid = MakeCity(3);
   if (kind == "game") grid = MakeGame(3);
   if (kind == "random") grid = MakeRandom(3);
+  // A 500 m city at 0.1 m cells: 5000 x 5000 cells (each 1 m cell painted as 10 x 10).
+  if (kind == "city_5000") grid = MakeCity(3, 500).Subdivided(10);
   auto* world = new QueryWorld;
   world->map = StaticMap::Build(std::move(grid), 0.3);
   GlobalPlanner planner(world->map);
@@ -309,6 +328,21 @@ BENCHMARK_CAPTURE(BM_KindSetup, rooms_257, std::string("rooms"))->Unit(benchmark
 BENCHMARK_CAPTURE(BM_KindSetup, city_256, std::string("city"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_KindSetup, game_256, std::string("game"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_KindSetup, random_256, std::string("random"))->Unit(benchmark::kMillisecond);
+// One iteration per query (each plan takes ~0.1 s).
+BENCHMARK_CAPTURE(BM_KindPlan, city_5000, std::string("city_5000"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(8);
+BENCHMARK_CAPTURE(BM_KindSetup, city_5000, std::string("city_5000"))->Unit(benchmark::kMillisecond);
+
+// The StaticMap of the 5000 x 5000 city (inflation, the two ESDFs, the boundary list).
+void BM_StaticMapCity5000(benchmark::State& state) {
+  const OccupancyGrid grid = MakeCity(3, 500).Subdivided(10);
+  for (auto _ : state) {
+    auto map = StaticMap::Build(grid, 0.3);
+    benchmark::DoNotOptimize(map.get());
+  }
+}
+BENCHMARK(BM_StaticMapCity5000)->Unit(benchmark::kMillisecond);
 
 // --- MovingAI maps from STWP_MOVINGAI_DIR: 5 queries spread evenly over the .scen sorted by
 // bucket (first and last included), the same choice as `stwp-plan --queries 5`.

@@ -57,6 +57,10 @@ class OccupancyGrid {
   /// negative or non-finite radius.
   OccupancyGrid Inflated(double radius) const;
 
+  /// Every cell as k x k cells of resolution / k, same origin and extent (k >= 1; throws
+  /// InputError otherwise): the same map at a finer resolution.
+  OccupancyGrid Subdivided(int k) const;
+
   /// Row-major, index iy * width + ix.
   const std::vector<Cell>& cells() const { return cells_; }
   int Index(int ix, int iy) const { return iy * width_ + ix; }
