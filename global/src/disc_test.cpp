@@ -85,6 +85,70 @@ bool DiscTest::CentreClear(int ix, int iy) const {
   return Clear(raw.CellToWorld(ix, iy));
 }
 
+std::vector<std::uint8_t> DiscTest::CentresClear(const std::vector<std::uint8_t>& candidate) const {
+  const OccupancyGrid& raw = map_->raw;
+  const int w = raw.width(), h = raw.height();
+  const double res = raw.resolution();
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(w) * h, 0);
+  const Cell* cells = raw.cells().data();
+  const double* f = map_->esdf.data().data();
+  // Rows within reach: a square more than `reach` rows away is farther than the radius.
+  const int reach = static_cast<int>(std::ceil(radius_ / res + 0.5)) + 1;
+  const int cap = reach + 1;  // horizontal distances are capped here ("none within reach")
+  const int rows = 2 * reach + 1;
+  // near[(y mod rows) * w + x]: min |dx| to a blocked cell of row y (outside blocked).
+  std::vector<int> near(static_cast<std::size_t>(rows) * w, 0);
+  auto fill_row = [&](int y) {
+    int* row = near.data() + static_cast<std::size_t>((y % rows + rows) % rows) * w;
+    if (y < 0 || y >= h) {
+      std::fill(row, row + w, 0);
+      return;
+    }
+    const Cell* c = cells + static_cast<std::size_t>(y) * w;
+    int last = -1;  // the column left of the map is blocked
+    for (int x = 0; x < w; ++x) {
+      if (c[x] != Cell::kFree) last = x;
+      row[x] = std::min(cap, x - last);
+    }
+    last = w;  // so is the column right of it
+    for (int x = w - 1; x >= 0; --x) {
+      if (c[x] != Cell::kFree) last = x;
+      row[x] = std::min(row[x], std::min(cap, last - x));
+    }
+  };
+  for (int y = -reach; y < reach; ++y) fill_row(y);
+  const double q = std::pow(2.0 * radius_ / res, 2.0);  // (2 radius)^2 in half cells squared
+  for (int iy = 0; iy < h; ++iy) {
+    fill_row(iy + reach);
+    for (int ix = 0; ix < w; ++ix) {
+      const std::size_t i = static_cast<std::size_t>(iy) * w + ix;
+      if (!candidate[i] || cells[i] != Cell::kFree) continue;
+      const double slack = 1e-9 * (1.0 + std::abs(f[i]));
+      if (f[i] - 0.20710678118654757 * res > radius_ + slack) {
+        out[i] = 1;
+        continue;
+      }
+      if (f[i] < radius_ - slack) continue;
+      // Smallest (2 x distance in cells)^2 to a blocked square, over the rows within reach.
+      long best = std::numeric_limits<long>::max();
+      for (int dy = -reach; dy <= reach; ++dy) {
+        const int y = iy + dy;
+        const int hd = near[static_cast<std::size_t>((y % rows + rows) % rows) * w + ix];
+        if (hd >= cap) continue;
+        const long a = std::max(2 * hd - 1, 0), b = std::max(2 * std::abs(dy) - 1, 0);
+        best = std::min(best, a * a + b * b);
+      }
+      const double d4 = static_cast<double>(best);
+      if (std::abs(d4 - q) <= 1e-6 * (1.0 + q)) {
+        out[i] = CentreClear(ix, iy) ? 1 : 0;  // a tie: the exact test's own rounding decides
+      } else {
+        out[i] = d4 > q ? 1 : 0;
+      }
+    }
+  }
+  return out;
+}
+
 bool DiscTest::Clear(const Vec2& p, double* lower) const {
   *lower = 0.0;
   if (!(p.x() >= min_.x() && p.y() >= min_.y() && p.x() < max_.x() && p.y() < max_.y())) {

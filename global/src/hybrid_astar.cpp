@@ -167,10 +167,11 @@ HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStar
     if (options_.connectivity_check) LabelComponents(may_hold);
     free_centres_ = OccupancyGrid(grid.width(), grid.height(), grid.resolution(), grid.origin(),
                                   Cell::kOccupied);
+    const std::vector<std::uint8_t> clear = disc_.CentresClear(may_hold);
     for (int iy = 0; iy < grid.height(); ++iy) {
-      const std::uint8_t* row = may_hold.data() + static_cast<std::size_t>(iy) * grid.width();
+      const std::uint8_t* row = clear.data() + static_cast<std::size_t>(iy) * grid.width();
       for (int ix = 0; ix < grid.width(); ++ix) {
-        if (row[ix] && disc_.CentreClear(ix, iy)) free_centres_.set(ix, iy, Cell::kFree);
+        if (row[ix]) free_centres_.set(ix, iy, Cell::kFree);
       }
     }
   }

@@ -283,6 +283,19 @@ TEST_P(DiscTestTablesAt, CentreRuleAndSharedTablesAreExact) {
       EXPECT_GT(clear, 50) << "radius " << radius;
     }
     EXPECT_GT(blocked, 50) << "radius " << radius;
+    // CentresClear: CentreClear at every candidate cell (every other cell a candidate).
+    std::vector<std::uint8_t> candidate(map->raw.cells().size());
+    for (std::size_t i = 0; i < candidate.size(); ++i) candidate[i] = (i / 3) % 2 == 0;
+    const std::vector<std::uint8_t> all = own.CentresClear(candidate);
+    int mismatches = 0;
+    for (int iy = 0; iy < map->raw.height(); ++iy) {
+      for (int ix = 0; ix < map->raw.width(); ++ix) {
+        const std::size_t i = static_cast<std::size_t>(map->raw.Index(ix, iy));
+        const bool expected = candidate[i] && own.CentreClear(ix, iy);
+        if ((all[i] != 0) != expected) ++mismatches;
+      }
+    }
+    EXPECT_EQ(mismatches, 0) << "radius " << radius;
   }
 }
 

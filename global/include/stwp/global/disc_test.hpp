@@ -42,6 +42,12 @@ class DiscTest {
   /// Clear(centre of raw cell (ix, iy)), the same answer, mostly from the ESDF alone: at a
   /// free centre the exact square distance lies in [ESDF - (1/sqrt(2) - 1/2) cells, ESDF].
   bool CentreClear(int ix, int iy) const;
+  /// CentreClear for every raw cell whose `candidate` entry (row-major, one per cell) is
+  /// non-zero, 0 elsewhere; the same answers. Centres the ESDF bounds leave open are decided
+  /// from the nearest blocked cell of each row within reach (exact integer geometry of the
+  /// lattice: a centre's distance to the square (dx, dy) cells away is
+  /// sqrt(max(|dx| - 1/2, 0)^2 + max(|dy| - 1/2, 0)^2) cells), ties by CentreClear itself.
+  std::vector<std::uint8_t> CentresClear(const std::vector<std::uint8_t>& candidate) const;
   double radius() const { return radius_; }
 
  private:
