@@ -147,8 +147,7 @@ BENCHMARK_CAPTURE(BM_HybridAStarSetup, office, false)->Unit(benchmark::kMillisec
 // --- Map kinds at 1 m cells (MovingAI style), robot radius 0.3 m, default options.
 
 OccupancyGrid FromText(const std::string& name, const std::string& text) {
-  const std::string path = (std::filesystem::temp_directory_path() / name).string();
-  testing::WriteTextFile(path, text);
+  const std::string path = testing::WriteTextFile(name, text);  // in the temp directory
   OccupancyGrid grid = LoadMovingAiMap(path);
   std::filesystem::remove(path);
   return grid;
