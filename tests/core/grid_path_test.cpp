@@ -156,5 +156,58 @@ TEST(GridPathSearchTest, PathsAreAsShortAsTheDistanceField) {
   EXPECT_GT(compared, 30);
 }
 
+// Find with a lower bound and a weight: with the exact distance field as the bound the path
+// is a shortest one and the search expands far fewer cells than plain octile A*; with weight w
+// and the octile bound alone it is at most w times the shortest. The padded grid kept with
+// same_grid gives the same answers as a fresh copy.
+TEST(GridPathSearchTest, GuidedAndWeightedSearchKeepTheirBounds) {
+  std::mt19937_64 rng = MakeRng(7, 0, "grid_path_guided");
+  const OccupancyGrid office = MakeOfficeMap().Inflated(0.3);
+  const OccupancyGrid random = RandomGrid(70, 50, 0.2, &rng);
+  int compared = 0;
+  std::int64_t guided_expansions = 0, plain_expansions = 0;
+  for (const OccupancyGrid* g : {&office, &random}) {
+    GridPathSearch guided, weighted;
+    for (int q = 0; q < 8; ++q) {
+      const Vec2i gc = g->WorldToCell(RandomPoint(*g, &rng));
+      if (g->IsBlocked(gc.x(), gc.y())) continue;
+      const Vec2 goal = g->CellToWorld(gc.x(), gc.y());
+      const GridDistanceField field(*g, goal, 0.0);
+      const GridPathSearch::LowerBound exact = [&](int ix, int iy) {
+        const double d = field.At(g->CellToWorld(ix, iy), 0.0);
+        return std::isfinite(d) ? d / g->resolution() - 1e-6 : 0.0;
+      };
+      for (int k = 0; k < 10; ++k) {
+        const Vec2 start = RandomPoint(*g, &rng);
+        const GridPathResult plain = FindGridPath(*g, start, goal);
+        const GridPathResult with_field =
+            guided.Find(*g, start, goal, Budget(), exact, 1.0, compared > 0);
+        const GridPathResult heavy =
+            weighted.Find(*g, start, goal, Budget(), GridPathSearch::LowerBound(), 1.5, compared > 0);
+        ASSERT_EQ(with_field.status, plain.status);
+        ASSERT_EQ(heavy.status, plain.status);
+        if (!plain.found()) continue;
+        auto cells_length = [&](const GridPathResult& r) {
+          double length = 0.0;
+          for (std::size_t i = 1; i < r.cells.size(); ++i) {
+            length += (r.cells[i] - r.cells[i - 1]).cast<double>().norm();
+          }
+          return length;
+        };
+        EXPECT_NEAR(cells_length(with_field), cells_length(plain), 1e-9);
+        guided_expansions += with_field.expansions;
+        plain_expansions += plain.expansions;
+        EXPECT_LE(cells_length(heavy), 1.5 * cells_length(plain) + 1e-9);
+        EXPECT_GE(cells_length(heavy), cells_length(plain) - 1e-9);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 30);
+  // The exact bound leaves only ties to explore: far fewer cells overall (single queries may
+  // differ by a cell or two in either direction through the order of ties).
+  EXPECT_LT(2 * guided_expansions, plain_expansions);
+}
+
 }  // namespace
 }  // namespace stwp

@@ -198,7 +198,7 @@ TEST_P(DiscClearanceAt, AcceptedMovesAndPlansAreCollisionFree) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Resolutions, DiscClearanceAt, ::testing::Values(0.01, 0.05, 0.2, 1.0, 2.0));
+INSTANTIATE_TEST_SUITE_P(Resolutions, DiscClearanceAt, ::testing::Values(0.01, 0.05, 0.1, 0.2, 1.0, 2.0));
 
 class DiscTestAt : public ::testing::TestWithParam<double> {};
 
