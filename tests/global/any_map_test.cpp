@@ -202,14 +202,19 @@ INSTANTIATE_TEST_SUITE_P(Resolutions, DiscClearanceAt, ::testing::Values(0.01, 0
 
 class DiscTestAt : public ::testing::TestWithParam<double> {};
 
+// A 2 x 2 room map (seeded), each cell painted so that corridors are ~1.2 m wide at `res`.
+std::shared_ptr<const StaticMap> PaintedRooms(const std::string& stem, std::uint64_t seed,
+                                              double res) {
+  const int k = std::max(1, static_cast<int>(std::lround(1.2 / res)));
+  return LoadText(stem + "_" + std::to_string(k) + ".map",
+                  Painted(MovingAiRoomsText(seed, 2, 2, 2), k), res);
+}
+
 // DiscTest answers exactly what a brute-force disc-versus-squares distance answers, for radii
 // below and above one cell, at points spread over the map and its walls; the lower bound it
 // returns with a clear point is one.
 TEST_P(DiscTestAt, MatchesBruteForce) {
-  const double res = GetParam();
-  const int k = std::max(1, static_cast<int>(std::lround(1.2 / res)));
-  const auto map = LoadText("disc_test_" + std::to_string(k) + ".map",
-                            Painted(MovingAiRoomsText(6, 2, 2, 2), k), res);
+  const auto map = PaintedRooms("disc_test", 6, GetParam());
   const Vec2 lo = map->raw.min_corner(), hi = map->raw.max_corner();
   for (double radius : {0.35, 0.4, 0.9, 2.5}) {
     const DiscTest test(map.get(), radius);
@@ -246,10 +251,7 @@ class DiscTestTablesAt : public ::testing::TestWithParam<double> {};
 // answers at that centre, and a test made by WithRadius from another radius's tables answers
 // what a test built for its own radius answers.
 TEST_P(DiscTestTablesAt, CentreRuleAndSharedTablesAreExact) {
-  const double res = GetParam();
-  const int k = std::max(1, static_cast<int>(std::lround(1.2 / res)));
-  const auto map = LoadText("disc_tables_" + std::to_string(k) + ".map",
-                            Painted(MovingAiRoomsText(7, 2, 2, 2), k), res);
+  const auto map = PaintedRooms("disc_tables", 7, GetParam());
   const Vec2 lo = map->raw.min_corner(), hi = map->raw.max_corner();
   // Tables with the neighbour masks (a radius below a cell on the 1 m and 2 m maps), and
   // without them (2.5 m), which WithRadius must not reuse for a radius below a cell.
