@@ -56,17 +56,6 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// Each cell of `grid` as k x k cells of resolution / k.
-stwp::OccupancyGrid Paint(const stwp::OccupancyGrid& grid, int k) {
-  if (k == 1) return grid;
-  stwp::OccupancyGrid out(grid.width() * k, grid.height() * k, grid.resolution() / k,
-                          grid.origin());
-  for (int iy = 0; iy < out.height(); ++iy) {
-    for (int ix = 0; ix < out.width(); ++ix) out.set(ix, iy, grid.at(ix / k, iy / k));
-  }
-  return out;
-}
-
 // Smallest exact clearance of the robot disc over points at most 1 cm apart on the path
 // (capped at 0.5 m); between the points it is at most 5 mm lower.
 double PathClearance(const stwp::StaticMap& map, const std::vector<Vec2>& path) {
@@ -113,6 +102,8 @@ int main(int argc, char** argv) {
   double cell_size = 1.0, robot_radius = 0.3;
   int paint = 1, per_bucket = 0, spread = 0, max_queries = 0, repeat = 1;
   bool search_only = false, no_fallback = false;
+  double fallback_weight = stwp::HybridAStarOptions().fallback_heuristic_weight;
+  long long fallback_expansions = 0;
   app.add_option("--map", map_path, "map_server YAML or MovingAI .map")->required();
   app.add_option("--cell-size", cell_size, "metres per MovingAI cell")
       ->check(CLI::Range(1e-3, 1e3))
@@ -139,6 +130,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--search-only", search_only, "hybrid A* only (no smoothing)");
   app.add_flag("--no-fallback", no_fallback, "disable the search's grid fallback");
+  app.add_option("--fallback-weight", fallback_weight,
+                 "weight on the grid fallback's A* heuristic (HybridAStarOptions::fallback_heuristic_weight)")
+      ->check(CLI::Range(1.0, 100.0))
+      ->capture_default_str();
+  app.add_option("--fallback-expansions", fallback_expansions,
+                 "kinodynamic expansions before the grid fallback (HybridAStarOptions::"
+                 "fallback_expansions; 0: derived)")
+      ->check(CLI::Range(0LL, 1000000000LL))
+      ->capture_default_str();
   app.add_option("--json", json_path, "write per-query results and the summary as JSON");
   app.add_option("--csv", csv_path, "write per-query results as CSV");
   app.add_option("--svg", svg_path, "write a picture of the map and the paths");
@@ -165,10 +165,12 @@ int main(int argc, char** argv) {
     const int file_height = file_grid.height();
     const double file_cell = file_grid.resolution();
     stwp::Stopwatch build_watch;
-    auto map = stwp::StaticMap::Build(Paint(file_grid, paint), robot_radius);
+    auto map = stwp::StaticMap::Build(file_grid.Subdivided(paint), robot_radius);
     const double build_ms = 1e3 * build_watch.Seconds();
     stwp::GlobalPlannerOptions options;
     options.search.grid_fallback = !no_fallback;
+    options.search.fallback_heuristic_weight = fallback_weight;
+    options.search.fallback_expansions = fallback_expansions;
     stwp::Stopwatch construct_watch;
     const double construct_cpu0 = ThreadCpuMs();
     stwp::GlobalPlanner planner(map, options);

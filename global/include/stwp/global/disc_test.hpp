@@ -27,6 +27,10 @@ class DiscTest {
   /// inside the map and outside every blocked square; StaticMap::DiscClear(p, 0) says clear
   /// everywhere.)
   DiscTest(const StaticMap* map, double radius);
+  /// The same test for another radius, sharing this test's per-cell tables (they do not
+  /// depend on the radius) when they serve it; built anew only when `radius` is below a cell
+  /// and this test kept no neighbour masks.
+  DiscTest WithRadius(double radius) const;
 
   /// Exact; on success *lower is a lower bound of the exact square distance at p (so every
   /// point within *lower - radius of p is clear too).
@@ -35,6 +39,15 @@ class DiscTest {
     double lower = 0.0;
     return Clear(p, &lower);
   }
+  /// Clear(centre of raw cell (ix, iy)), the same answer, mostly from the ESDF alone: at a
+  /// free centre the exact square distance lies in [ESDF - (1/sqrt(2) - 1/2) cells, ESDF].
+  bool CentreClear(int ix, int iy) const;
+  /// CentreClear for every raw cell whose `candidate` entry (row-major, one per cell) is
+  /// non-zero, 0 elsewhere; the same answers. Centres the ESDF bounds leave open are decided
+  /// from the nearest blocked cell of each row within reach (exact integer geometry of the
+  /// lattice: a centre's distance to the square (dx, dy) cells away is
+  /// sqrt(max(|dx| - 1/2, 0)^2 + max(|dy| - 1/2, 0)^2) cells), ties by CentreClear itself.
+  std::vector<std::uint8_t> CentresClear(const std::vector<std::uint8_t>& candidate) const;
   double radius() const { return radius_; }
 
  private:
@@ -42,8 +55,13 @@ class DiscTest {
   double radius_ = 0.0;
   Vec2 min_ = Vec2::Zero(), max_ = Vec2::Zero();
   bool small_disc_ = false;
-  std::vector<float> cell_lower_;
-  std::vector<std::uint16_t> cell_mask_;
+  struct Tables {
+    std::vector<float> cell_lower;          // per raw cell; -inf in a blocked square
+    std::vector<std::uint16_t> cell_mask;   // blocked 8 neighbours; only for small discs
+  };
+  std::shared_ptr<const Tables> tables_;
+  const float* cell_lower_ = nullptr;
+  const std::uint16_t* cell_mask_ = nullptr;
 };
 
 }  // namespace stwp
