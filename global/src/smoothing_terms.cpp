@@ -28,14 +28,6 @@ bool NormLimit(double const* const* q, int n, const double* c, double limit, dou
 
 }  // namespace
 
-void CubicBasis(double u, double b[4]) {
-  const double u2 = u * u, u3 = u2 * u, w = 1.0 - u;
-  b[0] = w * w * w / 6.0;
-  b[1] = (3.0 * u3 - 6.0 * u2 + 4.0) / 6.0;
-  b[2] = (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) / 6.0;
-  b[3] = u3 / 6.0;
-}
-
 JerkResidual::JerkResidual(double weight) : w_(std::sqrt(weight)) {}
 
 bool JerkResidual::Evaluate(double const* const* q, double* r, double** jacobians) const {
@@ -58,7 +50,7 @@ bool JerkResidual::Evaluate(double const* const* q, double* r, double** jacobian
 
 DistanceHingeResidual::DistanceHingeResidual(double u, double safe, double weight)
     : safe_(safe), w_(std::sqrt(weight)) {
-  CubicBasis(u, b_);
+  b_ = CubicBasis(u);
 }
 
 bool DistanceHingeResidual::Evaluate(double const* const* q, double* r,

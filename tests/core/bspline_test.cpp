@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -63,6 +64,32 @@ TEST(UniformBsplineTest, CubicKnotValuesMatchClosedForm) {
     EXPECT_LT((s.Evaluate(t) - p).norm(), 1e-12) << "k=" << k;
     EXPECT_LT((s.Velocity(t) - v).norm(), 1e-10) << "k=" << k;
     EXPECT_LT((s.Acceleration(t) - a).norm(), 1e-9) << "k=" << k;
+  }
+}
+
+TEST(UniformBsplineTest, CubicBasisIsAPartitionOfUnityAndEvaluatesTheSpline) {
+  for (double u : {0.0, 0.25, 0.5, 1.0}) {
+    const std::array<double, 4> b = CubicBasis(u);
+    EXPECT_NEAR(b[0] + b[1] + b[2] + b[3], 1.0, 1e-15);
+    for (double bk : b) EXPECT_GE(bk, 0.0);
+  }
+  const std::array<double, 4> b0 = CubicBasis(0.0);
+  EXPECT_NEAR(b0[0], 1.0 / 6.0, 1e-15);
+  EXPECT_NEAR(b0[1], 4.0 / 6.0, 1e-15);
+  EXPECT_NEAR(b0[2], 1.0 / 6.0, 1e-15);
+  EXPECT_NEAR(b0[3], 0.0, 1e-15);
+  // sum_k b_k(u) Q_{s+k} is the spline on segment s, for every segment and parameter.
+  auto rng = MakeRng(5, 0, "cubic-basis");
+  Eigen::Matrix2Xd q(2, 7);
+  for (int j = 0; j < q.cols(); ++j) q.col(j) = Vec2(UniformReal(rng, -3, 3), UniformReal(rng, -3, 3));
+  const UniformBspline spline(q, 3, 0.4);
+  for (int seg = 0; seg < 4; ++seg) {
+    for (double u : {0.0, 0.3, 0.77}) {
+      const std::array<double, 4> b = CubicBasis(u);
+      Vec2 p = Vec2::Zero();
+      for (int k = 0; k < 4; ++k) p += b[k] * Vec2(q.col(seg + k));
+      EXPECT_LT((p - spline.Evaluate((seg + u) * 0.4)).norm(), 1e-12) << seg << " " << u;
+    }
   }
 }
 

@@ -4,13 +4,13 @@
 // block is one 2-D control point.
 #include <ceres/ceres.h>
 
+#include <array>
+
+#include "stwp/core/bspline.hpp"
 #include "stwp/core/esdf.hpp"
 #include "stwp/core/static_map.hpp"
 
 namespace stwp {
-
-/// Uniform cubic B-spline basis at local parameter u in [0, 1]: p(u) = sum_k b[k] Q_k.
-void CubicBasis(double u, double b[4]);
 
 /// Jerk: sqrt(weight) (Q3 - 3 Q2 + 3 Q1 - Q0), two residuals.
 class JerkResidual : public ceres::SizedCostFunction<2, 2, 2, 2, 2> {
@@ -36,7 +36,7 @@ class DistanceHingeResidual : public ceres::SizedCostFunction<1, 2, 2, 2, 2> {
   double safe() const { return safe_; }
 
  private:
-  double b_[4];
+  std::array<double, 4> b_;  ///< CubicBasis(u) (core/bspline.hpp)
   double safe_, w_;
 };
 
