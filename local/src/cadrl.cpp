@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <limits>
 #include <utility>
 
@@ -11,8 +13,11 @@
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/validation.hpp"
 
-#ifndef STWP_LOCAL_MODELS_DIR
-#define STWP_LOCAL_MODELS_DIR "local/models"
+#ifndef STWP_SOURCE_DATA_DIR
+#define STWP_SOURCE_DATA_DIR "."
+#endif
+#ifndef STWP_INSTALL_DATA_DIR
+#define STWP_INSTALL_DATA_DIR "/usr/local/share/stwp"
 #endif
 
 namespace stwp {
@@ -563,7 +568,35 @@ bool RobotSees(const StaticMap& map, const Vec2& robot, const Vec2& target, doub
 
 }  // namespace
 
-std::string DefaultCadrlModelPath() { return std::string(STWP_LOCAL_MODELS_DIR) + "/cadrl.bin"; }
+std::vector<std::string> CadrlModelSearchPaths() {
+  namespace fs = std::filesystem;
+  const fs::path model = fs::path("local") / "models" / "cadrl.bin";
+  const char* env = std::getenv("STWP_DATA_DIR");
+  if (env != nullptr && *env != '\0') return {(fs::path(env) / model).string()};
+  std::vector<std::string> paths;
+  std::error_code error;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", error);
+  if (!error && exe.has_parent_path()) {
+    paths.push_back((exe.parent_path().parent_path() / "share" / "stwp" / model).string());
+  }
+  paths.push_back((fs::path(STWP_INSTALL_DATA_DIR) / model).string());
+  paths.push_back((fs::path(STWP_SOURCE_DATA_DIR) / model).string());
+  return paths;
+}
+
+std::string DefaultCadrlModelPath() {
+  const std::vector<std::string> paths = CadrlModelSearchPaths();
+  std::string tried;
+  for (const std::string& path : paths) {
+    std::error_code error;
+    if (std::filesystem::is_regular_file(path, error)) return path;
+    tried += (tried.empty() ? "" : ", ") + path;
+  }
+  const char* env = std::getenv("STWP_DATA_DIR");
+  throw InputError("local/models/cadrl.bin", "STWP_DATA_DIR",
+                   env != nullptr && *env != '\0' ? env : "(unset)",
+                   "the default CADRL weights exist under no data directory; tried " + tried);
+}
 
 std::shared_ptr<const ValueNetwork> LoadCadrlNetwork(const std::string& path) {
   ValueNetwork net = ValueNetwork::Load(path);

@@ -1,6 +1,7 @@
 #pragma once
 // CADRL (Chen, Liu, Everett, How, "Decentralized non-communicating multiagent collision
-// avoidance with deep reinforcement learning", ICRA 2017), SPEC §6.
+// avoidance with deep reinforcement learning", ICRA 2017),
+// docs/local.md#cadrl-chen-liu-everett-how-2017.
 //
 // A value network scores the robot-centric, goal-aligned joint state of the robot and ONE
 // other agent; with several neighbours the state value is the worst case (minimum) over
@@ -117,7 +118,8 @@ UnicycleState PropagateUnicycle(const UnicycleState& start, const CadrlAction& a
                                 const RobotParams& params, double duration, double step,
                                 std::vector<Vec2>* samples);
 
-/// Reward and value-target constants (SPEC §6, from the CADRL paper).
+/// Reward and value-target constants (docs/local.md#cadrl-chen-liu-everett-how-2017, from the CADRL
+/// paper).
 struct CadrlRewardOptions {
   double gamma = 0.9;                ///< discount per metre at v_pref: gamma^(t * v_pref)
   double goal_reward = 1.0;          ///< reaching the (sub)goal
@@ -259,7 +261,13 @@ std::vector<CadrlOther> CadrlOthersFromObservation(const LocalObservation& obser
 /// The unicycle state of the observed robot (signed speed from the velocity and heading).
 UnicycleState UnicycleFromObservation(const LocalObservation& observation);
 
-/// The committed, trained weights in the source tree (local/models/cadrl.bin).
+/// Where the default weights (local/models/cadrl.bin under a data directory) are looked for,
+/// in order (docs/local.md#where-the-default-weights-are-found): $STWP_DATA_DIR alone when
+/// it is set; else the running program's prefix (<dir of the executable>/../share/stwp), the
+/// install prefix configured at build time (<prefix>/share/stwp), the source tree.
+std::vector<std::string> CadrlModelSearchPaths();
+/// The first of CadrlModelSearchPaths() that is a file; InputError naming every path tried
+/// when none is.
 std::string DefaultCadrlModelPath();
 
 /// CADRL as a local planner.
