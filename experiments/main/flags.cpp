@@ -14,8 +14,9 @@ std::vector<CLI::Option*> AddEpisodeFlags(CLI::App* app, ExperimentConfig* confi
       app->add_flag("--strict", c.strict, "scenario files: unknown keys are errors, not warnings"),
       app->add_option("--local", c.local, "local planner: cadrl | orca | straight"),
       app->add_option("--seed", c.seed, "master seed"),
-      app->add_option("--door-keep-out", c.door_keep_out,
-                      "generated obstacle legs keep this far from the doors on the route [m]; 0 = off"),
+      app->add_option(
+          "--door-keep-out", c.door_keep_out,
+          "generated obstacle legs keep this far from the doors on the route [m]; 0 = off"),
       app->add_option("--trigger-range", c.trigger_range,
                       "generated obstacles start when the robot comes this close to where their "
                       "leg crosses the route [m] (default 3); 0 = all move from t = 0"),
@@ -38,7 +39,7 @@ std::vector<CLI::Option*> AddEpisodeFlags(CLI::App* app, ExperimentConfig* confi
                     "ablation: mid target is the final goal, not the next landmark"),
       app->add_option("--subgoal-lead", c.planners.subgoal_lead,
                       "ST-WP: subgoal at most this far ahead in trajectory time [s] (default 3); "
-                      "0 = no limit (SPEC)"),
+                      "0 = no limit (the reference rule)"),
       app->add_option("--cadrl-weights", c.planners.cadrl_weights, "CADRL weight file"),
   };
 }

@@ -352,7 +352,7 @@ void AddGlobalPlanner(OptionTable* t, const std::string& prefix, GlobalPlannerOp
   t->Add(prefix + "search.epsilon", &o->search.epsilon, "heuristic weight, >= 1 (1 = plain A*)");
   t->Add(prefix + "search.heuristic_speed_fraction", &o->search.heuristic_speed_fraction,
          "Lower bound of the heuristic's T: T >= |dp|_inf / (heuristic_speed_fraction v_max), in "
-         "(0, 1]. 1 is the true minimum time (admissible); SPEC §2 writes 0.5,...");
+         "(0, 1]. 1 is the true minimum time (admissible); the reference design writes 0.5,...");
   t->Add(prefix + "search.obstacle_heuristic", &o->search.obstacle_heuristic,
          "Also bound the cost-to-go from below by rho * d / v_max, where d is the free-space "
          "distance to the goal from one Dijkstra per plan over a coarse grid...");
@@ -441,7 +441,7 @@ void AddGlobalPlanner(OptionTable* t, const std::string& prefix, GlobalPlannerOp
 void AddRefine(OptionTable* t, const std::string& prefix, backend::RefineOptions* o) {
   t->Add(prefix + "weights.smoothness", &o->weights.smoothness, "lambda_s, jerk differences; > 0");
   t->Add(prefix + "weights.static_collision", &o->weights.static_collision,
-         "lambda_c, {p, v} pairs; >= 0. Far above SPEC's 0.5-1.5: a stiff penalty keeps the "
+         "lambda_c, {p, v} pairs; >= 0. Far above the reference 0.5-1.5: a stiff penalty keeps the "
          "control points within millimetres of s_f, so the Ceres optimum is Ipopt's...");
   t->Add(prefix + "weights.esdf_clearance", &o->weights.esdf_clearance,
          "ESDF clearance (kEsdf model); >= 0");
@@ -571,7 +571,8 @@ OptionTable::OptionTable(ExperimentConfig* config) {
   t.Add("sim.allow_reverse", &c.sim.allow_reverse,
         "differential drive: allow v < 0 (down to -v_max)");
   t.Add("sim.stop_after_collisions", &c.sim.stop_after_collisions,
-        "end the episode at this many collisions; 0 = never (SPEC §6 runs to goal or time limit); "
+        "end the episode at this many collisions; 0 = never (the reference protocol runs to goal "
+        "or time limit); "
         ">= 0");
   t.Add("sim.trace_every", &c.sim.trace_every, "physics steps per trace frame; >= 1");
   t.Add("sim.catch_planner_exceptions", &c.sim.catch_planner_exceptions,
@@ -591,9 +592,9 @@ OptionTable::OptionTable(ExperimentConfig* config) {
   t.Add("sim.blocked_after_stuck", &c.sim.blocked_after_stuck,
         "After this many stuck events in a row (no progress in between), RunEpisode ends the "
         "episode with kBlocked when no path joins the robot and the goal around...");
-  t.Add("sim.time_limit", &c.sim.time_limit, "episode limit [s] (SPEC: 180); > 0");
-  t.Add("sim.goal_tolerance", &c.sim.goal_tolerance, "[m] (SPEC: 0.5-1.0); > 0");
-  t.Add("sim.sensing_range", &c.sim.sensing_range, "[m] (SPEC: 3.5); > 0");
+  t.Add("sim.time_limit", &c.sim.time_limit, "episode limit [s] (default 180); > 0");
+  t.Add("sim.goal_tolerance", &c.sim.goal_tolerance, "[m] (default 0.5); > 0");
+  t.Add("sim.sensing_range", &c.sim.sensing_range, "[m] (default 3.5); > 0");
   t.Add("sim.holonomic", &c.sim.holonomic, "holonomic robot instead of differential drive");
   // PlannerSettings (planners.hpp): the shorthands, then every module's options.
   t.Add("planners.backend", &c.planners.backend, "ST-WP back-end: ceres | ipopt | none");
@@ -638,7 +639,8 @@ OptionTable::OptionTable(ExperimentConfig* config) {
   t.Add("planners.sh_wp.progress_window", &c.planners.sh_wp.progress_window,
         "Arc-length window [m] in which the progress point may move forward per call, > 0.");
   t.Add("planners.sh_wp.require_line_of_sight", &c.planners.sh_wp.require_line_of_sight,
-        "Deviation from SPEC §5 (false there): the subgoal is taken from the part of the path "
+        "Deviation from the reference rule (false there): the subgoal is taken from the part of "
+        "the path "
         "ahead that the robot can see (the visible prefix: up to the first path...");
   t.Add("planners.sh_wp.line_of_sight_margin", &c.planners.sh_wp.line_of_sight_margin,
         "A path point is in line of sight when the robot's disc, swept along the segment from the "
@@ -678,7 +680,7 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         "out of the graph [m], >= 0.");
   t.Add("planners.st_wp.frontend.search.drive_speeds",
         &c.planners.st_wp.frontend.search.drive_speeds,
-        "Drive speeds [m/s], each in (0, RobotParams::v_max]. SPEC: v_max, 0.6 v_max, 0.3.");
+        "Drive speeds [m/s], each in (0, RobotParams::v_max]. Reference: v_max, 0.6 v_max, 0.3.");
   t.Add("planners.st_wp.frontend.search.safety_margin",
         &c.planners.st_wp.frontend.search.safety_margin,
         "SAFE_DIST = robot radius + obstacle radius + safety_margin [m], >= 0.");
@@ -706,7 +708,7 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         &c.planners.st_wp.frontend.search.wait_durations,
         "Extra actions that stand still for these durations [s] (each > 0); empty = none.");
   t.Add("planners.st_wp.frontend.search.heuristic_speed",
-        &c.planners.st_wp.frontend.search.heuristic_speed, "[m/s], > 0 (SPEC: v_min)");
+        &c.planners.st_wp.frontend.search.heuristic_speed, "[m/s], > 0 (reference: v_min)");
   t.Add("planners.st_wp.frontend.search.avoid_weight",
         &c.planners.st_wp.frontend.search.avoid_weight, ">= 0");
   t.Add("planners.st_wp.frontend.search.xy_resolution",
@@ -777,16 +779,17 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         "annulus half-width [m]; > 0");
   t.Add("planners.st_wp.subgoal.goal_radius", &c.planners.st_wp.subgoal.goal_radius,
         "the goal is the subgoal within this distance [m]; >= 0");
-  t.Add("planners.st_wp.subgoal.require_line_of_sight",
-        &c.planners.st_wp.subgoal.require_line_of_sight,
-        "Deviation from SPEC §4 (as SH-WP's): with a map, only the visible prefix of the "
-        "trajectory counts (up to the first sample hidden from the robot by the raw...");
+  t.Add(
+      "planners.st_wp.subgoal.require_line_of_sight",
+      &c.planners.st_wp.subgoal.require_line_of_sight,
+      "Deviation from the reference rule (as SH-WP's): with a map, only the visible prefix of the "
+      "trajectory counts (up to the first sample hidden from the robot by the raw...");
   t.Add("planners.st_wp.subgoal.line_of_sight_margin",
         &c.planners.st_wp.subgoal.line_of_sight_margin,
         "A sample is visible when the robot's disc, swept along the segment robot -> sample, keeps "
         "this margin from the raw map [m], >= 0: the raw ESDF along the...");
   t.Add("planners.st_wp.control_point_distance", &c.planners.st_wp.control_point_distance,
-        "knot span ts = this / v_max (SPEC §4) [m]; > 0");
+        "knot span ts = this / v_max [m]; > 0");
   t.Add("planners.st_wp.clearance", &c.planners.st_wp.clearance, "s_f of the refinement [m]; > 0");
   t.Add("planners.st_wp.replan_interval", &c.planners.st_wp.replan_interval,
         "mid replan at least this often [s]; > 0");
@@ -812,7 +815,7 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         "Solver iterations of one refinement; >= 1. Bounds the cycle deterministically: a hopeless "
         "refinement stops here and the fallbacks take over.");
   t.Add("planners.orca.orca.time_horizon", &c.planners.orca.orca.time_horizon,
-        "Time horizon tau for other agents [s]: avoid collisions within tau (SPEC §6: 5 s).");
+        "Time horizon tau for other agents [s]: avoid collisions within tau (reference: 5 s).");
   t.Add("planners.orca.orca.time_horizon_static", &c.planners.orca.orca.time_horizon_static,
         "Time horizon for static obstacles (walls) [s]; shorter so walls only matter nearby.");
   t.Add("planners.orca.orca.responsibility", &c.planners.orca.orca.responsibility,
@@ -824,7 +827,8 @@ OptionTable::OptionTable(ExperimentConfig* config) {
   t.Add("planners.orca.orca.max_neighbors", &c.planners.orca.orca.max_neighbors,
         "At most this many nearest neighbours give half-planes.");
   t.Add("planners.orca.obstacles_reactive", &c.planners.orca.obstacles_reactive,
-        "Treat observed obstacles as reactive (each side takes half, SPEC §6). False: the robot "
+        "Treat observed obstacles as reactive (each side takes half, the reference). False: the "
+        "robot "
         "takes the full avoidance, right for scripted obstacles that ignore it.");
   t.Add("planners.orca.radius_margin", &c.planners.orca.radius_margin,
         "Added to the robot radius in every half-plane [m]; covers the collision margin and the "

@@ -27,7 +27,8 @@ struct PlannerSettings {
   bool use_frontend = true;               ///< ST-WP: false = straight initial path
   bool landmarks_final_goal_only = false; ///< paper Alg. 1 off: the mid target is the goal
   /// ST-WP: subgoal candidates at most this far ahead in trajectory time [s]
-  /// (SubgoalOptions::max_lead_time); 0 = no limit (SPEC §4); negative = ST-WP's default (3 s).
+  /// (SubgoalOptions::max_lead_time); 0 = no limit (the reference rule,
+  /// docs/waypoints.md#subgoal-selection-and-st-wp); negative = ST-WP's default (3 s).
   double subgoal_lead = -1.0;
   std::string cadrl_weights;              ///< empty = the committed model
   /// Parked obstacles become temporary static obstacles of every generator's global plan

@@ -1,4 +1,4 @@
-// State-time A* over the timed Delaunay triangle graph (SPEC §3).
+// State-time A* over the timed Delaunay triangle graph (docs/frontend.md#state-time-a).
 #include "stwp/frontend/state_time_astar.hpp"
 
 #include <algorithm>
@@ -175,7 +175,8 @@ class Search {
     }
     return kInf;
   }
-  // h = distance / v_h + |heading error| / omega_max + time-to-avoid term (SPEC §3).
+  // h = distance / v_h + |heading error| / omega_max + time-to-avoid term
+  // (docs/frontend.md#state-time-a).
   double Heuristic(const Vec2& p, const Vec2& heading, double ttc_still) const {
     const Vec2 d = target_ - p;
     const double dist = d.norm();
@@ -261,7 +262,7 @@ void Search::Validate(const Candidate& c) {
     const double contact = std::min(MinContact(n.p, ts, c.dir * c.v), wall_time);
     if (contact <= c.drive) {
       // Collision during the drive: shorten it to end t_safe before the contact if that
-      // still leaves a useful move (SPEC §3 safe-sample re-computation).
+      // still leaves a useful move (the safe-sample re-computation, docs/frontend.md#state-time-a).
       if (contact < opt_.t_safe || c.v * (contact - opt_.t_safe) < opt_.min_shortened_length) {
         if (wall_time <= contact) {
           ++res_.rejected_wall;
@@ -363,8 +364,8 @@ void Search::Expand(int index, bool first) {
   }
   const Node& n = nodes_[static_cast<std::size_t>(index)];  // nodes_ does not grow here
   const int begin = static_cast<int>(candidates_.size());
-  // SPEC: the target alone when it is a corner of the node's triangle or nearer than the
-  // safe distance, the edge samples otherwise. We try the target from every node
+  // The reference design: the target alone when it is a corner of the node's triangle or nearer
+  // than the safe distance, the edge samples otherwise. We try the target from every node
   // (always_try_target), and sample the edges as well, because the direct move may turn out
   // to collide only when it is checked.
   const bool target_near = loc.target_is_corner || (target_ - n.p).norm() < edge_min_length_;

@@ -17,7 +17,8 @@ namespace stwp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// SPEC §6: success needs fewer than this many collision events.
+// docs/simulator.md#metrics-episoderesult-episoderesulttojson: success needs fewer than this many
+// collision events.
 constexpr int kCollisionsForFailure = 2;
 // Below this angular rate the unicycle arc is integrated as a straight segment.
 constexpr double kStraightOmega = 1e-9;

@@ -254,7 +254,8 @@ TEST(MapIoRealMapTest, LoadsArenaMap1) {
                         Vec2(-2.0, 10.0), Vec2(20.0, -2.0)}) {
     EXPECT_FALSE(g.IsBlockedWorld(p)) << p.transpose();
   }
-  // Every pixel classified per SPEC: p = (255 - v) / 255 against the thresholds.
+  // Every pixel classified per docs/core-maps.md#ros-map_server-yaml-loadrosmap: p = (255 - v) /
+  // 255 against the thresholds.
   const GrayImage image =
       ReadImage(std::string(STWP_SHARED_DATA_DIR) + "/arena/map1/" + meta.image);
   for (int r = 0; r < image.height; ++r) {

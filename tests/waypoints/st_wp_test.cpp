@@ -1,7 +1,7 @@
 // The ST-WP generator on the built-in office map with a simple robot that tracks the mid-term
 // trajectory (and drives straight at the goal at the end): it reaches the goal, replans as
-// SPEC §5 says, hands out collision-free trajectories and visible subgoals, is deterministic,
-// and replans globally after repeated mid-planner failures.
+// docs/waypoints.md#subgoal-selection-and-st-wp says, hands out collision-free trajectories and
+// visible subgoals, is deterministic, and replans globally after repeated mid-planner failures.
 #include "stwp/waypoints/st_wp.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Subgoal selection on the refined spline (SPEC §4).
+// Subgoal selection on the refined spline (docs/waypoints.md#subgoal-selection-and-st-wp).
 #include "stwp/waypoints/subgoal_selector.hpp"
 
 #include <gtest/gtest.h>
@@ -74,7 +74,7 @@ TEST(SubgoalSelector, SkipsSamplesHiddenByWalls) {
   const SubgoalSelector selector;
   const Subgoal blind = selector.Select(path, robot, goal);
   const Subgoal seeing = selector.Select(path, robot, goal, 0.0, map.get());
-  // SPEC's pick lies behind the block's corner; the line-of-sight pick does not.
+  // The reference rule's pick lies behind the block's corner; the line-of-sight pick does not.
   auto visible = [&](const Vec2& p) {
     for (double u = 0.0; u <= 1.0; u += 0.01) {
       if (map->esdf.Distance(robot + u * (p - robot)) < 0.1) return false;
@@ -179,7 +179,7 @@ TEST(SubgoalSelector, LeadTimeKeepsTheSubgoalInStepWithTheTrajectory) {
   o.max_lead_time = 1.5;
   const SubgoalSelector selector(o);
   // Robot at the start: nothing within 1.5 s lies in the (2, 4) m annulus, so the subgoal is
-  // the last sample within the lead, not the SPEC pick 4 m ahead.
+  // the last sample within the lead, not the reference rule's pick 4 m ahead.
   const Subgoal near = selector.Select(line, Vec2(0.0, 0.0), goal);
   EXPECT_EQ(near.reason, SubgoalReason::kVisible);
   EXPECT_LE(near.time, 1.5 + 1e-9);

@@ -165,7 +165,7 @@ TEST(SpatialHorizonWaypoints, SubgoalInTheAnnulusAndGoalNearTheEnd) {
 }
 
 TEST(SpatialHorizonWaypoints, LiteralRuleLooksThroughTheWall) {
-  // The SPEC §5 rule without the line-of-sight check picks a point of the top leg, behind
+  // The reference SH-WP rule without the line-of-sight check picks a point of the top leg, behind
   // the wall, when the robot starts the bottom leg.
   SpatialHorizonWaypointsOptions literal;
   literal.require_line_of_sight = false;

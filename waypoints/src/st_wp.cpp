@@ -53,8 +53,8 @@ SpatioTemporalWaypointsOptions::SpatioTemporalWaypointsOptions()
     r->max_rebounds = 5;
   }
   // The trajectory is timed against the obstacles' predictions: a subgoal at most 3 s ahead
-  // on it keeps the local planner in step with that timing (SPEC §4 takes the furthest
-  // sample 2-4 m away; docs/backend.md has both measured).
+  // on it keeps the local planner in step with that timing (the reference rule takes the
+  // furthest sample 2-4 m away; docs/waypoints.md has both measured).
   subgoal.max_lead_time = 3.0;
 }
 

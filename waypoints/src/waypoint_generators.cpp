@@ -280,7 +280,7 @@ SpatialHorizonWaypoints::Pick SpatialHorizonWaypoints::FindSubgoal(const Vec2& r
     const double d = (path[i] - robot).norm();
     return d > lo && d < hi;
   };
-  // SPEC rule: the furthest path point (ahead) in the annulus.
+  // The reference rule: the furthest path point (ahead) in the annulus.
   int furthest = -1;
   for (int i = n - 1; i >= first; --i) {
     if (in_annulus(i)) {
@@ -293,7 +293,7 @@ SpatialHorizonWaypoints::Pick SpatialHorizonWaypoints::FindSubgoal(const Vec2& r
     *index = furthest;
     return Pick::kAnnulus;
   }
-  // The visible prefix of the path ahead, up to the SPEC pick: visible for the robot's disc
+  // The visible prefix of the path ahead, up to the reference pick: visible for the robot's disc
   // (plus the margin), or for a disc as large as the robot's own clearance when smaller.
   const double clearance =
       map_->SightClearance(robot, map_->robot_radius + options_.line_of_sight_margin);

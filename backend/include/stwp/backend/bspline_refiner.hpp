@@ -1,6 +1,6 @@
 #pragma once
-// The refinement pipeline both solvers share (SPEC §4): build the subproblem (pairs, dynamic
-// links, terms), solve, rebound on new collisions, double the collision weights when the
+// The refinement pipeline both solvers share (docs/backend.md): build the subproblem (pairs,
+// dynamic links, terms), solve, rebound on new collisions, double the collision weights when the
 // converged curve still collides, then the dense check, re-timing and fallbacks. Derived
 // classes only provide one numerical solve.
 #include <Eigen/Core>

@@ -1,7 +1,7 @@
 #pragma once
-// The shared cost terms as Ceres cost functions (SPEC §4): N parameter blocks of size 2 (the
-// control points a term reads), analytic Jacobians from Term::Evaluate. Public so tests can
-// hand them to ceres::GradientChecker.
+// The shared cost terms as Ceres cost functions (docs/backend.md#the-problem): N parameter blocks
+// of size 2 (the control points a term reads), analytic Jacobians from Term::Evaluate. Public so
+// tests can hand them to ceres::GradientChecker.
 #include <ceres/cost_function.h>
 #include <ceres/problem.h>
 

@@ -1,8 +1,8 @@
 #pragma once
-// B-spline refinement as a Ceres problem (SPEC §4): the shared terms as residual blocks over
-// the control points (a banded Jacobian; per term, per window or per group of points, see
-// CeresBlockLayout), analytic Jacobians from the shared term definitions, the first and last
-// three control points held constant.
+// B-spline refinement as a Ceres problem (docs/backend.md#ceresrefiner): the shared terms as
+// residual blocks over the control points (a banded Jacobian; per term, per window or per group of
+// points, see CeresBlockLayout), analytic Jacobians from the shared term definitions, the first and
+// last three control points held constant.
 #include <string>
 
 #include "stwp/backend/bspline_refiner.hpp"

@@ -1,6 +1,7 @@
 #pragma once
-// EGO-Planner style {p, v} pair generation (SPEC §4): walk the control polygon, find the runs
-// that lie inside obstacles of the inflated grid, run a grid A* from the free point before
+// EGO-Planner style {p, v} pair generation
+// (docs/backend.md#collision-pairs-rebound-weight-doubling): walk the control polygon, find the
+// runs that lie inside obstacles of the inflated grid, run a grid A* from the free point before
 // each run to the free point after it, and give every colliding control point Q a pair:
 // v = unit direction from Q to where the A* path crosses the plane through Q normal to the
 // local tangent, p = the obstacle surface point on that ray.

@@ -1,12 +1,13 @@
 #pragma once
-// Dynamic-obstacle clearance (our addition to EGO-Planner, SPEC §4). At sample times t_m of
-// the spline (every ts / samples_per_span) the curve point B(t_m) = sum_k b_k(u) Q_{s+k} is
-// a fixed combination of the four control points of its segment s; obstacle i is predicted
-// at o_i(t_m) = p_i + v_i t_m (constant velocity). With the safe distance
-// D = r_robot + r_i + margin, the violation c = D - |B(t_m) - o_i(t_m)| is penalised with
-// ClearancePenalty. Ipopt uses the smooth form |B(t_m) - o_i(t_m)|^2 >= D^2.
+// Dynamic-obstacle clearance (our addition to EGO-Planner, docs/backend.md#the-problem). At sample
+// times t_m of the spline (every ts / samples_per_span) the curve point B(t_m) = sum_k b_k(u)
+// Q_{s+k} is a fixed combination of the four control points of its segment s; obstacle i is
+// predicted at o_i(t_m) = p_i + v_i t_m (constant velocity). With the safe distance D = r_robot +
+// r_i + margin, the violation c = D - |B(t_m) - o_i(t_m)| is penalised with ClearancePenalty. Ipopt
+// uses the smooth form |B(t_m) - o_i(t_m)|^2 >= D^2.
 //
-// Deviation from SPEC §4, which puts the residual on the control point Q_j at its Greville
+// Deviation from the reference design (docs/backend.md#deviations-from-the-reference-design),
+// which puts the residual on the control point Q_j at its Greville
 // time: the control point is up to a third of a span away from where the robot is at that
 // time, which let moving obstacles slip between the samples; the curve point is exact.
 #include <algorithm>

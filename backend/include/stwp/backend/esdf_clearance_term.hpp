@@ -1,7 +1,7 @@
 #pragma once
-// ESDF clearance term (the alternative to collision pairs, SPEC §4): the control point's
-// clearance from the walls is esdf(Q) - r_robot (the ESDF of the raw map, so the robot disc
-// is exact, not cell-inflated); the violation c = s_f - clearance is penalised with
+// ESDF clearance term (the alternative to collision pairs, docs/backend.md#the-problem): the
+// control point's clearance from the walls is esdf(Q) - r_robot (the ESDF of the raw map, so the
+// robot disc is exact, not cell-inflated); the violation c = s_f - clearance is penalised with
 // ClearancePenalty. Needs no A*, but it pushes towards the nearest surface rather than
 // towards a detour, so a straight line through a wide obstacle can stall half-way.
 #include "stwp/backend/penalty.hpp"

@@ -1,7 +1,7 @@
 #pragma once
-// Feasibility term (SPEC §4): velocity control points (Q_{i+1} - Q_i) / ts and acceleration
-// control points (Q_{i+2} - 2 Q_{i+1} + Q_i) / ts^2 above their limits. The penalty is on the
-// norm (not per axis), so it bounds the curve's speed through the convex-hull property, and
+// Feasibility term (docs/backend.md#the-problem): velocity control points (Q_{i+1} - Q_i) / ts and
+// acceleration control points (Q_{i+2} - 2 Q_{i+1} + Q_i) / ts^2 above their limits. The penalty is
+// on the norm (not per axis), so it bounds the curve's speed through the convex-hull property, and
 // it is measured in metres of control-point difference (limit * ts, limit * ts^2), which
 // keeps it on the same scale as the jerk differences:
 //   cost = weight * max(0, |D| - limit_distance)^2.

@@ -1,7 +1,7 @@
 #pragma once
-// Fitness term (optional, SPEC §4): keeps the refined curve near the front-end path. For a
-// reference point g at time t in segment s, the curve point B(t) = sum_k b_k(u) Q_{s+k} is a
-// fixed combination of four control points; cost weight * |B(t) - g|^2.
+// Fitness term (optional, docs/backend.md#the-problem): keeps the refined curve near the front-end
+// path. For a reference point g at time t in segment s, the curve point B(t) = sum_k b_k(u) Q_{s+k}
+// is a fixed combination of four control points; cost weight * |B(t) - g|^2.
 #include "stwp/backend/penalty.hpp"
 #include "stwp/backend/point_combination.hpp"
 

@@ -1,6 +1,8 @@
 #pragma once
 // 8-connected grid A* in a rectangular window of an occupancy grid: the detour search the
-// EGO-style collision pairs are built from (SPEC §4). Scratch memory is reused between calls.
+// EGO-style collision pairs are built from
+// (docs/backend.md#collision-pairs-rebound-weight-doubling). Scratch memory is reused between
+// calls.
 #include <cstdint>
 #include <vector>
 

@@ -1,8 +1,8 @@
 #pragma once
-// The Ipopt twin of the Ceres refinement (SPEC §4): the same objective (smoothness + fitness)
-// with the collision and limit terms as hard constraints: pairs (Q - p) . v >= s_f (linear),
-// predicted-obstacle clearance |Q_j - o_i(t_j)|^2 >= D^2, ESDF clearance (kEsdf model) and
-// |velocity / acceleration control-point difference|^2 <= limit^2. Ipopt 3.11, MUMPS.
+// The Ipopt twin of the Ceres refinement (docs/backend.md#ipoptrefiner): the same objective
+// (smoothness + fitness) with the collision and limit terms as hard constraints: pairs (Q - p) . v
+// >= s_f (linear), predicted-obstacle clearance |Q_j - o_i(t_j)|^2 >= D^2, ESDF clearance (kEsdf
+// model) and |velocity / acceleration control-point difference|^2 <= limit^2. Ipopt 3.11, MUMPS.
 #include <memory>
 #include <string>
 

@@ -17,7 +17,8 @@ struct Scalar3 {
   double d2f = 0.0;  ///< second derivative
 };
 
-/// The EGO-Planner clearance penalty of SPEC §4 on a violation c (positive = too close):
+/// The EGO-Planner clearance penalty (docs/backend.md#the-problem) on a violation c (positive = too
+/// close):
 ///   0 for c <= 0, c^3 for 0 < c <= s, 3 s c^2 - 3 s^2 c + s^3 for c > s.
 /// C^2 continuous: at c = s value s^3, slope 3 s^2 and curvature 6 s on both sides. s > 0.
 inline Scalar3 ClearancePenalty(double c, double s) {

@@ -1,7 +1,7 @@
 #pragma once
 // A fixed linear combination of consecutive control points, sum_k c_k Q_k - offset: the
 // building block of the jerk, velocity, acceleration and fitness terms and of the Ipopt
-// limit constraints (SPEC §4). Header-only so both solvers inline it.
+// limit constraints (docs/backend.md#the-problem). Header-only so both solvers inline it.
 #include <array>
 
 #include "stwp/core/types.hpp"

@@ -2,7 +2,7 @@
 // The Ipopt formulation of one refinement subproblem as plain arrays (no Ipopt types), so
 // the derivatives can be tested directly: variables are the free control points
 // (x_{2k}, x_{2k+1}) = Q_{first_free + k}; the objective is the smoothness + fitness part of
-// the shared TermList; the constraints come from its other terms (SPEC §4):
+// the shared TermList; the constraints come from its other terms (docs/backend.md#ipoptrefiner):
 //   pairs      (Q_j - p) . v >= s_f                         (linear)
 //   ESDF       esdf(Q_j) - r_robot >= s_f                   (kEsdf model; Hessian taken as 0,
 //                                                            so Ipopt runs it quasi-Newton)

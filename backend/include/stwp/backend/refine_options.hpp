@@ -1,7 +1,7 @@
 #pragma once
 // Options shared by both refiners (the problem they solve is the same; only the solver
-// differs). Every number is a default from SPEC §4 or tuned on the map1 problems
-// (docs/backend.md).
+// differs). Every number is a default of the reference design or tuned on the map1 problems
+// (docs/backend.md#the-problem, #deviations-from-the-reference-design).
 #include <string>
 
 namespace stwp::backend {
@@ -15,11 +15,11 @@ const char* ToString(StaticCollisionModel model);
 /// "pairs" | "esdf"; false otherwise.
 bool StaticCollisionModelFromString(const std::string& name, StaticCollisionModel* model);
 
-/// Weights of the cost terms (lambda in SPEC §4). Ipopt uses only smoothness and fitness:
-/// the others become hard constraints there.
+/// Weights of the cost terms (lambda in docs/backend.md#the-problem). Ipopt uses only smoothness
+/// and fitness: the others become hard constraints there.
 struct CostWeights {
   double smoothness = 1.0;  ///< lambda_s, jerk differences; > 0
-  /// lambda_c, {p, v} pairs; >= 0. Far above SPEC's 0.5-1.5: a stiff penalty keeps the
+  /// lambda_c, {p, v} pairs; >= 0. Far above the reference 0.5-1.5: a stiff penalty keeps the
   /// control points within millimetres of s_f, so the Ceres optimum is Ipopt's
   /// hard-constraint optimum (smoothness within a few percent, docs/backend.md).
   double static_collision = 32.0;

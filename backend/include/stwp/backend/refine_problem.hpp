@@ -1,7 +1,7 @@
 #pragma once
-// The input of a B-spline refinement (SPEC §4): the initial cubic spline (from the front-end,
-// or any curve, possibly through obstacles), the known static map, the predicted dynamic
-// obstacles, the kinematic limits and the wall clearance.
+// The input of a B-spline refinement (docs/backend.md#the-problem): the initial cubic spline (from
+// the front-end, or any curve, possibly through obstacles), the known static map, the predicted
+// dynamic obstacles, the kinematic limits and the wall clearance.
 #include <memory>
 #include <string>
 #include <vector>

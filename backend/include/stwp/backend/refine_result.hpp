@@ -1,6 +1,6 @@
 #pragma once
-// One result for both refiners (SPEC §4): what the solver did, what it cost, and the checked
-// trajectory that is handed on.
+// One result for both refiners (docs/backend.md#after-the-solve-check-re-time-fall-back): what the
+// solver did, what it cost, and the checked trajectory that is handed on.
 #include <string>
 
 #include "stwp/backend/refine_terms.hpp"

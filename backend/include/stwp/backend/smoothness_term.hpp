@@ -1,7 +1,8 @@
 #pragma once
-// Smoothness term (SPEC §4): the jerk difference of each window of four consecutive control
-// points, J_i = Q_{i+3} - 3 Q_{i+2} + 3 Q_{i+1} - Q_i, cost weight * |J_i|^2. The difference
-// is left unscaled by ts^3 (as in EGO-Planner), so the weight is independent of the knot span.
+// Smoothness term (docs/backend.md#the-problem): the jerk difference of each window of four
+// consecutive control points, J_i = Q_{i+3} - 3 Q_{i+2} + 3 Q_{i+1} - Q_i, cost weight * |J_i|^2.
+// The difference is left unscaled by ts^3 (as in EGO-Planner), so the weight is independent of the
+// knot span.
 #include "stwp/backend/penalty.hpp"
 #include "stwp/backend/point_combination.hpp"
 

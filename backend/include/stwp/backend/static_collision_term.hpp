@@ -1,10 +1,10 @@
 #pragma once
-// Static collision term without an ESDF (EGO-Planner style, SPEC §4). A colliding control
-// point Q carries one or more {p, v} pairs: p on the surface of the obstacle it is inside,
-// v the unit direction out of it (towards a collision-free detour). The distance of Q beyond
-// the plane through p with normal v is (Q - p) . v; the violation c = s_f - (Q - p) . v is
-// penalised with ClearancePenalty. Ipopt uses the same gap as the linear constraint
-// (Q - p) . v >= s_f.
+// Static collision term without an ESDF (EGO-Planner style,
+// docs/backend.md#collision-pairs-rebound-weight-doubling). A colliding control point Q carries one
+// or more {p, v} pairs: p on the surface of the obstacle it is inside, v the unit direction out of
+// it (towards a collision-free detour). The distance of Q beyond the plane through p with normal v
+// is (Q - p) . v; the violation c = s_f - (Q - p) . v is penalised with ClearancePenalty. Ipopt
+// uses the same gap as the linear constraint (Q - p) . v >= s_f.
 #include "stwp/backend/penalty.hpp"
 #include "stwp/core/types.hpp"
 

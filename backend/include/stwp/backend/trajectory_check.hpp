@@ -1,7 +1,7 @@
 #pragma once
-// Dense check of a finished trajectory (SPEC §4 "after solving"): sampled at most
-// max_sample_spacing apart against the raw map's ESDF (robot disc vs walls), against every
-// predicted obstacle at the sample's time, and against v_max / a_max.
+// Dense check of a finished trajectory (docs/backend.md#after-the-solve-check-re-time-fall-back):
+// sampled at most max_sample_spacing apart against the raw map's ESDF (robot disc vs walls),
+// against every predicted obstacle at the sample's time, and against v_max / a_max.
 #include <string>
 #include <vector>
 

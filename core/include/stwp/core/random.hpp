@@ -1,5 +1,6 @@
 #pragma once
-// Seeded randomness: one seed in, per-component generators derived by hashing (SPEC §1).
+// Seeded randomness: one seed in, per-component generators derived by hashing
+// (docs/core-model.md#seeds-corerandomhpp).
 #include <cstdint>
 #include <random>
 #include <string_view>

@@ -1,5 +1,5 @@
 #pragma once
-// Robot and world defaults (SPEC "Robot and world defaults"), in one place.
+// Robot and world defaults (docs/core-model.md#robot-and-world-defaults), in one place.
 #include <string>
 
 namespace stwp {

@@ -1,6 +1,6 @@
 #pragma once
-// Mid-planner front-end (SPEC §3): a timed Delaunay triangle graph of the observed obstacles
-// searched by a state-time A*. One call, PlanFrontend(), turns the robot state, the mid
+// Mid-planner front-end (docs/frontend.md): a timed Delaunay triangle graph of the observed
+// obstacles searched by a state-time A*. One call, PlanFrontend(), turns the robot state, the mid
 // target (current landmark) and the observed obstacles into a timed path the back-end
 // refines.
 //

@@ -1,5 +1,6 @@
 #pragma once
-// State-time A* over the timed Delaunay triangle graph (SPEC §3, paper "Frontend").
+// State-time A* over the timed Delaunay triangle graph (docs/frontend.md#state-time-a, paper
+// "Frontend").
 //
 // A node is a robot pose at a time. An action turns in place at omega_max towards a sample
 // point, then drives straight to it at one of a few speeds. Samples come from the edges of
@@ -21,7 +22,8 @@
 namespace stwp {
 
 struct StateTimeAStarOptions {
-  /// Drive speeds [m/s], each in (0, RobotParams::v_max]. SPEC: v_max, 0.6 v_max, 0.3.
+  /// Drive speeds [m/s], each in (0, RobotParams::v_max]. Default v_max, 0.6 v_max, 0.3
+  /// (docs/frontend.md#state-time-a).
   std::vector<double> drive_speeds = {1.0, 0.6, 0.3};
   /// SAFE_DIST = robot radius + obstacle radius + safety_margin [m], >= 0.
   double safety_margin = 0.1;
@@ -43,7 +45,7 @@ struct StateTimeAStarOptions {
   std::vector<double> wait_durations = {};
   /// Heuristic h = distance / heuristic_speed + |heading error| / omega_max
   ///             + avoid_weight * max(0, t_safe - min TTC standing still).
-  double heuristic_speed = 0.3;  ///< [m/s], > 0 (SPEC: v_min)
+  double heuristic_speed = 0.3;  ///< [m/s], > 0 (v_min, docs/frontend.md#state-time-a)
   double avoid_weight = 1.0;     ///< >= 0
   /// Duplicate detection cell (x / xy_resolution, y / xy_resolution, t / time_resolution).
   double xy_resolution = 0.1;    ///< [m], > 0
@@ -155,7 +157,8 @@ class StateTimeAStar {
 };
 
 /// Time-to-collision of two discs with relative position p_rel and relative velocity v_rel
-/// (SPEC §3): the smaller non-negative root of |v_rel|^2 t^2 + 2 (p_rel . v_rel) t
+/// (docs/frontend.md#state-time-a): the smaller non-negative root of |v_rel|^2 t^2 + 2 (p_rel .
+/// v_rel) t
 /// + |p_rel|^2 - safe_dist^2 = 0; 0 when already closer than safe_dist; +inf when none.
 double TimeToCollision(const Vec2& p_rel, const Vec2& v_rel, double safe_dist);
 

@@ -1,5 +1,6 @@
 #pragma once
-// Timed Delaunay triangle graph G[t0 .. t0 + T_h] (SPEC §3, paper "Delaunay Triangulation").
+// Timed Delaunay triangle graph G[t0 .. t0 + T_h] (docs/frontend.md#timed-delaunay-graph, paper
+// "Delaunay Triangulation").
 //
 // One 2-D Delaunay triangulation per time slice k = 0..K (slice time k * slice_dt, K =
 // horizon / slice_dt). Its vertices are the observed obstacles within sensing range at their
@@ -27,7 +28,8 @@ struct TimedDelaunayGraphOptions {
   double slice_dt = 0.2;  ///< slice step [s], > 0 and <= horizon
   /// Frame points in the robot frame (x ahead, y left) [m] at t = 0, fixed in the world
   /// afterwards. They make the triangulation cover the free space around the robot even with
-  /// no obstacle in view (SPEC §3: 1 m ahead, two 3.5 m to the sides and 1 m behind).
+  /// no obstacle in view (docs/frontend.md#timed-delaunay-graph: 1 m ahead, two 3.5 m to the sides
+  /// and 1 m behind).
   std::vector<Vec2> frame_points = {Vec2(1.0, 0.0), Vec2(-1.0, 3.5), Vec2(-1.0, -3.5)};
   /// Obstacles farther than RobotParams::sensing_range + this from the robot at t = 0 are
   /// left out of the graph [m], >= 0.

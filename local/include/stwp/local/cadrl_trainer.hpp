@@ -1,7 +1,8 @@
 #pragma once
-// Training of the CADRL value network (SPEC §6): imitation of ORCA demonstrations, then
-// value-based reinforcement learning with epsilon-greedy exploration, experience replay and
-// a target network, on random crossing scenes of the core Simulator (CrossingWorld).
+// Training of the CADRL value network (docs/local.md#training-stwp-train-cadrl): imitation of ORCA
+// demonstrations, then value-based reinforcement learning with epsilon-greedy exploration,
+// experience replay and a target network, on random crossing scenes of the core Simulator
+// (CrossingWorld).
 //
 // Value targets. A recorded transition (s_t, r_t, s_t+1) of duration dt = decision_period has
 //   IL: y_t = sum_k gamma^((t_k - t) v_pref) r_k over the demonstration (its return);
@@ -25,7 +26,7 @@ namespace stwp {
 
 struct CadrlTrainerOptions {
   std::uint64_t seed = 1;                     ///< every random choice derives from it
-  std::vector<int> hidden = {150, 100, 100};  ///< hidden layer sizes (SPEC: 150-100-100)
+  std::vector<int> hidden = {150, 100, 100};  ///< hidden layer sizes (the CADRL paper: 150-100-100)
   CadrlOptions policy;                        ///< look-ahead, actions, rewards
   /// The teacher and the learner act (and transitions are recorded) every this many
   /// seconds; a multiple of the physics step. Shorter than the look-ahead.

@@ -118,7 +118,8 @@ struct CrossingWorldOptions {
   SimOptions sim = DefaultSim();
   OrcaCrowdOptions crowd;       ///< the agents' ORCA
   double map_half_size = 12.0;  ///< the open square world is [-h, h]^2 [m]
-  RobotParams robot;            ///< the robot (SPEC defaults)
+  RobotParams
+      robot;  ///< the robot (RobotParams defaults, docs/core-model.md#robot-and-world-defaults)
 
   static SimOptions DefaultSim();
 };

@@ -2,8 +2,8 @@
 // Optimal Reciprocal Collision Avoidance (van den Berg, Guy, Lin, Manocha, "Reciprocal n-body
 // collision avoidance", ISRR 2011), written from the paper's geometry.
 //
-// Three uses (SPEC §6): a LocalPlanner (OrcaPlanner), the teacher of CADRL's imitation phase,
-// and a reactive crowd model (StepOrcaCrowd).
+// Three uses (docs/local.md#orca-van-den-berg-guy-lin-manocha-2011): a LocalPlanner (OrcaPlanner),
+// the teacher of CADRL's imitation phase, and a reactive crowd model (StepOrcaCrowd).
 //
 // Velocity space. Each neighbour induces a half-plane {x : n . (x - p) >= 0} of permitted
 // velocities; the new velocity is the one nearest the preferred velocity inside all
@@ -53,7 +53,8 @@ VelocityLpResult SolveVelocityLp(const std::vector<VelocityHalfPlane>& half_plan
                                  const Vec2& preferred, double max_speed);
 
 struct OrcaOptions {
-  /// Time horizon tau for other agents [s]: avoid collisions within tau (SPEC §6: 5 s).
+  /// Time horizon tau for other agents [s]: avoid collisions within tau (default 5 s,
+  /// docs/local.md).
   double time_horizon = 5.0;
   /// Time horizon for static obstacles (walls) [s]; shorter so walls only matter nearby.
   double time_horizon_static = 1.5;
@@ -152,8 +153,8 @@ void StepOrcaCrowd(std::vector<CrowdAgent>* agents, const std::vector<OrcaNeighb
 
 struct OrcaPlannerOptions {
   OrcaOptions orca;
-  /// Treat observed obstacles as reactive (each side takes half, SPEC §6). False: the robot
-  /// takes the full avoidance, right for scripted obstacles that ignore it.
+  /// Treat observed obstacles as reactive (each side takes half, the reference setting). False: the
+  /// robot takes the full avoidance, right for scripted obstacles that ignore it.
   bool obstacles_reactive = true;
   /// Added to the robot radius in every half-plane [m]; covers the collision margin and
   /// the lag of a differential drive following a holonomic velocity.

@@ -1,7 +1,7 @@
 #pragma once
-// Scenario model and loader (SPEC §1): robot start/goal, static obstacles, dynamic obstacles
-// moving along waypoints (yoyo / loop / once), watchers whose trigger latches the first time
-// the robot comes within range.
+// Scenario model and loader (docs/core-model.md#scenario-model, docs/scenario-format.md): robot
+// start/goal, static obstacles, dynamic obstacles moving along waypoints (yoyo / loop / once),
+// watchers whose trigger latches the first time the robot comes within range.
 #include <cstdint>
 #include <functional>
 #include <limits>

@@ -1,6 +1,6 @@
 #pragma once
-// The 2-D episode simulator of SPEC §6: a fixed-step world with the static map, a disc robot
-// (differential drive with velocity and acceleration limits, or holonomic), dynamic obstacles
+// The 2-D episode simulator (docs/simulator.md): a fixed-step world with the static map, a disc
+// robot (differential drive with velocity and acceleration limits, or holonomic), dynamic obstacles
 // moving per the scenario model (they never react to the robot), optional trainer-driven
 // agents, sensing within range (optionally occluded by walls), and the waypoint generator
 // and local planner called at their own rates. Semantics in docs/simulator.md.
@@ -37,7 +37,7 @@ struct SimOptions {
   bool occlusion = false;            ///< walls hide dynamic obstacles (ray march on the raw grid)
   bool allow_reverse = false;        ///< differential drive: allow v < 0 (down to -v_max)
   int stop_after_collisions = 0;     ///< end the episode at this many collisions; 0 = never
-                                     ///< (SPEC §6 runs to goal or time limit); >= 0
+                                     ///< (the paper's protocol runs to goal or time limit); >= 0
   bool record_trace = false;         ///< fill EpisodeResult::trace
   int trace_every = 1;               ///< physics steps per trace frame; >= 1
   bool catch_planner_exceptions = true;  ///< a throwing planner ends the episode with
@@ -60,9 +60,10 @@ struct SimOptions {
   /// that stand still at that moment; 0 = never; >= 0.
   int blocked_after_stuck = 3;
   // Overrides of the scenario's values; unset = take them from the Scenario.
-  std::optional<double> time_limit;      ///< episode limit [s] (SPEC: 180); > 0
-  std::optional<double> goal_tolerance;  ///< [m] (SPEC: 0.5-1.0); > 0
-  std::optional<double> sensing_range;   ///< [m] (SPEC: 3.5); > 0
+  std::optional<double>
+      time_limit;  ///< episode limit [s] (default 180, docs/simulator.md#robot-model); > 0
+  std::optional<double> goal_tolerance;  ///< [m] (default 0.5); > 0
+  std::optional<double> sensing_range;   ///< [m] (default 3.5); > 0
   std::optional<bool> holonomic;         ///< holonomic robot instead of differential drive
   /// Test-only fault injection (core/faults.hpp, docs/reliability.md#faults); empty in every
   /// normal run. The simulator applies kObservationDropout and kObstacleTeleport; RunEpisode
@@ -125,7 +126,9 @@ struct EpisodeResult {
   std::string local_planner;  ///< LocalPlanner::name(), "external" for the step-wise API
   std::uint64_t seed = 0;
 
-  bool success = false;       ///< SPEC §6 / the paper: goal reached with < 2 collisions
+  bool success =
+      false;  ///< the paper (docs/simulator.md#metrics-episoderesult-episoderesulttojson): goal
+              ///< reached with < 2 collisions
   /// The authors' evaluation script's rule: goal reached with < 3 collisions.
   bool success_lt3 = false;
   bool reached_goal = false;  ///< within goal tolerance before the limit (any collisions)

@@ -1,5 +1,6 @@
 #pragma once
-// Per-step record of a simulated episode, for pictures and offline inspection (SPEC §6).
+// Per-step record of a simulated episode, for pictures and offline inspection
+// (docs/simulator.md#trace-episodetrace-savetrace--loadtrace).
 //
 // Stored as flat arrays (structure of arrays) so recording a frame appends a fixed number of
 // values and never builds per-frame containers. Frame k's obstacle positions are
@@ -15,7 +16,8 @@ namespace stwp {
 enum class CollisionSource { kWall, kObstacle, kAgent };
 const char* ToString(CollisionSource s);
 
-/// One collision event (SPEC §6: counted once, re-armed past the re-arm distance).
+/// One collision event (docs/simulator.md#collision-events: counted once, re-armed past the re-arm
+/// distance).
 struct CollisionEvent {
   double time = 0.0;             ///< simulated time [s]
   Vec2 position = Vec2::Zero();  ///< robot centre at the event

@@ -1,14 +1,14 @@
 #pragma once
-// The ST-WP waypoint generator (paper, SPEC §5): the global plan gives landmarks (paper
-// Alg. 1); the current landmark is the mid target; the front-end (timed Delaunay graph +
-// state-time A*) finds a timed path towards it among the observed obstacles; the back-end
-// refines that path into a smooth, feasible, collision-free B-spline against the static map
-// and the obstacles' predictions; the subgoal for the local planner is picked on it.
+// The ST-WP waypoint generator (paper, docs/waypoints.md#subgoal-selection-and-st-wp): the global
+// plan gives landmarks (paper Alg. 1); the current landmark is the mid target; the front-end (timed
+// Delaunay graph + state-time A*) finds a timed path towards it among the observed obstacles; the
+// back-end refines that path into a smooth, feasible, collision-free B-spline against the static
+// map and the obstacles' predictions; the subgoal for the local planner is picked on it.
 //
-// Replanning (SPEC §5): the mid planner runs at least every replan_interval and whenever the
-// robot comes within landmark_reach_radius of the mid target (which then advances to the
-// next landmark); the global plan is recomputed on a new goal (Reset) or after
-// max_mid_failures consecutive mid-planner failures, when the obstacle layer (parked
+// Replanning (docs/waypoints.md#subgoal-selection-and-st-wp): the mid planner runs at least every
+// replan_interval and whenever the robot comes within landmark_reach_radius of the mid target
+// (which then advances to the next landmark); the global plan is recomputed on a new goal (Reset)
+// or after max_mid_failures consecutive mid-planner failures, when the obstacle layer (parked
 // obstacles as temporary static obstacles, global/obstacle_layer.hpp) blocks the plan or
 // loses an obstacle the plan went round, and on OnNoProgress.
 #include <memory>
@@ -43,12 +43,13 @@ struct SpatioTemporalWaypointsOptions {
   /// rebounds (the next cycle comes within replan_interval anyway).
   backend::CeresRefinerOptions ceres;
   backend::IpoptRefinerOptions ipopt;
-  /// On the final trajectory; max_lead_time 3 s here (a deviation from SPEC §4, whose rule
+  /// On the final trajectory; max_lead_time 3 s here (a deviation from the reference rule, which
   /// is max_lead_time = infinity).
   SubgoalOptions subgoal;
   /// false: the initial spline is a straight line to the mid target (ablation).
   bool use_frontend = true;
-  double control_point_distance = 0.4;      ///< knot span ts = this / v_max (SPEC §4) [m]; > 0
+  double control_point_distance =
+      0.4;  ///< knot span ts = this / v_max (docs/backend.md#the-problem) [m]; > 0
   double clearance = 0.5;                   ///< s_f of the refinement [m]; > 0
   double replan_interval = 0.5;             ///< mid replan at least this often [s]; > 0
   double landmark_reach_radius = 1.0;       ///< advance the mid target within this [m]; > 0

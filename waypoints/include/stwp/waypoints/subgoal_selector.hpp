@@ -1,8 +1,8 @@
 #pragma once
-// Subgoal selection on the refined trajectory (SPEC §4, ST-WP): sample the spline every
-// sample_dt; the subgoal is the furthest sample (latest in time) whose distance from the
-// robot lies in (horizon - tolerance, horizon + tolerance); the goal itself when it is within
-// goal_radius of the robot; the last sample when no sample qualifies.
+// Subgoal selection on the refined trajectory (docs/waypoints.md#subgoal-selection-and-st-wp):
+// sample the spline every sample_dt; the subgoal is the furthest sample (latest in time) whose
+// distance from the robot lies in (horizon - tolerance, horizon + tolerance); the goal itself when
+// it is within goal_radius of the robot; the last sample when no sample qualifies.
 #include <limits>
 #include <string>
 
@@ -17,7 +17,7 @@ struct SubgoalOptions {
   double horizon = 3.0;      ///< H [m]; > tolerance
   double tolerance = 1.0;    ///< annulus half-width [m]; > 0
   double goal_radius = 3.0;  ///< the goal is the subgoal within this distance [m]; >= 0
-  /// Deviation from SPEC §4 (as SH-WP's): with a map, only the visible prefix of the
+  /// Deviation from the reference rule (as SH-WP's): with a map, only the visible prefix of the
   /// trajectory counts (up to the first sample hidden from the robot by the raw map), so the
   /// subgoal is never around a corner for a local planner that drives straight at it. When
   /// the visible prefix has no annulus sample, the subgoal is its last sample.
@@ -31,10 +31,10 @@ struct SubgoalOptions {
   /// below map.robot_radius (the robot's disc stays off the walls) unless the robot is.
   double line_of_sight_margin = 0.1;
   /// Only samples at most this long after `from_time` (the robot's place on the trajectory)
-  /// are candidates [s], > 0; infinity (SPEC §4, the default): the whole trajectory. A few
-  /// seconds keep the local planner in step with the trajectory's timing — where it slows
-  /// down or waits for a predicted obstacle, the subgoal does too — instead of sending it to
-  /// the furthest point 2–4 m away at once (docs/backend.md, `stwp-experiment --subgoal-lead`).
+  /// are candidates [s], > 0; infinity (the reference rule, the default): the whole trajectory. A
+  /// few seconds keep the local planner in step with the trajectory's timing — where it slows down
+  /// or waits for a predicted obstacle, the subgoal does too — instead of sending it to the
+  /// furthest point 2–4 m away at once (docs/backend.md, `stwp-experiment --subgoal-lead`).
   double max_lead_time = std::numeric_limits<double>::infinity();
 
   bool IsValid(std::string* error) const;

@@ -1,6 +1,6 @@
 #pragma once
-// The two baseline waypoint generators of the experiment (SPEC §5). Both pick the subgoal from
-// the global path alone, ignoring dynamic obstacles.
+// The two baseline waypoint generators of the experiment (docs/waypoints.md). Both pick the subgoal
+// from the global path alone, ignoring dynamic obstacles.
 //
 // SUB-WP (SubsamplingWaypoints): waypoints every `spacing` metres of arc length along the
 // global path, plus the goal. The current waypoint advances when the robot comes within
@@ -94,12 +94,13 @@ struct SpatialHorizonWaypointsOptions {
   bool forward_only = true;
   /// Arc-length window [m] in which the progress point may move forward per call, > 0.
   double progress_window = 6.0;
-  /// Deviation from SPEC §5 (false there): the subgoal is taken from the part of the path
-  /// ahead that the robot can see (the visible prefix: up to the first path point hidden by
-  /// the raw map). Without it the furthest annulus point can lie behind a wall, e.g. on the
-  /// other leg of a U-turn. When the visible prefix has no annulus point (at a corner) the
-  /// subgoal is its last point. Replanning still follows the SPEC rule: only when no path
-  /// point ahead lies in the annulus at all.
+  /// Deviation from the reference rule (false there,
+  /// docs/waypoints.md#deviations-from-the-reference-design-and-the-paper): the subgoal is taken
+  /// from the part of the path ahead that the robot can see (the visible prefix: up to the first
+  /// path point hidden by the raw map). Without it the furthest annulus point can lie behind a
+  /// wall, e.g. on the other leg of a U-turn. When the visible prefix has no annulus point (at a
+  /// corner) the subgoal is its last point. Replanning still follows the reference rule: only when
+  /// no path point ahead lies in the annulus at all.
   bool require_line_of_sight = true;
   /// A path point is in line of sight when the robot's disc, swept along the segment from the
   /// robot to it, keeps this margin from the raw map [m], >= 0: the raw ESDF along the
