@@ -571,9 +571,8 @@ OptionTable::OptionTable(ExperimentConfig* config) {
   t.Add("sim.allow_reverse", &c.sim.allow_reverse,
         "differential drive: allow v < 0 (down to -v_max)");
   t.Add("sim.stop_after_collisions", &c.sim.stop_after_collisions,
-        "end the episode at this many collisions; 0 = never (the reference protocol runs to goal "
-        "or time limit); "
-        ">= 0");
+        "end the episode at this many collisions; 0 = never (the paper's protocol runs to goal "
+        "or time limit); >= 0");
   t.Add("sim.trace_every", &c.sim.trace_every, "physics steps per trace frame; >= 1");
   t.Add("sim.catch_planner_exceptions", &c.sim.catch_planner_exceptions,
         "a throwing planner ends the episode with kPlannerError instead of propagating");
@@ -592,9 +591,12 @@ OptionTable::OptionTable(ExperimentConfig* config) {
   t.Add("sim.blocked_after_stuck", &c.sim.blocked_after_stuck,
         "After this many stuck events in a row (no progress in between), RunEpisode ends the "
         "episode with kBlocked when no path joins the robot and the goal around...");
-  t.Add("sim.time_limit", &c.sim.time_limit, "episode limit [s] (default 180); > 0");
-  t.Add("sim.goal_tolerance", &c.sim.goal_tolerance, "[m] (default 0.5); > 0");
-  t.Add("sim.sensing_range", &c.sim.sensing_range, "[m] (default 3.5); > 0");
+  t.Add("sim.time_limit", &c.sim.time_limit,
+        "episode limit [s] (unset: the scenario's, default 180); > 0");
+  t.Add("sim.goal_tolerance", &c.sim.goal_tolerance,
+        "[m] (unset: the scenario's, default 0.5); > 0");
+  t.Add("sim.sensing_range", &c.sim.sensing_range,
+        "[m] (unset: the scenario's robot, default 3.5); > 0");
   t.Add("sim.holonomic", &c.sim.holonomic, "holonomic robot instead of differential drive");
   // PlannerSettings (planners.hpp): the shorthands, then every module's options.
   t.Add("planners.backend", &c.planners.backend, "ST-WP back-end: ceres | ipopt | none");
@@ -640,8 +642,7 @@ OptionTable::OptionTable(ExperimentConfig* config) {
         "Arc-length window [m] in which the progress point may move forward per call, > 0.");
   t.Add("planners.sh_wp.require_line_of_sight", &c.planners.sh_wp.require_line_of_sight,
         "Deviation from the reference rule (false there): the subgoal is taken from the part of "
-        "the path "
-        "ahead that the robot can see (the visible prefix: up to the first path...");
+        "the path ahead that the robot can see (the visible prefix: up to the first path...");
   t.Add("planners.sh_wp.line_of_sight_margin", &c.planners.sh_wp.line_of_sight_margin,
         "A path point is in line of sight when the robot's disc, swept along the segment from the "
         "robot to it, keeps this margin from the raw map [m], >= 0: the raw...");
@@ -827,9 +828,8 @@ OptionTable::OptionTable(ExperimentConfig* config) {
   t.Add("planners.orca.orca.max_neighbors", &c.planners.orca.orca.max_neighbors,
         "At most this many nearest neighbours give half-planes.");
   t.Add("planners.orca.obstacles_reactive", &c.planners.orca.obstacles_reactive,
-        "Treat observed obstacles as reactive (each side takes half, the reference). False: the "
-        "robot "
-        "takes the full avoidance, right for scripted obstacles that ignore it.");
+        "Treat observed obstacles as reactive (each side takes half, as in ORCA). False: the "
+        "robot takes the full avoidance, right for scripted obstacles that ignore it.");
   t.Add("planners.orca.radius_margin", &c.planners.orca.radius_margin,
         "Added to the robot radius in every half-plane [m]; covers the collision margin and the "
         "lag of a differential drive following a holonomic velocity.");

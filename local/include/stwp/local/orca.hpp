@@ -153,7 +153,7 @@ void StepOrcaCrowd(std::vector<CrowdAgent>* agents, const std::vector<OrcaNeighb
 
 struct OrcaPlannerOptions {
   OrcaOptions orca;
-  /// Treat observed obstacles as reactive (each side takes half, the reference setting). False: the
+  /// Treat observed obstacles as reactive (each side takes half, as in ORCA). False: the
   /// robot takes the full avoidance, right for scripted obstacles that ignore it.
   bool obstacles_reactive = true;
   /// Added to the robot radius in every half-plane [m]; covers the collision margin and

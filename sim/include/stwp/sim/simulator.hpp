@@ -59,11 +59,11 @@ struct SimOptions {
   /// episode with kBlocked when no path joins the robot and the goal around the obstacles
   /// that stand still at that moment; 0 = never; >= 0.
   int blocked_after_stuck = 3;
-  // Overrides of the scenario's values; unset = take them from the Scenario.
-  std::optional<double>
-      time_limit;  ///< episode limit [s] (default 180, docs/simulator.md#robot-model); > 0
-  std::optional<double> goal_tolerance;  ///< [m] (default 0.5); > 0
-  std::optional<double> sensing_range;   ///< [m] (default 3.5); > 0
+  // Overrides of the scenario's values; unset = take them from the Scenario (defaults 180 s,
+  // 0.5 m, 3.5 m: docs/simulator.md#robot-model).
+  std::optional<double> time_limit;      ///< episode limit [s]; > 0
+  std::optional<double> goal_tolerance;  ///< [m]; > 0
+  std::optional<double> sensing_range;   ///< [m]; > 0
   std::optional<bool> holonomic;         ///< holonomic robot instead of differential drive
   /// Test-only fault injection (core/faults.hpp, docs/reliability.md#faults); empty in every
   /// normal run. The simulator applies kObservationDropout and kObstacleTeleport; RunEpisode
