@@ -1,13 +1,17 @@
 #include "stwp/local/cadrl.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "stwp/core/random.hpp"
 #include "stwp/core/static_map.hpp"
@@ -332,6 +336,65 @@ TEST(CadrlPlanner, CommittedModelLoadsAndBeatsStraightToGoal) {
   EXPECT_GT(a.success_rate, b.success_rate);
   EXPECT_LT(a.collision_rate, b.collision_rate);
   EXPECT_GE(a.success_rate, 0.5);
+}
+
+// Restores STWP_DATA_DIR as it was when the test started.
+class DataDirGuard {
+ public:
+  DataDirGuard() {
+    const char* v = std::getenv("STWP_DATA_DIR");
+    if (v != nullptr) {
+      saved_ = v;
+      had_ = true;
+    }
+  }
+  ~DataDirGuard() {
+    if (had_) {
+      setenv("STWP_DATA_DIR", saved_.c_str(), 1);
+    } else {
+      unsetenv("STWP_DATA_DIR");
+    }
+  }
+
+ private:
+  std::string saved_;
+  bool had_ = false;
+};
+
+TEST(DefaultCadrlModelPath, SearchesTheDataDirectoriesInOrderAndNamesThemWhenMissing) {
+  namespace fs = std::filesystem;
+  const DataDirGuard guard;
+  unsetenv("STWP_DATA_DIR");
+  // Without the variable: the program's prefix, the install prefix, the source tree last;
+  // this build tree has no share/stwp beside bin/, so the checkout's weights are found.
+  const std::vector<std::string> paths = CadrlModelSearchPaths();
+  ASSERT_EQ(paths.size(), 3u);
+  const fs::path source = fs::path(STWP_SOURCE_DATA_DIR) / "local" / "models" / "cadrl.bin";
+  EXPECT_EQ(fs::path(paths.back()), source);
+  if (!fs::exists(paths[0]) && !fs::exists(paths[1])) {
+    EXPECT_EQ(fs::path(DefaultCadrlModelPath()), source);
+  }
+
+  // A set STWP_DATA_DIR is the only place looked at.
+  const fs::path dir =
+      fs::temp_directory_path() / ("stwp_cadrl_data_dir_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "local" / "models");
+  setenv("STWP_DATA_DIR", dir.c_str(), 1);
+  ASSERT_EQ(CadrlModelSearchPaths().size(), 1u);
+  try {
+    DefaultCadrlModelPath();
+    ADD_FAILURE() << "no error without weights under " << dir;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find((dir / "local" / "models" / "cadrl.bin").string()),
+              std::string::npos)
+        << e.what();
+  }
+  fs::copy_file(source, dir / "local" / "models" / "cadrl.bin");
+  EXPECT_EQ(fs::path(DefaultCadrlModelPath()), dir / "local" / "models" / "cadrl.bin");
+  const CadrlPlanner planner(DefaultCadrlModelPath());
+  EXPECT_EQ(planner.name(), "cadrl");
+  fs::remove_all(dir);
 }
 
 }  // namespace
