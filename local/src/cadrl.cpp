@@ -579,8 +579,10 @@ std::vector<std::string> CadrlModelSearchPaths() {
   if (!error && exe.has_parent_path()) {
     paths.push_back((exe.parent_path().parent_path() / "share" / "stwp" / model).string());
   }
-  paths.push_back((fs::path(STWP_INSTALL_DATA_DIR) / model).string());
+  // The checkout before the configured prefix: a build tree must never pick up the weights of
+  // an older stwp installed there.
   paths.push_back((fs::path(STWP_SOURCE_DATA_DIR) / model).string());
+  paths.push_back((fs::path(STWP_INSTALL_DATA_DIR) / model).string());
   return paths;
 }
 

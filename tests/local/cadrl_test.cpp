@@ -365,15 +365,14 @@ TEST(DefaultCadrlModelPath, SearchesTheDataDirectoriesInOrderAndNamesThemWhenMis
   namespace fs = std::filesystem;
   const DataDirGuard guard;
   unsetenv("STWP_DATA_DIR");
-  // Without the variable: the program's prefix, the install prefix, the source tree last;
-  // this build tree has no share/stwp beside bin/, so the checkout's weights are found.
+  // Without the variable: the program's prefix, the source tree, the configured install
+  // prefix last; this build tree has no share/stwp beside bin/, so the checkout's weights are
+  // found (even where an older stwp is installed under the configured prefix).
   const std::vector<std::string> paths = CadrlModelSearchPaths();
   ASSERT_EQ(paths.size(), 3u);
   const fs::path source = fs::path(STWP_SOURCE_DATA_DIR) / "local" / "models" / "cadrl.bin";
-  EXPECT_EQ(fs::path(paths.back()), source);
-  if (!fs::exists(paths[0]) && !fs::exists(paths[1])) {
-    EXPECT_EQ(fs::path(DefaultCadrlModelPath()), source);
-  }
+  EXPECT_EQ(fs::path(paths[1]), source);
+  if (!fs::exists(paths[0])) EXPECT_EQ(fs::path(DefaultCadrlModelPath()), source);
 
   // A set STWP_DATA_DIR is the only place looked at.
   const fs::path dir =

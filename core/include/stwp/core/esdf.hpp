@@ -1,5 +1,5 @@
 #pragma once
-// Exact signed Euclidean distance field of an occupancy grid (SPEC §1).
+// Exact signed Euclidean distance field of an occupancy grid (docs/core-maps.md#esdf).
 //
 // Distances are in metres, measured at cell centres: positive in free cells (distance to the
 // nearest blocked cell's boundary, i.e. centre distance minus half a cell), negative inside

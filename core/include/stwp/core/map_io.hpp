@@ -1,5 +1,6 @@
 #pragma once
-// Map readers and writers: ROS map_server YAML + PGM/PNG, MovingAI .map/.scen (SPEC §1).
+// Map readers and writers: ROS map_server YAML + PGM/PNG, MovingAI .map/.scen (docs/core-
+// maps.md#map-files).
 #include <string>
 #include <vector>
 

@@ -3,7 +3,7 @@
 //
 // Cell (ix, iy) covers [origin.x + ix*res, origin.x + (ix+1)*res) x [origin.y + iy*res, ...).
 // Row iy = 0 is the BOTTOM row (smallest y); image files store the top row first, so
-// map readers flip rows on load (SPEC §1).
+// map readers flip rows on load (docs/core-maps.md#conventions).
 #include <cstdint>
 #include <vector>
 

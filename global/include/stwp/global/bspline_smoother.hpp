@@ -1,5 +1,6 @@
 #pragma once
-// Smoothing and re-timing of the hybrid A* trajectory as a cubic uniform B-spline (SPEC §2).
+// Smoothing and re-timing of the hybrid A* trajectory as a cubic uniform B-spline
+// (docs/global.md#smoothing-and-re-timing-bsplinesmoother).
 //
 // 1. Sample the kinodynamic trajectory uniformly in time (knot span ~ control_point_spacing /
 //    v_max) and least-squares fit a cubic B-spline (UniformBspline::FitCubic).
@@ -14,8 +15,8 @@
 //      feasibility sqrt(lambda_feasibility) max(0, |V_i| - v_max), max(0, |A_i| - a_max) on
 //                  the velocity / acceleration control points.
 // 3. Check the result densely (MinSplineDistance: the exact robot-disc clearance against the
-//    blocked squares >= min_clearance, inside the map); on failure double lambda_clearance and solve
-//    again ("rebound", at most max_rebounds times), then fall back to the unsmoothed fit and
+//    blocked squares >= min_clearance, inside the map); on failure double lambda_clearance and
+//    solve again ("rebound", at most max_rebounds times), then fall back to the unsmoothed fit and
 //    finally to a spline whose control points are dense samples of the original trajectory.
 // 4. Re-time uniformly (UniformBspline::RetimeToLimits) so the velocity and acceleration
 //    control points, and hence the curve, satisfy v_max and a_max.

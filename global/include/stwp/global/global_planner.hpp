@@ -1,5 +1,5 @@
 #pragma once
-// The global planning step (SPEC §2), reusable by every waypoint generator: hybrid A* on the
+// The global planning step (docs/global.md), reusable by every waypoint generator: hybrid A* on the
 // inflated map, then B-spline smoothing and re-timing, then a dense path.
 #include <memory>
 #include <string>

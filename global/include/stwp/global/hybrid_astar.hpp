@@ -1,5 +1,6 @@
 #pragma once
-// Hybrid A* over (p, v) with 2-D double-integrator motion primitives (SPEC §2).
+// Hybrid A* over (p, v) with 2-D double-integrator motion primitives (docs/global.md#hybrid-a-
+// hybridastar).
 //
 // Primitives: constant input u = (ux, uy), each axis from `accel_levels` values evenly spread
 // over [-a_max, a_max] (5 -> {-1, -0.5, 0, 0.5, 1} a_max, 25 primitives), held for tau.
@@ -47,8 +48,8 @@ struct HybridAStarOptions {
   double rho = 10.0;     ///< time weight in the edge cost (|u|^2 + rho) tau, > 0
   double epsilon = 1.5;  ///< heuristic weight, >= 1 (1 = plain A*)
   /// Lower bound of the heuristic's T: T >= |dp|_inf / (heuristic_speed_fraction v_max), in
-  /// (0, 1]. 1 is the true minimum time (admissible); SPEC §2 writes 0.5, which doubles the
-  /// bound and so inflates only the time term. We keep the bound exact and put all the
+  /// (0, 1]. 1 is the true minimum time (admissible); the reference design writes 0.5, which
+  /// doubles the bound and so inflates only the time term. We keep the bound exact and put all the
   /// weighting into epsilon (measured in docs/global.md: shorter paths, fewer expansions).
   double heuristic_speed_fraction = 1.0;
   /// Also bound the cost-to-go from below by rho * d / v_max, where d is the free-space
@@ -106,8 +107,9 @@ struct HybridAStarOptions {
   double fallback_expansions_per_step = 10.0;  ///< > 0 (see fallback_expansions)
   /// Grid fallback: a shortest 8-connected path over the map cells whose centres are free by
   /// the search's rule (no corner cutting), string-pulled with the search's segment check and
-  /// followed by rest-to-rest cubics (a stop at every corner; smoothing removes the stops). It makes the search complete on the cell graph: when
-  /// start and goal are connected through free cell centres the result is EXACT.
+  /// followed by rest-to-rest cubics (a stop at every corner; smoothing removes the stops).
+  /// It makes the search complete on the cell graph: when start and goal are connected
+  /// through free cell centres the result is EXACT.
   bool grid_fallback = true;
   /// Weight w >= 1 on the fallback's A* heuristic (the octile distance and the obstacle
   /// heuristic's coarse field): its cell path is at most about w times the shortest, and on

@@ -1,6 +1,6 @@
 #pragma once
 // Real roots of low-degree polynomials, used by the hybrid A* heuristic (the quartic of
-// SPEC §2) and by tests.
+// docs/global.md, "Heuristic") and by tests.
 #include <vector>
 
 namespace stwp {
