@@ -372,7 +372,9 @@ TEST(DefaultCadrlModelPath, SearchesTheDataDirectoriesInOrderAndNamesThemWhenMis
   ASSERT_EQ(paths.size(), 3u);
   const fs::path source = fs::path(STWP_SOURCE_DATA_DIR) / "local" / "models" / "cadrl.bin";
   EXPECT_EQ(fs::path(paths[1]), source);
-  if (!fs::exists(paths[0])) EXPECT_EQ(fs::path(DefaultCadrlModelPath()), source);
+  if (!fs::exists(paths[0])) {
+    EXPECT_EQ(fs::path(DefaultCadrlModelPath()), source);
+  }
 
   // A set STWP_DATA_DIR is the only place looked at.
   const fs::path dir =
