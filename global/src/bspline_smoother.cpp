@@ -200,7 +200,7 @@ double MinSplineDistance(const StaticMap& map, const UniformBspline& spline, dou
 }
 
 BsplineSmoother::BsplineSmoother(std::shared_ptr<const StaticMap> map,
-                                 const BsplineSmootherOptions& options)
+                                 const BsplineSmootherOptions& options, const DiscTest* tables)
     : map_(std::move(map)), options_(options) {
   if (map_ == nullptr || map_->esdf.empty()) {
     throw InputError("<input>", "BsplineSmoother::map", "empty",
@@ -208,20 +208,8 @@ BsplineSmoother::BsplineSmoother(std::shared_ptr<const StaticMap> map,
   }
   ValidateOrThrow(options_, "<input>", "BsplineSmootherOptions", "invalid");
   if (options_.shortcut) {
-    shortcut_test_ = DiscTest(map_.get(), map_->robot_radius + options_.shortcut_clearance);
-  }
-}
-
-BsplineSmoother::BsplineSmoother(std::shared_ptr<const StaticMap> map,
-                                 const BsplineSmootherOptions& options, const DiscTest& tables)
-    : BsplineSmoother(std::move(map), [&options] {
-        BsplineSmootherOptions o = options;
-        o.shortcut = false;  // the shortcut test comes from `tables` below
-        return o;
-      }()) {
-  options_ = options;
-  if (options_.shortcut) {
-    shortcut_test_ = tables.WithRadius(map_->robot_radius + options_.shortcut_clearance);
+    const double radius = map_->robot_radius + options_.shortcut_clearance;
+    shortcut_test_ = tables != nullptr ? tables->WithRadius(radius) : DiscTest(map_.get(), radius);
   }
 }
 

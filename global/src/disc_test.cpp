@@ -74,15 +74,20 @@ DiscTest DiscTest::WithRadius(double radius) const {
   return out;
 }
 
+int DiscTest::CentreFromEsdf(std::size_t i) const {
+  const double f = map_->esdf.data()[i];
+  const double slack = 1e-9 * (1.0 + std::abs(f));  // rounding of the ESDF's sqrt
+  if (f - 0.20710678118654757 * map_->raw.resolution() > radius_ + slack) return 1;
+  if (f < radius_ - slack) return 0;
+  return -1;
+}
+
 bool DiscTest::CentreClear(int ix, int iy) const {
   const OccupancyGrid& raw = map_->raw;
   const std::size_t i = static_cast<std::size_t>(iy) * raw.width() + ix;
   if (raw.cells()[i] != Cell::kFree) return false;
-  const double f = map_->esdf.data()[i], res = raw.resolution();
-  const double slack = 1e-9 * (1.0 + std::abs(f));  // rounding of the ESDF's sqrt
-  if (f - 0.20710678118654757 * res > radius_ + slack) return true;
-  if (f < radius_ - slack) return false;
-  return Clear(raw.CellToWorld(ix, iy));
+  const int decided = CentreFromEsdf(i);
+  return decided >= 0 ? decided == 1 : Clear(raw.CellToWorld(ix, iy));
 }
 
 std::vector<std::uint8_t> DiscTest::CentresClear(const std::vector<std::uint8_t>& candidate) const {
@@ -91,7 +96,6 @@ std::vector<std::uint8_t> DiscTest::CentresClear(const std::vector<std::uint8_t>
   const double res = raw.resolution();
   std::vector<std::uint8_t> out(static_cast<std::size_t>(w) * h, 0);
   const Cell* cells = raw.cells().data();
-  const double* f = map_->esdf.data().data();
   // Rows within reach: a square more than `reach` rows away is farther than the radius.
   const int reach = static_cast<int>(std::ceil(radius_ / res + 0.5)) + 1;
   const int cap = reach + 1;  // horizontal distances are capped here ("none within reach")
@@ -123,12 +127,11 @@ std::vector<std::uint8_t> DiscTest::CentresClear(const std::vector<std::uint8_t>
     for (int ix = 0; ix < w; ++ix) {
       const std::size_t i = static_cast<std::size_t>(iy) * w + ix;
       if (!candidate[i] || cells[i] != Cell::kFree) continue;
-      const double slack = 1e-9 * (1.0 + std::abs(f[i]));
-      if (f[i] - 0.20710678118654757 * res > radius_ + slack) {
-        out[i] = 1;
+      const int decided = CentreFromEsdf(i);
+      if (decided >= 0) {
+        out[i] = static_cast<std::uint8_t>(decided);
         continue;
       }
-      if (f[i] < radius_ - slack) continue;
       // Smallest (2 x distance in cells)^2 to a blocked square, over the rows within reach.
       long best = std::numeric_limits<long>::max();
       for (int dy = -reach; dy <= reach; ++dy) {

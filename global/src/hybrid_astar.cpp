@@ -718,14 +718,16 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
   if (options_.grid_fallback) {
     PolynomialTrajectory fallback;
     double fallback_cost = 0.0;
-    if (GridFallback(result.start_used, start_velocity, goal_, &fallback, &fallback_cost)) {
+    std::int64_t cell_expansions = 0;
+    if (GridFallback(result.start_used, start_velocity, goal_, &fallback, &fallback_cost,
+                     &cell_expansions)) {
       result.trajectory = std::move(fallback);
       result.cost = fallback_cost;
       result.grid_fallback = true;
       return finish(HybridAStarStatus::kExact,
                     "reached the goal by the grid fallback (" + why + " after " +
                         std::to_string(result.expansions) + " expansions; grid path after " +
-                        std::to_string(last_grid_expansions_) + " cell expansions)" + notes);
+                        std::to_string(cell_expansions) + " cell expansions)" + notes);
     }
   }
   if (best_node == 0) {
@@ -741,7 +743,7 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
 
 bool HybridAStar::GridFallback(const Vec2& start_point, const Vec2& start_velocity,
                                const Vec2& goal, PolynomialTrajectory* trajectory,
-                               double* cost) const {
+                               double* cost, std::int64_t* cell_expansions) const {
   if (free_centres_.empty()) return false;
   *trajectory = PolynomialTrajectory();
   *cost = 0.0;
@@ -814,7 +816,7 @@ bool HybridAStar::GridFallback(const Vec2& start_point, const Vec2& start_veloci
       grid_search_.Find(free_centres_, a, b, Budget(), lower_bound,
                         options_.fallback_heuristic_weight, grid_search_used_);
   grid_search_used_ = true;
-  last_grid_expansions_ = cells.expansions;
+  *cell_expansions = cells.expansions;
   if (!cells.ok()) return false;
   std::vector<Vec2> route = {start};
   for (const Vec2i& c : cells.cells) route.push_back(free_centres_.CellToWorld(c.x(), c.y()));

@@ -1,6 +1,6 @@
 #pragma once
-// Map readers and writers: ROS map_server YAML + PGM/PNG, MovingAI .map/.scen (docs/core-
-// maps.md#map-files).
+// Map readers and writers: ROS map_server YAML + PGM/PNG, MovingAI .map/.scen
+// (docs/core-maps.md#map-files).
 #include <string>
 #include <vector>
 

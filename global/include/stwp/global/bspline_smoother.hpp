@@ -106,12 +106,11 @@ double MinSplineDistance(const StaticMap& map, const UniformBspline& spline, dou
 
 class BsplineSmoother {
  public:
-  /// Throws InputError for a null map or invalid options.
-  BsplineSmoother(std::shared_ptr<const StaticMap> map, const BsplineSmootherOptions& options);
-  /// The same, taking the shortcut's per-cell disc tables from `tables` (a DiscTest of the
-  /// same map, e.g. the search's; see DiscTest::WithRadius) instead of building them.
+  /// Throws InputError for a null map or invalid options. `tables` (optional): a DiscTest of
+  /// the same map (e.g. the search's) whose per-cell tables the shortcut's test shares
+  /// (DiscTest::WithRadius) instead of building its own.
   BsplineSmoother(std::shared_ptr<const StaticMap> map, const BsplineSmootherOptions& options,
-                  const DiscTest& tables);
+                  const DiscTest* tables = nullptr);
 
   /// Smooths `trajectory` (non-empty). The spline starts at trajectory.Position(0) with the
   /// trajectory's start velocity and ends at its last position with its end velocity.

@@ -52,6 +52,9 @@ class DiscTest {
 
  private:
   const StaticMap* map_ = nullptr;
+  // The centre of free raw cell i from the ESDF alone: 1 clear, 0 not clear, -1 undecided
+  // (at a free centre the exact square distance lies in [ESDF - (1/sqrt(2) - 1/2) cells, ESDF]).
+  int CentreFromEsdf(std::size_t i) const;
   double radius_ = 0.0;
   Vec2 min_ = Vec2::Zero(), max_ = Vec2::Zero();
   bool small_disc_ = false;

@@ -1,6 +1,6 @@
 #pragma once
-// The 2-D double integrator of the global planner (docs/global.md#hybrid-a-hybridastar): p' = v, v'
-// = u.
+// The 2-D double integrator of the global planner: p' = v, v' = u
+// (docs/global.md#hybrid-a-hybridastar).
 //
 // - PolynomialTrajectory: a time-parameterised piecewise cubic (constant-input primitives
 //   are cubics with a zero cubic term; the analytic shot is a full cubic).
@@ -59,9 +59,9 @@ struct BoundaryValueCost {
   double duration = 0.0;  ///< the minimising T (0 when start and goal states coincide)
 };
 
-/// The boundary-value cost (docs/global.md, "Heuristic"): c(T) = 12|dp|^2/T^3 - 12 (v0+v1).dp/T^2 +
-/// 4(|v0|^2 + v0.v1 + |v1|^2)/T + rho T,
-/// the optimal integral of |u|^2 plus rho T for reaching (p0 + dp, v1) from (p0, v0) in T.
+/// The boundary-value cost (docs/global.md, "Heuristic"):
+/// c(T) = 12|dp|^2/T^3 - 12 (v0+v1).dp/T^2 + 4(|v0|^2 + v0.v1 + |v1|^2)/T + rho T, the
+/// optimal integral of |u|^2 plus rho T for reaching (p0 + dp, v1) from (p0, v0) in T.
 /// Its stationary points are the positive real roots of
 /// rho T^4 - 4(|v0|^2 + v0.v1 + |v1|^2) T^2 + 24 (v0+v1).dp T - 36 |dp|^2 = 0; the minimum is
 /// taken over those roots that are >= t_min and t_min itself (t_min >= 0).

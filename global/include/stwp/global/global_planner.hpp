@@ -1,6 +1,6 @@
 #pragma once
-// The global planning step (docs/global.md), reusable by every waypoint generator: hybrid A* on the
-// inflated map, then B-spline smoothing and re-timing, then a dense path.
+// The global planning step (docs/global.md), reusable by every waypoint generator: hybrid A* on
+// the inflated map, then B-spline smoothing and re-timing, then a dense path.
 #include <memory>
 #include <string>
 #include <vector>

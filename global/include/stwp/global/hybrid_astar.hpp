@@ -1,6 +1,6 @@
 #pragma once
-// Hybrid A* over (p, v) with 2-D double-integrator motion primitives (docs/global.md#hybrid-a-
-// hybridastar).
+// Hybrid A* over (p, v) with 2-D double-integrator motion primitives
+// (docs/global.md#hybrid-a-hybridastar).
 //
 // Primitives: constant input u = (ux, uy), each axis from `accel_levels` values evenly spread
 // over [-a_max, a_max] (5 -> {-1, -0.5, 0, 0.5, 1} a_max, 25 primitives), held for tau.
@@ -203,8 +203,10 @@ class HybridAStar {
   bool Connected(const Vec2& a, const Vec2& b) const;
   PolynomialTrajectory Reconstruct(int node) const;
   // Grid fallback from start to goal (both free by IsFree); false when no cell path exists.
+  // *cell_expansions: what its grid search expanded.
   bool GridFallback(const Vec2& start, const Vec2& start_velocity, const Vec2& goal,
-                    PolynomialTrajectory* trajectory, double* cost) const;
+                    PolynomialTrajectory* trajectory, double* cost,
+                    std::int64_t* cell_expansions) const;
   void ResolveDerivedOptions();
 
   std::shared_ptr<const StaticMap> map_;
@@ -259,7 +261,6 @@ class HybridAStar {
   // The fallback's grid search, its arrays kept between plans (allocated at the first one).
   mutable GridPathSearch grid_search_;
   mutable bool grid_search_used_ = false;
-  mutable std::int64_t last_grid_expansions_ = 0;
   DiscTest disc_;  // the point rule: robot_radius + clearance, exact, O(1) mostly
 };
 

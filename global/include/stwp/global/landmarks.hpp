@@ -1,7 +1,6 @@
 #pragma once
 // Landmark waypoints (paper Alg. 1, docs/global.md#landmarks-computelandmarks-paper-alg-1):
-// critical points of the global trajectory where
-// the heading turns by more than a threshold.
+// critical points of the global trajectory where the heading turns by more than a threshold.
 //
 // Walk the trajectory at dt, omega(t) = (v x a) / |v|^2 (signed), dtheta += omega dt. When
 // |dtheta| > delta_theta_threshold and the distance to the previous landmark (initially the
