@@ -219,22 +219,8 @@ void AddTermBlocks(const TermList& terms, const ControlLayout& layout, CeresBloc
   }
 }
 
-const char* ToString(CeresBlockLayout layout) {
-  switch (layout) {
-    case CeresBlockLayout::kPerTerm:
-      return "term";
-    case CeresBlockLayout::kPerWindow:
-      return "window";
-    case CeresBlockLayout::kPerGroup:
-      return "group";
-  }
-  return "unknown";
-}
-
 bool CeresBlockLayoutFromString(const std::string& name, CeresBlockLayout* layout) {
-  return internal::FromName(
-      name, {CeresBlockLayout::kPerTerm, CeresBlockLayout::kPerWindow, CeresBlockLayout::kPerGroup},
-      layout);
+  return internal::FromName(name, kCeresBlockLayoutNames, layout);
 }
 
 }  // namespace stwp::backend

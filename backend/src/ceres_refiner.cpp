@@ -21,28 +21,8 @@ std::string UpperCase(std::string s) {
 }
 }  // namespace
 
-const char* ToString(CeresMethod method) {
-  switch (method) {
-    case CeresMethod::kDenseQr:
-      return "dense_qr";
-    case CeresMethod::kDenseNormalCholesky:
-      return "dense_normal_cholesky";
-    case CeresMethod::kSparseNormalCholesky:
-      return "sparse_normal_cholesky";
-    case CeresMethod::kLineSearchLbfgs:
-      return "lbfgs";
-    case CeresMethod::kGradientLbfgs:
-      return "gradient_lbfgs";
-  }
-  return "unknown";
-}
-
 bool CeresMethodFromString(const std::string& name, CeresMethod* method) {
-  return internal::FromName(name,
-                            {CeresMethod::kDenseQr, CeresMethod::kDenseNormalCholesky,
-                             CeresMethod::kSparseNormalCholesky, CeresMethod::kLineSearchLbfgs,
-                             CeresMethod::kGradientLbfgs},
-                            method);
+  return internal::FromName(name, kCeresMethodNames, method);
 }
 
 bool CeresRefinerOptions::IsValid(std::string* error) const {

@@ -7,22 +7,6 @@
 
 namespace stwp::backend {
 
-const char* ToString(GridAStarStatus status) {
-  switch (status) {
-    case GridAStarStatus::kFound:
-      return "found";
-    case GridAStarStatus::kNoPath:
-      return "no_path";
-    case GridAStarStatus::kBudget:
-      return "budget";
-    case GridAStarStatus::kInvalidStart:
-      return "invalid_start";
-    case GridAStarStatus::kInvalidGoal:
-      return "invalid_goal";
-  }
-  return "unknown";
-}
-
 namespace {
 constexpr float kSqrt2 = 1.41421356237f;
 

@@ -13,19 +13,8 @@ using internal::NonNegative;
 using internal::Positive;
 using internal::Str;
 
-const char* ToString(StaticCollisionModel model) {
-  switch (model) {
-    case StaticCollisionModel::kPairs:
-      return "pairs";
-    case StaticCollisionModel::kEsdf:
-      return "esdf";
-  }
-  return "unknown";
-}
-
 bool StaticCollisionModelFromString(const std::string& name, StaticCollisionModel* model) {
-  return internal::FromName(name, {StaticCollisionModel::kPairs, StaticCollisionModel::kEsdf},
-                            model);
+  return internal::FromName(name, kStaticCollisionModelNames, model);
 }
 
 bool CostWeights::IsValid(std::string* error) const {

@@ -6,38 +6,15 @@
 
 namespace stwp {
 
-const char* ToString(FaultKind kind) {
-  switch (kind) {
-    case FaultKind::kBackendFailure:
-      return "backend_failure";
-    case FaultKind::kBackendNan:
-      return "backend_nan";
-    case FaultKind::kFrontendBudget:
-      return "frontend_budget";
-    case FaultKind::kFrontendNoPath:
-      return "frontend_no_path";
-    case FaultKind::kGlobalBudget:
-      return "global_budget";
-    case FaultKind::kGlobalNoPath:
-      return "global_no_path";
-    case FaultKind::kObservationDropout:
-      return "observation_dropout";
-    case FaultKind::kObstacleTeleport:
-      return "obstacle_teleport";
-  }
-  return "unknown";
-}
-
 std::vector<FaultKind> AllFaultKinds() {
   std::vector<FaultKind> out;
-  for (int i = 0; i < kNumFaultKinds; ++i) out.push_back(static_cast<FaultKind>(i));
+  for (const EnumName<FaultKind>& row : kFaultKindNames) out.push_back(row.value);
   return out;
 }
 
 std::optional<FaultKind> FaultKindFromString(const std::string& name) {
-  for (FaultKind k : AllFaultKinds()) {
-    if (name == ToString(k)) return k;
-  }
+  FaultKind kind;
+  if (FromName(name, kFaultKindNames, &kind)) return kind;
   return std::nullopt;
 }
 

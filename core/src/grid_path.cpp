@@ -7,22 +7,6 @@
 
 namespace stwp {
 
-const char* ToString(GridPathStatus s) {
-  switch (s) {
-    case GridPathStatus::kFound:
-      return "FOUND";
-    case GridPathStatus::kInvalidStart:
-      return "INVALID_START";
-    case GridPathStatus::kInvalidGoal:
-      return "INVALID_GOAL";
-    case GridPathStatus::kNoPath:
-      return "NO_PATH";
-    case GridPathStatus::kTimeout:
-      return "TIMEOUT";
-  }
-  return "UNKNOWN";
-}
-
 namespace {
 
 constexpr double kSqrt2 = 1.41421356237309504880;

@@ -148,20 +148,16 @@ std::function<bool(const OptionValue&, std::string*)> ListSetter(std::vector<T>*
   };
 }
 
-template <typename E>
+/// An enum option: its names are those of the enum's name table (stwp/core/enum_names.hpp).
+template <typename E, std::size_t N>
 NamedOption EnumOption(const std::string& name, E* p, const std::string& doc,
-                       const std::vector<E>& values) {
+                       const EnumName<E> (&table)[N]) {
   std::string names;
-  for (E e : values) names += (names.empty() ? "" : "|") + std::string(ToString(e));
+  for (const EnumName<E>& row : table) names += (names.empty() ? "" : "|") + std::string(row.name);
   NamedOption o{name, "enum: " + names, doc, true, [p] { return json(ToString(*p)); }, {}};
-  o.set = [p, values, names](const OptionValue& v, std::string* why) {
+  o.set = [p, &table, names](const OptionValue& v, std::string* why) {
     if (!Scalar(v, why)) return false;
-    for (E e : values) {
-      if (Trim(v.text) == ToString(e)) {
-        *p = e;
-        return true;
-      }
-    }
+    if (FromName(Trim(v.text), table, p)) return true;
     *why = "not one of " + names;
     return false;
   };
@@ -292,24 +288,18 @@ void OptionTable::Add(const std::string& name, std::optional<bool>* p, const std
         }});
 }
 void OptionTable::Add(const std::string& name, EndpointPolicy* p, const std::string& doc) {
-  Push(EnumOption(name, p, doc, {EndpointPolicy::kReject, EndpointPolicy::kNearestFree}));
+  Push(EnumOption(name, p, doc, kEndpointPolicyNames));
 }
 void OptionTable::Add(const std::string& name, SmootherLinearSolver* p, const std::string& doc) {
-  Push(EnumOption(name, p, doc,
-                  {SmootherLinearSolver::kBandedLevenbergMarquardt,
-                   SmootherLinearSolver::kEigenSparseCholesky,
-                   SmootherLinearSolver::kSuiteSparseCholesky, SmootherLinearSolver::kDenseQr}));
+  Push(EnumOption(name, p, doc, kSmootherLinearSolverNames));
 }
 void OptionTable::Add(const std::string& name, backend::CeresBlockLayout* p,
                       const std::string& doc) {
-  Push(EnumOption(name, p, doc,
-                  {backend::CeresBlockLayout::kPerTerm, backend::CeresBlockLayout::kPerWindow,
-                   backend::CeresBlockLayout::kPerGroup}));
+  Push(EnumOption(name, p, doc, backend::kCeresBlockLayoutNames));
 }
 void OptionTable::Add(const std::string& name, backend::StaticCollisionModel* p,
                       const std::string& doc) {
-  Push(EnumOption(name, p, doc,
-                  {backend::StaticCollisionModel::kPairs, backend::StaticCollisionModel::kEsdf}));
+  Push(EnumOption(name, p, doc, backend::kStaticCollisionModelNames));
 }
 
 const NamedOption* OptionTable::Find(const std::string& name) const {

@@ -270,9 +270,9 @@ EpisodeRecord RecordFromLines(const std::string& episode_line, const std::string
   x.timings.backend = SummaryFrom(timings.Sub("backend"));
   x.timings.generator = SummaryFrom(timings.Sub("generator"));
   x.timings.local = SummaryFrom(timings.Sub("local"));
-  x.timings.generator_reset_s = timings.Number("generator_reset_s", 0.0);
-  x.timings.episode_wall_s = timings.Number("episode_wall_s", 0.0);
-  x.timings.simulator_wall_s = timings.Number("simulator_wall_s", 0.0);
+  x.timings.generator_reset_time_s = timings.Number("generator_reset_time_s", 0.0);
+  x.timings.episode_wall_time_s = timings.Number("episode_wall_time_s", 0.0);
+  x.timings.simulator_wall_time_s = timings.Number("simulator_wall_time_s", 0.0);
   r.episode_line = episode_line;
   r.timings_line = timings_line;
   return r;
@@ -596,7 +596,7 @@ ExperimentResult OrderedResult(const std::map<TaskKey, EpisodeRecord>& records,
     const auto it = records.find(k);
     if (it == records.end()) continue;
     result.records.push_back(it->second);
-    result.wall_time_s += it->second.result.timings.episode_wall_s;
+    result.wall_time_s += it->second.result.timings.episode_wall_time_s;
   }
   return result;
 }

@@ -65,7 +65,7 @@ struct Row {
     generator_p95.push_back(e.timings.generator.p95 * 1e3);
     subgoals.push_back(e.subgoal_count);
     sim_time += e.time;
-    wall_time += e.timings.episode_wall_s;
+    wall_time += e.timings.episode_wall_time_s;
   }
 };
 

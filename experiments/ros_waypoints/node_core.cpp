@@ -244,17 +244,6 @@ bool WaypointNodeOptions::IsValid(std::string* error) const {
   return thresholds.IsValid(error) && tracker.IsValid(error);
 }
 
-const char* ToString(NodeStatus status) {
-  switch (status) {
-    case NodeStatus::kWaitingForMap: return "waiting_for_map";
-    case NodeStatus::kWaitingForOdometry: return "waiting_for_odometry";
-    case NodeStatus::kWaitingForGoal: return "waiting_for_goal";
-    case NodeStatus::kInvalidGoal: return "invalid_goal";
-    case NodeStatus::kPlanned: return "planned";
-  }
-  return "unknown";
-}
-
 WaypointNodeCore::WaypointNodeCore(const WaypointNodeOptions& options)
     : options_(ValidateOrThrow(options, "<params>", "options")),
       generator_(experiments::MakeGenerator(options.generator, options.planner)) {}

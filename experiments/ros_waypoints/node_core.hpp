@@ -14,6 +14,7 @@
 
 #include "options.hpp"
 #include "planners.hpp"
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/navigation.hpp"
 #include "stwp/core/occupancy_grid.hpp"
 #include "stwp/core/static_map.hpp"
@@ -156,7 +157,15 @@ enum class NodeStatus {
   kInvalidGoal,  ///< the goal lies outside the map or in an inflated wall
   kPlanned,
 };
-const char* ToString(NodeStatus status);
+/// The names of NodeStatus's values: ToString and FromName read only this table.
+inline constexpr EnumName<NodeStatus> kNodeStatusNames[] = {
+    {NodeStatus::kWaitingForMap, "waiting_for_map"},
+    {NodeStatus::kWaitingForOdometry, "waiting_for_odometry"},
+    {NodeStatus::kWaitingForGoal, "waiting_for_goal"},
+    {NodeStatus::kInvalidGoal, "invalid_goal"},
+    {NodeStatus::kPlanned, "planned"},
+};
+inline const char* ToString(NodeStatus value) { return NameOf(kNodeStatusNames, value); }
 
 /// Planning-time statistics over the Update() calls since the last Reset.
 struct PlanningStats {

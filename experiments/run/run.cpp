@@ -178,15 +178,15 @@ std::string TraceCsv(const EpisodeTrace& tr) {
       const GeneratorCall& c = tr.generator_calls[g - 1];
       out << Fixed(c.time, 3) << "," << c.ok << "," << c.subgoal_changed << ","
           << c.global_replanned << "," << c.mid_replanned << "," << c.wall_clock_caps << ","
-          << CsvField(c.reason) << "," << Fixed(1e3 * c.planning_s, 3) << ","
-          << Fixed(1e3 * c.global_s, 3) << "," << Fixed(1e3 * c.frontend_s, 3) << ","
-          << Fixed(1e3 * c.backend_s, 3) << ",";
+          << CsvField(c.reason) << "," << Fixed(1e3 * c.planning_time_s, 3) << ","
+          << Fixed(1e3 * c.global_time_s, 3) << "," << Fixed(1e3 * c.frontend_time_s, 3) << ","
+          << Fixed(1e3 * c.backend_time_s, 3) << ",";
     } else {
       out << ",,,,,,,,,,,";
     }
     if (l > 0) {
       const LocalCall& c = tr.local_calls[l - 1];
-      out << Fixed(c.time, 3) << "," << Fixed(1e3 * c.wall_s, 3) << "," << CsvField(c.note);
+      out << Fixed(c.time, 3) << "," << Fixed(1e3 * c.wall_time_s, 3) << "," << CsvField(c.note);
     } else {
       out << ",,";
     }

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
       if (!f) throw stwp::InputError(out, "--out", out, "cannot write the file");
     }
     std::printf("stwp-soak: %zu episodes, seed %llu, %d job(s), %.1f s\n", r.episodes.size(),
-                static_cast<unsigned long long>(o.seed), o.jobs, r.wall_s);
+                static_cast<unsigned long long>(o.seed), o.jobs, r.wall_time_s);
     for (const auto& [status, n] : r.outcomes) std::printf("  %-22s %d\n", status.c_str(), n);
     int fallbacks = 0;
     for (const auto& [kind, n] : r.fallbacks) fallbacks += n;

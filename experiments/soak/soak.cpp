@@ -109,7 +109,7 @@ SoakEpisode RunOne(const SoakOptions& o, int index, std::map<std::string, int>* 
     e.status = "exception";
     e.message = ex.what();
   }
-  e.wall_s = watch.Seconds();
+  e.wall_time_s = watch.Seconds();
   return e;
 }
 
@@ -196,7 +196,7 @@ SoakResult RunSoak(const SoakOptions& options, bool progress) {
     if (e.status.empty() || e.status == "running") ++result.without_outcome;
     if (e.status == "planner_error" || e.status == "invalid_command") ++result.planner_errors;
   }
-  result.wall_s = watch.Seconds();
+  result.wall_time_s = watch.Seconds();
   return result;
 }
 
@@ -232,7 +232,7 @@ std::string SoakJson(const SoakOptions& o, const SoakResult& r) {
   }
   j["memory"] = memory;
   j["peak_rss_kb"] = peak;
-  j["wall_s"] = r.wall_s;
+  j["wall_time_s"] = r.wall_time_s;
   ordered_json episodes = ordered_json::array();
   for (const SoakEpisode& e : r.episodes) {
     ordered_json x;
@@ -248,7 +248,7 @@ std::string SoakJson(const SoakOptions& o, const SoakResult& r) {
     x["time"] = e.time;
     x["fallbacks"] = e.fallbacks;
     x["wall_clock_caps"] = e.wall_clock_caps;
-    x["wall_s"] = e.wall_s;
+    x["wall_time_s"] = e.wall_time_s;
     episodes.push_back(x);
   }
   j["episode_list"] = episodes;

@@ -43,7 +43,7 @@ struct SoakEpisode {
   double time = 0.0;   ///< simulated [s]
   int fallbacks = 0;   ///< fallbacks the generator took
   int wall_clock_caps = 0;
-  double wall_s = 0.0;
+  double wall_time_s = 0.0;
 };
 
 struct MemorySample {
@@ -61,7 +61,7 @@ struct SoakResult {
   int without_outcome = 0;            ///< episodes that ended still "running" (must be 0)
   int planner_errors = 0;             ///< kPlannerError + kInvalidCommand episodes
   std::vector<MemorySample> memory;
-  double wall_s = 0.0;
+  double wall_time_s = 0.0;
   bool ok() const { return exceptions == 0 && without_outcome == 0 && planner_errors == 0; }
 };
 

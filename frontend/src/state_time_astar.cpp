@@ -566,24 +566,6 @@ bool StateTimeAStarOptions::IsValid(std::string* error) const {
   return true;
 }
 
-const char* ToString(FrontendStatus status) {
-  switch (status) {
-    case FrontendStatus::kReached:
-      return "REACHED";
-    case FrontendStatus::kApproximate:
-      return "APPROXIMATE";
-    case FrontendStatus::kTimeout:
-      return "TIMEOUT";
-    case FrontendStatus::kNoPath:
-      return "NO_PATH";
-    case FrontendStatus::kInvalidStart:
-      return "INVALID_START";
-    case FrontendStatus::kInvalidInput:
-      return "INVALID_INPUT";
-  }
-  return "?";
-}
-
 bool FrontendResult::ok() const {
   return (status == FrontendStatus::kReached || status == FrontendStatus::kApproximate ||
           status == FrontendStatus::kTimeout) &&

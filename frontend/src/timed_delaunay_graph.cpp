@@ -90,36 +90,6 @@ bool TimedDelaunayGraphOptions::IsValid(std::string* error) const {
   return true;
 }
 
-const char* ToString(GraphVertexRole role) {
-  switch (role) {
-    case GraphVertexRole::kRobot:
-      return "robot";
-    case GraphVertexRole::kTarget:
-      return "target";
-    case GraphVertexRole::kFramePoint:
-      return "frame_point";
-    case GraphVertexRole::kObstacle:
-      return "obstacle";
-  }
-  return "?";
-}
-
-const char* ToString(GraphLocateKind kind) {
-  switch (kind) {
-    case GraphLocateKind::kFace:
-      return "face";
-    case GraphLocateKind::kEdge:
-      return "edge";
-    case GraphLocateKind::kVertex:
-      return "vertex";
-    case GraphLocateKind::kOutsideConvexHull:
-      return "outside_convex_hull";
-    case GraphLocateKind::kOutsideAffineHull:
-      return "outside_affine_hull";
-  }
-  return "?";
-}
-
 // ---------------------------------------------------------------------------------------
 // Construction
 // ---------------------------------------------------------------------------------------

@@ -118,7 +118,7 @@ void BM_Landmarks(benchmark::State& state, bool map1) {
   state.counters["duration_s"] = plan.duration;
 }
 
-// Construction cost: component labelling of the map for the NO_PATH pre-check.
+// Construction cost: component labelling of the map for the kNoPath pre-check.
 void BM_HybridAStarSetup(benchmark::State& state, bool map1) {
   const World* w = Get(state, map1);
   if (w == nullptr) return;

@@ -40,34 +40,6 @@ void FixEnds(const Vec2& p0, const Vec2& v0, const Vec2& p1, const Vec2& v1, dou
 
 }  // namespace
 
-const char* ToString(SmootherLinearSolver solver) {
-  switch (solver) {
-    case SmootherLinearSolver::kBandedLevenbergMarquardt:
-      return "banded_lm";
-    case SmootherLinearSolver::kEigenSparseCholesky:
-      return "eigen_sparse_cholesky";
-    case SmootherLinearSolver::kSuiteSparseCholesky:
-      return "suitesparse_cholesky";
-    case SmootherLinearSolver::kDenseQr:
-      return "dense_qr";
-  }
-  return "unknown";
-}
-
-const char* ToString(SmoothingOutcome outcome) {
-  switch (outcome) {
-    case SmoothingOutcome::kSmoothed:
-      return "smoothed";
-    case SmoothingOutcome::kFitted:
-      return "fitted";
-    case SmoothingOutcome::kDenseFallback:
-      return "dense_fallback";
-    case SmoothingOutcome::kFailed:
-      return "failed";
-  }
-  return "unknown";
-}
-
 bool BsplineSmootherOptions::IsValid(std::string* error) const {
   const PrefixedFail fail(error, "BsplineSmootherOptions::");
   if (!IsPositive(v_max)) return fail("v_max", v_max, "> 0");

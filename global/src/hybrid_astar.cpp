@@ -26,34 +26,6 @@ std::string Describe(const Vec2& p) {
 
 }  // namespace
 
-const char* ToString(EndpointPolicy policy) {
-  switch (policy) {
-    case EndpointPolicy::kReject:
-      return "reject";
-    case EndpointPolicy::kNearestFree:
-      return "nearest_free";
-  }
-  return "unknown";
-}
-
-const char* ToString(HybridAStarStatus status) {
-  switch (status) {
-    case HybridAStarStatus::kExact:
-      return "EXACT";
-    case HybridAStarStatus::kApproximate:
-      return "APPROXIMATE";
-    case HybridAStarStatus::kInvalidStart:
-      return "INVALID_START";
-    case HybridAStarStatus::kInvalidGoal:
-      return "INVALID_GOAL";
-    case HybridAStarStatus::kNoPath:
-      return "NO_PATH";
-    case HybridAStarStatus::kTimeout:
-      return "TIMEOUT";
-  }
-  return "UNKNOWN";
-}
-
 bool HybridAStarOptions::IsValid(std::string* error) const {
   const PrefixedFail fail(error, "HybridAStarOptions::");
   if (!IsPositive(v_max)) return fail("v_max", v_max, "> 0");

@@ -85,18 +85,6 @@ std::vector<Landmark> Walk(double duration, const Vec2& goal, const LandmarkOpti
 
 }  // namespace
 
-const char* ToString(LandmarkReason reason) {
-  switch (reason) {
-    case LandmarkReason::kTurn:
-      return "turn";
-    case LandmarkReason::kReversal:
-      return "reversal";
-    case LandmarkReason::kGoal:
-      return "goal";
-  }
-  return "unknown";
-}
-
 bool LandmarkOptions::IsValid(std::string* error) const {
   const PrefixedFail fail(error, "LandmarkOptions::");
   if (!IsPositive(dt)) return fail("dt", dt, "> 0");

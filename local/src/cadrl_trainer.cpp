@@ -91,16 +91,6 @@ double TrainBatches(ValueNetwork* net, AdamOptimizer* adam, const ReplayMemory& 
 
 }  // namespace
 
-const char* ToString(CadrlTrainingStatus status) {
-  switch (status) {
-    case CadrlTrainingStatus::kCompleted:
-      return "completed";
-    case CadrlTrainingStatus::kBudgetEnded:
-      return "budget_ended";
-  }
-  return "unknown";
-}
-
 RandomCrossingOptions CadrlTrainerOptions::DefaultIlScenes() {
   RandomCrossingOptions o;
   o.min_agents = 1;

@@ -109,16 +109,6 @@ double MinimiseWorstViolation(const std::vector<VelocityHalfPlane>& h, std::size
 
 }  // namespace
 
-const char* ToString(VelocityLpStatus status) {
-  switch (status) {
-    case VelocityLpStatus::kFeasible:
-      return "feasible";
-    case VelocityLpStatus::kFallback:
-      return "fallback";
-  }
-  return "unknown";
-}
-
 VelocityLpResult SolveVelocityLp(const std::vector<VelocityHalfPlane>& half_planes, int num_hard,
                                  const Vec2& preferred, double max_speed) {
   VelocityLpResult result;

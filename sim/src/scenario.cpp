@@ -941,22 +941,9 @@ void Locate(const DynamicObstacle& o, double s, Vec2* pos, Vec2* dir) {
 // Public API
 // ---------------------------------------------------------------------------------------------
 
-const char* ToString(MotionMode m) {
-  switch (m) {
-    case MotionMode::kYoyo:
-      return "yoyo";
-    case MotionMode::kLoop:
-      return "loop";
-    case MotionMode::kOnce:
-      return "once";
-  }
-  return "unknown";
-}
-
 std::optional<MotionMode> MotionModeFromString(const std::string& s) {
-  if (s == "yoyo") return MotionMode::kYoyo;
-  if (s == "loop") return MotionMode::kLoop;
-  if (s == "once") return MotionMode::kOnce;
+  MotionMode mode;
+  if (FromName(s, kMotionModeNames, &mode)) return mode;
   return std::nullopt;
 }
 
@@ -994,20 +981,6 @@ bool ScenarioLoadOptions::IsValid(std::string* error) const {
   if (!IsPositive(agent_radius)) return fail("agent_radius", agent_radius, "finite and > 0");
   if (!IsPositive(agent_speed)) return fail("agent_speed", agent_speed, "finite and > 0");
   return true;
-}
-
-const char* ToString(ScenarioFormat f) {
-  switch (f) {
-    case ScenarioFormat::kStwp:
-      return "stwp-scenario-1";
-    case ScenarioFormat::kArenaClassic:
-      return "arena-rosnav classic";
-    case ScenarioFormat::kArenaTasks:
-      return "arena-rosnav tasks";
-    case ScenarioFormat::kArenaTools:
-      return "arena-tools";
-  }
-  return "unknown";
 }
 
 namespace {

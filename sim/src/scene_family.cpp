@@ -21,51 +21,17 @@ namespace stwp {
 using scene_detail::Box;
 using scene_detail::SceneLayout;
 
-const char* ToString(SceneKind kind) {
-  switch (kind) {
-    case SceneKind::kOffice:
-      return "office";
-    case SceneKind::kField:
-      return "field";
-    case SceneKind::kWarehouse:
-      return "warehouse";
-    case SceneKind::kMaze:
-      return "maze";
-    case SceneKind::kCampus:
-      return "campus";
-  }
-  return "unknown";
-}
-
 std::optional<SceneKind> SceneKindFromString(const std::string& s) {
-  for (SceneKind k : AllSceneKinds()) {
-    if (s == ToString(k)) return k;
-  }
+  SceneKind kind;
+  if (FromName(s, kSceneKindNames, &kind)) return kind;
   return std::nullopt;
 }
 
 std::vector<SceneKind> AllSceneKinds() {
-  return {SceneKind::kOffice, SceneKind::kField, SceneKind::kWarehouse, SceneKind::kMaze,
-          SceneKind::kCampus};
+  std::vector<SceneKind> out;
+  for (const EnumName<SceneKind>& row : kSceneKindNames) out.push_back(row.value);
+  return out;
 }
-
-const char* ToString(ObstacleRole role) {
-  switch (role) {
-    case ObstacleRole::kCross:
-      return "cross";
-    case ObstacleRole::kAlong:
-      return "along";
-    case ObstacleRole::kLoop:
-      return "loop";
-    case ObstacleRole::kDoor:
-      return "door";
-    case ObstacleRole::kParked:
-      return "parked";
-  }
-  return "unknown";
-}
-
-const char* ToString(SceneStatus status) { return status == SceneStatus::kOk ? "ok" : "no_layout"; }
 
 bool SceneFamilyOptions::IsValid(std::string* error) const {
   const PrefixedFail fail(error, "SceneFamilyOptions::");

@@ -40,36 +40,6 @@ Vec2 ClampNorm(const Vec2& v, double limit) {
 
 }  // namespace
 
-const char* ToString(EpisodeStatus s) {
-  switch (s) {
-    case EpisodeStatus::kRunning:
-      return "running";
-    case EpisodeStatus::kSuccess:
-      return "success";
-    case EpisodeStatus::kTooManyCollisions:
-      return "too_many_collisions";
-    case EpisodeStatus::kTimeout:
-      return "timeout";
-    case EpisodeStatus::kStoppedOnCollision:
-      return "stopped_on_collision";
-    case EpisodeStatus::kInvalidScenario:
-      return "invalid_scenario";
-    case EpisodeStatus::kInvalidStart:
-      return "invalid_start";
-    case EpisodeStatus::kInvalidGoal:
-      return "invalid_goal";
-    case EpisodeStatus::kUnreachable:
-      return "unreachable";
-    case EpisodeStatus::kBlocked:
-      return "blocked";
-    case EpisodeStatus::kInvalidCommand:
-      return "invalid_command";
-    case EpisodeStatus::kPlannerError:
-      return "planner_error";
-  }
-  return "unknown";
-}
-
 bool SimOptions::IsValid(std::string* error) const {
   const PrefixedFail fail(error, "SimOptions::");
   if (!std::isfinite(physics_dt) || physics_dt <= 0.0 || physics_dt > 0.05) {
@@ -317,10 +287,10 @@ void Simulator::ApplyWaypointReport(const WaypointReport& report) {
     call.mid_replanned = report.mid_replanned;
     call.wall_clock_caps = report.wall_clock_caps;
     call.reason = report.reason;
-    call.planning_s = report.planning_time_s;
-    call.global_s = report.global_time_s;
-    call.frontend_s = report.frontend_time_s;
-    call.backend_s = report.backend_time_s;
+    call.planning_time_s = report.planning_time_s;
+    call.global_time_s = report.global_time_s;
+    call.frontend_time_s = report.frontend_time_s;
+    call.backend_time_s = report.backend_time_s;
     result_.trace.generator_calls.push_back(std::move(call));
   }
   for (const FallbackNote& f : report.fallbacks) {
@@ -627,12 +597,12 @@ void Simulator::Finish(EpisodeStatus status, const std::string& message) {
   result_.timings.backend = Summarize(t_backend_);
   result_.timings.generator = Summarize(t_generator_);
   result_.timings.local = Summarize(t_local_);
-  result_.timings.simulator_wall_s = sim_wall_s_;
+  result_.timings.simulator_wall_time_s = sim_wall_s_;
   RecordFrame();
 }
 
 EpisodeResult Simulator::TakeResult() {
-  result_.timings.simulator_wall_s = sim_wall_s_;
+  result_.timings.simulator_wall_time_s = sim_wall_s_;
   EpisodeResult out = std::move(result_);
   result_ = EpisodeResult();
   result_.status = out.status;  // stays done() until the next Reset
@@ -750,7 +720,7 @@ EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticM
 
   const int waypoint_every = StepsPerPeriod(options.waypoint_period, options.physics_dt);
   const int local_every = StepsPerPeriod(options.local_period, options.physics_dt);
-  double generator_reset_s = 0.0;
+  double generator_reset_time_s = 0.0;
   std::vector<Vec2> global_path;
   const auto run = [&]() {
     local_planner->Reset(DeriveSeed(seed, 0, "local_planner"));
@@ -758,7 +728,7 @@ EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticM
       generator->SetFaultPlan(options.faults);
       Stopwatch w;
       generator->Reset(sim.map(), scenario.start, scenario.goal);
-      generator_reset_s = w.Seconds();
+      generator_reset_time_s = w.Seconds();
       if (options.record_trace) global_path = generator->GlobalPath();
     }
     VelocityCommand command;
@@ -793,8 +763,8 @@ EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticM
   EpisodeResult result = sim.TakeResult();
   result.generator = generator_name;
   result.local_planner = local_name;
-  result.timings.generator_reset_s = generator_reset_s;
-  result.timings.episode_wall_s = episode_watch.Seconds();
+  result.timings.generator_reset_time_s = generator_reset_time_s;
+  result.timings.episode_wall_time_s = episode_watch.Seconds();
   result.stuck_events = std::move(stuck_events);
   if (options.record_trace) result.trace.global_path = std::move(global_path);
   return result;
@@ -900,9 +870,9 @@ std::string EpisodeResultToJson(const EpisodeResult& r, bool include_timings, in
     t["backend"] = SummaryJson(r.timings.backend);
     t["generator"] = SummaryJson(r.timings.generator);
     t["local"] = SummaryJson(r.timings.local);
-    t["generator_reset_s"] = r.timings.generator_reset_s;
-    t["episode_wall_s"] = r.timings.episode_wall_s;
-    t["simulator_wall_s"] = r.timings.simulator_wall_s;
+    t["generator_reset_time_s"] = r.timings.generator_reset_time_s;
+    t["episode_wall_time_s"] = r.timings.episode_wall_time_s;
+    t["simulator_wall_time_s"] = r.timings.simulator_wall_time_s;
     j["timings"] = t;
   }
   return j.dump(indent);

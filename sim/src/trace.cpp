@@ -69,18 +69,6 @@ class Reader {
 
 }  // namespace
 
-const char* ToString(CollisionSource s) {
-  switch (s) {
-    case CollisionSource::kWall:
-      return "wall";
-    case CollisionSource::kObstacle:
-      return "obstacle";
-    case CollisionSource::kAgent:
-      return "agent";
-  }
-  return "unknown";
-}
-
 std::string TraceToJson(const EpisodeTrace& tr) {
   Json j;
   j["format"] = kFormat;

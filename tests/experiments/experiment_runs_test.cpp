@@ -88,7 +88,7 @@ TEST(ExperimentRuns, SameSeedSameEpisodesUnderLoad) {
   // Timings go to their own file, line for line.
   const std::string timings = ReadFile(fs::path(config.out) / "timings.jsonl");
   EXPECT_EQ(std::count(timings.begin(), timings.end(), '\n'), 4);
-  EXPECT_EQ(idle_records.find("episode_wall_s"), std::string::npos);
+  EXPECT_EQ(idle_records.find("episode_wall_time_s"), std::string::npos);
 
   // The summary carries both success rules, per arm, and the options the run used only.
   const nlohmann::json summary =

@@ -48,7 +48,7 @@ void ExpectFollowsTheRule(HybridAStar& search, const HybridAStarResult& r) {
   EXPECT_LT(traj.Velocity(traj.duration()).norm(), 1e-9);
 }
 
-// Random pairs of free cell centres, all connected by construction: every search is EXACT.
+// Random pairs of free cell centres, all connected by construction: every search is kExact.
 void ExpectAllExact(const std::shared_ptr<const StaticMap>& map, int pairs, std::uint64_t seed,
                     int* fallbacks) {
   HybridAStar search(map);
@@ -128,7 +128,7 @@ TEST(AnyMap, FineMazeIsAlwaysExact) {
 }
 
 TEST(AnyMap, FallbackMakesTheSearchComplete) {
-  // A tiny node pool forces the fallback; the result is still EXACT and follows the rule.
+  // A tiny node pool forces the fallback; the result is still kExact and follows the rule.
   const auto map = LoadText("maze_fallback.map", MovingAiMazeText(5, 10, 10), 1.0);
   HybridAStarOptions o;
   o.max_nodes = 50;

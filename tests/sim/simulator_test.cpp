@@ -570,7 +570,7 @@ TEST(RunEpisode, GeneratorRunsAtItsRateAndSubgoalChangesAreCounted) {
   ASSERT_EQ(tr.local_calls.size(), static_cast<std::size_t>(r.local_calls));
   for (std::size_t i = 0; i < tr.generator_calls.size(); ++i) {
     EXPECT_NEAR(tr.generator_calls[i].time, 0.2 * static_cast<double>(i), 1e-9);
-    EXPECT_DOUBLE_EQ(tr.generator_calls[i].global_s, 0.001);
+    EXPECT_DOUBLE_EQ(tr.generator_calls[i].global_time_s, 0.001);
   }
   // Every subgoal change is a call whose subgoal it is.
   for (const SubgoalChange& c : tr.subgoals) {
@@ -592,7 +592,7 @@ TEST(RunEpisode, GeneratorRunsAtItsRateAndSubgoalChangesAreCounted) {
   const EpisodeTrace back = TraceFromJson(TraceToJson(tr), "mem");
   ASSERT_EQ(back.generator_calls.size(), tr.generator_calls.size());
   EXPECT_EQ(back.generator_calls.back().subgoal, tr.generator_calls.back().subgoal);
-  EXPECT_DOUBLE_EQ(back.generator_calls.back().global_s, 0.0);
+  EXPECT_DOUBLE_EQ(back.generator_calls.back().global_time_s, 0.0);
   EXPECT_EQ(back.robot_velocity, tr.robot_velocity);
   EXPECT_EQ(back.robot_omega, tr.robot_omega);
   EXPECT_DOUBLE_EQ(back.sensing_range, 2.5);

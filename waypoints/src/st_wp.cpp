@@ -26,21 +26,8 @@ using backend::TrajectoryCheck;
 using backend::TrajectoryCheckOptions;
 
 
-const char* ToString(StwpBackend backend) {
-  switch (backend) {
-    case StwpBackend::kCeres:
-      return "ceres";
-    case StwpBackend::kIpopt:
-      return "ipopt";
-    case StwpBackend::kNone:
-      return "none";
-  }
-  return "unknown";
-}
-
 bool StwpBackendFromString(const std::string& name, StwpBackend* backend) {
-  return FromName(name, {StwpBackend::kCeres, StwpBackend::kIpopt, StwpBackend::kNone},
-                            backend);
+  return FromName(name, kStwpBackendNames, backend);
 }
 
 SpatioTemporalWaypointsOptions::SpatioTemporalWaypointsOptions()

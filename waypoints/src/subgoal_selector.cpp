@@ -24,22 +24,6 @@ bool SubgoalOptions::IsValid(std::string* error) const {
   return true;
 }
 
-const char* ToString(SubgoalReason reason) {
-  switch (reason) {
-    case SubgoalReason::kGoal:
-      return "goal";
-    case SubgoalReason::kAnnulus:
-      return "annulus";
-    case SubgoalReason::kLastSample:
-      return "last_sample";
-    case SubgoalReason::kVisible:
-      return "last_visible";
-    case SubgoalReason::kInvalidInput:
-      return "invalid_input";
-  }
-  return "unknown";
-}
-
 SubgoalSelector::SubgoalSelector(const SubgoalOptions& options)
     : options_(ValidateOrThrow(options, "<options>", "SubgoalOptions")) {}
 

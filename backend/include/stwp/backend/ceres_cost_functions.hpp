@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "stwp/backend/refine_terms.hpp"
+#include "stwp/core/enum_names.hpp"
 
 namespace stwp::backend {
 
@@ -116,7 +117,15 @@ enum class CeresBlockLayout {
   /// blocks, and fastest on these banded problems (docs/backend.md).
   kPerGroup,
 };
-const char* ToString(CeresBlockLayout layout);
+/// The names of CeresBlockLayout's values: ToString and FromName read only this table.
+inline constexpr EnumName<CeresBlockLayout> kCeresBlockLayoutNames[] = {
+    {CeresBlockLayout::kPerTerm, "term"},
+    {CeresBlockLayout::kPerWindow, "window"},
+    {CeresBlockLayout::kPerGroup, "group"},
+};
+inline const char* ToString(CeresBlockLayout value) {
+  return NameOf(kCeresBlockLayoutNames, value);
+}
 /// "term" | "window" | "group"; false otherwise.
 bool CeresBlockLayoutFromString(const std::string& name, CeresBlockLayout* layout);
 

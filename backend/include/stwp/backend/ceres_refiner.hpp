@@ -7,6 +7,7 @@
 
 #include "stwp/backend/bspline_refiner.hpp"
 #include "stwp/backend/ceres_cost_functions.hpp"
+#include "stwp/core/enum_names.hpp"
 
 namespace stwp::backend {
 
@@ -18,7 +19,15 @@ enum class CeresMethod {
   kLineSearchLbfgs,       ///< ceres::Problem with the line-search minimiser, L-BFGS
   kGradientLbfgs,         ///< ceres::GradientProblem (one objective), L-BFGS as EGO-Planner
 };
-const char* ToString(CeresMethod method);
+/// The names of CeresMethod's values: ToString and FromName read only this table.
+inline constexpr EnumName<CeresMethod> kCeresMethodNames[] = {
+    {CeresMethod::kDenseQr, "dense_qr"},
+    {CeresMethod::kDenseNormalCholesky, "dense_normal_cholesky"},
+    {CeresMethod::kSparseNormalCholesky, "sparse_normal_cholesky"},
+    {CeresMethod::kLineSearchLbfgs, "lbfgs"},
+    {CeresMethod::kGradientLbfgs, "gradient_lbfgs"},
+};
+inline const char* ToString(CeresMethod value) { return NameOf(kCeresMethodNames, value); }
 /// "dense_qr" | "dense_normal_cholesky" | "sparse_normal_cholesky" | "lbfgs" |
 /// "gradient_lbfgs"; false otherwise.
 bool CeresMethodFromString(const std::string& name, CeresMethod* method);

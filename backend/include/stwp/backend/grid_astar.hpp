@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/occupancy_grid.hpp"
 
 namespace stwp::backend {
@@ -17,7 +18,15 @@ enum class GridAStarStatus {
   kInvalidStart,  ///< start blocked or outside the window
   kInvalidGoal,   ///< goal blocked or outside the window
 };
-const char* ToString(GridAStarStatus status);
+/// The names of GridAStarStatus's values: ToString and FromName read only this table.
+inline constexpr EnumName<GridAStarStatus> kGridAStarStatusNames[] = {
+    {GridAStarStatus::kFound, "found"},
+    {GridAStarStatus::kNoPath, "no_path"},
+    {GridAStarStatus::kBudget, "budget"},
+    {GridAStarStatus::kInvalidStart, "invalid_start"},
+    {GridAStarStatus::kInvalidGoal, "invalid_goal"},
+};
+inline const char* ToString(GridAStarStatus value) { return NameOf(kGridAStarStatusNames, value); }
 
 class GridAStar {
  public:

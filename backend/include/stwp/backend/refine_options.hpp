@@ -4,6 +4,8 @@
 // (docs/backend.md#the-problem, #deviations-from-the-reference-design).
 #include <string>
 
+#include "stwp/core/enum_names.hpp"
+
 namespace stwp::backend {
 
 /// Static collision model.
@@ -11,7 +13,14 @@ enum class StaticCollisionModel {
   kPairs,  ///< EGO-Planner {p, v} pairs from a grid A* (no ESDF needed)
   kEsdf,   ///< ESDF clearance of each control point
 };
-const char* ToString(StaticCollisionModel model);
+/// The names of StaticCollisionModel's values: ToString and FromName read only this table.
+inline constexpr EnumName<StaticCollisionModel> kStaticCollisionModelNames[] = {
+    {StaticCollisionModel::kPairs, "pairs"},
+    {StaticCollisionModel::kEsdf, "esdf"},
+};
+inline const char* ToString(StaticCollisionModel value) {
+  return NameOf(kStaticCollisionModelNames, value);
+}
 /// "pairs" | "esdf"; false otherwise.
 bool StaticCollisionModelFromString(const std::string& name, StaticCollisionModel* model);
 

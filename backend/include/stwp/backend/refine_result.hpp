@@ -6,6 +6,7 @@
 #include "stwp/backend/refine_terms.hpp"
 #include "stwp/backend/trajectory_check.hpp"
 #include "stwp/core/bspline.hpp"
+#include "stwp/core/enum_names.hpp"
 
 namespace stwp::backend {
 
@@ -17,7 +18,15 @@ enum class RefineStatus {
   kFailed,           ///< no candidate passed: `spline` is the refined one, NOT usable
   kInvalidInput,     ///< the problem or the options are invalid (message says which field)
 };
-const char* ToString(RefineStatus status);
+/// The names of RefineStatus's values: ToString and FromName read only this table.
+inline constexpr EnumName<RefineStatus> kRefineStatusNames[] = {
+    {RefineStatus::kSuccess, "success"},
+    {RefineStatus::kFallbackInitial, "fallback_initial"},
+    {RefineStatus::kFallbackQuintic, "fallback_quintic"},
+    {RefineStatus::kFailed, "failed"},
+    {RefineStatus::kInvalidInput, "invalid_input"},
+};
+inline const char* ToString(RefineStatus value) { return NameOf(kRefineStatusNames, value); }
 
 /// What the (last) numerical solve reported, mapped from Ceres or Ipopt.
 enum class SolverStatus {
@@ -29,7 +38,17 @@ enum class SolverStatus {
   kNumericalFailure,  ///< NaN, divergence, a failed line search or restoration
   kError,             ///< the solver itself failed (bad option, internal error, memory)
 };
-const char* ToString(SolverStatus status);
+/// The names of SolverStatus's values: ToString and FromName read only this table.
+inline constexpr EnumName<SolverStatus> kSolverStatusNames[] = {
+    {SolverStatus::kNotRun, "not_run"},
+    {SolverStatus::kConverged, "converged"},
+    {SolverStatus::kIterationLimit, "iteration_limit"},
+    {SolverStatus::kTimeLimit, "time_limit"},
+    {SolverStatus::kInfeasible, "infeasible"},
+    {SolverStatus::kNumericalFailure, "numerical_failure"},
+    {SolverStatus::kError, "error"},
+};
+inline const char* ToString(SolverStatus value) { return NameOf(kSolverStatusNames, value); }
 
 /// Violation of the collision and limit constraints at the returned control points (the
 /// Ipopt constraint set; for Ceres they are penalties). 0 = satisfied.

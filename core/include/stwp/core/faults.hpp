@@ -8,11 +8,13 @@
 //
 // Every fault is deterministic: it is active exactly when from_s <= t < until_s (t the
 // simulated time of the call), so the same plan and seed give the same episode.
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/types.hpp"
 
 namespace stwp {
@@ -27,8 +29,19 @@ enum class FaultKind {
   kObservationDropout,  ///< the robot observes no dynamic obstacle (generator and local)
   kObstacleTeleport,    ///< dynamic obstacle `obstacle` is displaced by `offset`
 };
-constexpr int kNumFaultKinds = 8;
-const char* ToString(FaultKind kind);
+/// The names of FaultKind's values: ToString and FromName read only this table.
+inline constexpr EnumName<FaultKind> kFaultKindNames[] = {
+    {FaultKind::kBackendFailure, "backend_failure"},
+    {FaultKind::kBackendNan, "backend_nan"},
+    {FaultKind::kFrontendBudget, "frontend_budget"},
+    {FaultKind::kFrontendNoPath, "frontend_no_path"},
+    {FaultKind::kGlobalBudget, "global_budget"},
+    {FaultKind::kGlobalNoPath, "global_no_path"},
+    {FaultKind::kObservationDropout, "observation_dropout"},
+    {FaultKind::kObstacleTeleport, "obstacle_teleport"},
+};
+inline const char* ToString(FaultKind value) { return NameOf(kFaultKindNames, value); }
+constexpr int kNumFaultKinds = static_cast<int>(std::size(kFaultKindNames));
 /// "backend_failure", "backend_nan", ... (ToString's names); nullopt otherwise.
 std::optional<FaultKind> FaultKindFromString(const std::string& name);
 std::vector<FaultKind> AllFaultKinds();

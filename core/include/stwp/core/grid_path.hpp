@@ -10,12 +10,21 @@
 #include <vector>
 
 #include "stwp/core/budget.hpp"
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/occupancy_grid.hpp"
 
 namespace stwp {
 
 enum class GridPathStatus { kFound, kInvalidStart, kInvalidGoal, kNoPath, kTimeout };
-const char* ToString(GridPathStatus s);
+/// The names of GridPathStatus's values: ToString and FromName read only this table.
+inline constexpr EnumName<GridPathStatus> kGridPathStatusNames[] = {
+    {GridPathStatus::kFound, "found"},
+    {GridPathStatus::kInvalidStart, "invalid_start"},
+    {GridPathStatus::kInvalidGoal, "invalid_goal"},
+    {GridPathStatus::kNoPath, "no_path"},
+    {GridPathStatus::kTimeout, "timeout"},
+};
+inline const char* ToString(GridPathStatus value) { return NameOf(kGridPathStatusNames, value); }
 
 struct GridPathResult {
   GridPathStatus status = GridPathStatus::kNoPath;

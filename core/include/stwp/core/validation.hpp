@@ -2,9 +2,9 @@
 // Helpers for Options::IsValid(std::string* error) in every module. Messages are in the Ceres
 // style: "Struct::field = value. Violated constraint: bound".
 #include <cmath>
-#include <initializer_list>
 #include <string>
 
+#include "stwp/core/enum_names.hpp"  // FromName
 #include "stwp/core/types.hpp"
 
 namespace stwp {
@@ -47,20 +47,6 @@ bool Positive(double x, const std::string& field, std::string* error);
 bool NonNegative(double x, const std::string& field, std::string* error);
 /// x >= lo, else "... Violated constraint: >= lo".
 bool AtLeast(int x, int lo, const std::string& field, std::string* error);
-
-/// The value among `values` whose ToString (found by argument-dependent lookup) is `name`;
-/// false, *out untouched, when none is. The one name-to-enum lookup: each enum's names live
-/// only in its ToString.
-template <class Enum>
-bool FromName(const std::string& name, std::initializer_list<Enum> values, Enum* out) {
-  for (Enum v : values) {
-    if (name == ToString(v)) {
-      *out = v;
-      return true;
-    }
-  }
-  return false;
-}
 
 /// Throws InputError(file, field, value, <the IsValid message>) when !options.IsValid.
 /// Returns `options`, so that it can stand in a constructor's initialiser list.

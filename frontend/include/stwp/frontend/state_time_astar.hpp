@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "stwp/core/budget.hpp"
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/navigation.hpp"
 #include "stwp/core/robot.hpp"
 #include "stwp/core/static_map.hpp"
@@ -82,7 +83,16 @@ enum class FrontendStatus {
   kInvalidStart,  ///< non-finite robot state or start outside the static map
   kInvalidInput,  ///< invalid options, non-finite target or obstacle
 };
-const char* ToString(FrontendStatus status);
+/// The names of FrontendStatus's values: ToString and FromName read only this table.
+inline constexpr EnumName<FrontendStatus> kFrontendStatusNames[] = {
+    {FrontendStatus::kReached, "reached"},
+    {FrontendStatus::kApproximate, "approximate"},
+    {FrontendStatus::kTimeout, "timeout"},
+    {FrontendStatus::kNoPath, "no_path"},
+    {FrontendStatus::kInvalidStart, "invalid_start"},
+    {FrontendStatus::kInvalidInput, "invalid_input"},
+};
+inline const char* ToString(FrontendStatus value) { return NameOf(kFrontendStatusNames, value); }
 
 /// One point of the timed path; t [s] is measured from the query instant.
 struct TimedPoint {

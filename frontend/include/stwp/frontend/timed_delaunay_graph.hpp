@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/navigation.hpp"
 #include "stwp/core/robot.hpp"
 #include "stwp/core/types.hpp"
@@ -39,7 +40,14 @@ struct TimedDelaunayGraphOptions {
 };
 
 enum class GraphVertexRole { kRobot, kTarget, kFramePoint, kObstacle };
-const char* ToString(GraphVertexRole role);
+/// The names of GraphVertexRole's values: ToString and FromName read only this table.
+inline constexpr EnumName<GraphVertexRole> kGraphVertexRoleNames[] = {
+    {GraphVertexRole::kRobot, "robot"},
+    {GraphVertexRole::kTarget, "target"},
+    {GraphVertexRole::kFramePoint, "frame_point"},
+    {GraphVertexRole::kObstacle, "obstacle"},
+};
+inline const char* ToString(GraphVertexRole value) { return NameOf(kGraphVertexRoleNames, value); }
 
 struct GraphVertex {
   GraphVertexRole role = GraphVertexRole::kFramePoint;
@@ -63,7 +71,15 @@ enum class GraphLocateKind {
   kOutsideConvexHull,  ///< in an infinite face: beyond a hull edge
   kOutsideAffineHull,  ///< the slice has fewer than three non-collinear vertices
 };
-const char* ToString(GraphLocateKind kind);
+/// The names of GraphLocateKind's values: ToString and FromName read only this table.
+inline constexpr EnumName<GraphLocateKind> kGraphLocateKindNames[] = {
+    {GraphLocateKind::kFace, "face"},
+    {GraphLocateKind::kEdge, "edge"},
+    {GraphLocateKind::kVertex, "vertex"},
+    {GraphLocateKind::kOutsideConvexHull, "outside_convex_hull"},
+    {GraphLocateKind::kOutsideAffineHull, "outside_affine_hull"},
+};
+inline const char* ToString(GraphLocateKind value) { return NameOf(kGraphLocateKindNames, value); }
 
 struct GraphLocation {
   GraphLocateKind kind = GraphLocateKind::kOutsideAffineHull;

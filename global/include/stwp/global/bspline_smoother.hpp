@@ -26,6 +26,7 @@
 
 #include "stwp/core/bspline.hpp"
 #include "stwp/core/budget.hpp"
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/global/disc_test.hpp"
 #include "stwp/global/double_integrator.hpp"
@@ -42,7 +43,16 @@ enum class SmootherLinearSolver {
   kSuiteSparseCholesky,  ///< SPARSE_NORMAL_CHOLESKY with SUITE_SPARSE (CHOLMOD)
   kDenseQr,              ///< DENSE_QR (small problems, reference)
 };
-const char* ToString(SmootherLinearSolver solver);
+/// The names of SmootherLinearSolver's values: ToString and FromName read only this table.
+inline constexpr EnumName<SmootherLinearSolver> kSmootherLinearSolverNames[] = {
+    {SmootherLinearSolver::kBandedLevenbergMarquardt, "banded_lm"},
+    {SmootherLinearSolver::kEigenSparseCholesky, "eigen_sparse_cholesky"},
+    {SmootherLinearSolver::kSuiteSparseCholesky, "suitesparse_cholesky"},
+    {SmootherLinearSolver::kDenseQr, "dense_qr"},
+};
+inline const char* ToString(SmootherLinearSolver value) {
+  return NameOf(kSmootherLinearSolverNames, value);
+}
 
 struct BsplineSmootherOptions {
   double v_max = 1.0;                  ///< speed limit [m/s], > 0
@@ -80,7 +90,16 @@ enum class SmoothingOutcome {
   kDenseFallback,  ///< fallback: dense-sample control points passed the check
   kFailed,         ///< nothing passed; the dense fallback is returned anyway
 };
-const char* ToString(SmoothingOutcome outcome);
+/// The names of SmoothingOutcome's values: ToString and FromName read only this table.
+inline constexpr EnumName<SmoothingOutcome> kSmoothingOutcomeNames[] = {
+    {SmoothingOutcome::kSmoothed, "smoothed"},
+    {SmoothingOutcome::kFitted, "fitted"},
+    {SmoothingOutcome::kDenseFallback, "dense_fallback"},
+    {SmoothingOutcome::kFailed, "failed"},
+};
+inline const char* ToString(SmoothingOutcome value) {
+  return NameOf(kSmoothingOutcomeNames, value);
+}
 
 struct SmoothingSummary {
   SmoothingOutcome outcome = SmoothingOutcome::kFailed;

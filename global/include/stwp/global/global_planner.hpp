@@ -35,7 +35,7 @@ struct GlobalPlan {
 
   /// The goal was reached and the smoothed trajectory passed its clearance check.
   bool ok() const { return status == HybridAStarStatus::kExact && smoothing.ok(); }
-  /// A trajectory exists (possibly partial: APPROXIMATE or TIMEOUT).
+  /// A trajectory exists (possibly partial: kApproximate or kTimeout).
   bool HasPath() const { return !path.empty(); }
 };
 

@@ -8,7 +8,7 @@
 // cell, or whose primitive touches an obstacle is rejected. Edge cost (|u|^2 + rho) tau;
 // heuristic epsilon * MinimumBoundaryValueCost to the goal at rest. Within shot_distance of the
 // goal an analytic shot (BoundaryValueCubic to the goal at rest) is tried and, when feasible
-// and collision-free, ends the search with an EXACT result.
+// and collision-free, ends the search with an kExact result.
 //
 // Collision: the robot centre at p is free when p lies inside the map and the disc of radius
 // robot_radius + clearance around p overlaps no blocked map cell SQUARE (StaticMap::
@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "stwp/core/budget.hpp"
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/grid_path.hpp"
 #include "stwp/core/occupancy_grid.hpp"
 #include "stwp/core/static_map.hpp"
@@ -35,10 +36,15 @@ namespace stwp {
 
 /// What to do when the start or the goal is in collision.
 enum class EndpointPolicy {
-  kReject,       ///< INVALID_START / INVALID_GOAL
+  kReject,       ///< kInvalidStart / kInvalidGoal
   kNearestFree,  ///< move it to the nearest free point within nudge_max_distance (reported)
 };
-const char* ToString(EndpointPolicy policy);
+/// The names of EndpointPolicy's values: ToString and FromName read only this table.
+inline constexpr EnumName<EndpointPolicy> kEndpointPolicyNames[] = {
+    {EndpointPolicy::kReject, "reject"},
+    {EndpointPolicy::kNearestFree, "nearest_free"},
+};
+inline const char* ToString(EndpointPolicy value) { return NameOf(kEndpointPolicyNames, value); }
 
 struct HybridAStarOptions {
   double v_max = 1.0;    ///< speed limit on |v| [m/s], > 0
@@ -89,7 +95,7 @@ struct HybridAStarOptions {
   double nudge_max_distance = 1.0;  ///< search radius of kNearestFree [m], > 0
   /// Before searching, compare the 8-connected components of the map cells that may hold a
   /// free point (free cells whose raw ESDF + half a cell diagonal reaches robot_radius +
-  /// clearance; a conservative test: never rejects a reachable goal) and return NO_PATH at
+  /// clearance; a conservative test: never rejects a reachable goal) and return kNoPath at
   /// once when start and goal do not share one.
   bool connectivity_check = true;
   /// Node pool limit, >= 0. 0 = derived: twice the number of hash keys, within
@@ -109,7 +115,7 @@ struct HybridAStarOptions {
   /// the search's rule (no corner cutting), string-pulled with the search's segment check and
   /// followed by rest-to-rest cubics (a stop at every corner; smoothing removes the stops).
   /// It makes the search complete on the cell graph: when start and goal are connected
-  /// through free cell centres the result is EXACT.
+  /// through free cell centres the result is kExact.
   bool grid_fallback = true;
   /// Weight w >= 1 on the fallback's A* heuristic (the octile distance and the obstacle
   /// heuristic's coarse field): its cell path is at most about w times the shortest, and on
@@ -129,7 +135,18 @@ enum class HybridAStarStatus {
   kNoPath,        ///< start and goal are not connected
   kTimeout,       ///< budget ran out; trajectory to the node nearest the goal so far
 };
-const char* ToString(HybridAStarStatus status);
+/// The names of HybridAStarStatus's values: ToString and FromName read only this table.
+inline constexpr EnumName<HybridAStarStatus> kHybridAStarStatusNames[] = {
+    {HybridAStarStatus::kExact, "exact"},
+    {HybridAStarStatus::kApproximate, "approximate"},
+    {HybridAStarStatus::kInvalidStart, "invalid_start"},
+    {HybridAStarStatus::kInvalidGoal, "invalid_goal"},
+    {HybridAStarStatus::kNoPath, "no_path"},
+    {HybridAStarStatus::kTimeout, "timeout"},
+};
+inline const char* ToString(HybridAStarStatus value) {
+  return NameOf(kHybridAStarStatusNames, value);
+}
 
 /// One expanded node, for pictures.
 struct ExpansionRecord {
@@ -140,7 +157,7 @@ struct ExpansionRecord {
 struct HybridAStarResult {
   HybridAStarStatus status = HybridAStarStatus::kNoPath;
   std::string message;
-  PolynomialTrajectory trajectory;  ///< from start_used; ends at goal_used when EXACT
+  PolynomialTrajectory trajectory;  ///< from start_used; ends at goal_used when kExact
   double cost = 0.0;                ///< sum of edge costs (+ the shot's cost)
   std::int64_t expansions = 0;
   std::int64_t nodes_generated = 0;
@@ -152,7 +169,7 @@ struct HybridAStarResult {
   bool goal_adjusted = false;                   ///< kNearestFree moved the goal
   std::vector<ExpansionRecord> expansions_log;  ///< when record_expansions
 
-  /// EXACT, or APPROXIMATE/TIMEOUT with a non-empty partial trajectory.
+  /// kExact, or kApproximate/kTimeout with a non-empty partial trajectory.
   bool HasTrajectory() const { return !trajectory.empty(); }
   bool Reached() const { return status == HybridAStarStatus::kExact; }
 };

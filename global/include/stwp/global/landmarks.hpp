@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "stwp/core/bspline.hpp"
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/types.hpp"
 #include "stwp/global/double_integrator.hpp"
 
@@ -37,7 +38,13 @@ struct LandmarkOptions {
 };
 
 enum class LandmarkReason { kTurn, kReversal, kGoal };
-const char* ToString(LandmarkReason reason);
+/// The names of LandmarkReason's values: ToString and FromName read only this table.
+inline constexpr EnumName<LandmarkReason> kLandmarkReasonNames[] = {
+    {LandmarkReason::kTurn, "turn"},
+    {LandmarkReason::kReversal, "reversal"},
+    {LandmarkReason::kGoal, "goal"},
+};
+inline const char* ToString(LandmarkReason value) { return NameOf(kLandmarkReasonNames, value); }
 
 struct Landmark {
   Vec2 position = Vec2::Zero();

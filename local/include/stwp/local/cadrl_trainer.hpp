@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "stwp/core/budget.hpp"
+#include "stwp/core/enum_names.hpp"
 #include "stwp/local/cadrl.hpp"
 #include "stwp/local/crossing.hpp"
 #include "stwp/local/orca.hpp"
@@ -110,7 +111,14 @@ enum class CadrlTrainingStatus {
   kCompleted,    ///< every episode and epoch ran
   kBudgetEnded,  ///< the budget's clock ended RL early (results depend on the machine)
 };
-const char* ToString(CadrlTrainingStatus status);
+/// The names of CadrlTrainingStatus's values: ToString and FromName read only this table.
+inline constexpr EnumName<CadrlTrainingStatus> kCadrlTrainingStatusNames[] = {
+    {CadrlTrainingStatus::kCompleted, "completed"},
+    {CadrlTrainingStatus::kBudgetEnded, "budget_ended"},
+};
+inline const char* ToString(CadrlTrainingStatus value) {
+  return NameOf(kCadrlTrainingStatusNames, value);
+}
 
 struct CadrlTrainingResult {
   CadrlTrainingStatus status = CadrlTrainingStatus::kCompleted;

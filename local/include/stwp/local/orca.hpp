@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/navigation.hpp"
 #include "stwp/core/occupancy_grid.hpp"
 #include "stwp/core/types.hpp"
@@ -32,7 +33,14 @@ enum class VelocityLpStatus {
   kFeasible,  ///< every half-plane and the speed limit hold
   kFallback,  ///< infeasible: the velocity minimises the largest violation (3-D program)
 };
-const char* ToString(VelocityLpStatus status);
+/// The names of VelocityLpStatus's values: ToString and FromName read only this table.
+inline constexpr EnumName<VelocityLpStatus> kVelocityLpStatusNames[] = {
+    {VelocityLpStatus::kFeasible, "feasible"},
+    {VelocityLpStatus::kFallback, "fallback"},
+};
+inline const char* ToString(VelocityLpStatus value) {
+  return NameOf(kVelocityLpStatusNames, value);
+}
 
 struct VelocityLpResult {
   VelocityLpStatus status = VelocityLpStatus::kFeasible;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/occupancy_grid.hpp"
 #include "stwp/core/robot.hpp"
 #include "stwp/core/types.hpp"
@@ -16,7 +17,13 @@
 namespace stwp {
 
 enum class MotionMode { kYoyo, kLoop, kOnce };
-const char* ToString(MotionMode m);
+/// The names of MotionMode's values: ToString and FromName read only this table.
+inline constexpr EnumName<MotionMode> kMotionModeNames[] = {
+    {MotionMode::kYoyo, "yoyo"},
+    {MotionMode::kLoop, "loop"},
+    {MotionMode::kOnce, "once"},
+};
+inline const char* ToString(MotionMode value) { return NameOf(kMotionModeNames, value); }
 /// "yoyo" | "loop" | "once"; nullopt otherwise.
 std::optional<MotionMode> MotionModeFromString(const std::string& s);
 
@@ -110,7 +117,14 @@ enum class ScenarioFormat {
   kArenaTasks,    ///< Arena-Rosnav task generator: "obstacles" {"dynamic", "static", ...}, "robots"
   kArenaTools,    ///< arena-tools editor: "pedsim_agents", "robot_position", "robot_goal"
 };
-const char* ToString(ScenarioFormat f);
+/// The names of ScenarioFormat's values: ToString and FromName read only this table.
+inline constexpr EnumName<ScenarioFormat> kScenarioFormatNames[] = {
+    {ScenarioFormat::kStwp, "stwp-scenario-1"},
+    {ScenarioFormat::kArenaClassic, "arena-rosnav classic"},
+    {ScenarioFormat::kArenaTasks, "arena-rosnav tasks"},
+    {ScenarioFormat::kArenaTools, "arena-tools"},
+};
+inline const char* ToString(ScenarioFormat value) { return NameOf(kScenarioFormatNames, value); }
 
 /// Everything one file gave: its scenarios, the format detected, and the warnings.
 struct ScenarioFile {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/occupancy_grid.hpp"
 #include "stwp/sim/office_map.hpp"
 #include "stwp/sim/scenario.hpp"
@@ -23,7 +24,15 @@ enum class SceneKind {
   kCampus,     ///< open ground with trees and single-room buildings with one or two doors
 };
 constexpr int kNumSceneKinds = 5;
-const char* ToString(SceneKind kind);
+/// The names of SceneKind's values: ToString and FromName read only this table.
+inline constexpr EnumName<SceneKind> kSceneKindNames[] = {
+    {SceneKind::kOffice, "office"},
+    {SceneKind::kField, "field"},
+    {SceneKind::kWarehouse, "warehouse"},
+    {SceneKind::kMaze, "maze"},
+    {SceneKind::kCampus, "campus"},
+};
+inline const char* ToString(SceneKind value) { return NameOf(kSceneKindNames, value); }
 /// "office" | "field" | "warehouse" | "maze" | "campus"; nullopt otherwise.
 std::optional<SceneKind> SceneKindFromString(const std::string& s);
 /// Every kind, in enum order.
@@ -39,7 +48,15 @@ enum class ObstacleRole {
   kParked,  ///< parked in a door / passage; its watcher far from the route: never triggered
 };
 constexpr int kNumObstacleRoles = 5;
-const char* ToString(ObstacleRole role);
+/// The names of ObstacleRole's values: ToString and FromName read only this table.
+inline constexpr EnumName<ObstacleRole> kObstacleRoleNames[] = {
+    {ObstacleRole::kCross, "cross"},
+    {ObstacleRole::kAlong, "along"},
+    {ObstacleRole::kLoop, "loop"},
+    {ObstacleRole::kDoor, "door"},
+    {ObstacleRole::kParked, "parked"},
+};
+inline const char* ToString(ObstacleRole value) { return NameOf(kObstacleRoleNames, value); }
 
 /// A straight corridor piece: free space of about `width` across the axis a-b, bounded on
 /// both sides by walls or racks (door gaps in offices excepted).
@@ -101,7 +118,12 @@ struct SceneSummary {
 };
 
 enum class SceneStatus { kOk, kNoLayout };
-const char* ToString(SceneStatus status);
+/// The names of SceneStatus's values: ToString and FromName read only this table.
+inline constexpr EnumName<SceneStatus> kSceneStatusNames[] = {
+    {SceneStatus::kOk, "ok"},
+    {SceneStatus::kNoLayout, "no_layout"},
+};
+inline const char* ToString(SceneStatus value) { return NameOf(kSceneStatusNames, value); }
 
 struct GeneratedScene {
   SceneStatus status = SceneStatus::kNoLayout;

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/faults.hpp"
 #include "stwp/core/navigation.hpp"
 #include "stwp/core/robot.hpp"
@@ -88,7 +89,22 @@ enum class EpisodeStatus {
   kInvalidCommand,      ///< the local planner returned a non-finite command
   kPlannerError,        ///< a planner threw (see message)
 };
-const char* ToString(EpisodeStatus s);
+/// The names of EpisodeStatus's values: ToString and FromName read only this table.
+inline constexpr EnumName<EpisodeStatus> kEpisodeStatusNames[] = {
+    {EpisodeStatus::kRunning, "running"},
+    {EpisodeStatus::kSuccess, "success"},
+    {EpisodeStatus::kTooManyCollisions, "too_many_collisions"},
+    {EpisodeStatus::kTimeout, "timeout"},
+    {EpisodeStatus::kStoppedOnCollision, "stopped_on_collision"},
+    {EpisodeStatus::kInvalidScenario, "invalid_scenario"},
+    {EpisodeStatus::kInvalidStart, "invalid_start"},
+    {EpisodeStatus::kInvalidGoal, "invalid_goal"},
+    {EpisodeStatus::kUnreachable, "unreachable"},
+    {EpisodeStatus::kBlocked, "blocked"},
+    {EpisodeStatus::kInvalidCommand, "invalid_command"},
+    {EpisodeStatus::kPlannerError, "planner_error"},
+};
+inline const char* ToString(EpisodeStatus value) { return NameOf(kEpisodeStatusNames, value); }
 
 /// Wall-clock timings [s] of the planning stages, one sample per call (not deterministic).
 struct StageTimings {
@@ -97,9 +113,9 @@ struct StageTimings {
   Summary backend;                 ///< WaypointReport::backend_time_s
   Summary generator;               ///< WaypointReport::planning_time_s (whole generator call)
   Summary local;                   ///< LocalPlanner::Act
-  double generator_reset_s = 0.0;  ///< WaypointGenerator::Reset (the initial global plan)
-  double episode_wall_s = 0.0;     ///< whole episode, simulator included
-  double simulator_wall_s = 0.0;   ///< physics + sensing + bookkeeping only
+  double generator_reset_time_s = 0.0;  ///< WaypointGenerator::Reset (the initial global plan)
+  double episode_wall_time_s = 0.0;     ///< whole episode, simulator included
+  double simulator_wall_time_s = 0.0;   ///< physics + sensing + bookkeeping only
 };
 
 /// One fallback a waypoint generator took (WaypointReport::fallbacks), with its time.

@@ -8,13 +8,20 @@
 #include <string>
 #include <vector>
 
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/types.hpp"
 
 namespace stwp {
 
 /// Kind of thing the robot came too close to.
 enum class CollisionSource { kWall, kObstacle, kAgent };
-const char* ToString(CollisionSource s);
+/// The names of CollisionSource's values: ToString and FromName read only this table.
+inline constexpr EnumName<CollisionSource> kCollisionSourceNames[] = {
+    {CollisionSource::kWall, "wall"},
+    {CollisionSource::kObstacle, "obstacle"},
+    {CollisionSource::kAgent, "agent"},
+};
+inline const char* ToString(CollisionSource value) { return NameOf(kCollisionSourceNames, value); }
 
 /// One collision event (docs/simulator.md#collision-events: counted once, re-armed past the re-arm
 /// distance).
@@ -51,14 +58,15 @@ struct GeneratorCall {
   int wall_clock_caps = 0;
   std::string reason;            ///< WaypointReport::reason
   // Wall-clock [s]; not deterministic, so not written by TraceToJson.
-  double planning_s = 0.0, global_s = 0.0, frontend_s = 0.0, backend_s = 0.0;
+  double planning_time_s = 0.0, global_time_s = 0.0, frontend_time_s = 0.0;
+  double backend_time_s = 0.0;
 };
 
 /// One local planner call: its simulated time and wall-clock duration (not deterministic, so
 /// not written by TraceToJson).
 struct LocalCall {
   double time = 0.0;
-  double wall_s = 0.0;
+  double wall_time_s = 0.0;
   /// What the local planner says of this decision (LocalPlanner::Explain), e.g. CADRL's
   /// chosen action, its value and the walls' vetoes; empty when it says nothing.
   std::string note;

@@ -18,6 +18,7 @@
 #include "stwp/backend/bspline_refiner.hpp"
 #include "stwp/backend/ceres_refiner.hpp"
 #include "stwp/backend/ipopt_refiner.hpp"
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/navigation.hpp"
 #include "stwp/frontend/frontend.hpp"
 #include "stwp/global/global_planner.hpp"
@@ -29,7 +30,13 @@ namespace stwp {
 
 /// Which refiner the mid planner uses; kNone hands the front-end path on unrefined.
 enum class StwpBackend { kCeres, kIpopt, kNone };
-const char* ToString(StwpBackend backend);
+/// The names of StwpBackend's values: ToString and FromName read only this table.
+inline constexpr EnumName<StwpBackend> kStwpBackendNames[] = {
+    {StwpBackend::kCeres, "ceres"},
+    {StwpBackend::kIpopt, "ipopt"},
+    {StwpBackend::kNone, "none"},
+};
+inline const char* ToString(StwpBackend value) { return NameOf(kStwpBackendNames, value); }
 /// "ceres" | "ipopt" | "none"; false otherwise.
 bool StwpBackendFromString(const std::string& name, StwpBackend* backend);
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "stwp/core/bspline.hpp"
+#include "stwp/core/enum_names.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/types.hpp"
 
@@ -50,7 +51,15 @@ enum class SubgoalReason {
   /// so the caller's subgoal check takes its fallback (ST-WP's GuardSubgoal names it).
   kInvalidInput,
 };
-const char* ToString(SubgoalReason reason);
+/// The names of SubgoalReason's values: ToString and FromName read only this table.
+inline constexpr EnumName<SubgoalReason> kSubgoalReasonNames[] = {
+    {SubgoalReason::kGoal, "goal"},
+    {SubgoalReason::kAnnulus, "annulus"},
+    {SubgoalReason::kLastSample, "last_sample"},
+    {SubgoalReason::kVisible, "last_visible"},
+    {SubgoalReason::kInvalidInput, "invalid_input"},
+};
+inline const char* ToString(SubgoalReason value) { return NameOf(kSubgoalReasonNames, value); }
 
 struct Subgoal {
   Vec2 point = Vec2::Zero();
