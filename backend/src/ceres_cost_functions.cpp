@@ -13,7 +13,10 @@
 namespace stwp::backend {
 
 std::vector<PointGroup> MakePointGroups(int n, int first_free, int last_free, int group_points) {
-  if (group_points < 1) throw std::invalid_argument("MakePointGroups: group_points must be >= 1");
+  if (group_points < 1) {
+    throw InputError("<options>", "MakePointGroups.group_points", std::to_string(group_points),
+                     ">= 1");
+  }
   std::vector<PointGroup> groups;
   first_free = std::max(first_free, 0);
   last_free = std::min(last_free, n - 1);
@@ -37,6 +40,9 @@ std::vector<PointGroup> MakePointGroups(int n, int first_free, int last_free, in
   return groups;
 }
 
+// GroupCostFunction's groups come from MakePointGroups (group_points is bounded by
+// CeresRefinerOptions::IsValid), so a bad group list is a programming error of the caller, not
+// an input: std::invalid_argument (a std::logic_error), not InputError.
 GroupCostFunction::GroupCostFunction(std::vector<PointGroup> groups) : groups_(std::move(groups)) {
   if (groups_.empty()) throw std::invalid_argument("GroupCostFunction: no groups");
   first_point_ = groups_.front().first;

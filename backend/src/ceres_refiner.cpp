@@ -29,18 +29,18 @@ bool CeresRefinerOptions::IsValid(std::string* error) const {
   ceres::SparseLinearAlgebraLibraryType lib;
   if (!ceres::StringToSparseLinearAlgebraLibraryType(UpperCase(sparse_library), &lib) ||
       !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(lib)) {
-    return internal::Fail(error, "CeresRefiner::Options::sparse_library", sparse_library,
+    return internal::Fail(error, "CeresRefinerOptions::sparse_library", sparse_library,
                           "suite_sparse | cx_sparse | eigen_sparse, compiled into Ceres");
   }
-  return refine.IsValid(error) &&
-         AtLeast(max_iterations, 1, "CeresRefiner::Options::max_iterations", error) &&
-         Positive(function_tolerance, "CeresRefiner::Options::function_tolerance", error) &&
-         Positive(gradient_tolerance, "CeresRefiner::Options::gradient_tolerance", error) &&
-         Positive(parameter_tolerance, "CeresRefiner::Options::parameter_tolerance", error) &&
-         AtLeast(lbfgs_rank, 1, "CeresRefiner::Options::lbfgs_rank", error) &&
-         AtLeast(group_points, 1, "CeresRefiner::Options::group_points", error) &&
+  return internal::NestedValid(refine, "CeresRefinerOptions", "refine", error) &&
+         AtLeast(max_iterations, 1, "CeresRefinerOptions::max_iterations", error) &&
+         Positive(function_tolerance, "CeresRefinerOptions::function_tolerance", error) &&
+         Positive(gradient_tolerance, "CeresRefinerOptions::gradient_tolerance", error) &&
+         Positive(parameter_tolerance, "CeresRefinerOptions::parameter_tolerance", error) &&
+         AtLeast(lbfgs_rank, 1, "CeresRefinerOptions::lbfgs_rank", error) &&
+         AtLeast(group_points, 1, "CeresRefinerOptions::group_points", error) &&
          (group_points <= 8 ||
-          internal::Fail(error, "CeresRefiner::Options::group_points", group_points, "<= 8"));
+          internal::Fail(error, "CeresRefinerOptions::group_points", group_points, "<= 8"));
 }
 
 CeresRefiner::CeresRefiner(const Options& options)

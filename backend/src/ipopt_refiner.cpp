@@ -18,14 +18,14 @@ using internal::Positive;
 using internal::Str;
 
 bool IpoptRefinerOptions::IsValid(std::string* error) const {
-  if (!refine.IsValid(error) ||
-      !AtLeast(max_iterations, 1, "IpoptRefiner::Options::max_iterations", error) ||
-      !Positive(tolerance, "IpoptRefiner::Options::tolerance", error) ||
-      !Positive(acceptable_tolerance, "IpoptRefiner::Options::acceptable_tolerance", error)) {
+  if (!internal::NestedValid(refine, "IpoptRefinerOptions", "refine", error) ||
+      !AtLeast(max_iterations, 1, "IpoptRefinerOptions::max_iterations", error) ||
+      !Positive(tolerance, "IpoptRefinerOptions::tolerance", error) ||
+      !Positive(acceptable_tolerance, "IpoptRefinerOptions::acceptable_tolerance", error)) {
     return false;
   }
   if (print_level < 0 || print_level > 12) {
-    return Fail(error, "IpoptRefiner::Options::print_level", Str(print_level), "in [0, 12]");
+    return Fail(error, "IpoptRefinerOptions::print_level", Str(print_level), "in [0, 12]");
   }
   return true;
 }

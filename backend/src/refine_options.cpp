@@ -54,7 +54,9 @@ int RefineOptions::DynamicSamplesPerSpan(double ts) const {
 }
 
 bool RefineOptions::IsValid(std::string* error) const {
-  return weights.IsValid(error) && pairs.IsValid(error) && check.IsValid(error) &&
+  return NestedValid(weights, "RefineOptions", "weights", error) &&
+         NestedValid(pairs, "RefineOptions", "pairs", error) &&
+         NestedValid(check, "RefineOptions", "check", error) &&
          NonNegative(dynamic_margin, "RefineOptions::dynamic_margin", error) &&
          Positive(dynamic_penalty_scale, "RefineOptions::dynamic_penalty_scale", error) &&
          NonNegative(dynamic_activation, "RefineOptions::dynamic_activation", error) &&

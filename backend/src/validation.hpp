@@ -11,6 +11,7 @@ namespace stwp::backend::internal {
 using stwp::AtLeast;
 using stwp::Fail;
 using stwp::FromName;
+using stwp::NestedValid;
 using stwp::NonNegative;
 using stwp::Positive;
 

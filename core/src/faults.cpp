@@ -51,11 +51,8 @@ bool FaultPlan::Active(FaultKind kind, double time) const {
 
 bool FaultPlan::IsValid(std::string* error) const {
   for (std::size_t i = 0; i < faults.size(); ++i) {
-    std::string inner;
-    if (!faults[i].IsValid(&inner)) {
-      if (error) *error = "FaultPlan::faults[" + std::to_string(i) + "]." + inner;
-      return false;
-    }
+    const std::string member = "faults[" + std::to_string(i) + "]";
+    if (!NestedValid(faults[i], "FaultPlan", member.c_str(), error)) return false;
   }
   return true;
 }

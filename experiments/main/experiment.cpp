@@ -62,17 +62,8 @@ bool ExperimentConfig::IsValid(std::string* error) const {
       return fail("generators", g, "one of st-wp, sh-wp, sub-wp, goal-only");
   if (std::find(locals.begin(), locals.end(), local) == locals.end())
     return fail("local", local, "one of cadrl, orca, straight");
-  std::string sim_error;
-  if (!sim.IsValid(&sim_error)) {
-    if (error) *error = "ExperimentConfig::sim: " + sim_error;
-    return false;
-  }
-  std::string planner_error;
-  if (!planners.IsValid(&planner_error)) {
-    if (error) *error = "ExperimentConfig::planners: " + planner_error;
-    return false;
-  }
-  return true;
+  return NestedValid(sim, "ExperimentConfig", "sim", error) &&
+         NestedValid(planners, "ExperimentConfig", "planners", error);
 }
 
 namespace {

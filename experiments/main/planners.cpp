@@ -73,7 +73,7 @@ bool PlannerSettings::IsValid(std::string* error) const {
   auto sub = [error](const char* field, const auto& options) {
     std::string why;
     if (options.IsValid(&why)) return true;
-    if (error) *error = std::string("PlannerSettings::") + field + ": " + why;
+    if (error) *error = NestedFieldPath("PlannerSettings", field, why);
     return false;
   };
   SubsamplingWaypointsOptions sub_options = sub_wp;

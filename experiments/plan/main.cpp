@@ -236,7 +236,7 @@ int main(int argc, char** argv) {
           smoothing_ms.push_back(0.0);
           o.status = stwp::ToString(r.status);
           o.smoothing = "off";
-          o.ok = r.Reached();
+          o.ok = r.ok();
           o.fallback = r.grid_fallback;
           o.message = r.message;
           o.expansions = r.expansions;

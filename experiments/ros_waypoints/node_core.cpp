@@ -241,7 +241,8 @@ bool WaypointNodeOptions::IsValid(std::string* error) const {
   if (!IsNonNegative(same_goal_distance)) {
     return fail("same_goal_distance", same_goal_distance, "finite and >= 0");
   }
-  return thresholds.IsValid(error) && tracker.IsValid(error);
+  return NestedValid(thresholds, "WaypointNodeOptions", "thresholds", error) &&
+         NestedValid(tracker, "WaypointNodeOptions", "tracker", error);
 }
 
 WaypointNodeCore::WaypointNodeCore(const WaypointNodeOptions& options)
@@ -332,7 +333,7 @@ NodeStep WaypointNodeCore::Step() {
   stats_.mean_s += (t - stats_.mean_s) / stats_.calls;
   stats_.max_s = std::max(stats_.max_s, t);
   stats_.wall_clock_caps += step.report.wall_clock_caps;
-  if (!step.report.ok) ++stats_.failed;
+  if (!step.report.ok()) ++stats_.failed;
   step.message = step.report.reason;
   return step;
 }

@@ -421,7 +421,7 @@ class RosWaypointNode {
     if (!step) {
       s.level = diagnostic_msgs::DiagnosticStatus::ERROR;
     } else if (step->status == NodeStatus::kPlanned) {
-      s.level = step->report.ok && step->report.wall_clock_caps == 0
+      s.level = step->report.ok() && step->report.wall_clock_caps == 0
                     ? diagnostic_msgs::DiagnosticStatus::OK
                     : diagnostic_msgs::DiagnosticStatus::WARN;
     } else {

@@ -35,12 +35,7 @@ bool RunOptions::IsValid(std::string* error) const {
   if (jobs < 1 || jobs > 64) return fail("jobs", jobs, "in [1, 64]");
   if (!(frame_width_px >= 64.0 && frame_width_px <= 4000.0))
     return fail("frame_width_px", frame_width_px, "in [64, 4000]");
-  std::string sub;
-  if (!config.IsValid(&sub)) {
-    if (error) *error = "RunOptions::config: " + sub;
-    return false;
-  }
-  return true;
+  return NestedValid(config, "RunOptions", "config", error);
 }
 
 namespace {

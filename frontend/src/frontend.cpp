@@ -8,9 +8,9 @@
 namespace stwp {
 
 bool FrontendOptions::IsValid(std::string* error) const {
-  if (!robot.IsValid(error)) return false;
-  if (!graph.IsValid(error)) return false;
-  if (!search.IsValid(error)) return false;
+  if (!NestedValid(robot, "FrontendOptions", "robot", error)) return false;
+  if (!NestedValid(graph, "FrontendOptions", "graph", error)) return false;
+  if (!NestedValid(search, "FrontendOptions", "search", error)) return false;
   for (std::size_t i = 0; i < search.drive_speeds.size(); ++i) {
     if (search.drive_speeds[i] > robot.v_max) {
       return Fail(error, "StateTimeAStarOptions::drive_speeds[" + std::to_string(i) + "]",

@@ -69,7 +69,7 @@ void BM_HybridAStar(benchmark::State& state, bool map1, int variant) {
       flip = !flip;
       benchmark::DoNotOptimize(r.expansions);
     }
-    if (!r.Reached()) state.SkipWithError(r.message.c_str());
+    if (!r.ok()) state.SkipWithError(r.message.c_str());
     state.counters["expansions"] = static_cast<double>(r.expansions);
     return;
   }
@@ -78,7 +78,7 @@ void BM_HybridAStar(benchmark::State& state, bool map1, int variant) {
     r = planner.Plan(w->start, Vec2::Zero(), w->goal);
     benchmark::DoNotOptimize(r.expansions);
   }
-  if (!r.Reached()) state.SkipWithError(r.message.c_str());
+  if (!r.ok()) state.SkipWithError(r.message.c_str());
   state.counters["expansions"] = static_cast<double>(r.expansions);
   state.counters["length_m"] = r.trajectory.Length();
 }

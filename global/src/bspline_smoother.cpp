@@ -291,7 +291,7 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
         s.iterations += solved.iterations;
         if (attempt == 0) s.initial_cost = solved.initial_cost;
         s.final_cost = solved.final_cost;
-        usable = solved.usable;
+        usable = solved.ok();
         if (!usable) s.message = "banded LM: " + solved.message;
       } else {
         ceres::Problem::Options problem_options;

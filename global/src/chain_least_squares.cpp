@@ -206,7 +206,7 @@ ChainLeastSquaresSummary SolveChainLeastSquares(const std::vector<ChainTerm>& te
     return summary;
   }
   summary.initial_cost = summary.final_cost = cost;
-  summary.usable = true;
+  summary.start_finite = true;
   if (n == 0) {
     summary.message = "no free points";
     return summary;

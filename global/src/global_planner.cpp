@@ -25,8 +25,10 @@ GlobalPlannerOptions Harmonised(GlobalPlannerOptions o) {
 }  // namespace
 
 bool GlobalPlannerOptions::IsValid(std::string* error) const {
-  if (!search.IsValid(error)) return false;
-  if (!Harmonised(*this).smoothing.IsValid(error)) return false;
+  if (!NestedValid(search, "GlobalPlannerOptions", "search", error)) return false;
+  if (!NestedValid(Harmonised(*this).smoothing, "GlobalPlannerOptions", "smoothing", error)) {
+    return false;
+  }
   if (!IsPositive(path_spacing)) {
     return Fail(error, "GlobalPlannerOptions::path_spacing", path_spacing, "> 0");
   }

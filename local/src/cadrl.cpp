@@ -231,7 +231,7 @@ bool CadrlOptions::IsValid(std::string* error) const {
       return Fail(error, "CadrlOptions::omega_fractions[]", f, "in [-1, 1]");
     }
   }
-  if (!reward.IsValid(error)) return false;
+  if (!NestedValid(reward, "CadrlOptions", "reward", error)) return false;
   if (!IsPositive(goal_tolerance)) {
     return Fail(error, "CadrlOptions::goal_tolerance", goal_tolerance, "finite and > 0");
   }

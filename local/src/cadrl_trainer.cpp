@@ -122,14 +122,17 @@ bool CadrlTrainerOptions::IsValid(std::string* error) const {
   for (int h : hidden) {
     if (h < 1 || h > 4096) return Fail(error, "CadrlTrainerOptions::hidden[]", h, "in [1, 4096]");
   }
-  if (!policy.IsValid(error)) return false;
+  if (!NestedValid(policy, "CadrlTrainerOptions", "policy", error)) return false;
   if (episodes_il < 0) return Fail(error, "CadrlTrainerOptions::episodes_il", episodes_il, ">= 0");
   if (episodes_rl < 0) return Fail(error, "CadrlTrainerOptions::episodes_rl", episodes_rl, ">= 0");
   if (episodes_il == 0 && episodes_rl == 0) {
     return Fail(error, "CadrlTrainerOptions::episodes_il + episodes_rl", 0, ">= 1");
   }
-  if (!il_scenes.IsValid(error) || !rl_scenes.IsValid(error)) return false;
-  if (!teacher.IsValid(error)) return false;
+  if (!NestedValid(il_scenes, "CadrlTrainerOptions", "il_scenes", error) ||
+      !NestedValid(rl_scenes, "CadrlTrainerOptions", "rl_scenes", error) ||
+      !NestedValid(teacher, "CadrlTrainerOptions", "teacher", error)) {
+    return false;
+  }
   if (il_epochs < 0) return Fail(error, "CadrlTrainerOptions::il_epochs", il_epochs, ">= 0");
   if (!(il_learning_rate > 0.0 && std::isfinite(il_learning_rate))) {
     return Fail(error, "CadrlTrainerOptions::il_learning_rate", il_learning_rate, "> 0");
@@ -164,7 +167,9 @@ bool CadrlTrainerOptions::IsValid(std::string* error) const {
   if (validation_episodes < 1) {
     return Fail(error, "CadrlTrainerOptions::validation_episodes", validation_episodes, ">= 1");
   }
-  if (!validation_scene.IsValid(error)) return false;
+  if (!NestedValid(validation_scene, "CadrlTrainerOptions", "validation_scene", error)) {
+    return false;
+  }
   if (!(free_space_fraction >= 0.0 && free_space_fraction <= 1.0)) {
     return Fail(error, "CadrlTrainerOptions::free_space_fraction", free_space_fraction,
                 "in [0, 1]");
@@ -182,7 +187,9 @@ bool CadrlTrainerOptions::IsValid(std::string* error) const {
   if (!(corridor_fraction >= 0.0 && corridor_fraction <= 1.0)) {
     return Fail(error, "CadrlTrainerOptions::corridor_fraction", corridor_fraction, "in [0, 1]");
   }
-  if (!corridor_scenes.IsValid(error)) return false;
+  if (!NestedValid(corridor_scenes, "CadrlTrainerOptions", "corridor_scenes", error)) {
+    return false;
+  }
   if (!(training_sensing_range > 0.0)) {
     return Fail(error, "CadrlTrainerOptions::training_sensing_range", training_sensing_range,
                 "> 0");
@@ -505,7 +512,6 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
     result.selected_at_episode = result.rl_episodes_run;
   }
   result.total_time_s = total.Seconds();
-  if (result.message.empty()) result.message = "completed";
   return result;
 }
 

@@ -343,7 +343,7 @@ void StepOrcaCrowd(std::vector<CrowdAgent>* agents, const std::vector<OrcaNeighb
 }
 
 bool OrcaPlannerOptions::IsValid(std::string* error) const {
-  if (!orca.IsValid(error)) return false;
+  if (!NestedValid(orca, "OrcaPlannerOptions", "orca", error)) return false;
   return Positive(wall_range, "OrcaPlannerOptions::wall_range", error) &&
          Positive(wall_sectors, "OrcaPlannerOptions::wall_sectors", error) &&
          Positive(heading_gain, "OrcaPlannerOptions::heading_gain", error) &&

@@ -895,6 +895,8 @@ void WalkPolyline(PointFn point, std::size_t n, double d, Vec2* pos, Vec2* dir) 
 
 // Position and unit direction of motion (zero when stopped) s seconds after activation.
 void Locate(const DynamicObstacle& o, double s, Vec2* pos, Vec2* dir) {
+  // Programming errors of the caller (a loaded scenario never has them), not input:
+  // std::invalid_argument, not InputError.
   if (o.path.empty()) throw std::invalid_argument("DynamicObstacle '" + o.name + "': empty path");
   if (std::isnan(s)) throw std::invalid_argument("DynamicObstacle '" + o.name + "': NaN time");
   const std::vector<Vec2>& p = o.path;
@@ -1161,6 +1163,8 @@ void ValidateScenario(const Scenario& scenario, const OccupancyGrid& map) {
 }
 
 void ApplyStaticObstacles(const Scenario& scenario, OccupancyGrid* grid) {
+  // Programming errors of the caller (a loaded scenario never has them), not input:
+  // std::invalid_argument, not InputError.
   if (grid == nullptr) throw std::invalid_argument("ApplyStaticObstacles: null grid");
   for (const StaticCircle& c : scenario.static_circles) grid->FillCircle(c.center, c.radius);
   for (const StaticPolygon& p : scenario.static_polygons) grid->FillPolygon(p.vertices);
@@ -1185,6 +1189,7 @@ ScenarioClock::ScenarioClock(const Scenario& scenario)
 }
 
 void ScenarioClock::Update(double t, const Vec2& robot) {
+  // The simulator's own clock calls this: a bad time is a programming error, not an input.
   if (!std::isfinite(t) || !robot.allFinite()) {
     throw std::invalid_argument("ScenarioClock::Update: non-finite time or robot position");
   }

@@ -40,6 +40,26 @@ Vec2 ClampNorm(const Vec2& v, double limit) {
 
 }  // namespace
 
+bool EpisodeResult::ok() const {
+  switch (status) {
+    case EpisodeStatus::kSuccess:
+    case EpisodeStatus::kTooManyCollisions:
+    case EpisodeStatus::kTimeout:
+    case EpisodeStatus::kStoppedOnCollision:
+    case EpisodeStatus::kBlocked:
+      return true;
+    case EpisodeStatus::kRunning:
+    case EpisodeStatus::kInvalidScenario:
+    case EpisodeStatus::kInvalidStart:
+    case EpisodeStatus::kInvalidGoal:
+    case EpisodeStatus::kUnreachable:
+    case EpisodeStatus::kInvalidCommand:
+    case EpisodeStatus::kPlannerError:
+      return false;
+  }
+  return false;
+}
+
 bool SimOptions::IsValid(std::string* error) const {
   const PrefixedFail fail(error, "SimOptions::");
   if (!std::isfinite(physics_dt) || physics_dt <= 0.0 || physics_dt > 0.05) {
@@ -71,10 +91,7 @@ bool SimOptions::IsValid(std::string* error) const {
   if (!IsNonNegative(still_speed)) return fail("still_speed", still_speed, "finite and >= 0");
   if (!IsPositive(frozen_after_s)) return fail("frozen_after_s", frozen_after_s, "finite and > 0");
   if (blocked_after_stuck < 0) return fail("blocked_after_stuck", blocked_after_stuck, ">= 0");
-  if (!faults.IsValid(error)) {
-    if (error) *error = "SimOptions::" + *error;
-    return false;
-  }
+  if (!NestedValid(faults, "SimOptions", "faults", error)) return false;
   const struct {
     const char* name;
     const std::optional<double>& value;
@@ -95,7 +112,7 @@ bool SimOptions::IsValid(std::string* error) const {
 
 Simulator::Simulator(const SimOptions& options) : options_(options) {
   std::string error;
-  if (!options_.IsValid(&error)) throw std::invalid_argument(error);
+  if (!options_.IsValid(&error)) throw InputError("<options>", "SimOptions", "", error);
   local_every_ = StepsPerPeriod(options_.local_period, options_.physics_dt);
   waypoint_every_ = StepsPerPeriod(options_.waypoint_period, options_.physics_dt);
 }
@@ -212,7 +229,11 @@ int Simulator::AddAgent(const Vec2& position, const Vec2& velocity, double radiu
   if (!clock_) throw std::logic_error("Simulator::AddAgent before Reset");
   if (started_) throw std::logic_error("Simulator::AddAgent after the first step");
   if (!AllFinite(position) || !AllFinite(velocity) || !std::isfinite(radius) || radius <= 0.0) {
-    throw std::invalid_argument("Simulator::AddAgent: non-finite state or radius <= 0");
+    throw InputError("<agent>", "Simulator::AddAgent",
+                     "position (" + FormatNumber(position.x()) + ", " + FormatNumber(position.y()) +
+                         "), velocity (" + FormatNumber(velocity.x()) + ", " +
+                         FormatNumber(velocity.y()) + "), radius " + FormatNumber(radius),
+                     "finite, radius > 0");
   }
   ObservedObstacle a;
   a.id = clock_->num_obstacles() + num_agents();
@@ -236,7 +257,11 @@ void Simulator::SetAgent(int index, const Vec2& position, const Vec2& velocity) 
     throw std::out_of_range("Simulator::SetAgent: no agent " + std::to_string(index));
   }
   if (!AllFinite(position) || !AllFinite(velocity)) {
-    throw std::invalid_argument("Simulator::SetAgent: non-finite state");
+    throw InputError("<agent>", "Simulator::SetAgent",
+                     "position (" + FormatNumber(position.x()) + ", " + FormatNumber(position.y()) +
+                         "), velocity (" + FormatNumber(velocity.x()) + ", " +
+                         FormatNumber(velocity.y()) + ")",
+                     "finite");
   }
   agents_[index].position = position;
   agents_[index].velocity = velocity;
@@ -270,7 +295,7 @@ void Simulator::ApplyWaypointReport(const WaypointReport& report) {
   ++result_.generator_calls;
   if (report.global_replanned) ++result_.global_replans;
   if (report.mid_replanned) ++result_.mid_replans;
-  if (!report.ok) ++result_.generator_failures;
+  if (!report.ok()) ++result_.generator_failures;
   result_.wall_clock_caps += report.wall_clock_caps;
   t_global_.push_back(report.global_time_s);
   t_frontend_.push_back(report.frontend_time_s);
@@ -281,7 +306,7 @@ void Simulator::ApplyWaypointReport(const WaypointReport& report) {
     call.time = time();
     call.subgoal = report.subgoal;
     call.subgoal_is_goal = report.subgoal_is_goal;
-    call.ok = report.ok;
+    call.ok = report.ok();
     call.subgoal_changed = report.subgoal_changed;
     call.global_replanned = report.global_replanned;
     call.mid_replanned = report.mid_replanned;
@@ -624,7 +649,8 @@ EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticM
                          WaypointGenerator* generator, LocalPlanner* local_planner,
                          const SimOptions& options, std::uint64_t seed) {
   std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  if (!options.IsValid(&error)) throw InputError("<options>", "SimOptions", "", error);
+  // A null planner is a programming error of the caller, not an input: std::invalid_argument.
   if (local_planner == nullptr) throw std::invalid_argument("RunEpisode: null local planner");
   Stopwatch episode_watch;
   const std::string generator_name = generator ? generator->name() : "none";

@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "stwp/core/validation.hpp"
+
 namespace stwp {
 namespace {
 
@@ -63,10 +65,15 @@ SvgWriter::SvgWriter(const Vec2& world_min, const Vec2& world_max, double width_
     : min_(world_min), max_(world_max), width_px_(width_px), margin_px_(margin_px) {
   const Vec2 size = world_max - world_min;
   if (!AllFinite(size) || size.x() <= 0.0 || size.y() <= 0.0) {
-    throw std::invalid_argument("SvgWriter: empty or non-finite world box");
+    throw InputError("<options>", "SvgWriter.world_max - world_min",
+                     FormatNumber(size.x()) + " x " + FormatNumber(size.y()), "finite and > 0");
   }
-  if (!std::isfinite(width_px) || width_px <= 0.0 || !std::isfinite(margin_px) || margin_px < 0.0) {
-    throw std::invalid_argument("SvgWriter: width_px must be > 0 and margin_px >= 0");
+  if (!IsPositive(width_px)) {
+    throw InputError("<options>", "SvgWriter.width_px", FormatNumber(width_px), "finite and > 0");
+  }
+  if (!IsNonNegative(margin_px)) {
+    throw InputError("<options>", "SvgWriter.margin_px", FormatNumber(margin_px),
+                     "finite and >= 0");
   }
   scale_ = width_px / size.x();
   height_px_ = size.y() * scale_;
@@ -142,7 +149,8 @@ void SvgWriter::Map(const OccupancyGrid& grid, double cell_size_m, const std::st
                     const std::string& unknown) {
   if (grid.empty()) return;
   if (!std::isfinite(cell_size_m) || cell_size_m <= 0.0) {
-    throw std::invalid_argument("SvgWriter::Map: cell_size_m must be > 0");
+    throw InputError("<options>", "SvgWriter::Map.cell_size_m", FormatNumber(cell_size_m),
+                     "finite and > 0");
   }
   const int k = std::max(1, static_cast<int>(std::lround(cell_size_m / grid.resolution())));
   const int bw = (grid.width() + k - 1) / k, bh = (grid.height() + k - 1) / k;
@@ -271,15 +279,30 @@ namespace {
 
 /// Checks the options and the trace's array sizes (`who` names the caller in the message).
 void CheckEpisodeInputs(const EpisodeTrace& tr, const EpisodeSvgOptions& opt, const char* who) {
-  if (!std::isfinite(opt.map_cell_m) || opt.map_cell_m <= 0.0 || !std::isfinite(opt.width_px) ||
-      opt.width_px <= 0.0 || !std::isfinite(opt.crop_margin_m) || opt.crop_margin_m < 0.0 ||
-      opt.max_plans < 0) {
-    throw std::invalid_argument(
-        "EpisodeSvgOptions: width_px, map_cell_m must be > 0; crop_margin_m, max_plans >= 0");
+  const struct {
+    const char* field;
+    double value;
+    bool ok;
+    const char* bound;
+  } checks[] = {{"map_cell_m", opt.map_cell_m, IsPositive(opt.map_cell_m), "finite and > 0"},
+                {"width_px", opt.width_px, IsPositive(opt.width_px), "finite and > 0"},
+                {"crop_margin_m", opt.crop_margin_m, IsNonNegative(opt.crop_margin_m),
+                 "finite and >= 0"},
+                {"max_plans", static_cast<double>(opt.max_plans), opt.max_plans >= 0, ">= 0"}};
+  for (const auto& c : checks) {
+    if (!c.ok) {
+      throw InputError("<options>", std::string("EpisodeSvgOptions.") + c.field,
+                       FormatNumber(c.value), c.bound);
+    }
   }
+  // The trace is data (it may come from a file): its sizes are input, checked as such.
   if (tr.robot_xy.size() != tr.time.size() ||
       tr.obstacle_xy.size() != static_cast<std::size_t>(tr.num_frames()) * tr.obstacle_radius.size()) {
-    throw std::invalid_argument(std::string(who) + ": trace arrays disagree in size");
+    throw InputError("<trace>", std::string(who) + ": EpisodeTrace sizes",
+                     "robot_xy " + std::to_string(tr.robot_xy.size()) + ", time " +
+                         std::to_string(tr.time.size()) + ", obstacle_xy " +
+                         std::to_string(tr.obstacle_xy.size()),
+                     "robot_xy and time of one size, obstacle_xy frames x obstacles");
   }
 }
 
@@ -494,6 +517,7 @@ std::string RenderEpisodeFrameSvg(const EpisodeTrace& tr, const OccupancyGrid& m
   CheckEpisodeInputs(tr, opt, "RenderEpisodeFrameSvg");
   const int frames = tr.num_frames(), nobs = tr.num_obstacles();
   if (frame < 0 || frame >= frames) {
+    // An out-of-range frame index is the caller's programming error: std::invalid_argument.
     throw std::invalid_argument("RenderEpisodeFrameSvg: frame " + std::to_string(frame) +
                                 " outside [0, " + std::to_string(frames) + ")");
   }

@@ -49,7 +49,7 @@ TEST(MakePointGroups, PartitionsFixedAndFreePoints) {
       }
     }
   }
-  EXPECT_THROW(MakePointGroups(10, 3, 6, 0), std::invalid_argument);
+  EXPECT_THROW(MakePointGroups(10, 3, 6, 0), InputError);
 }
 
 // A scene where every kind of term is present and many are active.

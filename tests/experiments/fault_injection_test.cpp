@@ -279,7 +279,7 @@ TEST(Faults, PlansAreValidated) {
   SimOptions sim;
   sim.faults = plan;
   EXPECT_FALSE(sim.IsValid(&error));
-  EXPECT_EQ(error.rfind("SimOptions::FaultPlan::faults[0].Fault::until_s", 0), 0u) << error;
+  EXPECT_EQ(error.rfind("SimOptions.faults.faults[0].until_s = 2. Violated", 0), 0u) << error;
   for (FaultKind k : AllFaultKinds()) EXPECT_EQ(FaultKindFromString(ToString(k)), k);
   EXPECT_FALSE(FaultKindFromString("bogus").has_value());
 }

@@ -171,7 +171,7 @@ TEST(SimOptions, DefaultsAreValidAndBadFieldsAreNamed) {
   o = SimOptions();
   o.trace_every = 0;
   EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_THROW(Simulator{o}, std::invalid_argument);
+  EXPECT_THROW(Simulator{o}, InputError);
 }
 
 TEST(Simulator, DifferentialDriveStaysWithinLimitsUnderRandomCommands) {
@@ -504,7 +504,7 @@ TEST(RunEpisode, BadInputsAreTypedStatuses) {
   // Invalid options and a null planner are API misuse.
   SimOptions bad;
   bad.physics_dt = -1;
-  EXPECT_THROW(RunEpisode(s, map, nullptr, &planner, bad, 1), std::invalid_argument);
+  EXPECT_THROW(RunEpisode(s, map, nullptr, &planner, bad, 1), InputError);
   EXPECT_THROW(RunEpisode(s, map, nullptr, nullptr, SimOptions(), 1), std::invalid_argument);
 }
 

@@ -120,8 +120,8 @@ TEST(SvgWriter, CoordinatesTextAndBadInput) {
   const std::string s = svg.str();
   EXPECT_NE(s.find("a&lt;b &amp; &quot;c&quot;&gt;"), std::string::npos);
   EXPECT_EQ(s.rfind("</svg>\n"), s.size() - 7);
-  EXPECT_THROW(SvgWriter(Vec2(0, 0), Vec2(0, 5)), std::invalid_argument);
-  EXPECT_THROW(SvgWriter(Vec2(0, 0), Vec2(1, 1), -5.0), std::invalid_argument);
+  EXPECT_THROW(SvgWriter(Vec2(0, 0), Vec2(0, 5)), InputError);
+  EXPECT_THROW(SvgWriter(Vec2(0, 0), Vec2(1, 1), -5.0), InputError);
   EXPECT_EQ(TimeRampColor(0.0), "#440154");
   EXPECT_EQ(TimeRampColor(1.0), "#fde725");
   EXPECT_EQ(TimeRampColor(7.0), TimeRampColor(1.0));
@@ -184,9 +184,9 @@ TEST(RenderEpisodeSvg, DrawsEveryCollisionAndObstacle) {
 
   EpisodeTrace broken = r.trace;
   broken.obstacle_xy.pop_back();
-  EXPECT_THROW(RenderEpisodeSvg(broken, map->raw), std::invalid_argument);
+  EXPECT_THROW(RenderEpisodeSvg(broken, map->raw), InputError);
   so.map_cell_m = 0.0;
-  EXPECT_THROW(RenderEpisodeSvg(r.trace, map->raw, so), std::invalid_argument);
+  EXPECT_THROW(RenderEpisodeSvg(r.trace, map->raw, so), InputError);
 }
 
 TEST(RenderEpisodeFrameSvg, DrawsTheFrameAndOnlyWhatHappenedBeforeIt) {

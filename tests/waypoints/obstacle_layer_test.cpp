@@ -159,7 +159,7 @@ TEST(SpatialHorizonWaypoints, ReplansRoundAParkedObstacleInTheDoorway) {
   const Vec2 start(3.0, 2.0), goal(9.0, 2.0);
   sh.Reset(TwoDoorMap(), start, goal);
   WaypointReport r = sh.Update(Query(0.0, start, {}));
-  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_TRUE(r.ok()) << r.reason;
   EXPECT_LT(MaxY(sh.plan().path), 4.0);
   bool replanned = false;
   for (double t = 0.1; t <= 3.21; t += 0.1) {

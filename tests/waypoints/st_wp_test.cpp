@@ -61,9 +61,9 @@ Episode Drive(SpatioTemporalWaypoints* generator, int obstacles, double max_time
     e.times.push_back(t);
     e.subgoals.push_back(r.subgoal);
     if (r.mid_replanned) {
-      if (!r.ok) ++e.mid_failures;
+      if (!r.ok()) ++e.mid_failures;
       const MidPlanReport& mid = generator->last_mid_plan();
-      if (mid.ok && generator->last_refine().ok() && !generator->last_refine().check.ok()) {
+      if (mid.ok() && generator->last_refine().ok() && !generator->last_refine().check.ok()) {
         ++e.unsafe_trajectories;
       }
     }
@@ -166,7 +166,7 @@ TEST(SpatioTemporalWaypoints, RepeatedMidFailuresTriggerAGlobalReplan) {
       q.obstacles.push_back(ob);
     }
     const WaypointReport r = generator.Update(q);
-    if (r.mid_replanned && !r.ok) ++failures;
+    if (r.mid_replanned && !r.ok()) ++failures;
     if (k > 0 && r.global_replanned) global_replanned = true;
     EXPECT_TRUE(r.subgoal.allFinite());
   }

@@ -67,7 +67,7 @@ TEST(SubsamplingWaypoints, AdvancesAndSwitchesToTheGoal) {
   bool reached = false;
   for (int k = 0; k < 600 && !reached; ++k) {
     const WaypointReport r = sub.Update(QueryAt(p, 0.1 * k));
-    ASSERT_TRUE(r.ok) << r.reason;
+    ASSERT_TRUE(r.ok()) << r.reason;
     replans += r.global_replanned ? 1 : 0;
     EXPECT_GE(sub.current_index(), previous_index);
     if (sub.current_index() != previous_index) {
@@ -95,11 +95,11 @@ TEST(SubsamplingWaypoints, AdvancesAndSwitchesToTheGoal) {
 TEST(SubsamplingWaypoints, UpdateBeforeResetAndFailedPlan) {
   SubsamplingWaypoints sub;
   const WaypointReport none = sub.Update(QueryAt(Vec2(1, 1), 0.0));
-  EXPECT_FALSE(none.ok);
+  EXPECT_FALSE(none.ok());
   // Goal outside the map: the plan fails and the goal itself is the only waypoint.
   sub.Reset(UCorridor(), kUStart, Vec2(100.0, 100.0));
   const WaypointReport r = sub.Update(QueryAt(kUStart, 0.0));
-  EXPECT_FALSE(r.ok);
+  EXPECT_FALSE(r.ok());
   EXPECT_TRUE(r.global_replanned);
   EXPECT_NE(r.reason.find("failed"), std::string::npos) << r.reason;
   EXPECT_EQ(r.subgoal, Vec2(100.0, 100.0));
@@ -119,7 +119,7 @@ TEST(SpatialHorizonWaypoints, SubgoalInTheAnnulusAndGoalNearTheEnd) {
   int corner_calls = 0;
   for (int k = 0; k < 600 && !reached; ++k) {
     const WaypointReport r = sh.Update(QueryAt(p, 0.1 * k));
-    ASSERT_TRUE(r.ok) << r.reason;
+    ASSERT_TRUE(r.ok()) << r.reason;
     if (k > 0) {
       EXPECT_FALSE(r.global_replanned) << r.reason;
     }
@@ -189,7 +189,7 @@ TEST(SpatialHorizonWaypoints, ReplansWhenTheRobotLeavesTheAnnulus) {
   const Vec2 start(2.0, 7.5), goal(18.0, 7.5);
   sh.Reset(map, start, goal);
   const WaypointReport first = sh.Update(QueryAt(start, 0.0));
-  ASSERT_TRUE(first.ok) << first.reason;
+  ASSERT_TRUE(first.ok()) << first.reason;
   EXPECT_TRUE(first.global_replanned);  // the initial plan is reported once
   EXPECT_EQ(sh.replans(), 0);
   const WaypointReport second = sh.Update(QueryAt(start + Vec2(0.5, 0.0), 0.5));
@@ -200,7 +200,7 @@ TEST(SpatialHorizonWaypoints, ReplansWhenTheRobotLeavesTheAnnulus) {
   EXPECT_TRUE(r.global_replanned);
   EXPECT_EQ(sh.replans(), 1);
   EXPECT_NE(r.reason.find("replanned"), std::string::npos) << r.reason;
-  EXPECT_TRUE(r.ok) << r.reason;
+  EXPECT_TRUE(r.ok()) << r.reason;
   EXPECT_LT((sh.plan().path.front() - off).norm(), 1e-9);  // the new plan starts at the robot
   const double d = (r.subgoal - off).norm();
   EXPECT_GT(d, 2.0);
@@ -208,7 +208,7 @@ TEST(SpatialHorizonWaypoints, ReplansWhenTheRobotLeavesTheAnnulus) {
   // Pushed off again at once: no replan within min_replan_interval; the old subgoal stays.
   const WaypointReport again = sh.Update(QueryAt(Vec2(18.0, 1.0), 2.5));
   EXPECT_FALSE(again.global_replanned);
-  EXPECT_FALSE(again.ok);
+  EXPECT_FALSE(again.ok());
   EXPECT_EQ(again.subgoal, r.subgoal);
   EXPECT_EQ(sh.replans(), 1);
   // After the interval it replans.

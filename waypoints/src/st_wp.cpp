@@ -47,12 +47,15 @@ SpatioTemporalWaypointsOptions::SpatioTemporalWaypointsOptions()
 
 bool SpatioTemporalWaypointsOptions::IsValid(std::string* error) const {
   const std::string p = "SpatioTemporalWaypointsOptions::";
-  if (!robot.IsValid(error) || !global.IsValid(error) || !landmarks.IsValid(error) ||
-      !frontend.IsValid(error) || !subgoal.IsValid(error) || !layer.IsValid(error)) {
+  const char* self = "SpatioTemporalWaypointsOptions";
+  if (!NestedValid(robot, self, "robot", error) || !NestedValid(global, self, "global", error) ||
+      !NestedValid(landmarks, self, "landmarks", error) ||
+      !NestedValid(frontend, self, "frontend", error) ||
+      !NestedValid(subgoal, self, "subgoal", error) || !NestedValid(layer, self, "layer", error)) {
     return false;
   }
-  if (backend == StwpBackend::kCeres && !ceres.IsValid(error)) return false;
-  if (backend == StwpBackend::kIpopt && !ipopt.IsValid(error)) return false;
+  if (backend == StwpBackend::kCeres && !NestedValid(ceres, self, "ceres", error)) return false;
+  if (backend == StwpBackend::kIpopt && !NestedValid(ipopt, self, "ipopt", error)) return false;
   return Positive(control_point_distance, p + "control_point_distance", error) &&
          Positive(clearance, p + "clearance", error) &&
          Positive(replan_interval, p + "replan_interval", error) &&
@@ -338,7 +341,7 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
                                                  check.Describe()});
     }
   }
-  mid_.ok = ok;
+  mid_.checked_trajectory = ok;
   mid_.reason = reason;
   last_mid_time_ = query.time;
   mid_failures_ = ok ? 0 : mid_failures_ + 1;
@@ -401,7 +404,7 @@ WaypointReport SpatioTemporalWaypoints::Update(const WaypointQuery& query) {
     const bool had_trajectory = has_trajectory_;
     const bool ok = PlanMid(query, target);
     report.mid_replanned = true;
-    report.ok = ok;
+    report.planning_failed = !ok;
     report.frontend_time_s = mid_.frontend_time_s;
     report.backend_time_s = mid_.backend_time_s;
     const std::string why = !had_trajectory ? "no trajectory yet"

@@ -55,6 +55,8 @@ Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot,
       !spline.control_points().allFinite()) {
     out.point = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
     out.reason = SubgoalReason::kInvalidInput;
+    out.message = spline.empty() ? "empty spline"
+                                 : "non-finite robot, goal, from_time or control point";
     return out;
   }
   if ((goal - robot).norm() <= options_.goal_radius) {

@@ -36,7 +36,10 @@ GlobalPlannerOptions DefaultBaselinePlannerOptions() {
 // SUB-WP
 
 bool SubsamplingWaypointsOptions::IsValid(std::string* error) const {
-  if (!planner.IsValid(error) || !layer.IsValid(error)) return false;
+  if (!NestedValid(planner, "SubsamplingWaypointsOptions", "planner", error) ||
+      !NestedValid(layer, "SubsamplingWaypointsOptions", "layer", error)) {
+    return false;
+  }
   const PrefixedFail fail(error, "SubsamplingWaypointsOptions::");
   if (!IsPositive(spacing)) return fail("spacing", spacing, "> 0");
   if (!IsPositive(reach_radius)) return fail("reach_radius", reach_radius, "> 0");
@@ -107,7 +110,7 @@ WaypointReport SubsamplingWaypoints::Update(const WaypointQuery& query) {
   WaypointReport report;
   if (!has_episode_) {
     report.subgoal = query.robot.position;
-    report.ok = false;
+    report.planning_failed = true;
     report.reason = "no episode: Reset was not called";
     report.planning_time_s = watch.Seconds();
     return report;
@@ -143,7 +146,7 @@ WaypointReport SubsamplingWaypoints::Update(const WaypointQuery& query) {
   }
   report.wall_clock_caps = pending_caps_;
   pending_caps_ = 0;
-  report.ok = plan_.ok();
+  report.planning_failed = !plan_.ok();
   const int last = static_cast<int>(waypoints_.size()) - 1;
   if ((robot - goal_).norm() <= options_.goal_radius) {
     if (current_ != last) reasons.push_back("within goal_radius of the goal");
@@ -176,7 +179,10 @@ WaypointReport SubsamplingWaypoints::Update(const WaypointQuery& query) {
 // SH-WP
 
 bool SpatialHorizonWaypointsOptions::IsValid(std::string* error) const {
-  if (!planner.IsValid(error) || !layer.IsValid(error)) return false;
+  if (!NestedValid(planner, "SpatialHorizonWaypointsOptions", "planner", error) ||
+      !NestedValid(layer, "SpatialHorizonWaypointsOptions", "layer", error)) {
+    return false;
+  }
   const PrefixedFail fail(error, "SpatialHorizonWaypointsOptions::");
   if (!IsPositive(tolerance)) return fail("tolerance", tolerance, "> 0");
   if (!(std::isfinite(horizon) && horizon > tolerance)) {
@@ -317,7 +323,7 @@ WaypointReport SpatialHorizonWaypoints::Update(const WaypointQuery& query) {
   WaypointReport report;
   if (!has_episode_) {
     report.subgoal = query.robot.position;
-    report.ok = false;
+    report.planning_failed = true;
     report.reason = "no episode: Reset was not called";
     report.planning_time_s = watch.Seconds();
     return report;
@@ -355,7 +361,7 @@ WaypointReport SpatialHorizonWaypoints::Update(const WaypointQuery& query) {
   if ((robot - goal_).norm() <= options_.goal_radius) {
     report.subgoal = goal_;
     report.subgoal_is_goal = true;
-    report.ok = true;
+    report.planning_failed = false;
     MarkChange(&report, &has_previous_, &previous_subgoal_);
     if (report.subgoal_changed) reasons.push_back("within goal_radius of the goal");
   } else {
@@ -382,7 +388,7 @@ WaypointReport SpatialHorizonWaypoints::Update(const WaypointQuery& query) {
       report.subgoal_is_goal = report.subgoal == plan_.path[index] &&
                                index == static_cast<int>(plan_.path.size()) - 1 &&
                                (plan_.path.back() - goal_).norm() < 1e-6;
-      report.ok = plan_.ok();
+      report.planning_failed = !plan_.ok();
       MarkChange(&report, &has_previous_, &previous_subgoal_);
       if (report.subgoal_changed) {
         reasons.push_back(std::string(pick == Pick::kAnnulus
@@ -396,7 +402,7 @@ WaypointReport SpatialHorizonWaypoints::Update(const WaypointQuery& query) {
       // previous subgoal, or head for the goal.
       report.subgoal = has_previous_ ? previous_subgoal_ : goal_;
       report.subgoal_is_goal = (report.subgoal - goal_).norm() < 1e-9;
-      report.ok = false;
+      report.planning_failed = true;
       report.fallbacks.push_back(
           {report.subgoal_is_goal ? "goal" : "previous_subgoal",
            "no path point ahead in the horizon annulus (" +

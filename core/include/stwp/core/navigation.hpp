@@ -53,7 +53,9 @@ struct WaypointReport {
   bool subgoal_changed = false;   ///< differs from the previous call's subgoal
   bool global_replanned = false;  ///< a global plan was (re)computed in this call
   bool mid_replanned = false;     ///< the mid planner ran in this call (ST-WP)
-  bool ok = true;                 ///< false when planning failed and a fallback was used
+  /// Planning failed in this call and a fallback gave the subgoal (`fallbacks` says which
+  /// and why).
+  bool planning_failed = false;
   std::string reason;             ///< why the subgoal changed / why a replan happened
   double planning_time_s = 0.0;   ///< wall time spent in this call
   /// Planning stages of this call stopped by their wall-clock safety cap instead of their
@@ -64,6 +66,9 @@ struct WaypointReport {
   /// Fallbacks taken in this call (empty: the normal path); the subgoal still comes from a
   /// checked plan or from the last fallback listed.
   std::vector<FallbackNote> fallbacks;
+
+  /// The subgoal comes from this call's plan, not from a fallback after a failed plan.
+  bool ok() const { return !planning_failed; }
 };
 
 class WaypointGenerator {

@@ -48,6 +48,28 @@ bool NonNegative(double x, const std::string& field, std::string* error);
 /// x >= lo, else "... Violated constraint: >= lo".
 bool AtLeast(int x, int lo, const std::string& field, std::string* error);
 
+/// The message of a member struct's failed IsValid with its field named by the whole path
+/// from the struct that holds it, so that a nested error says where the value sits:
+///   NestedFieldPath("CeresRefinerOptions", "refine",
+///                   "RefineOptions.weights.smoothness = -1. Violated constraint: ...")
+///     == "CeresRefinerOptions.refine.weights.smoothness = -1. Violated constraint: ..."
+/// A field without a path ("CostWeights::smoothness = ...") becomes "<parent>.<member>.
+/// smoothness"; a message that names no field ("no ' = '") is prefixed "<parent>.<member>: ".
+std::string NestedFieldPath(const std::string& parent, const std::string& member,
+                            const std::string& message);
+
+/// IsValid of the member `member` of the options struct `parent`: true when it holds, else
+/// *error (when not null) is its message with the field's whole path (NestedFieldPath).
+///   return NestedValid(weights, "RefineOptions", "weights", error) && ...;
+template <typename Options>
+bool NestedValid(const Options& nested, const char* parent, const char* member,
+                 std::string* error) {
+  std::string inner;
+  if (nested.IsValid(&inner)) return true;
+  if (error != nullptr) *error = NestedFieldPath(parent, member, inner);
+  return false;
+}
+
 /// Throws InputError(file, field, value, <the IsValid message>) when !options.IsValid.
 /// Returns `options`, so that it can stand in a constructor's initialiser list.
 template <typename Options>

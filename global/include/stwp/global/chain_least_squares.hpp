@@ -45,18 +45,22 @@ struct ChainLeastSquaresOptions {
 };
 
 struct ChainLeastSquaresSummary {
-  bool usable = false;        ///< the points hold a finite solution no worse than the start
+  bool start_finite = false;  ///< every term evaluated to finite residuals at the start
   int iterations = 0;         ///< steps tried (taken or rejected) + 1 for the start
   int steps_taken = 0;
   double initial_cost = 0.0;  ///< F at the start
   double final_cost = 0.0;    ///< F at the returned points
-  std::string message;
+  std::string message;        ///< why the solve stopped, or why it could not start
+
+  /// The points hold a finite solution no worse than the start: a finite start is enough,
+  /// since a step is taken only to finite residuals of lower cost.
+  bool ok() const { return start_finite; }
 };
 
 /// Optimises the points with index in [free_begin, free_end) of *points (a 2 x n matrix);
 /// the others are held constant. Every term must touch at most four consecutive points.
 /// A term whose Evaluate returns false makes that trial point invalid (step rejected; at the
-/// start: usable = false).
+/// start: not ok()).
 ChainLeastSquaresSummary SolveChainLeastSquares(const std::vector<ChainTerm>& terms,
                                                 int free_begin, int free_end,
                                                 const ChainLeastSquaresOptions& options,

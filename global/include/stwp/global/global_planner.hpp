@@ -35,7 +35,8 @@ struct GlobalPlan {
 
   /// The goal was reached and the smoothed trajectory passed its clearance check.
   bool ok() const { return status == HybridAStarStatus::kExact && smoothing.ok(); }
-  /// A trajectory exists (possibly partial: kApproximate or kTimeout).
+  /// Unlike ok(), also true for a partial path (search kApproximate or kTimeout, or a
+  /// smoothing that failed its check): something a caller may follow while it replans.
   bool HasPath() const { return !path.empty(); }
 };
 

@@ -169,9 +169,11 @@ struct HybridAStarResult {
   bool goal_adjusted = false;                   ///< kNearestFree moved the goal
   std::vector<ExpansionRecord> expansions_log;  ///< when record_expansions
 
-  /// kExact, or kApproximate/kTimeout with a non-empty partial trajectory.
+  /// The search reached the goal (kExact): the trajectory ends at goal_used.
+  bool ok() const { return status == HybridAStarStatus::kExact; }
+  /// Unlike ok(), also true for a partial trajectory (kApproximate, kTimeout: it ends at the
+  /// node nearest the goal), which a caller may still follow.
   bool HasTrajectory() const { return !trajectory.empty(); }
-  bool Reached() const { return status == HybridAStarStatus::kExact; }
 };
 
 class HybridAStar {

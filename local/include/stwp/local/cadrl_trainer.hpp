@@ -132,6 +132,10 @@ struct CadrlTrainingResult {
   int il_samples = 0, il_demonstrations_kept = 0, rl_episodes_run = 0;
   double il_teacher_success = 0.0;  ///< fraction of demonstrations that reached the goal
   double il_time_s = 0.0, rl_time_s = 0.0, validation_time_s = 0.0, total_time_s = 0.0;
+
+  /// Every episode and epoch ran (kCompleted). A kBudgetEnded result still holds a usable
+  /// network, trained on fewer episodes (`message` says how many).
+  bool ok() const { return status == CadrlTrainingStatus::kCompleted; }
 };
 
 /// Trains from scratch. `progress` (may be empty) receives every curve point as it is made.

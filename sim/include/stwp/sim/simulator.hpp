@@ -162,7 +162,7 @@ struct EpisodeResult {
   int subgoal_count = 0;                ///< times the subgoal position changed (the first counts)
   int global_replans = 0;               ///< reports with global_replanned
   int mid_replans = 0;                  ///< reports with mid_replanned
-  int generator_failures = 0;           ///< reports with ok == false
+  int generator_failures = 0;           ///< reports that are not ok()
   int generator_calls = 0;
   int local_calls = 0;
   int physics_steps = 0;
@@ -182,6 +182,13 @@ struct EpisodeResult {
 
   StageTimings timings;  ///< wall-clock; excluded from the deterministic JSON
   EpisodeTrace trace;    ///< filled when SimOptions::record_trace
+
+  /// The episode ran to a navigation outcome (kSuccess, kTooManyCollisions, kTimeout,
+  /// kStoppedOnCollision, kBlocked). Not ok: it could not start (kInvalidScenario,
+  /// kInvalidStart, kInvalidGoal, kUnreachable), a planner failed (kInvalidCommand,
+  /// kPlannerError; `message` says why) or it is still kRunning. A different question from
+  /// `success` (the paper's metric: did the robot reach the goal with < 2 collisions).
+  bool ok() const;
 };
 
 /// JSON of the metrics ("fallbacks": {kind: count}, "fallback_events"; "faults" only when
@@ -196,7 +203,7 @@ std::string EpisodeResultToJson(const EpisodeResult& result, bool include_timing
 /// Subgoal defaults to the goal; SetSubgoal / ApplyWaypointReport change it.
 class Simulator {
  public:
-  /// Throws std::invalid_argument when !options.IsValid().
+  /// Throws InputError when !options.IsValid().
   explicit Simulator(const SimOptions& options = SimOptions());
 
   /// Starts an episode at t = 0. Throws InputError for an invalid scenario (start or goal
@@ -206,6 +213,7 @@ class Simulator {
   // --- Trainer-driven agents (e.g. ORCA crowds). They are sensed and collided with like
   // scenario obstacles (ids after the scenario's), move with their velocity each physics
   // step, and never react by themselves. Add them after Reset.
+  /// AddAgent and SetAgent throw InputError for a non-finite state or a radius <= 0.
   int AddAgent(const Vec2& position, const Vec2& velocity, double radius = 0.3);
   void SetAgent(int index, const Vec2& position, const Vec2& velocity);
   void SetAgentVelocity(int index, const Vec2& velocity);
@@ -307,7 +315,8 @@ std::shared_ptr<const StaticMap> BuildEpisodeMap(const OccupancyGrid& base,
 /// from `seed`. Never throws for a bad scenario: the result has kInvalidStart, kInvalidGoal,
 /// kUnreachable (SimOptions::check_reachable) or kInvalidScenario, at t = 0. With
 /// SimOptions::stuck_after_s > 0 the no-progress detector runs at every generator call.
-/// Throws std::invalid_argument for invalid options or a null local planner.
+/// Throws InputError for invalid options, std::invalid_argument (a programming error) for a
+/// null local planner.
 EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticMap> map,
                          WaypointGenerator* generator, LocalPlanner* local_planner,
                          const SimOptions& options, std::uint64_t seed);

@@ -31,8 +31,8 @@ struct SvgLegendEntry {
 class SvgWriter {
  public:
   /// The world box [world_min, world_max] is drawn `width_px` wide (height from the aspect
-  /// ratio) inside a margin of `margin_px`. Throws std::invalid_argument for an empty box or
-  /// non-positive width.
+  /// ratio) inside a margin of `margin_px`. Throws InputError for an empty box, a non-positive
+  /// width or a negative margin.
   SvgWriter(const Vec2& world_min, const Vec2& world_max, double width_px = 1000.0,
             double margin_px = 10.0);
 
@@ -91,8 +91,8 @@ struct EpisodeSvgOptions {
   std::string title;  ///< drawn at the top when not empty
 };
 
-/// Renders an episode trace over its map. Throws std::invalid_argument for bad options or a
-/// trace whose arrays disagree in size.
+/// Renders an episode trace over its map. Throws InputError for bad options or a trace whose
+/// arrays disagree in size.
 std::string RenderEpisodeSvg(const EpisodeTrace& trace, const OccupancyGrid& map,
                              const EpisodeSvgOptions& options = EpisodeSvgOptions());
 
@@ -103,8 +103,8 @@ std::string RenderEpisodeSvg(const EpisodeTrace& trace, const OccupancyGrid& map
 /// subgoals so far with the current one large and joined to the robot, the collisions so far,
 /// start, goal, a status line (time, obstacles sensed, subgoals, collisions) and the title.
 /// The picture shows the same box as RenderEpisodeSvg for every frame, so the frames of an
-/// episode have one size. Throws std::invalid_argument for bad options, a trace whose arrays
-/// disagree in size, or a frame outside [0, num_frames()).
+/// episode have one size. Throws InputError for bad options or a trace whose arrays disagree
+/// in size, std::invalid_argument (a programming error) for a frame outside [0, num_frames()).
 std::string RenderEpisodeFrameSvg(const EpisodeTrace& trace, const OccupancyGrid& map, int frame,
                                   const EpisodeSvgOptions& options = EpisodeSvgOptions());
 

@@ -94,14 +94,17 @@ bool FiniteSpline(const UniformBspline& spline);
 /// What the last mid-planner run did (for reports, pictures and benchmarks).
 struct MidPlanReport {
   bool ran = false;
-  bool ok = false;             ///< a checked trajectory came out
-  std::string reason;          ///< why it ran / why it failed
+  bool checked_trajectory = false;  ///< a trajectory came out and passed its check
+  std::string reason;               ///< why it ran / why it failed
   Vec2 target = Vec2::Zero();  ///< the mid target (current landmark)
   FrontendStatus frontend_status = FrontendStatus::kInvalidInput;
   backend::RefineStatus refine_status = backend::RefineStatus::kInvalidInput;
   double frontend_time_s = 0.0, backend_time_s = 0.0, subgoal_time_s = 0.0;
   int frontend_points = 0;
   int refine_iterations = 0;
+
+  /// The run produced a checked trajectory (`reason` says why not).
+  bool ok() const { return checked_trajectory; }
 };
 
 class SpatioTemporalWaypoints : public WaypointGenerator {

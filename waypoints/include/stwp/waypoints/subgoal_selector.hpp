@@ -65,6 +65,10 @@ struct Subgoal {
   Vec2 point = Vec2::Zero();
   double time = 0.0;  ///< spline time of the sample (0 for the goal)
   SubgoalReason reason = SubgoalReason::kLastSample;
+  std::string message;  ///< empty when ok(), else which input was unusable
+
+  /// A subgoal was selected (any reason but kInvalidInput, whose point is NaN).
+  bool ok() const { return reason != SubgoalReason::kInvalidInput; }
 };
 
 class SubgoalSelector {
