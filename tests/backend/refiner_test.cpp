@@ -281,7 +281,8 @@ TEST(Refiners, InvalidInputIsReportedWithTheField) {
   bad = CeresRefiner::Options();
   bad.refine.weights.smoothness = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(bad.IsValid(&error));
-  EXPECT_NE(error.find("CostWeights::smoothness = nan"), std::string::npos) << error;
+  EXPECT_EQ(error.rfind("CeresRefinerOptions.refine.weights.smoothness = nan. Violated", 0), 0u)
+      << error;
   bad = CeresRefiner::Options();
   bad.sparse_library = "magic";
   EXPECT_FALSE(bad.IsValid(&error));

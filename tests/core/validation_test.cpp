@@ -68,5 +68,47 @@ TEST(ValidationTest, ValidateOrThrowNamesFileFieldAndReason) {
   }
 }
 
+struct OuterOptions {
+  ToyOptions toy;
+  bool IsValid(std::string* error) const { return NestedValid(toy, "OuterOptions", "toy", error); }
+};
+
+struct RootOptions {
+  OuterOptions outer;
+  bool IsValid(std::string* error) const {
+    return NestedValid(outer, "RootOptions", "outer", error);
+  }
+};
+
+TEST(ValidationTest, NestedErrorsNameTheWholeFieldPathAndTheValue) {
+  RootOptions root;
+  std::string error;
+  EXPECT_TRUE(root.IsValid(&error)) << error;
+  root.outer.toy.x = -3.0;
+  EXPECT_FALSE(root.IsValid(&error));
+  EXPECT_EQ(error, "RootOptions.outer.toy.x = -3. Violated constraint: finite and > 0");
+  EXPECT_FALSE(root.IsValid(nullptr));
+  // A field written with a path of its own keeps it; a nested "Outer::Struct::field" loses
+  // only the struct names; a message without " = " is prefixed.
+  EXPECT_EQ(NestedFieldPath("A", "b", "S::c.d = 1. Violated constraint: > 2"),
+            "A.b.c.d = 1. Violated constraint: > 2");
+  EXPECT_EQ(NestedFieldPath("A", "b", "Outer::S::c = 1. Violated constraint: > 2"),
+            "A.b.c = 1. Violated constraint: > 2");
+  EXPECT_EQ(NestedFieldPath("A", "b", "no field here"), "A.b: no field here");
+}
+
+enum class Toy { kOne, kTwoWords, kMissing };
+constexpr EnumName<Toy> kToyNames[] = {{Toy::kOne, "one"}, {Toy::kTwoWords, "two_words"}};
+
+TEST(EnumNamesTest, ToStringAndFromNameReadOneTable) {
+  EXPECT_STREQ(NameOf(kToyNames, Toy::kTwoWords), "two_words");
+  EXPECT_STREQ(NameOf(kToyNames, Toy::kMissing), "unknown");
+  Toy t = Toy::kMissing;
+  EXPECT_TRUE(FromName("one", kToyNames, &t));
+  EXPECT_EQ(t, Toy::kOne);
+  EXPECT_FALSE(FromName("ONE", kToyNames, &t));  // one casing: lower snake_case
+  EXPECT_EQ(t, Toy::kOne);                        // untouched on failure
+}
+
 }  // namespace
 }  // namespace stwp

@@ -135,6 +135,10 @@ TEST(StateTimeAStarOptions, DefaultsValidAndBadFieldsNamed) {
   const FrontendResult r = PlanFrontend(Query(Vec2(1, 0), {}), o);
   EXPECT_EQ(r.status, FrontendStatus::kInvalidInput);
   EXPECT_NE(r.message.find("horizon"), std::string::npos) << r.message;
+  // The nested field is named by its whole path, with its value.
+  EXPECT_EQ(r.message.find("FrontendOptions.graph.horizon = nan"), 0u) << r.message;
+  EXPECT_STREQ(ToString(FrontendStatus::kReached), "reached");
+  EXPECT_STREQ(ToString(FrontendStatus::kInvalidInput), "invalid_input");
 }
 
 TEST(TimeToCollision, MatchesBruteForce) {

@@ -67,6 +67,23 @@ TEST(GlobalPlannerOptions, Validation) {
   EXPECT_NE(error.find("samples_per_span"), std::string::npos);
   auto map = StaticMap::Build(MakeMaze(1, 3, 3), 0.3);
   EXPECT_THROW(GlobalPlanner(map, o), InputError);
+  // A nested field is named by its whole path, with its value.
+  o = GlobalPlannerOptions();
+  o.search.v_max = -1.0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error.rfind("GlobalPlannerOptions.search.v_max = -1. Violated constraint", 0), 0u)
+      << error;
+}
+
+TEST(HybridAStarStatus, NamesAreLowerSnakeCaseAndRoundTrip) {
+  EXPECT_STREQ(ToString(HybridAStarStatus::kExact), "exact");
+  EXPECT_STREQ(ToString(HybridAStarStatus::kNoPath), "no_path");
+  EXPECT_STREQ(ToString(GridPathStatus::kInvalidStart), "invalid_start");
+  for (const auto& row : kHybridAStarStatusNames) {
+    HybridAStarStatus s = HybridAStarStatus::kTimeout;
+    EXPECT_TRUE(FromName(ToString(row.value), kHybridAStarStatusNames, &s));
+    EXPECT_EQ(s, row.value);
+  }
 }
 
 TEST(GlobalPlanner, Map1AcrossTheMap) {

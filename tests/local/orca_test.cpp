@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "stwp/core/random.hpp"
@@ -38,6 +39,17 @@ double MinDistanceWithin(const Vec2& p, const Vec2& v, double horizon) {
   const double vv = v.squaredNorm();
   double t = vv > 0.0 ? std::clamp(-p.dot(v) / vv, 0.0, horizon) : 0.0;
   return (p + t * v).norm();
+}
+
+TEST(OrcaPlannerOptions, NestedFieldIsNamedByItsWholePath) {
+  OrcaPlannerOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  o.orca.time_horizon = -1.0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error,
+            "OrcaPlannerOptions.orca.time_horizon = -1. Violated constraint: finite and > 0");
+  EXPECT_THROW(OrcaPlanner{o}, InputError);
 }
 
 TEST(VelocityLp, FeasibleSolutionSatisfiesEveryHalfPlaneAndIsOptimal) {

@@ -402,6 +402,7 @@ TEST(RunEpisode, StraightRunSucceeds) {
   SimOptions opt;
   const EpisodeResult r = RunEpisode(s, map, nullptr, &planner, opt, 1);
   EXPECT_EQ(r.status, EpisodeStatus::kSuccess) << r.message;
+  EXPECT_TRUE(r.ok());
   EXPECT_TRUE(r.success);
   EXPECT_TRUE(r.reached_goal);
   ASSERT_TRUE(r.time_to_goal.has_value());
@@ -480,6 +481,7 @@ TEST(RunEpisode, BadInputsAreTypedStatuses) {
   Scenario s = MakeScenario(Vec2(0.01, 5.0), Vec2(9.0, 7.0));
   EpisodeResult r = RunEpisode(s, map, nullptr, &planner, SimOptions(), 1);
   EXPECT_EQ(r.status, EpisodeStatus::kInvalidStart);
+  EXPECT_FALSE(r.ok());
   EXPECT_FALSE(r.message.empty());
   // Null map.
   s = MakeScenario(Vec2(2.0, 5.0), Vec2(9.0, 7.0));

@@ -182,6 +182,19 @@ TEST(SpatioTemporalWaypoints, RejectsBadOptionsAndMisuse) {
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("replan_interval"), std::string::npos) << error;
   EXPECT_THROW(SpatioTemporalWaypoints{o}, InputError);
+  // A field three structs deep is named by its whole path, with its value.
+  o = SpatioTemporalWaypointsOptions();
+  o.ceres.refine.weights.smoothness = -2.0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error.rfind("SpatioTemporalWaypointsOptions.ceres.refine.weights.smoothness = -2. ",
+                        0),
+            0u)
+      << error;
+  o = SpatioTemporalWaypointsOptions();
+  o.frontend.graph.slice_dt = 0.0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error.rfind("SpatioTemporalWaypointsOptions.frontend.graph.slice_dt = 0. ", 0), 0u)
+      << error;
   SpatioTemporalWaypoints g;
   EXPECT_THROW(g.Update(WaypointQuery()), InputError);
   EXPECT_THROW(g.Reset(nullptr, Vec2::Zero(), Vec2::Ones()), InputError);
