@@ -153,15 +153,14 @@ Summary SummaryFrom(const Fields& f) {
 }
 
 EpisodeStatus StatusFrom(const std::string& text, const std::string& source) {
-  for (int s = 0; s <= static_cast<int>(EpisodeStatus::kPlannerError); ++s) {
-    if (text == ToString(static_cast<EpisodeStatus>(s))) return static_cast<EpisodeStatus>(s);
-  }
+  EpisodeStatus status;
+  if (FromName(text, kEpisodeStatusNames, &status)) return status;
   throw InputError(source, "status", text, "not an episode status");
 }
 
 CollisionSource SourceFrom(const std::string& text, const std::string& source) {
-  for (CollisionSource s : {CollisionSource::kWall, CollisionSource::kObstacle, CollisionSource::kAgent})
-    if (text == ToString(s)) return s;
+  CollisionSource s;
+  if (FromName(text, kCollisionSourceNames, &s)) return s;
   throw InputError(source, "collision_events[].source", text, "not a collision source");
 }
 

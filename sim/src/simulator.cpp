@@ -225,14 +225,22 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
   UpdateObstacles();
 }
 
+namespace {
+
+/// "position (x, y), velocity (vx, vy)", for AddAgent's and SetAgent's InputError.
+std::string AgentStateText(const Vec2& position, const Vec2& velocity) {
+  return "position (" + FormatNumber(position.x()) + ", " + FormatNumber(position.y()) +
+         "), velocity (" + FormatNumber(velocity.x()) + ", " + FormatNumber(velocity.y()) + ")";
+}
+
+}  // namespace
+
 int Simulator::AddAgent(const Vec2& position, const Vec2& velocity, double radius) {
   if (!clock_) throw std::logic_error("Simulator::AddAgent before Reset");
   if (started_) throw std::logic_error("Simulator::AddAgent after the first step");
   if (!AllFinite(position) || !AllFinite(velocity) || !std::isfinite(radius) || radius <= 0.0) {
     throw InputError("<agent>", "Simulator::AddAgent",
-                     "position (" + FormatNumber(position.x()) + ", " + FormatNumber(position.y()) +
-                         "), velocity (" + FormatNumber(velocity.x()) + ", " +
-                         FormatNumber(velocity.y()) + "), radius " + FormatNumber(radius),
+                     AgentStateText(position, velocity) + ", radius " + FormatNumber(radius),
                      "finite, radius > 0");
   }
   ObservedObstacle a;
@@ -257,10 +265,7 @@ void Simulator::SetAgent(int index, const Vec2& position, const Vec2& velocity) 
     throw std::out_of_range("Simulator::SetAgent: no agent " + std::to_string(index));
   }
   if (!AllFinite(position) || !AllFinite(velocity)) {
-    throw InputError("<agent>", "Simulator::SetAgent",
-                     "position (" + FormatNumber(position.x()) + ", " + FormatNumber(position.y()) +
-                         "), velocity (" + FormatNumber(velocity.x()) + ", " +
-                         FormatNumber(velocity.y()) + ")",
+    throw InputError("<agent>", "Simulator::SetAgent", AgentStateText(position, velocity),
                      "finite");
   }
   agents_[index].position = position;

@@ -51,6 +51,11 @@ struct VelocityLpResult {
   double max_violation = 0.0;
   /// True when the hard half-planes were infeasible on their own and were softened too.
   bool hard_softened = false;
+
+  /// Every half-plane and the speed limit hold (kFeasible). A kFallback velocity is still
+  /// usable (the least-violating one; failed_constraint and max_violation say by how much),
+  /// so this result carries no message: the numbers are the why.
+  bool ok() const { return status == VelocityLpStatus::kFeasible; }
 };
 
 /// Minimises ||x - preferred|| subject to every half-plane and ||x|| <= max_speed by the 2-D
