@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "stwp/core/validation.hpp"
 #include "stwp/local/cadrl.hpp"
 #include "stwp/local/orca.hpp"
 #include "stwp/waypoints/st_wp.hpp"
