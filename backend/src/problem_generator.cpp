@@ -107,7 +107,7 @@ RefineProblem GenerateLineProblem(std::shared_ptr<const StaticMap> map,
       const double a = UniformReal(rng, -M_PI, M_PI);
       const double heading = UniformReal(rng, -M_PI, M_PI);
       const double speed = UniformReal(rng, options.obstacle_min_speed, options.obstacle_max_speed);
-      PredictedObstacle o;
+      Obstacle o;
       o.position = mid + r * Vec2(std::cos(a), std::sin(a));
       o.velocity = speed * Vec2(std::cos(heading), std::sin(heading));
       o.radius = options.obstacle_radius;

@@ -117,7 +117,7 @@ LoadedProblem ParseRefineProblem(const std::string& json_text, const std::string
       const json& o = obs[i];
       if (!o.is_object()) throw InputError(source, f, Shorten(o), "expected an object");
       if (!o.contains("p")) throw InputError(source, f + ".p", "", "missing required field");
-      PredictedObstacle po;
+      Obstacle po;
       po.position = Point(o["p"], source, f + ".p");
       if (o.contains("v")) po.velocity = Point(o["v"], source, f + ".v");
       if (o.contains("r")) po.radius = PositiveNumber(o["r"], source, f + ".r");
@@ -176,7 +176,7 @@ void SaveRefineProblem(const RefineProblem& problem, const std::string& map_fiel
   for (int j = 0; j < q.cols(); ++j) cps.push_back({q(0, j), q(1, j)});
   root["control_points"] = cps;
   json obs = json::array();
-  for (const PredictedObstacle& o : problem.obstacles) {
+  for (const Obstacle& o : problem.obstacles) {
     obs.push_back({{"p", {o.position.x(), o.position.y()}},
                    {"v", {o.velocity.x(), o.velocity.y()}},
                    {"r", o.radius}});

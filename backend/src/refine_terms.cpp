@@ -84,7 +84,7 @@ TermList BuildTermList(const RefineProblem& problem, const RefineOptions& option
   for (const DynamicLink& link : active.dynamic) {
     const SplineSample sample = SampleAt(link.sample, n, ts, options.DynamicSamplesPerSpan(ts));
     if (!any_free(sample.segment, 4)) continue;
-    const PredictedObstacle& obs = problem.obstacles[link.obstacle_index];
+    const Obstacle& obs = problem.obstacles[link.obstacle_index];
     PlacedTerm<DynamicClearanceTerm> t;
     t.term.weight = weights.dynamic_clearance;
     t.term.safe_distance = SafeDistance(problem, options, link.obstacle_index);

@@ -117,7 +117,7 @@ TrajectoryCheck CheckTrajectory(const UniformBspline& spline, const RefineProble
       }
     }
     for (size_t i = 0; i < num_obs; ++i) {
-      const PredictedObstacle& obs = problem.obstacles[i];
+      const Obstacle& obs = problem.obstacles[i];
       const double d = (x - obs.PositionAt(t)).norm() - r - obs.radius;
       const bool hit = !(d >= options.obstacle_margin);
       if (k == 0 && hit && options.ignore_initial_overlap) {

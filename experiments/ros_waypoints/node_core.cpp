@@ -199,12 +199,12 @@ void ObstacleTracker::Update(const std::string& source,
   }
 }
 
-std::vector<ObservedObstacle> ObstacleTracker::Current(double now) const {
-  std::vector<ObservedObstacle> out;
+std::vector<Obstacle> ObstacleTracker::Current(double now) const {
+  std::vector<Obstacle> out;
   for (const auto& entry : tracks_) {
     const Track& t = entry.second;
     if (!t.has_pose || now - t.stamp > options_.stale_after_s) continue;
-    ObservedObstacle o;
+    Obstacle o;
     o.id = t.id;
     o.position = t.position;
     o.velocity = t.velocity;
@@ -212,18 +212,18 @@ std::vector<ObservedObstacle> ObstacleTracker::Current(double now) const {
     out.push_back(o);
   }
   std::sort(out.begin(), out.end(),
-            [](const ObservedObstacle& a, const ObservedObstacle& b) { return a.id < b.id; });
+            [](const Obstacle& a, const Obstacle& b) { return a.id < b.id; });
   return out;
 }
 
-std::vector<std::vector<Vec2>> PredictObstacles(const std::vector<ObservedObstacle>& obstacles,
+std::vector<std::vector<Vec2>> PredictObstacles(const std::vector<Obstacle>& obstacles,
                                                 double horizon, double step) {
   std::vector<std::vector<Vec2>> out;
   if (!IsPositive(step) || !IsNonNegative(horizon)) return out;
   const int n = static_cast<int>(std::floor(horizon / step + 1e-9));
-  for (const ObservedObstacle& o : obstacles) {
+  for (const Obstacle& o : obstacles) {
     std::vector<Vec2> line;
-    for (int k = 0; k <= n; ++k) line.push_back(o.position + o.velocity * (k * step));
+    for (int k = 0; k <= n; ++k) line.push_back(o.PositionAt(k * step));
     out.push_back(std::move(line));
   }
   return out;
@@ -279,7 +279,7 @@ void WaypointNodeCore::SetOdometry(const RobotState& state, double stamp) {
   odometry_stamp_ = stamp;
 }
 
-void WaypointNodeCore::SetObstacles(std::vector<ObservedObstacle> obstacles) {
+void WaypointNodeCore::SetObstacles(std::vector<Obstacle> obstacles) {
   obstacles_ = std::move(obstacles);
 }
 
@@ -326,7 +326,7 @@ NodeStep WaypointNodeCore::Step() {
   query.robot = *robot_;
   query.sensing_range = options_.sensing_range;
   const double r2 = options_.sensing_range * options_.sensing_range;
-  for (const ObservedObstacle& o : obstacles_) {
+  for (const Obstacle& o : obstacles_) {
     if ((o.position - robot_->position).squaredNorm() <= r2) query.obstacles.push_back(o);
   }
   step.report = generator_->Update(query);

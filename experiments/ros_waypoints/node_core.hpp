@@ -89,7 +89,7 @@ class ObstacleTracker {
   /// stamp are ignored and counted.
   void Update(const std::string& source, const std::vector<MarkerObservation>& markers);
   /// The obstacles seen within stale_after_s before `now` [s].
-  std::vector<ObservedObstacle> Current(double now) const;
+  std::vector<Obstacle> Current(double now) const;
   int ignored_markers() const { return ignored_; }
   void Clear();
 
@@ -110,7 +110,7 @@ class ObstacleTracker {
 
 /// Constant-velocity predictions of `obstacles`: for each, its positions at 0, step, 2 step,
 /// ..., horizon seconds ahead (what the node draws as obstacle predictions).
-std::vector<std::vector<Vec2>> PredictObstacles(const std::vector<ObservedObstacle>& obstacles,
+std::vector<std::vector<Vec2>> PredictObstacles(const std::vector<Obstacle>& obstacles,
                                                 double horizon, double step);
 
 struct WaypointNodeOptions {
@@ -177,7 +177,7 @@ struct NodeStep {
   WaypointReport report;
   std::vector<Vec2> global_path;
   std::vector<Vec2> landmarks;  ///< ST-WP's landmarks (empty for the other generators)
-  std::vector<ObservedObstacle> obstacles;  ///< what the generator was given
+  std::vector<Obstacle> obstacles;  ///< what the generator was given
 };
 
 /// Owns the generator and the latest inputs. Not thread-safe: the ROS shell calls the
@@ -196,7 +196,7 @@ class WaypointNodeCore {
   /// The latest odometry (world frame) and its stamp [s].
   void SetOdometry(const RobotState& state, double stamp);
   /// The latest observed obstacles (already tracked).
-  void SetObstacles(std::vector<ObservedObstacle> obstacles);
+  void SetObstacles(std::vector<Obstacle> obstacles);
 
   /// One planning step on the latest inputs.
   NodeStep Step();
@@ -212,7 +212,7 @@ class WaypointNodeCore {
   std::optional<Vec2> goal_;
   std::optional<RobotState> robot_;
   double odometry_stamp_ = 0.0;
-  std::vector<ObservedObstacle> obstacles_;
+  std::vector<Obstacle> obstacles_;
   bool needs_reset_ = true;
   bool episode_ = false;  ///< the generator has been Reset on the current map and goal
   double episode_start_stamp_ = 0.0;

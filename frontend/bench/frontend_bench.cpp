@@ -50,7 +50,7 @@ std::vector<FrontendQuery> MakeScenes(int num_obstacles) {
       static const double kSpeeds[] = {0.0, 0.3, 0.5, 1.0, 0.3};
       const double speed = kSpeeds[UniformIndex(rng, 5)];
       const double h = UniformReal(rng, -kPi, kPi);
-      ObservedObstacle o;
+      Obstacle o;
       o.id = static_cast<int>(q.obstacles.size());
       o.position = p;
       o.velocity = speed * Vec2(std::cos(h), std::sin(h));
@@ -143,7 +143,7 @@ OfficeScenes MakeOfficeScenes(int num_obstacles) {
       static const double kSpeeds[] = {0.0, 0.3, 0.5, 1.0, 0.3};
       const double speed = kSpeeds[UniformIndex(rng, 5)];
       const double h = UniformReal(rng, -kPi, kPi);
-      ObservedObstacle o;
+      Obstacle o;
       o.id = static_cast<int>(q.obstacles.size());
       o.position = p;
       o.velocity = speed * Vec2(std::cos(h), std::sin(h));

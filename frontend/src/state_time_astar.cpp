@@ -115,11 +115,11 @@ std::uint64_t CellKey(const Vec2& p, double t, double xy_res, double t_res) {
 class Search {
  public:
   Search(const StateTimeAStarOptions& options, const RobotParams& robot,
-         const TimedDelaunayGraph& graph, const std::vector<ObservedObstacle>& obstacles,
+         const TimedDelaunayGraph& graph, const std::vector<Obstacle>& obstacles,
          const StaticMap* map)
       : opt_(options), robot_(robot), graph_(graph), map_(map), target_(graph.target()) {
     discs_.reserve(obstacles.size());
-    for (const ObservedObstacle& o : obstacles) {
+    for (const Obstacle& o : obstacles) {
       discs_.push_back({o.position, o.velocity, robot.radius + o.radius + options.safety_margin});
     }
     edge_min_length_ = robot.radius + options.edge_obstacle_radius + options.safety_margin;
@@ -624,8 +624,8 @@ StateTimeAStar::StateTimeAStar(const StateTimeAStarOptions& options, const Robot
     : options_(options), robot_(robot) {}
 
 FrontendResult StateTimeAStar::Search(const TimedDelaunayGraph& graph, const RobotState& robot,
-                                      const std::vector<ObservedObstacle>& obstacles,
-                                      const StaticMap* map, const Budget& budget) const {
+                                      const std::vector<Obstacle>& obstacles, const StaticMap* map,
+                                      const Budget& budget) const {
   Stopwatch watch;
   FrontendResult bad;
   std::string error;
@@ -653,7 +653,7 @@ FrontendResult StateTimeAStar::Search(const TimedDelaunayGraph& graph, const Rob
     return bad;
   }
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
-    const ObservedObstacle& o = obstacles[i];
+    const Obstacle& o = obstacles[i];
     if (!o.position.allFinite() || !o.velocity.allFinite() || !std::isfinite(o.radius) ||
         o.radius < 0.0) {
       bad.status = FrontendStatus::kInvalidInput;

@@ -23,7 +23,7 @@ using CgalPoint = Kernel::Point_2;
 struct VertexInfo {
   GraphVertexRole role = GraphVertexRole::kFramePoint;
   int input = -1;        ///< -1 for CGAL's infinite vertex
-  int obstacle_id = -1;  ///< ObservedObstacle::id for obstacles
+  int obstacle_id = -1;  ///< Obstacle::id for obstacles, -1 for the others
 };
 
 using Vb = CGAL::Triangulation_vertex_base_with_info_2<VertexInfo, Kernel>;
@@ -62,7 +62,7 @@ struct TimedDelaunayGraph::Impl {
   }
   Vec2 Position(int vertex, int k) const {
     const GraphVertex& v = vertices[static_cast<std::size_t>(vertex)];
-    return v.position + v.velocity * (k * slice_dt);
+    return v.disc.PositionAt(k * slice_dt);
   }
 };
 
@@ -130,8 +130,7 @@ TimedDelaunayGraph::TimedDelaunayGraph(TimedDelaunayGraph&&) noexcept = default;
 TimedDelaunayGraph& TimedDelaunayGraph::operator=(TimedDelaunayGraph&&) noexcept = default;
 
 void TimedDelaunayGraph::Build(const RobotState& robot, const Vec2& target,
-                               const std::vector<ObservedObstacle>& obstacles,
-                               const RobotParams& params,
+                               const std::vector<Obstacle>& obstacles, const RobotParams& params,
                                const TimedDelaunayGraphOptions& options) {
   ValidateOrThrow(options, "<options>", "graph");
   ValidateOrThrow(params, "<options>", "robot");
@@ -139,7 +138,7 @@ void TimedDelaunayGraph::Build(const RobotState& robot, const Vec2& target,
   Require(std::isfinite(robot.yaw), "robot.yaw", robot.yaw, "not finite");
   Require(target.allFinite(), "target", target.sum(), "not finite");
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
-    const ObservedObstacle& o = obstacles[i];
+    const Obstacle& o = obstacles[i];
     const std::string name = "obstacles[" + std::to_string(i) + "]";
     Require(o.position.allFinite(), name + ".position", o.position.sum(), "not finite");
     Require(o.velocity.allFinite(), name + ".velocity", o.velocity.sum(), "not finite");
@@ -163,27 +162,26 @@ void TimedDelaunayGraph::Build(const RobotState& robot, const Vec2& target,
 
   auto& verts = impl->vertices;
   GraphVertex v;
+  v.disc.radius = 0.0;
   v.role = GraphVertexRole::kRobot;
-  v.position = robot.position;
+  v.disc.position = robot.position;
   verts.push_back(v);
   v.role = GraphVertexRole::kTarget;
-  v.position = impl->target;
+  v.disc.position = impl->target;
   verts.push_back(v);
   const double c = std::cos(robot.yaw), s = std::sin(robot.yaw);
   for (const Vec2& f : options.frame_points) {
     v.role = GraphVertexRole::kFramePoint;
-    v.position = robot.position + Vec2(c * f.x() - s * f.y(), s * f.x() + c * f.y());
+    v.disc.position = robot.position + Vec2(c * f.x() - s * f.y(), s * f.x() + c * f.y());
     verts.push_back(v);
   }
   const double keep = range + options.range_slack;
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
-    const ObservedObstacle& o = obstacles[i];
+    const Obstacle& o = obstacles[i];
     if ((o.position - robot.position).norm() > keep) continue;
     v.role = GraphVertexRole::kObstacle;
     v.obstacle_index = static_cast<int>(i);
-    v.position = o.position;
-    v.velocity = o.velocity;
-    v.radius = o.radius;
+    v.disc = o;
     verts.push_back(v);
     ++impl->num_obstacles;
   }
@@ -200,10 +198,7 @@ void TimedDelaunayGraph::Build(const RobotState& robot, const Vec2& target,
       if (h->info().input < 0) {
         h->info().input = static_cast<int>(i);
         h->info().role = verts[i].role;
-        h->info().obstacle_id =
-            verts[i].obstacle_index >= 0
-                ? obstacles[static_cast<std::size_t>(verts[i].obstacle_index)].id
-                : -1;
+        h->info().obstacle_id = verts[i].disc.id;
       }
       slice.handle_of_input[i] = h;
       hint = h->face();

@@ -38,7 +38,7 @@ LocalObservation Scene(int n) {
   obs.robot.velocity = Vec2(0.5, 0.0);
   obs.subgoal = Vec2(3.0, 0.5);
   for (int i = 0; i < n; ++i) {
-    ObservedObstacle o;
+    Obstacle o;
     o.id = i;
     const double a = UniformReal(rng, -3.14159, 3.14159);
     const double r = UniformReal(rng, 0.8, 3.5);
@@ -90,8 +90,8 @@ void BM_OrcaCrowdStep(benchmark::State& state) {
   for (int i = 0; i < n; ++i) {
     const double a = 2.0 * 3.14159265358979 * i / n;
     CrowdAgent c;
-    c.position = 4.0 * Vec2(std::cos(a), std::sin(a)) + Vec2(0.01 * i, 0.0);
-    c.goal = -c.position;
+    c.disc.position = 4.0 * Vec2(std::cos(a), std::sin(a)) + Vec2(0.01 * i, 0.0);
+    c.goal = -c.disc.position;
     agents.push_back(c);
   }
   const OrcaCrowdOptions options;

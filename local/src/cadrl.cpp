@@ -82,7 +82,7 @@ void CadrlSenseWalls(const StaticMap& map, CadrlSelf* self) {
 }
 
 template <typename Scalar>
-void CadrlJointState(const CadrlSelf& self, const CadrlOther& other, Scalar* out,
+void CadrlJointState(const CadrlSelf& self, const Obstacle& other, Scalar* out,
                      std::uint32_t feature_set) {
   const Vec2 to_goal = self.goal - self.position;
   const double dg = to_goal.norm();
@@ -116,15 +116,14 @@ void CadrlJointState(const CadrlSelf& self, const CadrlOther& other, Scalar* out
   }
 }
 
-template void CadrlJointState<float>(const CadrlSelf&, const CadrlOther&, float*, std::uint32_t);
-template void CadrlJointState<double>(const CadrlSelf&, const CadrlOther&, double*,
-                                      std::uint32_t);
+template void CadrlJointState<float>(const CadrlSelf&, const Obstacle&, float*, std::uint32_t);
+template void CadrlJointState<double>(const CadrlSelf&, const Obstacle&, double*, std::uint32_t);
 
-CadrlOther CadrlDummyAgent(const CadrlSelf& self) {
+Obstacle CadrlDummyAgent(const CadrlSelf& self) {
   const Vec2 to_goal = self.goal - self.position;
   const double dg = to_goal.norm();
   const Vec2 dir = dg > 1e-9 ? Vec2(to_goal / dg) : Vec2(std::cos(self.yaw), std::sin(self.yaw));
-  CadrlOther o;
+  Obstacle o;
   o.position = self.position - kDummyDistance * dir;
   o.velocity = Vec2::Zero();
   o.radius = 0.3;
@@ -297,7 +296,7 @@ std::vector<CadrlAction> CadrlPolicy::Actions(const UnicycleState& state,
 }
 
 std::vector<int> CadrlPolicy::SelectNeighbors(const CadrlSelf& self,
-                                              const std::vector<CadrlOther>& others) const {
+                                              const std::vector<Obstacle>& others) const {
   std::vector<std::pair<double, int>> order;
   order.reserve(others.size());
   for (std::size_t i = 0; i < others.size(); ++i) {
@@ -317,7 +316,7 @@ std::vector<int> CadrlPolicy::SelectNeighbors(const CadrlSelf& self,
   return out;
 }
 
-double CadrlPolicy::StateValue(const CadrlSelf& self, const std::vector<CadrlOther>& others,
+double CadrlPolicy::StateValue(const CadrlSelf& self, const std::vector<Obstacle>& others,
                                int* argmin) const {
   const std::vector<int> idx = SelectNeighbors(self, others);
   const int cols = std::max<int>(1, static_cast<int>(idx.size()));
@@ -347,13 +346,6 @@ CadrlSelf CadrlSelfFromObservation(const LocalObservation& obs, std::uint32_t fe
   self.a_max = obs.params.a_max;
   if (feature_set == kCadrlWallFeatureSet && obs.map != nullptr) CadrlSenseWalls(*obs.map, &self);
   return self;
-}
-
-std::vector<CadrlOther> CadrlOthersFromObservation(const LocalObservation& obs) {
-  std::vector<CadrlOther> out;
-  out.reserve(obs.obstacles.size());
-  for (const ObservedObstacle& o : obs.obstacles) out.push_back({o.position, o.velocity, o.radius});
-  return out;
 }
 
 UnicycleState UnicycleFromObservation(const LocalObservation& obs) {
@@ -405,7 +397,7 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, s
       self.goal = self.position + options_.pass_through_distance * dir;
     }
   }
-  const std::vector<CadrlOther> all_others = CadrlOthersFromObservation(obs);
+  const std::vector<Obstacle>& all_others = obs.obstacles;
   const std::vector<int> idx = SelectNeighbors(self, all_others);
   const UnicycleState start = UnicycleFromObservation(obs);
   const std::vector<CadrlAction> actions = Actions(start, params);
@@ -451,9 +443,9 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, s
       const double t = step * static_cast<double>(k + 1);
       double gap_k = std::numeric_limits<double>::infinity();
       for (int j : idx) {
-        const CadrlOther& o = all_others[static_cast<std::size_t>(j)];
-        gap_k = std::min(gap_k, (samples[k] - (o.position + t * o.velocity)).norm() - o.radius -
-                                    params.radius - margin);
+        const Obstacle& o = all_others[static_cast<std::size_t>(j)];
+        gap_k = std::min(gap_k,
+                         (samples[k] - o.PositionAt(t)).norm() - o.radius - params.radius - margin);
       }
       gap = std::min(gap, gap_k);
       if (gap_k < 0.0) {
@@ -486,8 +478,8 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, s
                       feature_set_);
     } else {
       for (int j = 0; j < per_action; ++j) {
-        CadrlOther o = all_others[static_cast<std::size_t>(idx[j])];
-        o.position += T * o.velocity;
+        Obstacle o = all_others[static_cast<std::size_t>(idx[j])];
+        o.position = o.PositionAt(T);
         CadrlJointState(next, o, features.col(a * per_action + j).data(), feature_set_);
       }
     }

@@ -17,11 +17,11 @@ namespace {
 /// A state as the robot saw it.
 struct Snapshot {
   CadrlSelf self;
-  std::vector<CadrlOther> others;
+  std::vector<Obstacle> others;
 };
 
 Snapshot Capture(const LocalObservation& obs, std::uint32_t feature_set) {
-  return {CadrlSelfFromObservation(obs, feature_set), CadrlOthersFromObservation(obs)};
+  return {CadrlSelfFromObservation(obs, feature_set), obs.obstacles};
 }
 
 /// A joint state of either feature set (no heap allocation).
@@ -59,7 +59,7 @@ class ReplayMemory {
   std::vector<double> y_;
 };
 
-Features PairFeatures(const CadrlSelf& self, const CadrlOther& other, std::uint32_t feature_set) {
+Features PairFeatures(const CadrlSelf& self, const Obstacle& other, std::uint32_t feature_set) {
   Features f(CadrlFeatureCount(feature_set));
   CadrlJointState(self, other, f.data(), feature_set);
   return f;
@@ -310,7 +310,7 @@ CadrlTrainingResult TrainCadrl(const CadrlTrainerOptions& options, const Budget&
         il_x.push_back(PairFeatures(s.self, CadrlDummyAgent(s.self), fs));
         il_y.push_back(y);
       }
-      for (const CadrlOther& o : s.others) {
+      for (const Obstacle& o : s.others) {
         il_x.push_back(PairFeatures(s.self, o, fs));
         il_y.push_back(y);
       }

@@ -54,9 +54,9 @@ void PlaceAgents(const Vec2& robot_start, const Vec2& robot_goal, double robot_r
       if (clear) break;
     }
     CrowdAgent agent;
-    agent.position = start;
+    agent.disc.position = start;
     agent.goal = -start;
-    agent.radius = agent_radius;
+    agent.disc.radius = agent_radius;
     agent.preferred_speed = speed;
     agent.max_speed = speed;
     out->push_back(agent);
@@ -270,9 +270,9 @@ CrossingScene MakeCorridorCrossing(const CorridorCrossingOptions& options, doubl
     const Vec2 at = trigger > 0.0 ? a : YoyoPoint(a, b, u);
     if ((at - scene.start).norm() < robot_radius + radius + 1.0) return;
     CrowdAgent agent;
-    agent.position = at;
+    agent.disc.position = at;
     agent.goal = b;
-    agent.radius = radius;
+    agent.disc.radius = radius;
     agent.preferred_speed = speed;
     agent.max_speed = speed;
     scene.agents.push_back(agent);
@@ -334,17 +334,14 @@ void CrossingWorld::Reset(const CrossingScene& scene, std::uint64_t seed) {
   s.seed = seed;
   sim_.Reset(s, scene.map ? scene.map : map_, seed);
   crowd_ = scene.agents;
-  for (const CrowdAgent& a : crowd_) sim_.AddAgent(a.position, a.velocity, a.radius);
+  for (const CrowdAgent& a : crowd_) sim_.AddAgent(a.disc.position, a.disc.velocity, a.disc.radius);
   travelled_.clear();
   for (const AgentScript& script : scene.scripts)
     travelled_.push_back(script.trigger_range > 0.0 ? -1.0 : script.phase);
 }
 
 void CrossingWorld::StepCrowd() {
-  for (std::size_t i = 0; i < crowd_.size(); ++i) {
-    crowd_[i].position = sim_.agent(static_cast<int>(i)).position;
-    crowd_[i].velocity = sim_.agent(static_cast<int>(i)).velocity;
-  }
+  for (std::size_t i = 0; i < crowd_.size(); ++i) crowd_[i].disc = sim_.agent(static_cast<int>(i));
   const double dt = options_.sim.physics_dt;
   std::vector<Vec2> next;
   if (!scene_.scripts.empty()) {
@@ -361,13 +358,13 @@ void CrossingWorld::StepCrowd() {
         s = 0.0;
       }
       s += crowd_[i].preferred_speed * dt;
-      next.push_back((YoyoPoint(script.a, script.b, s) - crowd_[i].position) / dt);
+      next.push_back((YoyoPoint(script.a, script.b, s) - crowd_[i].disc.position) / dt);
     }
   } else if (scene_.agents_avoid_each_other) {
     next = OrcaCrowdVelocities(crowd_, {}, nullptr, options_.crowd, dt);
   } else {
     for (const CrowdAgent& a : crowd_) {
-      const Vec2 to_goal = a.goal - a.position;
+      const Vec2 to_goal = a.goal - a.disc.position;
       const double dist = to_goal.norm();
       next.push_back(dist > options_.crowd.goal_tolerance
                          ? Vec2(to_goal / dist * std::min(a.preferred_speed, dist / dt))
@@ -384,7 +381,7 @@ double CrossingWorld::CurrentGap() const {
   const double margin = sim_.options().collision_distance - r;
   double gap = std::numeric_limits<double>::infinity();
   for (int i = 0; i < sim_.num_agents(); ++i) {
-    const ObservedObstacle& a = sim_.agent(i);
+    const Obstacle& a = sim_.agent(i);
     gap = std::min(gap, (a.position - sim_.robot().position).norm() - a.radius - r - margin);
   }
   return gap;

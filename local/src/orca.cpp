@@ -157,9 +157,8 @@ bool OrcaOptions::IsValid(std::string* error) const {
   return true;
 }
 
-VelocityHalfPlane OrcaHalfPlane(const OrcaAgentState& self, const OrcaNeighbor& other,
-                                double time_horizon, double responsibility,
-                                double collision_time_step) {
+VelocityHalfPlane OrcaHalfPlane(const Obstacle& self, const Obstacle& other, double time_horizon,
+                                double responsibility, double collision_time_step) {
   const Vec2 p = other.position - self.position;  // relative position
   const Vec2 v = self.velocity - other.velocity;  // relative velocity
   const double r = self.radius + other.radius;    // combined radius
@@ -209,13 +208,13 @@ VelocityHalfPlane OrcaHalfPlane(const OrcaAgentState& self, const OrcaNeighbor& 
   return h;
 }
 
-OrcaVelocityResult ComputeOrcaVelocity(const OrcaAgentState& self, const Vec2& preferred,
-                                       double max_speed, const std::vector<OrcaNeighbor>& neighbors,
-                                       const std::vector<OrcaNeighbor>& static_obstacles,
+OrcaVelocityResult ComputeOrcaVelocity(const Obstacle& self, const Vec2& preferred,
+                                       double max_speed, const std::vector<Obstacle>& neighbors,
+                                       const std::vector<Obstacle>& static_obstacles,
                                        const OrcaOptions& options) {
   std::vector<VelocityHalfPlane> planes;
   planes.reserve(static_obstacles.size() + neighbors.size());
-  for (const OrcaNeighbor& o : static_obstacles) {
+  for (const Obstacle& o : static_obstacles) {
     if ((o.position - self.position).norm() - o.radius - self.radius >
         max_speed * options.time_horizon_static) {
       continue;  // unreachable within the horizon: its half-plane cannot bind
@@ -238,7 +237,7 @@ OrcaVelocityResult ComputeOrcaVelocity(const OrcaAgentState& self, const Vec2& p
   }
   for (const auto& [d2, i] : order) {
     (void)d2;
-    const OrcaNeighbor& o = neighbors[i];
+    const Obstacle& o = neighbors[i];
     planes.push_back(OrcaHalfPlane(self, o, options.time_horizon,
                                    o.reactive ? options.responsibility : 1.0,
                                    options.collision_time_step));
@@ -250,9 +249,9 @@ OrcaVelocityResult ComputeOrcaVelocity(const OrcaAgentState& self, const Vec2& p
   return result;
 }
 
-std::vector<OrcaNeighbor> WallDiscsNear(const OccupancyGrid& grid, const Vec2& center, double range,
-                                        int sectors) {
-  std::vector<OrcaNeighbor> out;
+std::vector<Obstacle> WallDiscsNear(const OccupancyGrid& grid, const Vec2& center, double range,
+                                    int sectors) {
+  std::vector<Obstacle> out;
   if (grid.empty() || sectors <= 0 || !(range > 0.0)) return out;
   constexpr double kTwoPi = 6.28318530717958647692;
   const double res = grid.resolution();
@@ -288,7 +287,7 @@ std::vector<OrcaNeighbor> WallDiscsNear(const OccupancyGrid& grid, const Vec2& c
   }
   for (int s = 0; s < sectors; ++s) {
     if (!std::isfinite(best[static_cast<std::size_t>(s)])) continue;
-    OrcaNeighbor o;
+    Obstacle o;
     o.position = best_point[static_cast<std::size_t>(s)];
     o.radius = 0.5 * std::sqrt(2.0) * res;
     o.reactive = false;
@@ -303,28 +302,27 @@ Vec2 RotateClockwise(const Vec2& v, double angle) {
 }
 
 std::vector<Vec2> OrcaCrowdVelocities(const std::vector<CrowdAgent>& agents,
-                                      const std::vector<OrcaNeighbor>& external,
+                                      const std::vector<Obstacle>& external,
                                       const OccupancyGrid* map, const OrcaCrowdOptions& options,
                                       double dt) {
   const std::size_t n = agents.size();
   std::vector<Vec2> next(n);
-  std::vector<OrcaNeighbor> others;
-  std::vector<OrcaNeighbor> walls;
+  std::vector<Obstacle> others;
+  std::vector<Obstacle> walls;
   for (std::size_t i = 0; i < n; ++i) {
     const CrowdAgent& a = agents[i];
     others.clear();
     for (std::size_t j = 0; j < n; ++j) {
       if (j == i) continue;
-      const CrowdAgent& b = agents[j];
-      others.push_back({b.position, b.velocity, b.radius, true});
+      others.push_back(agents[j].disc);
+      others.back().reactive = true;  // crowd members share the avoidance
     }
-    for (const OrcaNeighbor& e : external) {
-      OrcaNeighbor o = e;
-      o.reactive = false;
-      others.push_back(o);
+    for (const Obstacle& e : external) {
+      others.push_back(e);
+      others.back().reactive = false;  // the crowd takes it all
     }
     Vec2 preferred = Vec2::Zero();
-    const Vec2 to_goal = a.goal - a.position;
+    const Vec2 to_goal = a.goal - a.disc.position;
     const double dist = to_goal.norm();
     if (dist > options.goal_tolerance) {
       preferred = RotateClockwise(to_goal / dist * std::min(a.preferred_speed, dist / dt),
@@ -332,21 +330,20 @@ std::vector<Vec2> OrcaCrowdVelocities(const std::vector<CrowdAgent>& agents,
     }
     walls.clear();
     if (map != nullptr) {
-      walls = WallDiscsNear(*map, a.position,
-                            a.max_speed * options.orca.time_horizon_static + a.radius, 32);
+      walls = WallDiscsNear(*map, a.disc.position,
+                            a.max_speed * options.orca.time_horizon_static + a.disc.radius, 32);
     }
-    const OrcaAgentState self{a.position, a.velocity, a.radius};
-    next[i] =
-        ComputeOrcaVelocity(self, preferred, a.max_speed, others, walls, options.orca).lp.velocity;
+    next[i] = ComputeOrcaVelocity(a.disc, preferred, a.max_speed, others, walls, options.orca)
+                  .lp.velocity;
   }
   return next;
 }
 
-void StepOrcaCrowd(std::vector<CrowdAgent>* agents, const std::vector<OrcaNeighbor>& external,
+void StepOrcaCrowd(std::vector<CrowdAgent>* agents, const std::vector<Obstacle>& external,
                    const OccupancyGrid* map, const OrcaCrowdOptions& options, double dt) {
   const std::vector<Vec2> next = OrcaCrowdVelocities(*agents, external, map, options, dt);
   for (std::size_t i = 0; i < agents->size(); ++i) {
-    CrowdAgent& a = (*agents)[i];
+    Obstacle& a = (*agents)[i].disc;
     a.velocity = next[i];
     a.position += dt * a.velocity;
   }
@@ -388,18 +385,17 @@ VelocityCommand OrcaPlanner::Act(const LocalObservation& obs) {
       speed *= std::min(1.0, dist / options_.goal_slowdown_distance);
     preferred = RotateClockwise(to_goal / dist * speed, options_.symmetry_breaking_angle);
   }
-  std::vector<OrcaNeighbor> neighbors;
-  neighbors.reserve(obs.obstacles.size());
-  for (const ObservedObstacle& o : obs.obstacles) {
-    neighbors.push_back({o.position, o.velocity, o.radius, options_.obstacles_reactive});
-  }
-  std::vector<OrcaNeighbor> walls;
+  std::vector<Obstacle> neighbors = obs.obstacles;
+  for (Obstacle& o : neighbors) o.reactive = options_.obstacles_reactive;
+  std::vector<Obstacle> walls;
   if (obs.map != nullptr) {
     walls =
         WallDiscsNear(obs.map->raw, obs.robot.position, options_.wall_range, options_.wall_sectors);
   }
-  const OrcaAgentState self{obs.robot.position, obs.robot.velocity,
-                            robot.radius + options_.radius_margin};
+  Obstacle self;
+  self.position = obs.robot.position;
+  self.velocity = obs.robot.velocity;
+  self.radius = robot.radius + options_.radius_margin;
   last_ = ComputeOrcaVelocity(self, preferred, robot.v_max, neighbors, walls, options_.orca);
   const Vec2 desired = last_.lp.velocity;
   if (robot.holonomic) {

@@ -172,7 +172,7 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
   agents_.clear();
 
   const int n = clock_->num_obstacles();
-  all_obstacles_.assign(static_cast<std::size_t>(n), ObservedObstacle());
+  all_obstacles_.assign(static_cast<std::size_t>(n), Obstacle());
   for (int i = 0; i < n; ++i) {
     all_obstacles_[i].id = i;
     all_obstacles_[i].radius = clock_->obstacle(i).radius;
@@ -244,7 +244,7 @@ int Simulator::AddAgent(const Vec2& position, const Vec2& velocity, double radiu
   if (!AllFinite(position) || !AllFinite(velocity) || !std::isfinite(radius) || radius <= 0.0) {
     throw std::invalid_argument("Simulator::AddAgent: non-finite state or radius <= 0");
   }
-  ObservedObstacle a;
+  Obstacle a;
   a.id = clock_->num_obstacles() + num_agents();
   a.position = position;
   a.velocity = velocity;
@@ -270,7 +270,7 @@ void Simulator::SetAgent(int index, const Vec2& position, const Vec2& velocity) 
   }
   agents_[index].position = position;
   agents_[index].velocity = velocity;
-  ObservedObstacle& o = all_obstacles_[static_cast<std::size_t>(clock_->num_obstacles() + index)];
+  Obstacle& o = all_obstacles_[static_cast<std::size_t>(clock_->num_obstacles() + index)];
   o.position = position;
   o.velocity = velocity;
 }
@@ -353,7 +353,7 @@ void Simulator::UpdateObstacles() {
   const double t = time();
   const int n = clock_->num_obstacles();
   for (int i = 0; i < n; ++i) {
-    ObservedObstacle& o = all_obstacles_[static_cast<std::size_t>(i)];
+    Obstacle& o = all_obstacles_[static_cast<std::size_t>(i)];
     o.position = clock_->Position(i, t);
     o.velocity = clock_->Velocity(i, t);
   }
@@ -409,11 +409,11 @@ bool Simulator::LineOfSight(const Vec2& from, const Vec2& to) const {
   return true;
 }
 
-void Simulator::Sense(std::vector<ObservedObstacle>* out) const {
+void Simulator::Sense(std::vector<Obstacle>* out) const {
   out->clear();
   if (options_.faults.Active(FaultKind::kObservationDropout, time())) return;  // injected
   const double r2 = params_.sensing_range * params_.sensing_range;
-  for (const ObservedObstacle& o : all_obstacles_) {
+  for (const Obstacle& o : all_obstacles_) {
     if ((o.position - robot_.position).squaredNorm() > r2) continue;
     if (options_.occlusion && !LineOfSight(robot_.position, o.position)) continue;
     out->push_back(o);
@@ -512,7 +512,7 @@ void Simulator::CheckCollisions() {
   const int n = clock_->num_obstacles();
   double d_obs = kInf;
   for (std::size_t i = 0; i < all_obstacles_.size(); ++i) {
-    const ObservedObstacle& o = all_obstacles_[i];
+    const Obstacle& o = all_obstacles_[i];
     const double d = (o.position - robot_.position).norm() - o.radius;
     d_obs = std::min(d_obs, d);
     const int idx = static_cast<int>(i);
@@ -537,7 +537,7 @@ void Simulator::RecordFrame() {
   tr.robot_velocity.push_back(robot_.velocity);
   tr.robot_omega.push_back(robot_.omega);
   tr.subgoal.push_back(subgoal_);
-  for (const ObservedObstacle& o : all_obstacles_) tr.obstacle_xy.push_back(o.position);
+  for (const Obstacle& o : all_obstacles_) tr.obstacle_xy.push_back(o.position);
 }
 
 // Checks goal, collision stop and time limit, in that order (reaching the goal on the last
@@ -586,7 +586,7 @@ void Simulator::StepPhysics(const VelocityCommand& command) {
   const Vec2 before = robot_.position;
   IntegrateRobot(command);
   const double dt = options_.physics_dt;
-  for (ObservedObstacle& a : agents_) a.position += a.velocity * dt;
+  for (Obstacle& a : agents_) a.position += a.velocity * dt;
   ++step_;
   ++result_.physics_steps;
   result_.path_length += (robot_.position - before).norm();
@@ -709,7 +709,7 @@ EpisodeResult RunEpisode(const Scenario& scenario, std::shared_ptr<const StaticM
   const auto blocked_by_still_obstacles = [&](const Vec2& p) {
     OccupancyGrid raw = sim.map()->raw;
     bool any = false;
-    for (const ObservedObstacle& o : sim.AllObstacles()) {
+    for (const Obstacle& o : sim.AllObstacles()) {
       if (o.velocity.squaredNorm() > 0.0) continue;
       raw.FillCircle(o.position, o.radius);
       any = true;

@@ -23,7 +23,7 @@ NlpFixture MakeFixture(StaticCollisionModel model) {
   NlpFixture fx;
   auto map = testing::MakeRoom(12.0, 8.0, {{Vec2(5.5, 3.0), Vec2(6.5, 5.0)}});
   fx.problem = testing::LineProblem(map, Vec2(2, 4), Vec2(10, 4.3));
-  fx.problem.obstacles.push_back({Vec2(6, 1), Vec2(0, 0.5), 0.3});
+  fx.problem.obstacles.push_back({-1, Vec2(6, 1), Vec2(0, 0.5), 0.3});
   fx.problem.reference_points = {Vec2(4, 4.1), Vec2(8, 4.2)};
   fx.problem.reference_times = {3.0, 9.0};
   fx.options.static_model = model;

@@ -143,7 +143,7 @@ TEST(Refiners, MovingObstacleOnAFreeLineIsAvoided) {
   RefineProblem problem = LineProblem(map, Vec2(2.0, 4.0), Vec2(10.0, 4.0));
   // Crosses the line at its midpoint at the time the robot passes it.
   const double t_meet = 0.5 * problem.initial.duration();
-  PredictedObstacle o;
+  Obstacle o;
   o.velocity = Vec2(0.0, 0.5);
   o.position = problem.initial.Evaluate(t_meet) - o.velocity * t_meet;
   problem.obstacles.push_back(o);

@@ -66,7 +66,7 @@ inline RefineProblem SeededScene(std::uint64_t seed, int num_obstacles) {
   // The first and last three control points are fixed, so the robot sits near the start
   // and the goal for a while: obstacles that sweep over those spots then are rejected.
   const double duration = p.initial.duration();
-  auto sweeps_an_end = [&](const PredictedObstacle& o) {
+  auto sweeps_an_end = [&](const Obstacle& o) {
     const double keep_out = map->robot_radius + o.radius + 0.7;
     for (double t = 0.0; t <= 2.5; t += 0.1) {
       if ((o.PositionAt(t) - start).norm() < keep_out) return true;
@@ -81,7 +81,7 @@ inline RefineProblem SeededScene(std::uint64_t seed, int num_obstacles) {
       const Vec2 meet = p.initial.Evaluate(t);
       const double heading = UniformReal(rng, 0.25 * M_PI, 0.75 * M_PI) *
                              (UniformReal(rng, 0.0, 1.0) < 0.5 ? 1.0 : -1.0);
-      PredictedObstacle o;
+      Obstacle o;
       o.velocity = UniformReal(rng, 0.3, 0.6) * Vec2(std::cos(heading), std::sin(heading));
       o.position = meet - o.velocity * t;
       o.radius = 0.3;

@@ -205,7 +205,7 @@ TEST(TermGradients, EsdfClearanceAwayFromCellSeams) {
 TEST(Objective, GradientMatchesFiniteDifferences) {
   auto map = MakeRoom(12.0, 8.0, {{Vec2(5.5, 3.0), Vec2(6.5, 5.0)}});
   RefineProblem problem = testing::LineProblem(map, Vec2(2, 4), Vec2(10, 4.3));
-  problem.obstacles.push_back({Vec2(6.0, 4.3), Vec2(0.05, 0.0), 0.3});
+  problem.obstacles.push_back({-1, Vec2(6.0, 4.3), Vec2(0.05, 0.0), 0.3});
   problem.reference_points = {Vec2(4, 4.1), Vec2(8, 4.2)};
   problem.reference_times = {3.0, 9.0};
   RefineOptions options;

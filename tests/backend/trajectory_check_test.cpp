@@ -32,7 +32,7 @@ Reference BruteForce(const UniformBspline& spline, const RefineProblem& problem,
     const double wall = problem.map->esdf.Distance(x) - problem.map->robot_radius;
     r.min_wall = std::min(r.min_wall, wall);
     if (!(wall >= 0.0)) r.wall_free = false;
-    for (const PredictedObstacle& o : problem.obstacles) {
+    for (const Obstacle& o : problem.obstacles) {
       r.min_obstacle = std::min(r.min_obstacle, (x - o.PositionAt(t)).norm() -
                                                     problem.map->robot_radius - o.radius);
     }
@@ -57,7 +57,7 @@ TEST(CheckTrajectory, MatchesABruteForceReferenceForEveryDegree) {
       RefineProblem problem;
       problem.map = map;
       problem.initial = spline;
-      problem.obstacles.push_back({Vec2(8.0, 6.5), Vec2(-0.2, -0.3), 0.3});
+      problem.obstacles.push_back({-1, Vec2(8.0, 6.5), Vec2(-0.2, -0.3), 0.3});
       TrajectoryCheckOptions options;
       const TrajectoryCheck check = CheckTrajectory(spline, problem, options);
       ASSERT_TRUE(check.checked);

@@ -131,7 +131,7 @@ MarkerObservation Marker(const std::string& ns, int id, Vec2 p, double stamp, in
 TEST(RosObstacleTracker, VelocityFromSuccessivePosesAndStableIds) {
   ObstacleTracker tracker;
   tracker.Update("/obstacles", {Marker("peds", 7, Vec2(1, 1), 10.0), Marker("peds", 3, Vec2(0, 0), 10.0)});
-  std::vector<ObservedObstacle> now = tracker.Current(10.0);
+  std::vector<Obstacle> now = tracker.Current(10.0);
   ASSERT_EQ(now.size(), 2u);
   // Ids in order of first appearance, velocities zero until a second pose.
   EXPECT_EQ(now[0].id, 0);
@@ -178,7 +178,7 @@ TEST(RosObstacleTracker, DeleteStaleAndIgnoredMarkers) {
 }
 
 TEST(RosObstacleTracker, PredictionsAreConstantVelocity) {
-  ObservedObstacle o;
+  Obstacle o;
   o.position = Vec2(1, 2);
   o.velocity = Vec2(0.5, 0);
   const auto lines = PredictObstacles({o}, 2.0, 0.5);
@@ -316,7 +316,7 @@ TEST(WaypointNodeCore, MatchesTheGeneratorDrivenDirectly) {
     const auto direct = experiments::MakeGenerator(name, o.planner);
     const auto map = StaticMap::Build(MakeOfficeMap(), o.robot_radius);
     core.SetGoal(OfficeGoal());
-    ObservedObstacle near, far;
+    Obstacle near, far;
     near.id = 0;
     near.position = OfficeStart() + Vec2(1.5, 0.5);
     near.velocity = Vec2(-0.3, 0);

@@ -13,8 +13,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-ObservedObstacle Obstacle(int id, Vec2 p, Vec2 v = Vec2::Zero(), double r = 0.3) {
-  ObservedObstacle o;
+Obstacle MakeObstacle(int id, Vec2 p, Vec2 v = Vec2::Zero(), double r = 0.3) {
+  Obstacle o;
   o.id = id;
   o.position = p;
   o.velocity = v;
@@ -22,7 +22,7 @@ ObservedObstacle Obstacle(int id, Vec2 p, Vec2 v = Vec2::Zero(), double r = 0.3)
   return o;
 }
 
-FrontendQuery Query(Vec2 target, std::vector<ObservedObstacle> obs, double yaw = 0.0,
+FrontendQuery Query(Vec2 target, std::vector<Obstacle> obs, double yaw = 0.0,
                     Vec2 start = Vec2::Zero()) {
   FrontendQuery q;
   q.robot.position = start;
@@ -99,9 +99,9 @@ double MinSafetyMargin(const FrontendResult& r, const FrontendQuery& q,
   const double t_end = r.path.back().t;
   for (double t = 0.0; t <= t_end + 1e-12; t += 0.002) {
     const Vec2 p = PositionAt(r, q.robot.position, t);
-    for (const ObservedObstacle& o : q.obstacles) {
+    for (const Obstacle& o : q.obstacles) {
       const double safe = opt.robot.radius + o.radius + opt.search.safety_margin;
-      worst = std::min(worst, (p - (o.position + o.velocity * t)).norm() - safe);
+      worst = std::min(worst, (p - o.PositionAt(t)).norm() - safe);
     }
   }
   return worst;
@@ -204,7 +204,7 @@ TEST(PlanFrontend, TargetBeyondSensingRangeIsClipped) {
 
 TEST(PlanFrontend, HeadOnObstacleIsPassedOnTheSide) {
   const FrontendOptions opt;
-  const FrontendQuery q = Query(Vec2(3.4, 0.0), {Obstacle(0, Vec2(3.0, 0.0), Vec2(-0.6, 0.0))});
+  const FrontendQuery q = Query(Vec2(3.4, 0.0), {MakeObstacle(0, Vec2(3.0, 0.0), Vec2(-0.6, 0.0))});
   const FrontendResult r = PlanFrontend(q, opt);
   ASSERT_EQ(r.status, FrontendStatus::kReached) << r.BriefReport();
   ExpectConsistent(r, q, opt);
@@ -213,7 +213,7 @@ TEST(PlanFrontend, HeadOnObstacleIsPassedOnTheSide) {
   bool passed = false;
   for (double t = 0.0; t <= r.path_duration; t += 0.01) {
     const Vec2 p = PositionAt(r, q.robot.position, t);
-    const Vec2 o = q.obstacles[0].position + q.obstacles[0].velocity * t;
+    const Vec2 o = q.obstacles[0].PositionAt(t);
     if (p.x() >= o.x()) {
       EXPECT_GE(std::abs(p.y() - o.y()), 0.6) << "t = " << t;
       passed = true;
@@ -226,7 +226,7 @@ TEST(PlanFrontend, HeadOnObstacleIsPassedOnTheSide) {
 TEST(PlanFrontend, CrossingObstacleIsPassedBehindNotAhead) {
   const FrontendOptions opt;
   // The obstacle crosses the straight line start -> target from below at x = 1.5 (t = 2.4 s).
-  const ObservedObstacle o = Obstacle(0, Vec2(1.5, -1.2), Vec2(0.0, 0.5));
+  const Obstacle o = MakeObstacle(0, Vec2(1.5, -1.2), Vec2(0.0, 0.5));
   const FrontendQuery q = Query(Vec2(3.2, 0.0), {o});
   const FrontendResult r = PlanFrontend(q, opt);
   ASSERT_EQ(r.status, FrontendStatus::kReached) << r.BriefReport();
@@ -237,7 +237,7 @@ TEST(PlanFrontend, CrossingObstacleIsPassedBehindNotAhead) {
   for (double t = 0.0; t <= r.path_duration; t += 0.005) {
     const Vec2 p = PositionAt(r, q.robot.position, t);
     if (p.x() >= 1.5) {
-      const Vec2 po = o.position + o.velocity * t;
+      const Vec2 po = o.PositionAt(t);
       EXPECT_LT(p.y(), po.y()) << "passed ahead of the obstacle at t = " << t;
       crossed = true;
       break;
@@ -250,8 +250,8 @@ TEST(PlanFrontend, GapThatClosesInTimeIsNotTaken) {
   const FrontendOptions opt;
   // Two obstacles at x = 2.5 close in on the straight line: the gap between them is wide
   // enough at t = 0 but shut (narrower than 2 SAFE_DIST) from t = 1.67 s until t = 6.3 s.
-  const std::vector<ObservedObstacle> obs = {Obstacle(0, Vec2(2.5, 1.2), Vec2(0.0, -0.3)),
-                                             Obstacle(1, Vec2(2.5, -1.2), Vec2(0.0, 0.3))};
+  const std::vector<Obstacle> obs = {MakeObstacle(0, Vec2(2.5, 1.2), Vec2(0.0, -0.3)),
+                                     MakeObstacle(1, Vec2(2.5, -1.2), Vec2(0.0, 0.3))};
   const FrontendQuery q = Query(Vec2(3.4, 0.0), obs);
   const FrontendResult r = PlanFrontend(q, opt);
   ASSERT_TRUE(Succeeded(r)) << r.BriefReport();
@@ -276,7 +276,7 @@ TEST(PlanFrontend, GapThatClosesInTimeIsNotTaken) {
 
 TEST(PlanFrontend, StationaryObstacleCounts) {
   const FrontendOptions opt;
-  const FrontendQuery q = Query(Vec2(3.0, 0.0), {Obstacle(0, Vec2(1.5, 0.0), Vec2::Zero())});
+  const FrontendQuery q = Query(Vec2(3.0, 0.0), {MakeObstacle(0, Vec2(1.5, 0.0), Vec2::Zero())});
   const FrontendResult r = PlanFrontend(q, opt);
   ASSERT_EQ(r.status, FrontendStatus::kReached) << r.BriefReport();
   ExpectConsistent(r, q, opt);
@@ -286,7 +286,7 @@ TEST(PlanFrontend, StationaryObstacleCounts) {
 TEST(PlanFrontend, UnreachableTargetGivesNearestNode) {
   const FrontendOptions opt;
   // A stationary obstacle sits on the target: the target can never be reached.
-  const FrontendQuery q = Query(Vec2(2.5, 0.0), {Obstacle(0, Vec2(2.5, 0.0))});
+  const FrontendQuery q = Query(Vec2(2.5, 0.0), {MakeObstacle(0, Vec2(2.5, 0.0))});
   const FrontendResult r = PlanFrontend(q, opt, Budget(1.0, 3000));
   ASSERT_TRUE(r.status == FrontendStatus::kApproximate || r.status == FrontendStatus::kTimeout)
       << r.BriefReport();
@@ -303,7 +303,7 @@ TEST(PlanFrontend, BadInputIsAStatus) {
   EXPECT_EQ(PlanFrontend(q, opt).status, FrontendStatus::kInvalidStart);
   q = Query(Vec2(INFINITY, 0.0), {});
   EXPECT_EQ(PlanFrontend(q, opt).status, FrontendStatus::kInvalidInput);
-  q = Query(Vec2(2.0, 0.0), {Obstacle(0, Vec2(1, 1), Vec2(NAN, 0))});
+  q = Query(Vec2(2.0, 0.0), {MakeObstacle(0, Vec2(1, 1), Vec2(NAN, 0))});
   const FrontendResult r = PlanFrontend(q, opt);
   EXPECT_EQ(r.status, FrontendStatus::kInvalidInput);
   EXPECT_NE(r.message.find("obstacles[0]"), std::string::npos) << r.message;
@@ -313,19 +313,19 @@ TEST(PlanFrontend, ObstacleOnTheRobotEscapes) {
   const FrontendOptions opt;
   // An obstacle exactly on the robot and one closing in: escape mode, never closer than the
   // start distance minus escape_allowance.
-  const FrontendQuery q = Query(Vec2(3.0, 0.0), {Obstacle(0, Vec2(0.0, 0.0), Vec2(0.0, 0.3)),
-                                                 Obstacle(1, Vec2(-0.5, 0.2), Vec2(0.2, 0.0))});
+  const FrontendQuery q = Query(Vec2(3.0, 0.0), {MakeObstacle(0, Vec2(0.0, 0.0), Vec2(0.0, 0.3)),
+                                                 MakeObstacle(1, Vec2(-0.5, 0.2), Vec2(0.2, 0.0))});
   const FrontendResult r = PlanFrontend(q, opt);
   EXPECT_TRUE(r.start_in_collision);
   ASSERT_TRUE(Succeeded(r) || r.status == FrontendStatus::kNoPath) << r.BriefReport();
   ExpectConsistent(r, q, opt);
   for (double t = 0.0; t <= r.path_duration; t += 0.002) {
     const Vec2 p = PositionAt(r, q.robot.position, t);
-    for (const ObservedObstacle& o : q.obstacles) {
+    for (const Obstacle& o : q.obstacles) {
       const double d0 = (q.robot.position - o.position).norm();
       const double safe = opt.robot.radius + o.radius + opt.search.safety_margin;
       const double required = std::min(safe, std::max(0.0, d0 - opt.search.escape_allowance));
-      EXPECT_GE((p - (o.position + o.velocity * t)).norm(), required - 1e-6);
+      EXPECT_GE((p - o.PositionAt(t)).norm(), required - 1e-6);
     }
   }
 }
@@ -333,10 +333,10 @@ TEST(PlanFrontend, ObstacleOnTheRobotEscapes) {
 TEST(PlanFrontend, SameInputSameResult) {
   const FrontendOptions opt;
   auto rng = MakeRng(7, 0, "determinism");
-  std::vector<ObservedObstacle> obs;
+  std::vector<Obstacle> obs;
   for (int i = 0; i < 20; ++i) {
-    obs.push_back(Obstacle(i, Vec2(UniformReal(rng, -3, 3), UniformReal(rng, -3, 3)),
-                           Vec2(UniformReal(rng, -0.5, 0.5), UniformReal(rng, -0.5, 0.5))));
+    obs.push_back(MakeObstacle(i, Vec2(UniformReal(rng, -3, 3), UniformReal(rng, -3, 3)),
+                               Vec2(UniformReal(rng, -0.5, 0.5), UniformReal(rng, -0.5, 0.5))));
   }
   const FrontendQuery q = Query(Vec2(3.0, 1.0), obs);
   const FrontendResult a = PlanFrontend(q, opt, Budget(INFINITY, 5000));
@@ -357,13 +357,13 @@ TEST(PlanFrontend, RandomScenesAreSafeAndHonourTheBudget) {
   for (int seed = 0; seed < 300; ++seed) {
     auto rng = MakeRng(2024, static_cast<std::uint64_t>(seed), "random_scene");
     const int n = static_cast<int>(UniformIndex(rng, 40));
-    std::vector<ObservedObstacle> obs;
+    std::vector<Obstacle> obs;
     for (int i = 0; i < n; ++i) {
       const double speed = UniformIndex(rng, 5) == 0 ? 0.0 : UniformReal(rng, 0.1, 1.0);
       const double heading = UniformReal(rng, -kPi, kPi);
-      obs.push_back(Obstacle(i, Vec2(UniformReal(rng, -4, 4), UniformReal(rng, -4, 4)),
-                             speed * Vec2(std::cos(heading), std::sin(heading)),
-                             UniformReal(rng, 0.15, 0.5)));
+      obs.push_back(MakeObstacle(i, Vec2(UniformReal(rng, -4, 4), UniformReal(rng, -4, 4)),
+                                 speed * Vec2(std::cos(heading), std::sin(heading)),
+                                 UniformReal(rng, 0.15, 0.5)));
     }
     const double ta = UniformReal(rng, -kPi, kPi), td = UniformReal(rng, 1.0, 6.0);
     const FrontendQuery q =
@@ -393,7 +393,7 @@ TEST(PlanFrontend, RandomScenesAreSafeAndHonourTheBudget) {
 
 TEST(PlanFrontend, ExhaustedBudgetReturnsAtOnce) {
   const FrontendOptions opt;
-  const FrontendQuery q = Query(Vec2(3.0, 0.0), {Obstacle(0, Vec2(1.5, 0.0))});
+  const FrontendQuery q = Query(Vec2(3.0, 0.0), {MakeObstacle(0, Vec2(1.5, 0.0))});
   // No time at all: the start alone, flagged as a timeout.
   FrontendResult r = PlanFrontend(q, opt, Budget(0.0));
   EXPECT_EQ(r.status, FrontendStatus::kTimeout) << r.BriefReport();
@@ -412,10 +412,10 @@ TEST(PlanFrontend, NodePoolBoundIsHonoured) {
   FrontendOptions opt;
   opt.search.max_nodes = 50;
   auto rng = MakeRng(3, 0, "pool");
-  std::vector<ObservedObstacle> obs;
+  std::vector<Obstacle> obs;
   for (int i = 0; i < 30; ++i) {
-    obs.push_back(Obstacle(i, Vec2(UniformReal(rng, -3, 3), UniformReal(rng, -3, 3)),
-                           Vec2(UniformReal(rng, -1, 1), UniformReal(rng, -1, 1))));
+    obs.push_back(MakeObstacle(i, Vec2(UniformReal(rng, -3, 3), UniformReal(rng, -3, 3)),
+                               Vec2(UniformReal(rng, -1, 1), UniformReal(rng, -1, 1))));
   }
   const FrontendQuery q = Query(Vec2(0.0, 3.4), obs);
   const FrontendResult r = PlanFrontend(q, opt);

@@ -12,8 +12,8 @@
 namespace stwp {
 namespace {
 
-ObservedObstacle Obstacle(int id, Vec2 p, Vec2 v = Vec2::Zero(), double r = 0.3) {
-  ObservedObstacle o;
+Obstacle MakeObstacle(int id, Vec2 p, Vec2 v = Vec2::Zero(), double r = 0.3) {
+  Obstacle o;
   o.id = id;
   o.position = p;
   o.velocity = v;
@@ -79,7 +79,7 @@ TEST(TimedDelaunayGraphOptions, DefaultsValidAndBadFieldsNamed) {
 TEST(TimedDelaunayGraph, SlicesAndPredictedPositions) {
   TimedDelaunayGraph g;
   EXPECT_FALSE(g.built());
-  const std::vector<ObservedObstacle> obs = {Obstacle(7, Vec2(2.0, 1.0), Vec2(-0.5, 0.25))};
+  const std::vector<Obstacle> obs = {MakeObstacle(7, Vec2(2.0, 1.0), Vec2(-0.5, 0.25))};
   g.Build(Robot(), Vec2(3.0, 0.0), obs, RobotParams());
   ASSERT_TRUE(g.built());
   EXPECT_EQ(g.num_slices(), 16);  // t0 and 15 slices of 0.2 s over 3 s
@@ -89,8 +89,17 @@ TEST(TimedDelaunayGraph, SlicesAndPredictedPositions) {
   EXPECT_EQ(g.vertices()[1].role, GraphVertexRole::kTarget);
   EXPECT_EQ(g.vertices()[5].role, GraphVertexRole::kObstacle);
   EXPECT_EQ(g.vertices()[5].obstacle_index, 0);
+  // An obstacle vertex holds the obstacle itself; the others are points at rest.
+  EXPECT_EQ(g.vertices()[5].disc.id, 7);
+  EXPECT_EQ(g.vertices()[5].disc.radius, obs[0].radius);
+  EXPECT_EQ(g.vertices()[5].disc.velocity, obs[0].velocity);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(g.vertices()[i].disc.id, -1) << "vertex " << i;
+    EXPECT_EQ(g.vertices()[i].disc.radius, 0.0) << "vertex " << i;
+    EXPECT_EQ(g.vertices()[i].disc.velocity, Vec2::Zero()) << "vertex " << i;
+  }
   for (int k = 0; k < g.num_slices(); ++k) {
-    const Vec2 expected = obs[0].position + obs[0].velocity * (0.2 * k);
+    const Vec2 expected = obs[0].PositionAt(0.2 * k);
     EXPECT_NEAR((g.Position(5, k) - expected).norm(), 0.0, 1e-12);
     EXPECT_NEAR((g.Position(0, k) - Vec2::Zero()).norm(), 0.0, 1e-12);  // robot start fixed
     EXPECT_EQ(g.Dimension(k), 2);
@@ -115,8 +124,9 @@ TEST(TimedDelaunayGraph, FramePointsFollowRobotHeading) {
 
 TEST(TimedDelaunayGraph, TargetClippedToSensingWindowAndFarObstaclesLeftOut) {
   TimedDelaunayGraph g;
-  const std::vector<ObservedObstacle> obs = {
-      Obstacle(0, Vec2(1.0, 1.0)), Obstacle(1, Vec2(10.0, 0.0)), Obstacle(2, Vec2(0.0, -3.4))};
+  const std::vector<Obstacle> obs = {MakeObstacle(0, Vec2(1.0, 1.0)),
+                                     MakeObstacle(1, Vec2(10.0, 0.0)),
+                                     MakeObstacle(2, Vec2(0.0, -3.4))};
   g.Build(Robot(), Vec2(10.0, 0.0), obs, RobotParams());
   EXPECT_TRUE(g.target_clipped());
   EXPECT_NEAR((g.target() - Vec2(3.5, 0.0)).norm(), 0.0, 1e-12);
@@ -130,11 +140,11 @@ TEST(TimedDelaunayGraph, TargetClippedToSensingWindowAndFarObstaclesLeftOut) {
 
 TEST(TimedDelaunayGraph, RejectsNonFiniteInput) {
   TimedDelaunayGraph g;
-  std::vector<ObservedObstacle> obs = {Obstacle(0, Vec2(1.0, std::nan("")))};
+  std::vector<Obstacle> obs = {MakeObstacle(0, Vec2(1.0, std::nan("")))};
   EXPECT_THROW(g.Build(Robot(), Vec2(2.0, 0.0), obs, RobotParams()), InputError);
-  obs[0] = Obstacle(0, Vec2(1.0, 1.0), Vec2(INFINITY, 0.0));
+  obs[0] = MakeObstacle(0, Vec2(1.0, 1.0), Vec2(INFINITY, 0.0));
   EXPECT_THROW(g.Build(Robot(), Vec2(2.0, 0.0), obs, RobotParams()), InputError);
-  obs[0] = Obstacle(0, Vec2(1.0, 1.0), Vec2::Zero(), -0.1);
+  obs[0] = MakeObstacle(0, Vec2(1.0, 1.0), Vec2::Zero(), -0.1);
   EXPECT_THROW(g.Build(Robot(), Vec2(2.0, 0.0), obs, RobotParams()), InputError);
   EXPECT_THROW(g.Build(Robot(), Vec2(std::nan(""), 0.0), {}, RobotParams()), InputError);
   EXPECT_THROW(g.Build(Robot(Vec2::Zero(), INFINITY), Vec2(1.0, 0.0), {}, RobotParams()),
@@ -146,8 +156,9 @@ TEST(TimedDelaunayGraph, RejectsNonFiniteInput) {
 
 TEST(TimedDelaunayGraph, ZeroOneTwoObstacles) {
   for (int n = 0; n <= 2; ++n) {
-    std::vector<ObservedObstacle> obs;
-    for (int i = 0; i < n; ++i) obs.push_back(Obstacle(i, Vec2(1.5, 0.8 * i - 0.4), Vec2(0, 0.3)));
+    std::vector<Obstacle> obs;
+    for (int i = 0; i < n; ++i)
+      obs.push_back(MakeObstacle(i, Vec2(1.5, 0.8 * i - 0.4), Vec2(0, 0.3)));
     TimedDelaunayGraph g;
     g.Build(Robot(), Vec2(3.0, 0.0), obs, RobotParams());
     for (int k = 0; k < g.num_slices(); ++k) {
@@ -172,7 +183,7 @@ TEST(TimedDelaunayGraph, CollinearInputIsDegenerateButUsable) {
   // No frame points, robot, target and obstacles on one line: dimension 1.
   TimedDelaunayGraphOptions opt;
   opt.frame_points.clear();
-  std::vector<ObservedObstacle> obs = {Obstacle(0, Vec2(1.0, 0.0)), Obstacle(1, Vec2(2.0, 0.0))};
+  std::vector<Obstacle> obs = {MakeObstacle(0, Vec2(1.0, 0.0)), MakeObstacle(1, Vec2(2.0, 0.0))};
   TimedDelaunayGraph g;
   g.Build(Robot(), Vec2(3.0, 0.0), obs, RobotParams(), opt);
   EXPECT_EQ(g.Dimension(0), 1);
@@ -193,9 +204,10 @@ TEST(TimedDelaunayGraph, CollinearInputIsDegenerateButUsable) {
 
 TEST(TimedDelaunayGraph, CoincidentPointsShareOneVertexAndKeepTheirIndices) {
   // Two obstacles at one point, one obstacle on the robot, one on the target.
-  std::vector<ObservedObstacle> obs = {
-      Obstacle(10, Vec2(1.0, 1.0), Vec2(0.5, 0.0)), Obstacle(11, Vec2(1.0, 1.0), Vec2(0.5, 0.0)),
-      Obstacle(12, Vec2(0.0, 0.0), Vec2(0.0, 1.0)), Obstacle(13, Vec2(2.0, 0.0))};
+  std::vector<Obstacle> obs = {MakeObstacle(10, Vec2(1.0, 1.0), Vec2(0.5, 0.0)),
+                               MakeObstacle(11, Vec2(1.0, 1.0), Vec2(0.5, 0.0)),
+                               MakeObstacle(12, Vec2(0.0, 0.0), Vec2(0.0, 1.0)),
+                               MakeObstacle(13, Vec2(2.0, 0.0))};
   TimedDelaunayGraph g;
   g.Build(Robot(), Vec2(2.0, 0.0), obs, RobotParams());
   const int o10 = 5, o11 = 6, o12 = 7, o13 = 8;
@@ -215,12 +227,12 @@ TEST(TimedDelaunayGraph, CoincidentPointsShareOneVertexAndKeepTheirIndices) {
 
 TEST(TimedDelaunayGraph, LocateAgreesWithBruteForceOnHundredsOfObstacles) {
   auto rng = MakeRng(42, 0, "graph_test");
-  std::vector<ObservedObstacle> obs;
+  std::vector<Obstacle> obs;
   for (int i = 0; i < 400; ++i) {
     const double r = 3.4 * std::sqrt(UniformReal(rng, 0.0, 1.0));
     const double a = UniformReal(rng, -M_PI, M_PI);
-    obs.push_back(Obstacle(i, Vec2(r * std::cos(a), r * std::sin(a)),
-                           Vec2(UniformReal(rng, -1, 1), UniformReal(rng, -1, 1))));
+    obs.push_back(MakeObstacle(i, Vec2(r * std::cos(a), r * std::sin(a)),
+                               Vec2(UniformReal(rng, -1, 1), UniformReal(rng, -1, 1))));
   }
   TimedDelaunayGraph g;
   g.Build(Robot(), Vec2(2.0, 1.0), obs, RobotParams());

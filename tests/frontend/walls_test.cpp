@@ -60,9 +60,9 @@ double MinObstacleMargin(const FrontendResult& r, const FrontendQuery& q,
   double worst = INFINITY;
   for (double t = 0.0; t <= r.path_duration + 1e-12; t += 0.002) {
     const Vec2 p = PositionAt(r, q.robot.position, t);
-    for (const ObservedObstacle& o : q.obstacles) {
+    for (const Obstacle& o : q.obstacles) {
       const double safe = opt.robot.radius + o.radius + opt.search.safety_margin;
-      worst = std::min(worst, (p - (o.position + o.velocity * t)).norm() - safe);
+      worst = std::min(worst, (p - o.PositionAt(t)).norm() - safe);
     }
   }
   return worst;
@@ -173,7 +173,7 @@ TEST(PlanFrontendWalls, RandomWallsAndObstaclesAreRespected) {
     q.map = map.get();
     const int n = static_cast<int>(UniformIndex(rng, 15));
     for (int i = 0; i < n; ++i) {
-      ObservedObstacle o;
+      Obstacle o;
       o.id = i;
       const double a = UniformReal(rng, -kPi, kPi);
       const double d = UniformReal(rng, 1.0, 3.5);

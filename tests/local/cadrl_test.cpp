@@ -63,7 +63,7 @@ TEST(CadrlJointState, InvariantUnderRigidMotionsOfTheWorld) {
     self.velocity = Vec2(UniformReal(rng, -1, 1), UniformReal(rng, -1, 1));
     self.yaw = UniformReal(rng, -kPi, kPi);
     self.goal = Vec2(UniformReal(rng, -5, 5), UniformReal(rng, -5, 5));
-    CadrlOther other;
+    Obstacle other;
     other.position = Vec2(UniformReal(rng, -5, 5), UniformReal(rng, -5, 5));
     other.velocity = Vec2(UniformReal(rng, -1, 1), UniformReal(rng, -1, 1));
     other.radius = UniformReal(rng, 0.2, 0.5);
@@ -76,7 +76,7 @@ TEST(CadrlJointState, InvariantUnderRigidMotionsOfTheWorld) {
     s2.velocity = Rotate(self.velocity, a);
     s2.yaw = self.yaw + a;
     s2.goal = Rotate(self.goal, a) + shift;
-    CadrlOther o2 = other;
+    Obstacle o2 = other;
     o2.position = Rotate(other.position, a) + shift;
     o2.velocity = Rotate(other.velocity, a);
     CadrlJointState(s2, o2, f1);
@@ -88,7 +88,7 @@ TEST(CadrlJointState, InvariantUnderRigidMotionsOfTheWorld) {
   // An agent on the line to the goal lies on the frame's +x axis.
   CadrlSelf self;
   self.goal = Vec2(0.0, 5.0);
-  CadrlOther ahead;
+  Obstacle ahead;
   ahead.position = Vec2(0.0, 2.0);
   double f[kCadrlFeatures];
   CadrlJointState(self, ahead, f);

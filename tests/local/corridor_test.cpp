@@ -82,7 +82,7 @@ TEST(CadrlJointState, FeatureSetThreeAppendsTheWallScanInTheGoalFrame) {
   EXPECT_EQ(self.wall_range[4], kCadrlWallRange);
   EXPECT_NEAR(self.wall_range[2], 0.95, 1e-9);  // the wall cell's square begins at y = 0.95
   EXPECT_NEAR(self.wall_range[6], 0.95, 1e-9);
-  CadrlOther other;
+  Obstacle other;
   other.position = Vec2(2.0, 0.5);
   double f2[kCadrlFeatures], f3[kCadrlMaxFeatures];
   ASSERT_EQ(CadrlFeatureCount(kCadrlWallFeatureSet), kCadrlMaxFeatures);
@@ -116,13 +116,13 @@ TEST(CorridorCrossing, ScenesAreValidAndSeeded) {
     EXPECT_TRUE(s.map->IsFree(s.goal, 0.1)) << "scene " << e;
     for (std::size_t i = 0; i < s.agents.size(); ++i) {
       const AgentScript& script = s.scripts[i];
-      const double r = s.agents[i].radius;
+      const double r = s.agents[i].disc.radius;
       for (double u = 0.0; u <= 1.0; u += 0.05) {
         const Vec2 p = script.a + u * (script.b - script.a);
         EXPECT_GE(s.map->esdf.Distance(p), r - s.map->raw.resolution())
             << "scene " << e << " agent " << i << " at u = " << u;
       }
-      EXPECT_GE((s.agents[i].position - s.start).norm(), 0.3 + r + 1.0);
+      EXPECT_GE((s.agents[i].disc.position - s.start).norm(), 0.3 + r + 1.0);
     }
   }
 }
@@ -135,10 +135,10 @@ TEST(CorridorCrossing, ScriptedAgentsWalkTheirLegAndWaitForTheirTrigger) {
   scene.goal = Vec2(6.0, 0.0);
   scene.time_limit = 20.0;
   CrowdAgent walker;
-  walker.position = Vec2(3.0, -1.5);
+  walker.disc.position = Vec2(3.0, -1.5);
   walker.preferred_speed = walker.max_speed = 0.5;
   CrowdAgent waiter = walker;
-  waiter.position = Vec2(6.0, -1.5);
+  waiter.disc.position = Vec2(6.0, -1.5);
   scene.agents = {walker, waiter};
   scene.scripts = {{Vec2(3.0, -1.5), Vec2(3.0, 1.5), 0.0, 0.0},
                    {Vec2(6.0, -1.5), Vec2(6.0, 1.5), 2.0, 0.0}};

@@ -139,11 +139,11 @@ TEST(Orca, ComputedVelocitySatisfiesEveryHalfPlaneWhenFeasible) {
   const OrcaOptions options;
   int feasible = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    OrcaAgentState self{RandomInDisc(rng, 1.0), RandomInDisc(rng, 1.0), 0.3};
-    std::vector<OrcaNeighbor> neighbors;
+    const Obstacle self{-1, RandomInDisc(rng, 1.0), RandomInDisc(rng, 1.0), 0.3};
+    std::vector<Obstacle> neighbors;
     const int k = 1 + static_cast<int>(UniformIndex(rng, 8));
     for (int i = 0; i < k; ++i) {
-      OrcaNeighbor o;
+      Obstacle o;
       do {
         o.position = self.position + RandomInDisc(rng, 5.0);
       } while ((o.position - self.position).norm() < 0.7);
@@ -157,7 +157,7 @@ TEST(Orca, ComputedVelocitySatisfiesEveryHalfPlaneWhenFeasible) {
     EXPECT_EQ(r.num_agent_constraints, k);
     if (r.lp.status != VelocityLpStatus::kFeasible) continue;
     ++feasible;
-    for (const OrcaNeighbor& o : neighbors) {
+    for (const Obstacle& o : neighbors) {
       const VelocityHalfPlane h =
           OrcaHalfPlane(self, o, options.time_horizon, o.reactive ? options.responsibility : 1.0,
                         options.collision_time_step);
@@ -173,14 +173,15 @@ TEST(Orca, ReciprocalPairChoosesVelocitiesThatAvoidCollisionWithinTheHorizon) {
   const OrcaOptions options;
   int checked = 0;
   for (int trial = 0; trial < 1000; ++trial) {
-    OrcaAgentState a{Vec2::Zero(), RandomInDisc(rng, 1.0), 0.3};
-    OrcaAgentState b{RandomInDisc(rng, 6.0), RandomInDisc(rng, 1.0), UniformReal(rng, 0.2, 0.5)};
+    const Obstacle a{-1, Vec2::Zero(), RandomInDisc(rng, 1.0), 0.3, true};
+    const Obstacle b{-1, RandomInDisc(rng, 6.0), RandomInDisc(rng, 1.0), UniformReal(rng, 0.2, 0.5),
+                     true};
     const double r = a.radius + b.radius;
     if ((b.position - a.position).norm() <= r + 1e-3) continue;
-    const OrcaVelocityResult ra = ComputeOrcaVelocity(
-        a, RandomInDisc(rng, 1.0), 1.0, {{b.position, b.velocity, b.radius, true}}, {}, options);
-    const OrcaVelocityResult rb = ComputeOrcaVelocity(
-        b, RandomInDisc(rng, 1.0), 1.0, {{a.position, a.velocity, a.radius, true}}, {}, options);
+    const OrcaVelocityResult ra =
+        ComputeOrcaVelocity(a, RandomInDisc(rng, 1.0), 1.0, {b}, {}, options);
+    const OrcaVelocityResult rb =
+        ComputeOrcaVelocity(b, RandomInDisc(rng, 1.0), 1.0, {a}, {}, options);
     if (ra.lp.status != VelocityLpStatus::kFeasible ||
         rb.lp.status != VelocityLpStatus::kFeasible) {
       continue;
@@ -198,8 +199,8 @@ std::vector<CrowdAgent> SwapCircle(int n, double radius) {
   for (int i = 0; i < n; ++i) {
     const double a = 2.0 * kPi * i / n;
     CrowdAgent agent;
-    agent.position = radius * Vec2(std::cos(a), std::sin(a));
-    agent.goal = -agent.position;
+    agent.disc.position = radius * Vec2(std::cos(a), std::sin(a));
+    agent.goal = -agent.disc.position;
     agents.push_back(agent);
   }
   return agents;
@@ -209,8 +210,8 @@ double MinPairGap(const std::vector<CrowdAgent>& agents) {
   double gap = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < agents.size(); ++i) {
     for (std::size_t j = i + 1; j < agents.size(); ++j) {
-      gap = std::min(gap, (agents[i].position - agents[j].position).norm() - agents[i].radius -
-                              agents[j].radius);
+      gap = std::min(gap, (agents[i].disc.position - agents[j].disc.position).norm() -
+                              agents[i].disc.radius - agents[j].disc.radius);
     }
   }
   return gap;
@@ -226,7 +227,7 @@ TEST(OrcaCrowd, TwoAgentsHeadOnSwapWithoutCollision) {
     gap = std::min(gap, MinPairGap(agents));
   }
   EXPECT_GE(gap, -1e-6);
-  for (const CrowdAgent& a : agents) EXPECT_LT((a.position - a.goal).norm(), 0.1);
+  for (const CrowdAgent& a : agents) EXPECT_LT((a.disc.position - a.goal).norm(), 0.1);
 }
 
 TEST(OrcaCrowd, EightAgentsSwapAcrossACircleWithoutCollision) {
@@ -235,8 +236,8 @@ TEST(OrcaCrowd, EightAgentsSwapAcrossACircleWithoutCollision) {
   std::vector<CrowdAgent> agents = SwapCircle(8, 4.0);
   std::mt19937_64 rng = MakeRng(2, 0, "ring");
   for (CrowdAgent& a : agents) {
-    a.position += Vec2(UniformReal(rng, -0.3, 0.3), UniformReal(rng, -0.3, 0.3));
-    a.goal = -a.position;
+    a.disc.position += Vec2(UniformReal(rng, -0.3, 0.3), UniformReal(rng, -0.3, 0.3));
+    a.goal = -a.disc.position;
   }
   const OrcaCrowdOptions options;
   double gap = MinPairGap(agents);
@@ -245,23 +246,23 @@ TEST(OrcaCrowd, EightAgentsSwapAcrossACircleWithoutCollision) {
     gap = std::min(gap, MinPairGap(agents));
   }
   EXPECT_GE(gap, -0.01);  // discrete steps: at most a sliver of overlap
-  for (const CrowdAgent& a : agents) EXPECT_LT((a.position - a.goal).norm(), 0.2);
+  for (const CrowdAgent& a : agents) EXPECT_LT((a.disc.position - a.goal).norm(), 0.2);
 }
 
 TEST(OrcaCrowd, AgentAvoidsANonReactiveExternalDisc) {
   // One agent walks toward a disc that will not move; it must go around, not through.
   std::vector<CrowdAgent> agents(1);
-  agents[0].position = Vec2(-3.0, 0.0);
+  agents[0].disc.position = Vec2(-3.0, 0.0);
   agents[0].goal = Vec2(3.0, 0.0);
-  const std::vector<OrcaNeighbor> external = {{Vec2::Zero(), Vec2::Zero(), 0.5, false}};
+  const std::vector<Obstacle> external = {{-1, Vec2::Zero(), Vec2::Zero(), 0.5, false}};
   const OrcaCrowdOptions options;
   double gap = std::numeric_limits<double>::infinity();
   for (int step = 0; step < 200; ++step) {
     StepOrcaCrowd(&agents, external, nullptr, options, 0.1);
-    gap = std::min(gap, agents[0].position.norm() - 0.8);
+    gap = std::min(gap, agents[0].disc.position.norm() - 0.8);
   }
   EXPECT_GE(gap, -1e-6);
-  EXPECT_LT((agents[0].position - agents[0].goal).norm(), 0.1);
+  EXPECT_LT((agents[0].disc.position - agents[0].goal).norm(), 0.1);
 }
 
 TEST(OrcaCrowd, AgentStopsShortOfAWallBetweenItAndItsGoal) {
@@ -270,9 +271,9 @@ TEST(OrcaCrowd, AgentStopsShortOfAWallBetweenItAndItsGoal) {
   for (int iy = 0; iy < grid.height(); ++iy) {
     for (int ix = 59; ix <= 60; ++ix) grid.set(ix, iy, Cell::kOccupied);
   }
-  const std::vector<OrcaNeighbor> discs = WallDiscsNear(grid, Vec2::Zero(), 1.5, 32);
+  const std::vector<Obstacle> discs = WallDiscsNear(grid, Vec2::Zero(), 1.5, 32);
   ASSERT_FALSE(discs.empty());
-  for (const OrcaNeighbor& d : discs) {
+  for (const Obstacle& d : discs) {
     EXPECT_FALSE(d.reactive);
     EXPECT_TRUE(grid.IsBlockedWorld(d.position));
     EXPECT_LE(d.position.norm(), 1.5);
@@ -283,7 +284,7 @@ TEST(OrcaCrowd, AgentStopsShortOfAWallBetweenItAndItsGoal) {
   double max_x = 0.0;
   for (int step = 0; step < 100; ++step) {
     StepOrcaCrowd(&agents, {}, &grid, options, 0.05);
-    max_x = std::max(max_x, agents[0].position.x());
+    max_x = std::max(max_x, agents[0].disc.position.x());
   }
   // Surface of the wall at x = 0.95; agent radius 0.3 (+ the discs' half diagonal).
   EXPECT_LE(max_x, 0.95 - 0.3 + 1e-3);
@@ -298,8 +299,8 @@ TEST(OrcaCrowd, SameInputsGiveIdenticalTrajectories) {
     StepOrcaCrowd(&b, {}, nullptr, options, 0.1);
   }
   for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].position.x(), b[i].position.x());
-    EXPECT_EQ(a[i].position.y(), b[i].position.y());
+    EXPECT_EQ(a[i].disc.position.x(), b[i].disc.position.x());
+    EXPECT_EQ(a[i].disc.position.y(), b[i].disc.position.y());
   }
 }
 
@@ -336,6 +337,42 @@ TEST(OrcaPlanner, DifferentialCommandsRespectLimits) {
   EXPECT_GE(cmd.v, 0.0);
   EXPECT_LE(cmd.v, obs.params.v_max + 1e-12);
   EXPECT_NE(cmd.omega, 0.0);  // it must turn away from the head-on obstacle
+}
+
+TEST(OrcaPlanner, ObstaclesReactiveOptionDecidesTheShareNotTheObservation) {
+  // A head-on obstacle, observed as the simulator reports it (reactive false): the planner's
+  // option alone decides whether the robot takes half (reactive) or all of the avoidance.
+  LocalObservation obs;
+  obs.params.holonomic = true;
+  obs.robot.velocity = Vec2(1.0, 0.0);
+  obs.subgoal = Vec2(4.0, 0.0);
+  obs.obstacles.push_back({3, Vec2(2.0, 0.05), Vec2(-1.0, 0.0), 0.3});
+  ASSERT_FALSE(obs.obstacles[0].reactive);
+  for (const bool reactive : {true, false}) {
+    OrcaPlannerOptions options;
+    options.obstacles_reactive = reactive;
+    OrcaPlanner planner(options);
+    const VelocityCommand cmd = planner.Act(obs);
+    Obstacle self;
+    self.position = obs.robot.position;
+    self.velocity = obs.robot.velocity;
+    self.radius = obs.params.radius + options.radius_margin;
+    Obstacle other = obs.obstacles[0];
+    other.reactive = reactive;
+    const Vec2 to_goal = obs.subgoal - obs.robot.position;
+    const Vec2 preferred = RotateClockwise(to_goal / to_goal.norm() * obs.params.v_max,
+                                           options.symmetry_breaking_angle);
+    const OrcaVelocityResult expected =
+        ComputeOrcaVelocity(self, preferred, obs.params.v_max, {other}, {}, options.orca);
+    EXPECT_LT((cmd.velocity - expected.lp.velocity).norm(), 1e-12) << "reactive " << reactive;
+    EXPECT_EQ(planner.last_result().num_agent_constraints, 1);
+  }
+  // Taking all of the avoidance turns away further than taking half.
+  OrcaPlannerOptions half, full;
+  full.obstacles_reactive = false;
+  OrcaPlanner half_planner(half), full_planner(full);
+  const Vec2 v_half = half_planner.Act(obs).velocity, v_full = full_planner.Act(obs).velocity;
+  EXPECT_GT(std::abs(v_full.y()), std::abs(v_half.y()));
 }
 
 }  // namespace

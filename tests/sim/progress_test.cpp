@@ -210,7 +210,7 @@ class Cautious : public Straight {
  public:
   VelocityCommand Act(const LocalObservation& o) override {
     VelocityCommand c = Straight::Act(o);
-    for (const ObservedObstacle& ob : o.obstacles)
+    for (const Obstacle& ob : o.obstacles)
       if ((ob.position - o.robot.position).norm() - ob.radius < 1.0) c.v = 0.0;
     return c;
   }

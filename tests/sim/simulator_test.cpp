@@ -374,7 +374,7 @@ TEST(Simulator, YoyoObstacleReversesAtItsEnds) {
   double last_vx = 0.0;
   while (!sim.done()) {
     sim.StepPhysics(VelocityCommand());
-    const ObservedObstacle& ob = sim.AllObstacles()[0];
+    const Obstacle& ob = sim.AllObstacles()[0];
     EXPECT_NEAR(ob.position.y(), 2.0, 1e-12);
     min_x = std::min(min_x, ob.position.x());
     max_x = std::max(max_x, ob.position.x());

@@ -31,7 +31,7 @@ std::shared_ptr<const StaticMap> TwoDoorMap() {
 
 const Vec2 kDoorA(6.05, 2.1), kDoorB(6.05, 5.9);
 
-WaypointQuery Query(double t, const Vec2& robot, std::vector<ObservedObstacle> obstacles) {
+WaypointQuery Query(double t, const Vec2& robot, std::vector<Obstacle> obstacles) {
   WaypointQuery q;
   q.time = t;
   q.robot.position = robot;
@@ -40,8 +40,8 @@ WaypointQuery Query(double t, const Vec2& robot, std::vector<ObservedObstacle> o
   return q;
 }
 
-ObservedObstacle Obstacle(int id, const Vec2& p, const Vec2& v = Vec2::Zero()) {
-  ObservedObstacle o;
+Obstacle Obstacle(int id, const Vec2& p, const Vec2& v = Vec2::Zero()) {
+  Obstacle o;
   o.id = id;
   o.position = p;
   o.velocity = v;

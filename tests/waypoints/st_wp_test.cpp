@@ -31,13 +31,13 @@ struct Episode {
 };
 
 // Obstacles walking back and forth along the corridor (y = 10), observed within 3.5 m.
-std::vector<ObservedObstacle> Crowd(double t, const Vec2& robot, int count) {
-  std::vector<ObservedObstacle> out;
+std::vector<Obstacle> Crowd(double t, const Vec2& robot, int count) {
+  std::vector<Obstacle> out;
   for (int i = 0; i < count; ++i) {
     const double x0 = 6.0 + 3.0 * i, speed = 0.4;
     const double phase = std::fmod(speed * t + 2.0 * i, 8.0);
     const double x = x0 + (phase < 4.0 ? phase : 8.0 - phase);
-    ObservedObstacle o;
+    Obstacle o;
     o.id = i;
     o.position = Vec2(x, 10.0 + 0.6 * ((i % 2) ? 1.0 : -1.0));
     o.velocity = Vec2(phase < 4.0 ? speed : -speed, 0.0);
@@ -159,7 +159,7 @@ TEST(SpatioTemporalWaypoints, RepeatedMidFailuresTriggerAGlobalReplan) {
     q.obstacles.clear();
     for (int i = 0; i < 8; ++i) {
       const double a = 2.0 * M_PI * i / 8.0;
-      ObservedObstacle ob;
+      Obstacle ob;
       ob.id = i;
       ob.position = q.robot.position + 0.75 * Vec2(std::cos(a), std::sin(a));
       ob.velocity = -1.0 * Vec2(std::cos(a), std::sin(a));

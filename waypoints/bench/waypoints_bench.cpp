@@ -62,7 +62,7 @@ const std::vector<CycleScene>& CycleScenes(int obstacles) {
     while (static_cast<int>(s.query.obstacles.size()) < obstacles) {
       const double r = 3.5 * std::sqrt(UniformReal(rng, 0.0, 1.0));
       const double a = UniformReal(rng, -kPi, kPi);
-      ObservedObstacle o;
+      Obstacle o;
       o.id = static_cast<int>(s.query.obstacles.size());
       o.position = s.query.robot.position + r * Vec2(std::cos(a), std::sin(a));
       if ((o.position - s.query.robot.position).norm() < 1.0) continue;

@@ -33,7 +33,7 @@ bool ObstacleLayer::Update(const WaypointQuery& query) {
   const double t = query.time;
   bool changed = false;
   std::set<int> seen;
-  for (const ObservedObstacle& o : query.obstacles) {
+  for (const Obstacle& o : query.obstacles) {
     seen.insert(o.id);
     auto it = tracks_.find(o.id);
     if (it == tracks_.end()) {

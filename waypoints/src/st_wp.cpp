@@ -260,9 +260,7 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
   RefineProblem problem;
   problem.map = map_;
   problem.initial = initial;
-  for (const ObservedObstacle& o : query.obstacles) {
-    problem.obstacles.push_back({o.position, o.velocity, o.radius});
-  }
+  problem.obstacles = query.obstacles;
   problem.limits = {options_.robot.v_max, options_.robot.a_max};
   problem.clearance = options_.clearance;
   for (size_t i = 0; i < points.size(); ++i) {

@@ -7,19 +7,11 @@
 #include <vector>
 
 #include "stwp/core/bspline.hpp"
+#include "stwp/core/obstacle.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/types.hpp"
 
 namespace stwp::backend {
-
-/// A dynamic obstacle predicted at constant velocity from the spline's t = 0.
-struct PredictedObstacle {
-  Vec2 position = Vec2::Zero();  ///< centre at t = 0 [m]
-  Vec2 velocity = Vec2::Zero();  ///< [m/s]
-  double radius = 0.3;           ///< disc radius [m], > 0
-
-  Vec2 PositionAt(double t) const { return position + t * velocity; }
-};
 
 /// Speed and acceleration limits of the robot (norms, not per axis).
 struct KinematicLimits {
@@ -33,8 +25,9 @@ struct RefineProblem {
   /// Initial cubic B-spline; its first and last three control points are kept fixed (they
   /// fix position, velocity and acceleration at both ends). At least 4 control points.
   UniformBspline initial;
-  /// Predicted obstacles (positions at the spline's t = 0, constant velocity).
-  std::vector<PredictedObstacle> obstacles;
+  /// Predicted obstacles: positions at the spline's t = 0, constant velocity
+  /// (Obstacle::PositionAt); radius > 0.
+  std::vector<Obstacle> obstacles;
   KinematicLimits limits;
   /// s_f: desired distance of the control points beyond the inflated obstacle surface [m].
   double clearance = 0.5;

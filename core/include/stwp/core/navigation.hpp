@@ -7,19 +7,12 @@
 #include <vector>
 
 #include "stwp/core/faults.hpp"
+#include "stwp/core/obstacle.hpp"
 #include "stwp/core/robot.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/types.hpp"
 
 namespace stwp {
-
-/// A dynamic obstacle as the robot observes it (position, velocity, radius).
-struct ObservedObstacle {
-  int id = -1;
-  Vec2 position = Vec2::Zero();
-  Vec2 velocity = Vec2::Zero();
-  double radius = 0.3;
-};
 
 struct RobotState {
   Vec2 position = Vec2::Zero();
@@ -31,7 +24,7 @@ struct RobotState {
 struct WaypointQuery {
   double time = 0.0;  ///< simulated time [s]
   RobotState robot;
-  std::vector<ObservedObstacle> obstacles;  ///< within sensing range only
+  std::vector<Obstacle> obstacles;          ///< within sensing range only
   double sensing_range = 3.5;               ///< [m]: what is not in `obstacles` is not here
 };
 
@@ -114,7 +107,7 @@ struct LocalObservation {
   Vec2 subgoal = Vec2::Zero();
   bool subgoal_is_goal = false;
   bool subgoal_hold = false;  ///< WaypointReport::subgoal_hold: stop there, do not pass it
-  std::vector<ObservedObstacle> obstacles;  ///< within sensing range only
+  std::vector<Obstacle> obstacles;          ///< within sensing range only
   const StaticMap* map = nullptr;           ///< the known static map (may be null)
 };
 

@@ -26,7 +26,7 @@ struct FrontendQuery {
   /// Mid target. Clipped to the sensing window along the line from the robot; with a map, a
   /// clipped target that falls into a wall is pulled back along that line to free space.
   Vec2 target = Vec2::Zero();
-  std::vector<ObservedObstacle> obstacles;  ///< observed at t = 0, constant velocity
+  std::vector<Obstacle> obstacles;          ///< observed at t = 0, constant velocity
   const StaticMap* map = nullptr;           ///< walls; null = no static map
 };
 

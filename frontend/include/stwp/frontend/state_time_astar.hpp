@@ -146,7 +146,7 @@ class StateTimeAStar {
   /// collision checks use all of them, not only those in the graph); `map` may be null.
   /// Fills everything in the result except the graph timings.
   FrontendResult Search(const TimedDelaunayGraph& graph, const RobotState& robot,
-                        const std::vector<ObservedObstacle>& obstacles, const StaticMap* map,
+                        const std::vector<Obstacle>& obstacles, const StaticMap* map,
                         const Budget& budget) const;
 
   const StateTimeAStarOptions& options() const { return options_; }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "stwp/core/navigation.hpp"
+#include "stwp/core/obstacle.hpp"
 #include "stwp/core/robot.hpp"
 #include "stwp/core/types.hpp"
 
@@ -41,12 +42,13 @@ struct TimedDelaunayGraphOptions {
 enum class GraphVertexRole { kRobot, kTarget, kFramePoint, kObstacle };
 const char* ToString(GraphVertexRole role);
 
+/// An input point of every slice: a disc moving at constant velocity, with its role.
 struct GraphVertex {
   GraphVertexRole role = GraphVertexRole::kFramePoint;
-  int obstacle_index = -1;       ///< index into the query's obstacles (kObstacle only)
-  Vec2 position = Vec2::Zero();  ///< at t = 0
-  Vec2 velocity = Vec2::Zero();  ///< zero for robot, target and frame points
-  double radius = 0.0;           ///< obstacle radius; 0 for the others
+  int obstacle_index = -1;  ///< index into the query's obstacles (kObstacle only)
+  /// kObstacle: a copy of the query's obstacle (position at t = 0, velocity, radius, id).
+  /// The others: position at t = 0, velocity zero, radius 0, id -1.
+  Obstacle disc;
 };
 
 /// A finite edge of a slice triangulation, by the input indices of its end vertices.
@@ -87,8 +89,8 @@ class TimedDelaunayGraph {
 
   /// Builds every slice. Throws InputError for invalid options or non-finite input (robot,
   /// target, obstacle position/velocity/radius).
-  void Build(const RobotState& robot, const Vec2& target,
-             const std::vector<ObservedObstacle>& obstacles, const RobotParams& params,
+  void Build(const RobotState& robot, const Vec2& target, const std::vector<Obstacle>& obstacles,
+             const RobotParams& params,
              const TimedDelaunayGraphOptions& options = TimedDelaunayGraphOptions());
 
   bool built() const;

@@ -25,6 +25,7 @@
 
 #include "stwp/core/grid_path.hpp"
 #include "stwp/core/navigation.hpp"
+#include "stwp/core/obstacle.hpp"
 #include "stwp/core/robot.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/core/types.hpp"
@@ -76,13 +77,6 @@ struct CadrlSelf {
 /// counts as blocked), capped at kCadrlWallRange. An empty map leaves the open-space ranges.
 void CadrlSenseWalls(const StaticMap& map, CadrlSelf* self);
 
-/// Another agent (world frame).
-struct CadrlOther {
-  Vec2 position = Vec2::Zero();
-  Vec2 velocity = Vec2::Zero();
-  double radius = 0.3;
-};
-
 /// The joint state in the robot-centric frame whose x axis points from the robot to its goal:
 ///  0 distance to goal (clipped at kCadrlMaxGoalDistanceFeature), 1 v_pref, 2-3 robot velocity, 4
 ///  robot radius, 5-6 cos/sin of the robot heading, 7-8 other's position relative to the robot,
@@ -90,12 +84,12 @@ struct CadrlOther {
 ///  feature set 3 (kCadrlWallFeatureSet) then 14-21 the wall ranges of self.wall_range.
 /// `out` receives CadrlFeatureCount(feature_set) values.
 template <typename Scalar>
-void CadrlJointState(const CadrlSelf& self, const CadrlOther& other, Scalar* out,
+void CadrlJointState(const CadrlSelf& self, const Obstacle& other, Scalar* out,
                      std::uint32_t feature_set = kCadrlFeatureSet);
 
 /// Stand-in neighbour when none is observed: stationary, far behind the robot (6 m opposite
 /// its goal direction), so the network scores free-space motion. Training uses it too.
-CadrlOther CadrlDummyAgent(const CadrlSelf& self);
+Obstacle CadrlDummyAgent(const CadrlSelf& self);
 
 /// A command target: forward speed and turn rate, held for the look-ahead.
 struct CadrlAction {
@@ -232,12 +226,12 @@ class CadrlPolicy {
 
   /// V = free-space value + min_i network over the nearest neighbours (or the dummy), and the
   /// index of the minimiser in `others` (-1 for the dummy). Used by trainers for targets.
-  double StateValue(const CadrlSelf& self, const std::vector<CadrlOther>& others,
+  double StateValue(const CadrlSelf& self, const std::vector<Obstacle>& others,
                     int* argmin = nullptr) const;
 
   /// Indices of the neighbours that enter the minimum (nearest max_neighbors by gap).
   std::vector<int> SelectNeighbors(const CadrlSelf& self,
-                                   const std::vector<CadrlOther>& others) const;
+                                   const std::vector<Obstacle>& others) const;
 
   const CadrlOptions& options() const { return options_; }
   const ValueNetwork& network() const { return *network_; }
@@ -256,8 +250,6 @@ CadrlSelf CadrlSelfFromObservation(const LocalObservation& observation,
                                    std::uint32_t feature_set = kCadrlFeatureSet);
 /// Loads a CADRL weight file of either feature set (InputError naming the file otherwise).
 std::shared_ptr<const ValueNetwork> LoadCadrlNetwork(const std::string& path);
-/// Observed obstacles as CADRL agents.
-std::vector<CadrlOther> CadrlOthersFromObservation(const LocalObservation& observation);
 /// The unicycle state of the observed robot (signed speed from the velocity and heading).
 UnicycleState UnicycleFromObservation(const LocalObservation& observation);
 

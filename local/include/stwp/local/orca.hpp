@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "stwp/core/navigation.hpp"
+#include "stwp/core/obstacle.hpp"
 #include "stwp/core/occupancy_grid.hpp"
 #include "stwp/core/types.hpp"
 
@@ -70,28 +71,15 @@ struct OrcaOptions {
   bool IsValid(std::string* error) const;
 };
 
-/// An agent as ORCA sees it.
-struct OrcaAgentState {
-  Vec2 position = Vec2::Zero();
-  Vec2 velocity = Vec2::Zero();
-  double radius = 0.3;
-};
-
-/// A neighbour: an agent that may (reactive) or may not (non-reactive, e.g. a scripted
-/// obstacle, a wall disc) take its share of the avoidance.
-struct OrcaNeighbor {
-  Vec2 position = Vec2::Zero();
-  Vec2 velocity = Vec2::Zero();
-  double radius = 0.3;
-  bool reactive = true;
-};
-
+/// ORCA's agents are Obstacles (core/obstacle.hpp): `self` is the agent choosing a velocity
+/// (its `reactive` flag is not read); a neighbour may (Obstacle::reactive) or may not
+/// (a scripted obstacle, a wall disc) take its share of the avoidance.
+///
 /// The ORCA half-plane of `self` induced by `other` (paper §5.2): u is the smallest change of
 /// the relative velocity that leaves the truncated velocity obstacle VO^tau; self takes
 /// `responsibility` of it. For overlapping discs, tau is replaced by `collision_time_step`.
-VelocityHalfPlane OrcaHalfPlane(const OrcaAgentState& self, const OrcaNeighbor& other,
-                                double time_horizon, double responsibility,
-                                double collision_time_step);
+VelocityHalfPlane OrcaHalfPlane(const Obstacle& self, const Obstacle& other, double time_horizon,
+                                double responsibility, double collision_time_step);
 
 struct OrcaVelocityResult {
   VelocityLpResult lp;
@@ -103,23 +91,22 @@ struct OrcaVelocityResult {
 /// (horizon time_horizon; responsibility `options.responsibility` for reactive ones, 1 for
 /// non-reactive ones) and `static_obstacles` (horizon time_horizon_static, responsibility 1,
 /// kept hard in the fallback), and ||v|| <= max_speed.
-OrcaVelocityResult ComputeOrcaVelocity(const OrcaAgentState& self, const Vec2& preferred,
-                                       double max_speed, const std::vector<OrcaNeighbor>& neighbors,
-                                       const std::vector<OrcaNeighbor>& static_obstacles,
+OrcaVelocityResult ComputeOrcaVelocity(const Obstacle& self, const Vec2& preferred,
+                                       double max_speed, const std::vector<Obstacle>& neighbors,
+                                       const std::vector<Obstacle>& static_obstacles,
                                        const OrcaOptions& options);
 
 /// Static walls as static discs: within `range` of `center`, the nearest blocked cell of
 /// `grid` in each of `sectors` equal angular sectors, as a non-reactive disc of the cell's
 /// half diagonal. Cells outside the grid are not reported (maps carry their own border).
-std::vector<OrcaNeighbor> WallDiscsNear(const OccupancyGrid& grid, const Vec2& center, double range,
-                                        int sectors);
+std::vector<Obstacle> WallDiscsNear(const OccupancyGrid& grid, const Vec2& center, double range,
+                                    int sectors);
 
-/// One member of a reactive crowd (paper §6: agents stepping by ORCA to their goals).
+/// One member of a reactive crowd (paper §6: agents stepping by ORCA to their goals): a
+/// moving disc with a goal and its speeds.
 struct CrowdAgent {
-  Vec2 position = Vec2::Zero();
-  Vec2 velocity = Vec2::Zero();
+  Obstacle disc;  ///< position, velocity, radius (id and reactive are not read)
   Vec2 goal = Vec2::Zero();
-  double radius = 0.3;
   double preferred_speed = 1.0;
   double max_speed = 1.0;
 };
@@ -137,7 +124,7 @@ struct OrcaCrowdOptions {
 
 /// New velocities of every agent, all from the same snapshot (see StepOrcaCrowd).
 std::vector<Vec2> OrcaCrowdVelocities(const std::vector<CrowdAgent>& agents,
-                                      const std::vector<OrcaNeighbor>& external,
+                                      const std::vector<Obstacle>& external,
                                       const OccupancyGrid* map, const OrcaCrowdOptions& options,
                                       double dt);
 
@@ -148,7 +135,7 @@ Vec2 RotateClockwise(const Vec2& v, double angle);
 /// (agents avoid each other reciprocally and the `external` discs with full responsibility),
 /// then positions integrate. Agents do not see anything not in `external` (pass an empty list
 /// for a crowd that ignores the robot). `map` (may be null) adds wall discs.
-void StepOrcaCrowd(std::vector<CrowdAgent>* agents, const std::vector<OrcaNeighbor>& external,
+void StepOrcaCrowd(std::vector<CrowdAgent>* agents, const std::vector<Obstacle>& external,
                    const OccupancyGrid* map, const OrcaCrowdOptions& options, double dt);
 
 struct OrcaPlannerOptions {

@@ -194,7 +194,7 @@ class Simulator {
   void SetAgent(int index, const Vec2& position, const Vec2& velocity);
   void SetAgentVelocity(int index, const Vec2& velocity);
   int num_agents() const { return static_cast<int>(agents_.size()); }
-  const ObservedObstacle& agent(int index) const { return agents_[index]; }
+  const Obstacle& agent(int index) const { return agents_[index]; }
 
   // --- Subgoal.
   void SetSubgoal(const Vec2& subgoal, bool is_goal, bool hold = false);
@@ -226,7 +226,7 @@ class Simulator {
   double goal_tolerance() const { return goal_tolerance_; }
   const Vec2& subgoal() const { return subgoal_; }
   /// Every scenario obstacle then every agent, true state at the current time.
-  const std::vector<ObservedObstacle>& AllObstacles() const { return all_obstacles_; }
+  const std::vector<Obstacle>& AllObstacles() const { return all_obstacles_; }
   /// What the local planner sees now: obstacles within sensing range (and line of sight
   /// when occlusion is on), subgoal, robot state. The reference stays valid until the next
   /// call to a non-const method.
@@ -245,7 +245,7 @@ class Simulator {
 
  private:
   void UpdateObstacles();
-  void Sense(std::vector<ObservedObstacle>* out) const;
+  void Sense(std::vector<Obstacle>* out) const;
   void IntegrateRobot(const VelocityCommand& command);
   void CheckCollisions();
   void RecordFrame();
@@ -268,8 +268,8 @@ class Simulator {
   bool subgoal_is_goal_ = true;
   bool subgoal_hold_ = false;
   bool have_subgoal_ = false;
-  std::vector<ObservedObstacle> agents_;
-  std::vector<ObservedObstacle> all_obstacles_;
+  std::vector<Obstacle> agents_;
+  std::vector<Obstacle> all_obstacles_;
   std::vector<char> armed_;  ///< per source: [0] walls, then obstacles, then agents
   LocalObservation observation_;
   WaypointQuery query_;
