@@ -40,7 +40,7 @@ WaypointQuery Query(double t, const Vec2& robot, std::vector<Obstacle> obstacles
   return q;
 }
 
-Obstacle Obstacle(int id, const Vec2& p, const Vec2& v = Vec2::Zero()) {
+Obstacle MakeObstacle(int id, const Vec2& p, const Vec2& v = Vec2::Zero()) {
   Obstacle o;
   o.id = id;
   o.position = p;
@@ -61,12 +61,12 @@ TEST(ObstacleLayer, ParksAfterAStillSpellAndClearsWhenItMoves) {
   const Vec2 robot(4.0, 2.0);
   bool changed = false;
   for (double t = 0.0; t < 2.95; t += 0.1) {
-    changed |= layer.Update(Query(t, robot, {Obstacle(4, kDoorA)}));
+    changed |= layer.Update(Query(t, robot, {MakeObstacle(4, kDoorA)}));
   }
   EXPECT_FALSE(changed);
   EXPECT_TRUE(layer.parked().empty());
   EXPECT_EQ(layer.map(), layer.base());
-  EXPECT_TRUE(layer.Update(Query(3.0, robot, {Obstacle(4, kDoorA)})));
+  EXPECT_TRUE(layer.Update(Query(3.0, robot, {MakeObstacle(4, kDoorA)})));
   ASSERT_EQ(layer.parked().size(), 1u);
   EXPECT_EQ(layer.parked()[0].id, 4);
   EXPECT_NE(layer.map(), layer.base());
@@ -74,9 +74,9 @@ TEST(ObstacleLayer, ParksAfterAStillSpellAndClearsWhenItMoves) {
   EXPECT_TRUE(layer.map()->raw.IsBlockedWorld(kDoorA));
   EXPECT_FALSE(layer.base()->raw.IsBlockedWorld(kDoorA));
   EXPECT_NE(layer.Describe().find("#4"), std::string::npos) << layer.Describe();
-  EXPECT_FALSE(layer.Update(Query(3.1, robot, {Obstacle(4, kDoorA + Vec2(0.02, 0.0))})));
+  EXPECT_FALSE(layer.Update(Query(3.1, robot, {MakeObstacle(4, kDoorA + Vec2(0.02, 0.0))})));
   // It moves: cleared at once.
-  EXPECT_TRUE(layer.Update(Query(3.2, robot, {Obstacle(4, kDoorA, Vec2(0.3, 0.0))})));
+  EXPECT_TRUE(layer.Update(Query(3.2, robot, {MakeObstacle(4, kDoorA, Vec2(0.3, 0.0))})));
   EXPECT_TRUE(layer.parked().empty());
   EXPECT_EQ(layer.map(), layer.base());
 }
@@ -86,7 +86,8 @@ TEST(ObstacleLayer, ClearsWhatTheRobotSeesGoneAndWhatDecayed) {
   o.decay_s = 10.0;
   ObstacleLayer layer(o);
   layer.Reset(TwoDoorMap());
-  for (double t = 0.0; t <= 3.01; t += 0.1) layer.Update(Query(t, Vec2(4.0, 2.0), {Obstacle(1, kDoorA)}));
+  for (double t = 0.0; t <= 3.01; t += 0.1)
+    layer.Update(Query(t, Vec2(4.0, 2.0), {MakeObstacle(1, kDoorA)}));
   ASSERT_EQ(layer.parked().size(), 1u);
   // Out of sight (robot far away): kept until the decay.
   EXPECT_FALSE(layer.Update(Query(5.0, Vec2(1.0, 7.0), {})));
@@ -94,7 +95,8 @@ TEST(ObstacleLayer, ClearsWhatTheRobotSeesGoneAndWhatDecayed) {
   EXPECT_TRUE(layer.Update(Query(13.1, Vec2(1.0, 7.0), {})));
   EXPECT_TRUE(layer.parked().empty());
   // Parked again; then the robot stands next to the empty place: gone.
-  for (double t = 20.0; t <= 23.01; t += 0.1) layer.Update(Query(t, Vec2(4.0, 2.0), {Obstacle(1, kDoorA)}));
+  for (double t = 20.0; t <= 23.01; t += 0.1)
+    layer.Update(Query(t, Vec2(4.0, 2.0), {MakeObstacle(1, kDoorA)}));
   ASSERT_EQ(layer.parked().size(), 1u);
   EXPECT_TRUE(layer.Update(Query(23.5, Vec2(5.0, 2.0), {})));
   EXPECT_TRUE(layer.parked().empty());
@@ -105,7 +107,8 @@ TEST(ObstacleLayer, DisabledNeverParks) {
   o.enabled = false;
   ObstacleLayer layer(o);
   layer.Reset(TwoDoorMap());
-  for (double t = 0.0; t < 10.0; t += 0.1) EXPECT_FALSE(layer.Update(Query(t, Vec2(4.0, 2.0), {Obstacle(1, kDoorA)})));
+  for (double t = 0.0; t < 10.0; t += 0.1)
+    EXPECT_FALSE(layer.Update(Query(t, Vec2(4.0, 2.0), {MakeObstacle(1, kDoorA)})));
   EXPECT_TRUE(layer.parked().empty());
 }
 
@@ -125,7 +128,8 @@ TEST(LayeredGlobalPlanner, GoesRoundAParkedObstacleAndThroughWhenNothingElseIsLe
   GlobalPlan direct = planner.Plan(start, goal, Vec2::Zero(), Budget());
   ASSERT_TRUE(direct.ok()) << direct.message;
   EXPECT_LT(MaxY(direct.path), 4.0) << "the direct route is through door A";
-  for (double t = 0.0; t <= 3.01; t += 0.1) planner.Observe(Query(t, start, {Obstacle(2, kDoorA)}));
+  for (double t = 0.0; t <= 3.01; t += 0.1)
+    planner.Observe(Query(t, start, {MakeObstacle(2, kDoorA)}));
   ASSERT_EQ(planner.layer().parked().size(), 1u);
   EXPECT_TRUE(planner.layer().Blocks(direct.path, start));
   std::string note;
@@ -137,7 +141,7 @@ TEST(LayeredGlobalPlanner, GoesRoundAParkedObstacleAndThroughWhenNothingElseIsLe
   EXPECT_NE(note.find("planned around"), std::string::npos) << note;
   // Both doors parked: no route round; the plan goes through them on the map alone.
   for (double t = 4.0; t <= 7.01; t += 0.1)
-    planner.Observe(Query(t, Vec2(5.0, 4.0), {Obstacle(2, kDoorA), Obstacle(3, kDoorB)}));
+    planner.Observe(Query(t, Vec2(5.0, 4.0), {MakeObstacle(2, kDoorA), MakeObstacle(3, kDoorB)}));
   ASSERT_EQ(planner.layer().parked().size(), 2u);
   GlobalPlan through = planner.Plan(start, goal, Vec2::Zero(), Budget(), &note);
   EXPECT_TRUE(through.ok()) << through.message;
@@ -163,14 +167,16 @@ TEST(SpatialHorizonWaypoints, ReplansRoundAParkedObstacleInTheDoorway) {
   EXPECT_LT(MaxY(sh.plan().path), 4.0);
   bool replanned = false;
   for (double t = 0.1; t <= 3.21; t += 0.1) {
-    r = sh.Update(Query(t, start, {Obstacle(7, kDoorA)}));
+    r = sh.Update(Query(t, start, {MakeObstacle(7, kDoorA)}));
     if (r.reason.find("obstacle layer changed") != std::string::npos) replanned = true;
   }
   EXPECT_TRUE(replanned);
   EXPECT_EQ(sh.layer().parked().size(), 1u);
   EXPECT_GT(MaxY(sh.plan().path), 5.0) << "SH-WP still plans through the parked obstacle";
   // The obstacle leaves: the plan comes back to door A.
-  for (double t = 3.3; t <= 3.61; t += 0.1) r = sh.Update(Query(t, start, {Obstacle(7, kDoorA + Vec2(0.0, -0.4 * (t - 3.2)), Vec2(0.0, -0.4))}));
+  for (double t = 3.3; t <= 3.61; t += 0.1)
+    r = sh.Update(
+        Query(t, start, {MakeObstacle(7, kDoorA + Vec2(0.0, -0.4 * (t - 3.2)), Vec2(0.0, -0.4))}));
   EXPECT_TRUE(sh.layer().parked().empty());
   EXPECT_LT(MaxY(sh.plan().path), 4.0);
   // No progress: a replan from where the robot is, reported by the next Update.
@@ -187,12 +193,12 @@ TEST(SubsamplingWaypoints, ReplansRoundAParkedObstacleAndOnNoProgress) {
   sub.Reset(TwoDoorMap(), start, goal);
   sub.Update(Query(0.0, start, {}));
   ASSERT_TRUE(sub.plan().ok());
-  for (double t = 0.1; t <= 3.21; t += 0.1) sub.Update(Query(t, start, {Obstacle(7, kDoorA)}));
+  for (double t = 0.1; t <= 3.21; t += 0.1) sub.Update(Query(t, start, {MakeObstacle(7, kDoorA)}));
   EXPECT_GT(MaxY(sub.plan().path), 5.0);
   double max_wp_y = -1.0;
   for (const Vec2& w : sub.waypoints()) max_wp_y = std::max(max_wp_y, w.y());
   EXPECT_GT(max_wp_y, 4.0) << "the waypoints follow the detour";
-  const std::string reaction = sub.OnNoProgress(Query(5.0, start, {Obstacle(7, kDoorA)}));
+  const std::string reaction = sub.OnNoProgress(Query(5.0, start, {MakeObstacle(7, kDoorA)}));
   EXPECT_NE(reaction.find("global replan"), std::string::npos) << reaction;
 }
 
@@ -200,7 +206,8 @@ TEST(GoalOnly, GivesTheGoalAndNothingElse) {
   GoalOnly g;
   g.Reset(TwoDoorMap(), Vec2(3.0, 2.0), Vec2(9.0, 2.0));
   for (int i = 0; i < 3; ++i) {
-    const WaypointReport r = g.Update(Query(0.1 * i, Vec2(3.0 + i, 2.0), {Obstacle(1, kDoorA)}));
+    const WaypointReport r =
+        g.Update(Query(0.1 * i, Vec2(3.0 + i, 2.0), {MakeObstacle(1, kDoorA)}));
     EXPECT_EQ(r.subgoal, Vec2(9.0, 2.0));
     EXPECT_TRUE(r.subgoal_is_goal);
     EXPECT_EQ(r.subgoal_changed, i == 0);
