@@ -310,7 +310,7 @@ std::vector<std::string> SweepCellLabels(const ExperimentConfig& config) {
 
 EpisodeRecord SweepEpisode(const ExperimentConfig& config, int cell, int episode,
                            const std::string& generator, Scenario* scenario) {
-  MakeGenerator(generator, config.planners);  // throws for an unknown name
+  MakeGenerator(generator, config.planners, RobotParams());  // throws for an unknown name
   const std::vector<Cell> cells = ConfiguredCells(config);
   if (cell < 0 || cell >= static_cast<int>(cells.size())) {
     throw InputError("<flags>", "cell", std::to_string(cell),
@@ -403,7 +403,7 @@ bool InShard(const ExperimentConfig& config, std::size_t pair) {
 ExperimentResult RunExperiment(const ExperimentConfig& config) {
   ValidateOrThrow(config, "<flags>", "config");
   // Fail early on unknown names, before any episode runs.
-  for (const auto& g : config.generators) MakeGenerator(g, config.planners);
+  for (const auto& g : config.generators) MakeGenerator(g, config.planners, RobotParams());
   MakeLocalPlanner(config.local, config.planners);
 
   const Stopwatch wall;
@@ -510,11 +510,12 @@ ExperimentResult RunExperiment(const ExperimentConfig& config) {
       const Task& t = tasks[i];
       const Cell& cell = cells[t.cell];
       try {
-        auto generator = MakeGenerator(t.generator, config.planners);
-        auto local = MakeLocalPlanner(config.local, config.planners);
         SimOptions sim = config.sim;
         sim.record_trace = t.episode < config.traces_per_cell;
         const Scenario& scenario = scenarios[t.cell][t.episode];
+        auto generator =
+            MakeGenerator(t.generator, config.planners, EffectiveRobot(scenario, sim));
+        auto local = MakeLocalPlanner(config.local, config.planners);
         EpisodeRecord& r = result.records[i];
         r = CellRecord(cell, t.cell, t.episode, t.generator, scenario);
         r.result = RunEpisode(scenario, cell.map, generator.get(), local.get(), sim, scenario.seed);

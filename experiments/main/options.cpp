@@ -187,6 +187,20 @@ std::size_t EditDistance(const std::string& a, const std::string& b) {
 
 void OptionTable::Push(NamedOption option) { options_.push_back(std::move(option)); }
 
+void OptionTable::AddRetired(const std::string& name, double accepted, const std::string& rule) {
+  Push({name, "double (retired)", "[retired] " + rule + "; only " + FormatNumber(accepted) +
+                                      " is accepted (and ignored)",
+        false, [accepted] { return json(accepted); },
+        [accepted, rule](const OptionValue& v, std::string* why) {
+          double x = 0.0;
+          if (!Scalar(v, why) || !ParseDouble(v.text, &x, why)) return false;
+          if (x == accepted) return true;
+          if (why) *why = "retired: " + rule + " (only " + FormatNumber(accepted) + " is accepted)";
+          return false;
+        },
+        true});
+}
+
 namespace {
 
 /// A one-value option: `parse(text, p, why)` stores into *p; `get(*p)` is its manifest JSON.
@@ -342,8 +356,15 @@ namespace {
 // Option structs that several arms hold, under the arm's prefix. ObstacleLayerOptions::enabled
 // is the shorthand planners.obstacle_layer.
 void AddGlobalPlanner(OptionTable* t, const std::string& prefix, GlobalPlannerOptions* o) {
-  t->Add(prefix + "search.v_max", &o->search.v_max, "speed limit on |v| [m/s], > 0");
-  t->Add(prefix + "search.a_max", &o->search.a_max, "per-axis input magnitude limit [m/s^2], > 0");
+  // The limits are the robot's (docs/experiments.md#options): the scenario's robot.v_max /
+  // robot.a_max. The former keys hold 1 in every manifest written before they moved.
+  const std::string limits_rule =
+      "the global planner's limits are the robot's: set robot.v_max / robot.a_max in the "
+      "scenario (docs/experiments.md#options)";
+  for (const char* part : {"search.", "smoothing."}) {
+    t->AddRetired(prefix + part + "v_max", RobotParams().v_max, limits_rule);
+    t->AddRetired(prefix + part + "a_max", RobotParams().a_max, limits_rule);
+  }
   t->Add(prefix + "search.accel_levels", &o->search.accel_levels,
          "input values per axis, odd, >= 3 (25 primitives for 5)");
   t->Add(prefix + "search.tau", &o->search.tau, "primitive duration [s], > 0");
@@ -402,8 +423,6 @@ void AddGlobalPlanner(OptionTable* t, const std::string& prefix, GlobalPlannerOp
          "the search's rule (no corner cutting), string-pulled with the...");
   t->Add(prefix + "search.record_expansions", &o->search.record_expansions,
          "keep the expanded nodes for pictures");
-  t->Add(prefix + "smoothing.v_max", &o->smoothing.v_max, "speed limit [m/s], > 0");
-  t->Add(prefix + "smoothing.a_max", &o->smoothing.a_max, "acceleration-norm limit [m/s^2], > 0");
   t->Add(prefix + "smoothing.control_point_spacing", &o->smoothing.control_point_spacing,
          "target control point spacing at v_max [m], > 0");
   t->Add(prefix + "smoothing.lambda_smooth", &o->smoothing.lambda_smooth, "jerk weight, >= 0");
@@ -414,8 +433,8 @@ void AddGlobalPlanner(OptionTable* t, const std::string& prefix, GlobalPlannerOp
   t->Add(prefix + "smoothing.safe_distance", &o->smoothing.safe_distance,
          "clearance term active below this d [m] (see above)");
   t->Add(prefix + "smoothing.min_clearance", &o->smoothing.min_clearance,
-         "Accepted MinSplineDistance [m], >= 0 (GlobalPlanner: at most half the search's "
-         "clearance, which its trajectories keep at samples 2 clearance apart).");
+         "Accepted MinSplineDistance [m], >= 0; at most search.clearance / 2 (which the search's "
+         "trajectories keep at samples 2 clearance apart; a larger value is an error).");
   t->Add(prefix + "smoothing.samples_per_span", &o->smoothing.samples_per_span,
          "clearance samples per knot span, >= 1");
   t->Add(prefix + "smoothing.max_iterations", &o->smoothing.max_iterations,

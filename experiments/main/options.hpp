@@ -39,6 +39,8 @@ struct NamedOption {
   std::function<nlohmann::json()> get;
   /// Parses and stores the value; false with the reason in *why for a malformed one.
   std::function<bool(const OptionValue&, std::string* why)> set;
+  /// A retired key (OptionTable::AddRetired): read where present, never written or required.
+  bool retired = false;
 };
 
 /// The named options of one configuration (the getters and setters point into *config,
@@ -71,6 +73,10 @@ class OptionTable {
   void Add(const std::string& name, SmootherLinearSolver* p, const std::string& doc);
   void Add(const std::string& name, backend::CeresBlockLayout* p, const std::string& doc);
   void Add(const std::string& name, backend::StaticCollisionModel* p, const std::string& doc);
+  /// A key that no longer sets anything but is still read (older manifests and config files
+  /// hold it): the value `accepted` (what it always was unless changed) is accepted and
+  /// ignored, any other value is an error that says `rule`. Not in the manifest.
+  void AddRetired(const std::string& name, double accepted, const std::string& rule);
 
  private:
   void Push(NamedOption option);

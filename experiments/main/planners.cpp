@@ -91,20 +91,21 @@ bool PlannerSettings::IsValid(std::string* error) const {
 }
 
 std::unique_ptr<WaypointGenerator> MakeGenerator(const std::string& name,
-                                                 const PlannerSettings& settings) {
+                                                 const PlannerSettings& settings,
+                                                 const RobotParams& robot) {
   if (name == "goal-only") return std::make_unique<GoalOnly>();
   if (name == "sub-wp") {
     SubsamplingWaypointsOptions o = settings.sub_wp;
     o.layer.enabled = settings.obstacle_layer;
-    return std::make_unique<SubsamplingWaypoints>(o);
+    return std::make_unique<SubsamplingWaypoints>(o, robot);
   }
   if (name == "sh-wp") {
     SpatialHorizonWaypointsOptions o = settings.sh_wp;
     o.layer.enabled = settings.obstacle_layer;
-    return std::make_unique<SpatialHorizonWaypoints>(o);
+    return std::make_unique<SpatialHorizonWaypoints>(o, robot);
   }
   if (name == "st-wp") {
-    return std::make_unique<SpatioTemporalWaypoints>(EffectiveStWpOptions(settings));
+    return std::make_unique<SpatioTemporalWaypoints>(EffectiveStWpOptions(settings), robot);
   }
   throw InputError("<flags>", "--generators", name, "unknown generator; known: st-wp, sh-wp, sub-wp, goal-only");
 }

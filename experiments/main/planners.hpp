@@ -48,10 +48,12 @@ struct PlannerSettings {
 /// naming the flag for an unknown backend or Ceres solver or a non-finite subgoal_lead.
 SpatioTemporalWaypointsOptions EffectiveStWpOptions(const PlannerSettings& settings);
 
-/// Known generator names: "st-wp", "sh-wp", "sub-wp", "goal-only". Throws InputError for
-/// others.
+/// Known generator names: "st-wp", "sh-wp", "sub-wp", "goal-only", for `robot` (the
+/// episode's: EffectiveRobot(scenario, sim); its map must be built for robot.radius). Throws
+/// InputError for other names, invalid options or an invalid robot.
 std::unique_ptr<WaypointGenerator> MakeGenerator(const std::string& name,
-                                                 const PlannerSettings& settings);
+                                                 const PlannerSettings& settings,
+                                                 const RobotParams& robot);
 /// Known local planners: "cadrl", "orca", "straight". Throws InputError for others.
 std::unique_ptr<LocalPlanner> MakeLocalPlanner(const std::string& name,
                                                const PlannerSettings& settings);

@@ -371,7 +371,7 @@ ExperimentConfig ConfigFromJson(const json& j, const std::string& source) {
   const OptionTable table(&c);
   std::size_t leaves = 0;
   for (const NamedOption& o : table.options()) {
-    if (!o.identity) continue;
+    if (!o.identity && !o.retired) continue;
     const json* node = &j;
     std::size_t begin = 0;
     for (std::size_t dot; node && (dot = o.name.find('.', begin)) != std::string::npos;
@@ -380,8 +380,9 @@ ExperimentConfig ConfigFromJson(const json& j, const std::string& source) {
       node = node->is_object() && node->contains(key) ? &node->at(key) : nullptr;
     }
     const std::string leaf = o.name.substr(begin);
-    if (!node || !node->is_object() || !node->contains(leaf))
-      throw InputError(source, "configuration." + o.name, "", "missing");
+    const bool present = node && node->is_object() && node->contains(leaf);
+    if (!present && o.retired) continue;  // written by older builds only
+    if (!present) throw InputError(source, "configuration." + o.name, "", "missing");
     const json& v = node->at(leaf);
     OptionValue value;
     std::string why = "not a value or a list of values";

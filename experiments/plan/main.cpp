@@ -173,7 +173,9 @@ int main(int argc, char** argv) {
     options.search.fallback_expansions = fallback_expansions;
     stwp::Stopwatch construct_watch;
     const double construct_cpu0 = ThreadCpuMs();
-    stwp::GlobalPlanner planner(map, options);
+    stwp::RobotParams robot;  // the default robot with the map's inflation radius
+    robot.radius = robot_radius;
+    stwp::GlobalPlanner planner(map, options, robot);
     const double construct_ms = 1e3 * construct_watch.Seconds();
     const double construct_cpu_ms = ThreadCpuMs() - construct_cpu0;
 

@@ -257,7 +257,14 @@ const char* ToString(NodeStatus status) {
 
 WaypointNodeCore::WaypointNodeCore(const WaypointNodeOptions& options)
     : options_(ValidateOrThrow(options, "<params>", "options")),
-      generator_(experiments::MakeGenerator(options.generator, options.planner)) {}
+      generator_(experiments::MakeGenerator(options.generator, options.planner, options.Robot())) {}
+
+RobotParams WaypointNodeOptions::Robot() const {
+  RobotParams robot;
+  robot.radius = robot_radius;
+  robot.sensing_range = sensing_range;
+  return robot;
+}
 
 void WaypointNodeCore::SetMap(const GridMessage& message, const std::string& source) {
   SetMap(ToOccupancyGrid(message, options_.thresholds, source));

@@ -125,6 +125,9 @@ struct WaypointNodeOptions {
   ObstacleTrackerOptions tracker;
   /// Returns false and names the first bad field and its bound in *error.
   bool IsValid(std::string* error) const;
+  /// The robot the generator is built for: RobotParams defaults with radius = robot_radius
+  /// and sensing_range = sensing_range (the node's parameters).
+  RobotParams Robot() const;
 };
 
 /// Every module option of the waypoint generators by name: stwp-experiment's option names

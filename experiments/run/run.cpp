@@ -259,10 +259,10 @@ RunOutput RunOne(const RunOptions& options) {
   RunOutput output;
   EpisodeRecord& r = output.record;
   r = SweepEpisode(config, options.cell, options.episode, options.generator, &scenario);
-  auto generator = MakeGenerator(options.generator, config.planners);
-  auto local = MakeLocalPlanner(config.local, config.planners);
   SimOptions sim = config.sim;
   sim.record_trace = true;
+  auto generator = MakeGenerator(options.generator, config.planners, EffectiveRobot(scenario, sim));
+  auto local = MakeLocalPlanner(config.local, config.planners);
   r.result = RunEpisode(scenario, r.map, generator.get(), local.get(), sim, scenario.seed);
 
   const fs::path out(options.out);

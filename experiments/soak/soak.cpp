@@ -90,7 +90,7 @@ SoakEpisode RunOne(const SoakOptions& o, int index, std::map<std::string, int>* 
       e.message = scene.message;
     } else {
       PlannerSettings settings;
-      auto generator = MakeGenerator(e.arm, settings);
+      auto generator = MakeGenerator(e.arm, settings, EffectiveRobot(scene.scenario, sim));
       auto local = MakeLocalPlanner(e.local, settings);
       const auto map = BuildEpisodeMap(scene.grid, scene.scenario);
       const EpisodeResult r =
@@ -157,7 +157,7 @@ SoakResult RunSoak(const SoakOptions& options, bool progress) {
   {
     // Unknown names are bad input, before anything runs.
     const PlannerSettings settings;
-    for (const std::string& a : options.arms) MakeGenerator(a, settings);
+    for (const std::string& a : options.arms) MakeGenerator(a, settings, RobotParams());
     for (const std::string& l : options.locals) MakeLocalPlanner(l, settings);
   }
   const Stopwatch watch;

@@ -41,9 +41,9 @@ std::vector<FrontendQuery> MakeScenes(int num_obstacles) {
     q.robot.yaw = 0.0;
     const double ta = UniformReal(rng, -kPi / 3, kPi / 3);
     q.target = 5.0 * Vec2(std::cos(ta), std::sin(ta));
-    const double keep_out = opt.robot.radius + 0.3 + opt.search.safety_margin + 0.2;
+    const double keep_out = RobotParams().radius + 0.3 + opt.search.safety_margin + 0.2;
     while (static_cast<int>(q.obstacles.size()) < num_obstacles) {
-      const double r = opt.robot.sensing_range * std::sqrt(UniformReal(rng, 0.0, 1.0));
+      const double r = RobotParams().sensing_range * std::sqrt(UniformReal(rng, 0.0, 1.0));
       const double a = UniformReal(rng, -kPi, kPi);
       const Vec2 p = r * Vec2(std::cos(a), std::sin(a));
       if (p.norm() < keep_out) continue;
@@ -84,7 +84,7 @@ void BM_PlanFrontend(benchmark::State& state) {
     const FrontendQuery& q = scenes[static_cast<std::size_t>(i++ % kScenes)];
     Stopwatch watch;
     const double cpu0 = ThreadCpuSeconds();
-    const FrontendResult r = PlanFrontend(q, opt);
+    const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
     cpu.push_back(ThreadCpuSeconds() - cpu0);
     wall.push_back(watch.Seconds());
     reached += r.status == FrontendStatus::kReached;
@@ -113,7 +113,7 @@ struct OfficeScenes {
 OfficeScenes MakeOfficeScenes(int num_obstacles) {
   const FrontendOptions opt;
   OfficeScenes out;
-  out.map = StaticMap::Build(MakeOfficeMap(), opt.robot.radius);
+  out.map = StaticMap::Build(MakeOfficeMap(), RobotParams().radius);
   const StaticMap& map = *out.map;
   const Vec2 lo = map.raw.min_corner(), hi = map.raw.max_corner();
   for (int s = 0; s < kScenes; ++s) {
@@ -136,7 +136,7 @@ OfficeScenes MakeOfficeScenes(int num_obstacles) {
     } while (!map.IsFree(q.target, 0.1) || !visible(q.robot.position, q.target));
     int guard = 0;
     while (static_cast<int>(q.obstacles.size()) < num_obstacles && ++guard < 100000) {
-      const double r = opt.robot.sensing_range * std::sqrt(UniformReal(rng, 0.0, 1.0));
+      const double r = RobotParams().sensing_range * std::sqrt(UniformReal(rng, 0.0, 1.0));
       const double a = UniformReal(rng, -kPi, kPi);
       const Vec2 p = q.robot.position + r * Vec2(std::cos(a), std::sin(a));
       if (r < 0.9 || map.esdf.Distance(p) < 0.3) continue;
@@ -165,7 +165,7 @@ void BM_PlanFrontendOffice(benchmark::State& state) {
     const FrontendQuery& q = scenes.queries[static_cast<std::size_t>(i++ % kScenes)];
     Stopwatch watch;
     const double cpu0 = ThreadCpuSeconds();
-    const FrontendResult r = PlanFrontend(q, opt);
+    const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
     cpu.push_back(ThreadCpuSeconds() - cpu0);
     wall.push_back(watch.Seconds());
     reached += r.status == FrontendStatus::kReached;

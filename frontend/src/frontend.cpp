@@ -8,9 +8,11 @@
 namespace stwp {
 
 bool FrontendOptions::IsValid(std::string* error) const {
-  if (!robot.IsValid(error)) return false;
-  if (!graph.IsValid(error)) return false;
-  if (!search.IsValid(error)) return false;
+  return graph.IsValid(error) && search.IsValid(error);
+}
+
+bool FrontendOptions::IsValidFor(const RobotParams& robot, std::string* error) const {
+  if (!robot.IsValid(error) || !IsValid(error)) return false;
   for (std::size_t i = 0; i < search.drive_speeds.size(); ++i) {
     if (search.drive_speeds[i] > robot.v_max) {
       return Fail(error, "StateTimeAStarOptions::drive_speeds[" + std::to_string(i) + "]",
@@ -20,12 +22,12 @@ bool FrontendOptions::IsValid(std::string* error) const {
   return true;
 }
 
-FrontendResult PlanFrontend(const FrontendQuery& query, const FrontendOptions& options,
-                            const Budget& budget) {
+FrontendResult PlanFrontend(const FrontendQuery& query, const RobotParams& robot,
+                            const FrontendOptions& options, const Budget& budget) {
   Stopwatch total;
   FrontendResult bad;
   std::string error;
-  if (!options.IsValid(&error)) {
+  if (!options.IsValidFor(robot, &error)) {
     bad.status = FrontendStatus::kInvalidInput;
     bad.message = error;
     return bad;
@@ -45,7 +47,7 @@ FrontendResult PlanFrontend(const FrontendQuery& query, const FrontendOptions& o
   Vec2 target = query.target;
   bool clipped = false, pulled_back = false;
   const Vec2 offset = target - query.robot.position;
-  const double range = options.robot.sensing_range;
+  const double range = robot.sensing_range;
   if (offset.norm() > range) {
     target = query.robot.position + offset * (range / offset.norm());
     clipped = true;
@@ -66,14 +68,14 @@ FrontendResult PlanFrontend(const FrontendQuery& query, const FrontendOptions& o
   }
   TimedDelaunayGraph graph;
   try {
-    graph.Build(query.robot, target, query.obstacles, options.robot, options.graph);
+    graph.Build(query.robot, target, query.obstacles, robot, options.graph);
   } catch (const InputError& e) {
     bad.status = FrontendStatus::kInvalidInput;
     bad.message = e.what();
     return bad;
   }
   const double graph_time_s = total.Seconds();
-  const StateTimeAStar search(options.search, options.robot);
+  const StateTimeAStar search(options.search, robot);
   FrontendResult res = search.Search(graph, query.robot, query.obstacles, query.map, budget);
   res.target_clipped = res.target_clipped || clipped;
   if (pulled_back) res.message += " (clipped target was in a wall: pulled back towards the robot)";

@@ -70,8 +70,6 @@ const char* ToString(SmoothingOutcome outcome) {
 
 bool BsplineSmootherOptions::IsValid(std::string* error) const {
   const PrefixedFail fail(error, "BsplineSmootherOptions::");
-  if (!IsPositive(v_max)) return fail("v_max", v_max, "> 0");
-  if (!IsPositive(a_max)) return fail("a_max", a_max, "> 0");
   if (!IsPositive(control_point_spacing)) {
     return fail("control_point_spacing", control_point_spacing, "> 0");
   }
@@ -199,14 +197,15 @@ double MinSplineDistance(const StaticMap& map, const UniformBspline& spline, dou
   return min_distance - map.robot_radius - 0.5 * spacing;
 }
 
-BsplineSmoother::BsplineSmoother(std::shared_ptr<const StaticMap> map,
+BsplineSmoother::BsplineSmoother(std::shared_ptr<const StaticMap> map, const RobotParams& robot,
                                  const BsplineSmootherOptions& options, const DiscTest* tables)
-    : map_(std::move(map)), options_(options) {
+    : map_(std::move(map)), options_(options), robot_(robot) {
   if (map_ == nullptr || map_->esdf.empty()) {
     throw InputError("<input>", "BsplineSmoother::map", "empty",
                      "needs a StaticMap with a raw grid and its ESDF");
   }
   ValidateOrThrow(options_, "<input>", "BsplineSmootherOptions", "invalid");
+  ValidateOrThrow(robot_, "<input>", "BsplineSmoother robot", "invalid");
   if (options_.shortcut) {
     const double radius = map_->robot_radius + options_.shortcut_clearance;
     shortcut_test_ = tables != nullptr ? tables->WithRadius(radius) : DiscTest(map_.get(), radius);
@@ -229,7 +228,7 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
   const Vec2 p1 = trajectory.Position(duration), v1 = trajectory.Velocity(duration);
 
   // 1. Uniform-time samples and the least-squares fit.
-  const double ts_target = options_.control_point_spacing / options_.v_max;
+  const double ts_target = options_.control_point_spacing / robot_.v_max;
   const int segments = std::max(1, static_cast<int>(std::ceil(duration / ts_target)));
   const double ts = std::max(duration, 1e-6) / segments;
   std::vector<Vec2> points(segments + 1);
@@ -245,7 +244,7 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
   const int n = fitted.num_control_points();
 
   auto accept = [&](UniformBspline spline, SmoothingOutcome outcome) {
-    s.retime_factor = spline.RetimeToLimits(options_.v_max, options_.a_max);
+    s.retime_factor = spline.RetimeToLimits(robot_.v_max, robot_.a_max);
     s.outcome = outcome;
     s.time_s = watch.Seconds();
     return spline;
@@ -297,12 +296,12 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
       if (options_.lambda_feasibility > 0.0) {
         for (int i = 0; i + 1 < n; ++i) {
           if (any_free(i, 2)) {
-            add(new VelocityLimitResidual(ts, options_.v_max, options_.lambda_feasibility), i);
+            add(new VelocityLimitResidual(ts, robot_.v_max, options_.lambda_feasibility), i);
           }
         }
         for (int i = 0; i + 2 < n; ++i) {
           if (any_free(i, 3)) {
-            add(new AccelerationLimitResidual(ts, options_.a_max, options_.lambda_feasibility), i);
+            add(new AccelerationLimitResidual(ts, robot_.a_max, options_.lambda_feasibility), i);
           }
         }
       }

@@ -7,26 +7,26 @@
 #include "stwp/global/polyline.hpp"
 
 namespace stwp {
-namespace {
-
-GlobalPlannerOptions Harmonised(GlobalPlannerOptions o) {
-  o.smoothing.v_max = o.search.v_max;
-  o.smoothing.a_max = o.search.a_max;
-  // The search keeps robot_radius + clearance at samples <= 2 clearance apart (so the disc
-  // itself everywhere); half of it, certified along the whole curve, is what the smoother must
-  // keep, so a spline close to the search's trajectory always passes.
-  o.smoothing.min_clearance = std::min(o.smoothing.min_clearance, 0.5 * o.search.clearance);
-  o.smoothing.safe_distance = std::max(o.smoothing.safe_distance, o.smoothing.min_clearance);
-  o.smoothing.shortcut_clearance =
-      std::max(o.smoothing.shortcut_clearance, o.smoothing.min_clearance);
-  return o;
-}
-
-}  // namespace
-
 bool GlobalPlannerOptions::IsValid(std::string* error) const {
-  if (!search.IsValid(error)) return false;
-  if (!Harmonised(*this).smoothing.IsValid(error)) return false;
+  if (!search.IsValid(error) || !smoothing.IsValid(error)) return false;
+  // The search keeps robot_radius + clearance at samples <= 2 clearance apart (so the disc
+  // itself everywhere); half of it, certified along the whole curve, is the most the smoother
+  // may require, so that a spline close to the search's trajectory always passes. The
+  // clearance term and the shortcuts keep at least what the check requires.
+  const double most = 0.5 * search.clearance;
+  if (!(smoothing.min_clearance <= most)) {
+    return Fail(error, "GlobalPlannerOptions::smoothing.min_clearance", smoothing.min_clearance,
+                "<= search.clearance / 2 = " + FormatNumber(most));
+  }
+  if (!(smoothing.safe_distance >= smoothing.min_clearance)) {
+    return Fail(error, "GlobalPlannerOptions::smoothing.safe_distance", smoothing.safe_distance,
+                ">= smoothing.min_clearance = " + FormatNumber(smoothing.min_clearance));
+  }
+  if (!(smoothing.shortcut_clearance >= smoothing.min_clearance)) {
+    return Fail(error, "GlobalPlannerOptions::smoothing.shortcut_clearance",
+                smoothing.shortcut_clearance,
+                ">= smoothing.min_clearance = " + FormatNumber(smoothing.min_clearance));
+  }
   if (!IsPositive(path_spacing)) {
     return Fail(error, "GlobalPlannerOptions::path_spacing", path_spacing, "> 0");
   }
@@ -34,11 +34,11 @@ bool GlobalPlannerOptions::IsValid(std::string* error) const {
 }
 
 GlobalPlanner::GlobalPlanner(std::shared_ptr<const StaticMap> map,
-                             const GlobalPlannerOptions& options)
+                             const GlobalPlannerOptions& options, const RobotParams& robot)
     : map_(map),
-      options_(Harmonised(ValidateOrThrow(options, "<input>", "GlobalPlannerOptions", "invalid"))),
-      search_(map, options_.search),
-      smoother_(map, options_.smoothing, &search_.disc_test()) {}
+      options_(ValidateOrThrow(options, "<input>", "GlobalPlannerOptions", "invalid")),
+      search_(map, options_.search, robot),
+      smoother_(map, robot, options_.smoothing, &search_.disc_test()) {}
 
 GlobalPlan GlobalPlanner::Plan(const Vec2& start, const Vec2& goal, const Vec2& start_velocity,
                                const Budget& budget) {

@@ -56,8 +56,6 @@ const char* ToString(HybridAStarStatus status) {
 
 bool HybridAStarOptions::IsValid(std::string* error) const {
   const PrefixedFail fail(error, "HybridAStarOptions::");
-  if (!IsPositive(v_max)) return fail("v_max", v_max, "> 0");
-  if (!IsPositive(a_max)) return fail("a_max", a_max, "> 0");
   if (accel_levels < 3 || accel_levels % 2 == 0) {
     return fail("accel_levels", accel_levels, "odd and >= 3");
   }
@@ -108,18 +106,20 @@ bool HybridAStarOptions::IsValid(std::string* error) const {
   return true;
 }
 
-HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStarOptions& options)
-    : map_(std::move(map)), options_(options) {
+HybridAStar::HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStarOptions& options,
+                         const RobotParams& robot)
+    : map_(std::move(map)), options_(options), robot_(robot) {
   if (map_ == nullptr || map_->esdf.empty() || map_->raw.empty()) {
     throw InputError("<input>", "HybridAStar::map", "empty",
                      "needs a StaticMap with a raw grid and its ESDF");
   }
   ValidateOrThrow(options_, "<input>", "HybridAStarOptions", "invalid");
+  ValidateOrThrow(robot_, "<input>", "HybridAStar robot", "invalid");
   const int levels = options_.accel_levels;
   const int half = levels / 2;
   for (int ix = -half; ix <= half; ++ix) {
     for (int iy = -half; iy <= half; ++iy) {
-      const Vec2 u(options_.a_max * ix / half, options_.a_max * iy / half);
+      const Vec2 u(robot_.a_max * ix / half, robot_.a_max * iy / half);
       inputs_.push_back(u);
       input_costs_.push_back((u.squaredNorm() + options_.rho) * options_.tau);
     }
@@ -342,7 +342,7 @@ int HybridAStar::Key(int cell, const Vec2& v) const {
   if (options_.velocity_bins <= 0) return cell;
   const int b = options_.velocity_bins;
   auto bin = [&](double x) {
-    const int i = static_cast<int>(std::floor((x + options_.v_max) / (2.0 * options_.v_max) * b));
+    const int i = static_cast<int>(std::floor((x + robot_.v_max) / (2.0 * robot_.v_max) * b));
     return std::clamp(i, 0, b - 1);
   };
   return cell * num_velocity_keys_ + bin(v.y()) * b + bin(v.x());
@@ -351,13 +351,13 @@ int HybridAStar::Key(int cell, const Vec2& v) const {
 double HybridAStar::Heuristic(const Vec2& p, const Vec2& v, double* duration) const {
   const Vec2 dp = goal_ - p;
   const double t_min =
-      dp.lpNorm<Eigen::Infinity>() / (options_.heuristic_speed_fraction * options_.v_max);
+      dp.lpNorm<Eigen::Infinity>() / (options_.heuristic_speed_fraction * robot_.v_max);
   const BoundaryValueCost c = MinimumBoundaryValueCost(dp, v, Vec2::Zero(), options_.rho, t_min);
   if (duration != nullptr) *duration = c.duration;
   double cost = c.cost;
   if (options_.obstacle_heuristic) {
     // Both are lower bounds of the cost-to-go, so is their maximum.
-    cost = std::max(cost, options_.rho * GoalDistanceBound(p) / options_.v_max);
+    cost = std::max(cost, options_.rho * GoalDistanceBound(p) / robot_.v_max);
   }
   return options_.epsilon * cost;
 }
@@ -370,7 +370,7 @@ bool HybridAStar::TryShot(const Node& node, TrajectorySegment* shot, double* sho
     const TrajectorySegment s = BoundaryValueCubic(node.p, node.v, goal_, Vec2::Zero(), T);
     // The input is linear in time: its per-axis extremes are at the ends.
     const Vec2 a0 = s.Acceleration(0.0), a1 = s.Acceleration(T);
-    const double limit = options_.a_max * (1.0 + 1e-9);
+    const double limit = robot_.a_max * (1.0 + 1e-9);
     if (a0.cwiseAbs().maxCoeff() > limit || a1.cwiseAbs().maxCoeff() > limit) continue;
     // Speed is the norm of a quadratic: sample it densely enough (and bound the length).
     const int n = std::max(options_.min_samples, 16);
@@ -379,7 +379,7 @@ bool HybridAStar::TryShot(const Node& node, TrajectorySegment* shot, double* sho
     for (int k = 0; k <= n; ++k) {
       const double speed = s.Velocity(T * k / n).norm();
       speed_bound = std::max(speed_bound, speed);
-      if (speed > options_.v_max * (1.0 + 1e-9)) too_fast = true;
+      if (speed > robot_.v_max * (1.0 + 1e-9)) too_fast = true;
     }
     if (too_fast) continue;
     // Between velocity samples the speed can exceed the sampled maximum by at most
@@ -520,10 +520,10 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
     return finish(HybridAStarStatus::kInvalidStart, "start or start velocity is not finite");
   }
   if (!AllFinite(goal)) return finish(HybridAStarStatus::kInvalidGoal, "goal is not finite");
-  if (start_velocity.norm() > options_.v_max * (1.0 + 1e-9)) {
+  if (start_velocity.norm() > robot_.v_max * (1.0 + 1e-9)) {
     return finish(HybridAStarStatus::kInvalidStart,
                   "start speed " + FormatNumber(start_velocity.norm()) + " exceeds v_max " +
-                      FormatNumber(options_.v_max));
+                      FormatNumber(robot_.v_max));
   }
   if (!InMap(start)) {
     return finish(HybridAStarStatus::kInvalidStart,
@@ -616,7 +616,7 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
       const double d = GoalDistanceBound(nodes_[0].p);
       if (std::isfinite(d)) route = std::max(route, d);
     }
-    const double steps = route / (options_.v_max * options_.tau);
+    const double steps = route / (robot_.v_max * options_.tau);
     const double floor = options_.fallback_area / (options_.resolution * options_.resolution);
     fallback_limit = static_cast<std::int64_t>(
         std::max(std::round(floor), std::floor(options_.fallback_expansions_per_step * steps)));
@@ -671,7 +671,7 @@ HybridAStarResult HybridAStar::Plan(const Vec2& start, const Vec2& start_velocit
       const double tau = options_.tau;
       const Vec2 v1 = node.v + u * tau;
       const double speed1 = v1.norm();
-      if (speed1 > options_.v_max * (1.0 + 1e-9)) continue;
+      if (speed1 > robot_.v_max * (1.0 + 1e-9)) continue;
       const Vec2 p1 = node.p + node.v * tau + 0.5 * tau * tau * u;
       const int cell = PositionCell(p1);
       if (cell < 0 || cell == parent_cell) continue;
@@ -751,8 +751,8 @@ bool HybridAStar::GridFallback(const Vec2& start_point, const Vec2& start_veloci
   const double v_inf = start_velocity.lpNorm<Eigen::Infinity>();
   if (v_inf > 0.0) {
     // Brake first: u = -v0 a_max / |v0|_inf until rest, a straight line of |v0| T / 2.
-    const Vec2 u = -start_velocity * (options_.a_max / v_inf);
-    const double T = v_inf / options_.a_max;
+    const Vec2 u = -start_velocity * (robot_.a_max / v_inf);
+    const double T = v_inf / robot_.a_max;
     const TrajectorySegment brake = TrajectorySegment::ConstantInput(start, start_velocity, u, T);
     if (!IsSegmentFree(brake, start_velocity.norm())) return false;
     trajectory->Append(brake);
@@ -764,8 +764,8 @@ bool HybridAStar::GridFallback(const Vec2& start_point, const Vec2& start_veloci
     // p(s) = a + (b - a)(3s^2 - 2s^3): peak speed 1.5 L / T, peak input 6 L / T^2 (per axis
     // at most the norm).
     const double length = (b - a).norm();
-    const double T = std::max({1.5 * length / options_.v_max,
-                               std::sqrt(6.0 * length / options_.a_max), options_.min_shot_duration});
+    const double T = std::max({1.5 * length / robot_.v_max,
+                               std::sqrt(6.0 * length / robot_.a_max), options_.min_shot_duration});
     return BoundaryValueCubic(a, Vec2::Zero(), b, Vec2::Zero(), T);
   };
   auto straight_free = [&](const Vec2& a, const Vec2& b) {

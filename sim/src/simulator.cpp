@@ -130,6 +130,13 @@ Simulator::Simulator(const SimOptions& options) : options_(options) {
   waypoint_every_ = StepsPerPeriod(options_.waypoint_period, options_.physics_dt);
 }
 
+RobotParams EffectiveRobot(const Scenario& scenario, const SimOptions& options) {
+  RobotParams robot = scenario.robot;
+  if (options.sensing_range) robot.sensing_range = *options.sensing_range;
+  if (options.holonomic) robot.holonomic = *options.holonomic;
+  return robot;
+}
+
 void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap> map,
                       std::uint64_t seed) {
   const std::string source = scenario.source.empty() ? "<scenario>" : scenario.source;
@@ -137,9 +144,7 @@ void Simulator::Reset(const Scenario& scenario, std::shared_ptr<const StaticMap>
     throw InputError(source, "map", map ? "empty" : "null",
                      "the simulator needs a built StaticMap");
   }
-  params_ = scenario.robot;
-  if (options_.sensing_range) params_.sensing_range = *options_.sensing_range;
-  if (options_.holonomic) params_.holonomic = *options_.holonomic;
+  params_ = EffectiveRobot(scenario, options_);
   ValidateOrThrow(params_, source, "robot");
   time_limit_ = options_.time_limit ? *options_.time_limit : scenario.time_limit;
   goal_tolerance_ = options_.goal_tolerance ? *options_.goal_tolerance : scenario.goal_tolerance;

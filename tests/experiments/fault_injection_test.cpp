@@ -85,9 +85,10 @@ struct FaultRun {
 FaultRun RunWithFaults(const std::string& arm, const FaultPlan& faults, double time_limit = 20.0) {
   const Scene& scene = TestScene();
   experiments::PlannerSettings settings;
-  Recorder generator(experiments::MakeGenerator(arm, settings));
-  auto local = experiments::MakeLocalPlanner("orca", settings);
   SimOptions sim;
+  Recorder generator(
+      experiments::MakeGenerator(arm, settings, EffectiveRobot(scene.scenario, sim)));
+  auto local = experiments::MakeLocalPlanner("orca", settings);
   sim.time_limit = time_limit;
   sim.faults = faults;
   sim.catch_planner_exceptions = false;  // an exception fails the test
@@ -248,7 +249,8 @@ TEST(Faults, NoFaultNoFaultsKeyAndDeterministic) {
   sim.time_limit = 10.0;
   std::string first;
   for (int k = 0; k < 2; ++k) {
-    auto generator = experiments::MakeGenerator("st-wp", settings);
+    auto generator =
+        experiments::MakeGenerator("st-wp", settings, EffectiveRobot(scene.scenario, sim));
     auto local = experiments::MakeLocalPlanner("orca", settings);
     const std::string json = EpisodeResultToJson(
         RunEpisode(scene.scenario, scene.map, generator.get(), local.get(), sim, 5), false);

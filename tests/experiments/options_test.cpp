@@ -183,6 +183,41 @@ std::string ErrorOf(const std::vector<std::string>& sets) {
   return "";
 }
 
+TEST(NamedOptions, RetiredLimitKeysStillLoadWithTheirOldValueOnly) {
+  // The global planner's limits moved to the robot: the old keys are read, accept the value
+  // every older manifest holds (1) and name themselves for any other value.
+  for (const char* key : {"planners.st_wp.global.search.v_max", "planners.sub_wp.planner.search.a_max",
+                          "planners.sh_wp.planner.smoothing.v_max",
+                          "planners.st_wp.global.smoothing.a_max"}) {
+    EXPECT_EQ(ErrorOf({std::string(key) + "=1"}), "") << key;
+    const std::string error = ErrorOf({std::string(key) + "=0.5"});
+    EXPECT_NE(error.find(key), std::string::npos) << error;
+    EXPECT_NE(error.find("retired"), std::string::npos) << error;
+    EXPECT_NE(error.find("robot.v_max / robot.a_max in the scenario"), std::string::npos) << error;
+  }
+  // A manifest configuration written before the move (with the old keys) reads back to the
+  // same configuration; the new manifest does not hold them.
+  const json now = EffectiveConfigJson(ExperimentConfig());
+  EXPECT_FALSE(now["planners"]["st_wp"]["global"]["search"].contains("v_max"));
+  json old = now;
+  for (json* planner : {&old["planners"]["st_wp"]["global"], &old["planners"]["sub_wp"]["planner"],
+                        &old["planners"]["sh_wp"]["planner"]}) {
+    for (const char* part : {"search", "smoothing"}) {
+      (*planner)[part]["v_max"] = 1.0;
+      (*planner)[part]["a_max"] = 1.0;
+    }
+  }
+  EXPECT_EQ(EffectiveConfigJson(ConfigFromJson(old, "old manifest")), now);
+  old["planners"]["st_wp"]["global"]["search"]["v_max"] = 2.0;
+  try {
+    ConfigFromJson(old, "old manifest");
+    ADD_FAILURE() << "a changed retired key was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("planners.st_wp.global.search.v_max"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(NamedOptions, UnknownNamesAndBadValuesAreNamed) {
   const std::string unknown = ErrorOf({"planners.st_wp.ceres.max_iteration=30"});
   EXPECT_NE(unknown.find("unknown option \"planners.st_wp.ceres.max_iteration\""),

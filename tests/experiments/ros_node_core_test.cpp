@@ -313,7 +313,7 @@ TEST(WaypointNodeCore, MatchesTheGeneratorDrivenDirectly) {
     o.generator = name;
     WaypointNodeCore core(o);
     core.SetMap(ToGridMessage(MakeOfficeMap()));
-    const auto direct = experiments::MakeGenerator(name, o.planner);
+    const auto direct = experiments::MakeGenerator(name, o.planner, o.Robot());
     const auto map = StaticMap::Build(MakeOfficeMap(), o.robot_radius);
     core.SetGoal(OfficeGoal());
     ObservedObstacle near, far;

@@ -62,9 +62,9 @@ void ExpectConsistent(const FrontendResult& r, const FrontendQuery& q, const Fro
     EXPECT_NEAR(WrapAngle(a.start_yaw - yaw), 0.0, 1e-9);
     EXPECT_GE(a.turn_duration, 0.0);
     EXPECT_GE(a.drive_duration, 0.0);
-    EXPECT_LE(std::abs(a.omega), opt.robot.omega_max + 1e-12);
+    EXPECT_LE(std::abs(a.omega), RobotParams().omega_max + 1e-12);
     EXPECT_NEAR(WrapAngle(a.start_yaw + a.omega * a.turn_duration - a.end_yaw), 0.0, 1e-9);
-    EXPECT_LE(a.v, opt.robot.v_max + 1e-12);
+    EXPECT_LE(a.v, RobotParams().v_max + 1e-12);
     EXPECT_NEAR((a.end - a.start).norm(), a.v * a.drive_duration, 1e-9);
     if ((a.end - a.start).norm() > 1e-9) {
       const Vec2 d = a.end - a.start;
@@ -100,7 +100,7 @@ double MinSafetyMargin(const FrontendResult& r, const FrontendQuery& q,
   for (double t = 0.0; t <= t_end + 1e-12; t += 0.002) {
     const Vec2 p = PositionAt(r, q.robot.position, t);
     for (const ObservedObstacle& o : q.obstacles) {
-      const double safe = opt.robot.radius + o.radius + opt.search.safety_margin;
+      const double safe = RobotParams().radius + o.radius + opt.search.safety_margin;
       worst = std::min(worst, (p - (o.position + o.velocity * t)).norm() - safe);
     }
   }
@@ -116,9 +116,21 @@ TEST(StateTimeAStarOptions, DefaultsValidAndBadFieldsNamed) {
   FrontendOptions o;
   std::string error;
   EXPECT_TRUE(o.IsValid(&error)) << error;
+  // A drive speed above the robot's v_max is an error of the options for that robot (the
+  // robot is not an option: it is passed in), named with its index.
   o.search.drive_speeds = {1.0, 2.0};
-  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  EXPECT_FALSE(o.IsValidFor(RobotParams(), &error));
   EXPECT_NE(error.find("drive_speeds[1]"), std::string::npos) << error;
+  RobotParams fast;
+  fast.v_max = 2.0;
+  EXPECT_TRUE(o.IsValidFor(fast, &error)) << error;
+  EXPECT_EQ(PlanFrontend(Query(Vec2(1, 0), {}), RobotParams(), o).status,
+            FrontendStatus::kInvalidInput);
+  RobotParams bad;
+  bad.omega_max = 0.0;
+  EXPECT_FALSE(FrontendOptions().IsValidFor(bad, &error));
+  EXPECT_NE(error.find("omega_max"), std::string::npos) << error;
   o = FrontendOptions();
   o.search.t_safe = 0.0;
   EXPECT_FALSE(o.IsValid(&error));
@@ -132,7 +144,7 @@ TEST(StateTimeAStarOptions, DefaultsValidAndBadFieldsNamed) {
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("horizon"), std::string::npos) << error;
   // PlanFrontend turns invalid options into a status, not a crash.
-  const FrontendResult r = PlanFrontend(Query(Vec2(1, 0), {}), o);
+  const FrontendResult r = PlanFrontend(Query(Vec2(1, 0), {}), RobotParams(), o);
   EXPECT_EQ(r.status, FrontendStatus::kInvalidInput);
   EXPECT_NE(r.message.find("horizon"), std::string::npos) << r.message;
 }
@@ -177,7 +189,7 @@ TEST(PlanFrontend, NoObstaclesGoesStraightToTarget) {
   for (double angle : {0.0, 0.7, kPi / 2, -2.5, kPi}) {
     const Vec2 target = 3.0 * Vec2(std::cos(angle), std::sin(angle));
     const FrontendQuery q = Query(target, {});
-    const FrontendResult r = PlanFrontend(q, opt);
+    const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
     ASSERT_EQ(r.status, FrontendStatus::kReached) << r.BriefReport();
     ExpectConsistent(r, q, opt);
     EXPECT_LE(r.distance_to_target, 1e-9);
@@ -187,7 +199,7 @@ TEST(PlanFrontend, NoObstaclesGoesStraightToTarget) {
       EXPECT_GE(tp.p.dot(target), -1e-9);
     }
     // Turn in place then drive at v_max: the fastest possible.
-    EXPECT_NEAR(r.path_duration, std::abs(angle) / opt.robot.omega_max + 3.0 / opt.robot.v_max,
+    EXPECT_NEAR(r.path_duration, std::abs(angle) / RobotParams().omega_max + 3.0 / RobotParams().v_max,
                 1e-9);
   }
 }
@@ -195,17 +207,17 @@ TEST(PlanFrontend, NoObstaclesGoesStraightToTarget) {
 TEST(PlanFrontend, TargetBeyondSensingRangeIsClipped) {
   const FrontendOptions opt;
   const FrontendQuery q = Query(Vec2(0.0, 20.0), {}, kPi / 2);
-  const FrontendResult r = PlanFrontend(q, opt);
+  const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
   ASSERT_EQ(r.status, FrontendStatus::kReached) << r.BriefReport();
   EXPECT_TRUE(r.target_clipped);
-  EXPECT_NEAR((r.target - Vec2(0.0, opt.robot.sensing_range)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((r.target - Vec2(0.0, RobotParams().sensing_range)).norm(), 0.0, 1e-9);
   EXPECT_NEAR((r.path.back().p - r.target).norm(), 0.0, 1e-9);
 }
 
 TEST(PlanFrontend, HeadOnObstacleIsPassedOnTheSide) {
   const FrontendOptions opt;
   const FrontendQuery q = Query(Vec2(3.4, 0.0), {Obstacle(0, Vec2(3.0, 0.0), Vec2(-0.6, 0.0))});
-  const FrontendResult r = PlanFrontend(q, opt);
+  const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
   ASSERT_EQ(r.status, FrontendStatus::kReached) << r.BriefReport();
   ExpectConsistent(r, q, opt);
   EXPECT_GE(MinSafetyMargin(r, q, opt), -1e-6);
@@ -228,7 +240,7 @@ TEST(PlanFrontend, CrossingObstacleIsPassedBehindNotAhead) {
   // The obstacle crosses the straight line start -> target from below at x = 1.5 (t = 2.4 s).
   const ObservedObstacle o = Obstacle(0, Vec2(1.5, -1.2), Vec2(0.0, 0.5));
   const FrontendQuery q = Query(Vec2(3.2, 0.0), {o});
-  const FrontendResult r = PlanFrontend(q, opt);
+  const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
   ASSERT_EQ(r.status, FrontendStatus::kReached) << r.BriefReport();
   ExpectConsistent(r, q, opt);
   EXPECT_GE(MinSafetyMargin(r, q, opt), -1e-6);
@@ -253,7 +265,7 @@ TEST(PlanFrontend, GapThatClosesInTimeIsNotTaken) {
   const std::vector<ObservedObstacle> obs = {Obstacle(0, Vec2(2.5, 1.2), Vec2(0.0, -0.3)),
                                              Obstacle(1, Vec2(2.5, -1.2), Vec2(0.0, 0.3))};
   const FrontendQuery q = Query(Vec2(3.4, 0.0), obs);
-  const FrontendResult r = PlanFrontend(q, opt);
+  const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
   ASSERT_TRUE(Succeeded(r)) << r.BriefReport();
   ExpectConsistent(r, q, opt);
   EXPECT_GE(MinSafetyMargin(r, q, opt), -1e-6);
@@ -263,7 +275,7 @@ TEST(PlanFrontend, GapThatClosesInTimeIsNotTaken) {
       const double upper = obs[0].position.y() + obs[0].velocity.y() * t;
       const double lower = obs[1].position.y() + obs[1].velocity.y() * t;
       const bool between = p.y() < std::max(upper, lower) && p.y() > std::min(upper, lower);
-      const double safe = opt.robot.radius + 0.3 + opt.search.safety_margin;
+      const double safe = RobotParams().radius + 0.3 + opt.search.safety_margin;
       // Going between them is fine only once they have passed each other and parted again.
       if (between) {
         EXPECT_GE(std::abs(upper - lower), 2.0 * safe - 1e-6) << "t = " << t;
@@ -277,7 +289,7 @@ TEST(PlanFrontend, GapThatClosesInTimeIsNotTaken) {
 TEST(PlanFrontend, StationaryObstacleCounts) {
   const FrontendOptions opt;
   const FrontendQuery q = Query(Vec2(3.0, 0.0), {Obstacle(0, Vec2(1.5, 0.0), Vec2::Zero())});
-  const FrontendResult r = PlanFrontend(q, opt);
+  const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
   ASSERT_EQ(r.status, FrontendStatus::kReached) << r.BriefReport();
   ExpectConsistent(r, q, opt);
   EXPECT_GE(MinSafetyMargin(r, q, opt), -1e-6);
@@ -287,7 +299,7 @@ TEST(PlanFrontend, UnreachableTargetGivesNearestNode) {
   const FrontendOptions opt;
   // A stationary obstacle sits on the target: the target can never be reached.
   const FrontendQuery q = Query(Vec2(2.5, 0.0), {Obstacle(0, Vec2(2.5, 0.0))});
-  const FrontendResult r = PlanFrontend(q, opt, Budget(1.0, 3000));
+  const FrontendResult r = PlanFrontend(q, RobotParams(), opt, Budget(1.0, 3000));
   ASSERT_TRUE(r.status == FrontendStatus::kApproximate || r.status == FrontendStatus::kTimeout)
       << r.BriefReport();
   ExpectConsistent(r, q, opt);
@@ -300,11 +312,11 @@ TEST(PlanFrontend, BadInputIsAStatus) {
   const FrontendOptions opt;
   FrontendQuery q = Query(Vec2(2.0, 0.0), {});
   q.robot.position.x() = NAN;
-  EXPECT_EQ(PlanFrontend(q, opt).status, FrontendStatus::kInvalidStart);
+  EXPECT_EQ(PlanFrontend(q, RobotParams(), opt).status, FrontendStatus::kInvalidStart);
   q = Query(Vec2(INFINITY, 0.0), {});
-  EXPECT_EQ(PlanFrontend(q, opt).status, FrontendStatus::kInvalidInput);
+  EXPECT_EQ(PlanFrontend(q, RobotParams(), opt).status, FrontendStatus::kInvalidInput);
   q = Query(Vec2(2.0, 0.0), {Obstacle(0, Vec2(1, 1), Vec2(NAN, 0))});
-  const FrontendResult r = PlanFrontend(q, opt);
+  const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
   EXPECT_EQ(r.status, FrontendStatus::kInvalidInput);
   EXPECT_NE(r.message.find("obstacles[0]"), std::string::npos) << r.message;
 }
@@ -315,7 +327,7 @@ TEST(PlanFrontend, ObstacleOnTheRobotEscapes) {
   // start distance minus escape_allowance.
   const FrontendQuery q = Query(Vec2(3.0, 0.0), {Obstacle(0, Vec2(0.0, 0.0), Vec2(0.0, 0.3)),
                                                  Obstacle(1, Vec2(-0.5, 0.2), Vec2(0.2, 0.0))});
-  const FrontendResult r = PlanFrontend(q, opt);
+  const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
   EXPECT_TRUE(r.start_in_collision);
   ASSERT_TRUE(Succeeded(r) || r.status == FrontendStatus::kNoPath) << r.BriefReport();
   ExpectConsistent(r, q, opt);
@@ -323,7 +335,7 @@ TEST(PlanFrontend, ObstacleOnTheRobotEscapes) {
     const Vec2 p = PositionAt(r, q.robot.position, t);
     for (const ObservedObstacle& o : q.obstacles) {
       const double d0 = (q.robot.position - o.position).norm();
-      const double safe = opt.robot.radius + o.radius + opt.search.safety_margin;
+      const double safe = RobotParams().radius + o.radius + opt.search.safety_margin;
       const double required = std::min(safe, std::max(0.0, d0 - opt.search.escape_allowance));
       EXPECT_GE((p - (o.position + o.velocity * t)).norm(), required - 1e-6);
     }
@@ -339,8 +351,8 @@ TEST(PlanFrontend, SameInputSameResult) {
                            Vec2(UniformReal(rng, -0.5, 0.5), UniformReal(rng, -0.5, 0.5))));
   }
   const FrontendQuery q = Query(Vec2(3.0, 1.0), obs);
-  const FrontendResult a = PlanFrontend(q, opt, Budget(INFINITY, 5000));
-  const FrontendResult b = PlanFrontend(q, opt, Budget(INFINITY, 5000));
+  const FrontendResult a = PlanFrontend(q, RobotParams(), opt, Budget(INFINITY, 5000));
+  const FrontendResult b = PlanFrontend(q, RobotParams(), opt, Budget(INFINITY, 5000));
   EXPECT_EQ(a.status, b.status);
   EXPECT_EQ(a.expansions, b.expansions);
   ASSERT_EQ(a.path.size(), b.path.size());
@@ -369,7 +381,7 @@ TEST(PlanFrontend, RandomScenesAreSafeAndHonourTheBudget) {
     const FrontendQuery q =
         Query(td * Vec2(std::cos(ta), std::sin(ta)), obs, UniformReal(rng, -kPi, kPi));
     const std::int64_t max_expansions = 1 + static_cast<std::int64_t>(UniformIndex(rng, 400));
-    const FrontendResult r = PlanFrontend(q, opt, Budget(5.0, max_expansions));
+    const FrontendResult r = PlanFrontend(q, RobotParams(), opt, Budget(5.0, max_expansions));
     ++runs;
     SCOPED_TRACE("seed " + std::to_string(seed) + ": " + r.BriefReport());
     ASSERT_NE(r.status, FrontendStatus::kInvalidInput);
@@ -395,13 +407,13 @@ TEST(PlanFrontend, ExhaustedBudgetReturnsAtOnce) {
   const FrontendOptions opt;
   const FrontendQuery q = Query(Vec2(3.0, 0.0), {Obstacle(0, Vec2(1.5, 0.0))});
   // No time at all: the start alone, flagged as a timeout.
-  FrontendResult r = PlanFrontend(q, opt, Budget(0.0));
+  FrontendResult r = PlanFrontend(q, RobotParams(), opt, Budget(0.0));
   EXPECT_EQ(r.status, FrontendStatus::kTimeout) << r.BriefReport();
   EXPECT_EQ(r.expansions, 0);
   EXPECT_FALSE(r.ok());
   ExpectConsistent(r, q, opt);
   // One expansion: the best child of the start, safe.
-  r = PlanFrontend(q, opt, Budget(INFINITY, 1));
+  r = PlanFrontend(q, RobotParams(), opt, Budget(INFINITY, 1));
   EXPECT_EQ(r.status, FrontendStatus::kTimeout) << r.BriefReport();
   EXPECT_EQ(r.expansions, 1);
   ExpectConsistent(r, q, opt);
@@ -418,7 +430,7 @@ TEST(PlanFrontend, NodePoolBoundIsHonoured) {
                            Vec2(UniformReal(rng, -1, 1), UniformReal(rng, -1, 1))));
   }
   const FrontendQuery q = Query(Vec2(0.0, 3.4), obs);
-  const FrontendResult r = PlanFrontend(q, opt);
+  const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
   EXPECT_LE(r.candidates, 50);
   EXPECT_LE(r.nodes, r.candidates);
   ExpectConsistent(r, q, opt);

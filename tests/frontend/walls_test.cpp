@@ -61,7 +61,7 @@ double MinObstacleMargin(const FrontendResult& r, const FrontendQuery& q,
   for (double t = 0.0; t <= r.path_duration + 1e-12; t += 0.002) {
     const Vec2 p = PositionAt(r, q.robot.position, t);
     for (const ObservedObstacle& o : q.obstacles) {
-      const double safe = opt.robot.radius + o.radius + opt.search.safety_margin;
+      const double safe = RobotParams().radius + o.radius + opt.search.safety_margin;
       worst = std::min(worst, (p - (o.position + o.velocity * t)).norm() - safe);
     }
   }
@@ -76,7 +76,7 @@ TEST(PlanFrontendWalls, GoesAroundAWallItCannotCross) {
   q.target = Vec2(3.0, 0.0);
   q.map = map.get();
   const FrontendOptions opt;
-  const FrontendResult r = PlanFrontend(q, opt);
+  const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
   ASSERT_EQ(r.status, FrontendStatus::kReached) << r.BriefReport();
   int in_wall = -1;
   EXPECT_GE(MinWallClearance(r, *map, &in_wall), -1e-9);
@@ -87,7 +87,7 @@ TEST(PlanFrontendWalls, GoesAroundAWallItCannotCross) {
   EXPECT_GT(max_y, 0.8 + 0.3);
   // Without the map the same query goes straight through.
   q.map = nullptr;
-  const FrontendResult blind = PlanFrontend(q, opt);
+  const FrontendResult blind = PlanFrontend(q, RobotParams(), opt);
   ASSERT_EQ(blind.status, FrontendStatus::kReached);
   EXPECT_LT(MinWallClearance(blind, *map, &in_wall), 0.0);
   EXPECT_GT(in_wall, 0);
@@ -101,7 +101,7 @@ TEST(PlanFrontendWalls, ClosedWallIsNeverCrossed) {
   q.target = Vec2(3.0, 0.5);
   q.map = map.get();
   const FrontendOptions opt;
-  const FrontendResult r = PlanFrontend(q, opt, Budget(2.0, 2000));
+  const FrontendResult r = PlanFrontend(q, RobotParams(), opt, Budget(2.0, 2000));
   EXPECT_NE(r.status, FrontendStatus::kReached) << r.BriefReport();
   int in_wall = -1;
   EXPECT_GE(MinWallClearance(r, *map, &in_wall), -1e-9);
@@ -117,7 +117,7 @@ TEST(PlanFrontendWalls, ClippedTargetInAWallIsPulledBack) {
   q.target = Vec2(7.0, 0.0);
   q.map = map.get();
   const FrontendOptions opt;
-  const FrontendResult r = PlanFrontend(q, opt);
+  const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
   ASSERT_EQ(r.status, FrontendStatus::kReached) << r.BriefReport();
   EXPECT_TRUE(r.target_clipped);
   EXPECT_TRUE(map->IsFree(r.target));
@@ -133,7 +133,7 @@ TEST(PlanFrontendWalls, StartOutsideTheMapIsInvalid) {
   q.robot.position = Vec2(-5.0, 0.0);
   q.target = Vec2(0.0, 0.0);
   q.map = map.get();
-  EXPECT_EQ(PlanFrontend(q, FrontendOptions()).status, FrontendStatus::kInvalidStart);
+  EXPECT_EQ(PlanFrontend(q, RobotParams(), FrontendOptions()).status, FrontendStatus::kInvalidStart);
 }
 
 TEST(PlanFrontendWalls, StartTouchingAWallEscapes) {
@@ -144,7 +144,7 @@ TEST(PlanFrontendWalls, StartTouchingAWallEscapes) {
   q.target = Vec2(-1.5, 1.0);
   q.map = map.get();
   const FrontendOptions opt;
-  const FrontendResult r = PlanFrontend(q, opt);
+  const FrontendResult r = PlanFrontend(q, RobotParams(), opt);
   EXPECT_TRUE(r.start_in_collision);
   ASSERT_EQ(r.status, FrontendStatus::kReached) << r.BriefReport();
   const double start = map->esdf.Distance(q.robot.position) - map->robot_radius;
@@ -182,7 +182,7 @@ TEST(PlanFrontendWalls, RandomWallsAndObstaclesAreRespected) {
       o.velocity = UniformReal(rng, 0.0, 1.0) * Vec2(std::cos(h), std::sin(h));
       q.obstacles.push_back(o);
     }
-    const FrontendResult r = PlanFrontend(q, opt, Budget(2.0, 500));
+    const FrontendResult r = PlanFrontend(q, RobotParams(), opt, Budget(2.0, 500));
     SCOPED_TRACE("seed " + std::to_string(seed) + ": " + r.BriefReport());
     ASSERT_NE(r.status, FrontendStatus::kInvalidInput);
     ASSERT_NE(r.status, FrontendStatus::kInvalidStart);

@@ -35,14 +35,13 @@ std::shared_ptr<const StaticMap> LoadText(const std::string& name, const std::st
 void ExpectFollowsTheRule(HybridAStar& search, const HybridAStarResult& r) {
   const PolynomialTrajectory& traj = r.trajectory;
   ASSERT_FALSE(traj.empty());
-  const HybridAStarOptions& o = search.options();
   double min_clearance = std::numeric_limits<double>::infinity(), max_speed = 0.0;
   for (double t = 0.0; t <= traj.duration(); t += 0.002) {
     min_clearance = std::min(min_clearance, BruteForceSquareDistance(search.map().raw, traj.Position(t), 1.0));
     max_speed = std::max(max_speed, traj.Velocity(t).norm());
   }
   EXPECT_GE(min_clearance, search.map().robot_radius);
-  EXPECT_LE(max_speed, o.v_max + 1e-6);
+  EXPECT_LE(max_speed, search.robot().v_max + 1e-6);
   EXPECT_LT((traj.Position(0.0) - r.start_used).norm(), 1e-9);
   EXPECT_LT((traj.Position(traj.duration()) - r.goal_used).norm(), 1e-9);
   EXPECT_LT(traj.Velocity(traj.duration()).norm(), 1e-9);

@@ -25,7 +25,8 @@ using testing::RandomFreePoint;
 // acceleration norms within the limits, starts at the start at the given velocity (up to the
 // re-timing factor) and ends at the goal at rest; the dense path matches the spline.
 void ExpectGoodPlan(const StaticMap& map, const GlobalPlan& plan, const Vec2& start,
-                    const Vec2& goal, const GlobalPlannerOptions& o) {
+                    const Vec2& goal, const GlobalPlannerOptions& o,
+                    const RobotParams& robot = RobotParams()) {
   ASSERT_TRUE(plan.ok()) << plan.message;
   const UniformBspline& s = plan.trajectory;
   const double dt = 0.002;
@@ -38,8 +39,8 @@ void ExpectGoodPlan(const StaticMap& map, const GlobalPlan& plan, const Vec2& st
     max_v = std::max(max_v, s.Velocity(t).norm());
     max_a = std::max(max_a, s.Acceleration(t).norm());
   }
-  EXPECT_LE(max_v, o.search.v_max + 1e-9);
-  EXPECT_LE(max_a, o.search.a_max + 1e-9);
+  EXPECT_LE(max_v, robot.v_max + 1e-9);
+  EXPECT_LE(max_a, robot.a_max + 1e-9);
   EXPECT_LT((s.Evaluate(0.0) - start).norm(), 1e-9);
   EXPECT_LT((s.Evaluate(s.duration()) - goal).norm(), 1e-9);
   EXPECT_LT(s.Velocity(s.duration()).norm(), 1e-9);
@@ -67,6 +68,41 @@ TEST(GlobalPlannerOptions, Validation) {
   EXPECT_NE(error.find("samples_per_span"), std::string::npos);
   auto map = StaticMap::Build(MakeMaze(1, 3, 3), 0.3);
   EXPECT_THROW(GlobalPlanner(map, o), InputError);
+  // What ties the smoother to the search is checked and named, never adjusted.
+  o = GlobalPlannerOptions();
+  o.smoothing.min_clearance = 0.6 * o.search.clearance;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("smoothing.min_clearance"), std::string::npos) << error;
+  EXPECT_NE(error.find("search.clearance / 2"), std::string::npos) << error;
+  EXPECT_THROW(GlobalPlanner(map, o), InputError);
+  o = GlobalPlannerOptions();
+  o.smoothing.safe_distance = 0.5 * o.smoothing.min_clearance;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("smoothing.safe_distance"), std::string::npos) << error;
+  o = GlobalPlannerOptions();
+  o.smoothing.shortcut_clearance = 0.5 * o.smoothing.min_clearance;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("smoothing.shortcut_clearance"), std::string::npos) << error;
+  // The limits are the robot's.
+  RobotParams robot;
+  robot.a_max = 0.0;
+  EXPECT_THROW(GlobalPlanner(map, GlobalPlannerOptions(), robot), InputError);
+}
+
+TEST(GlobalPlanner, TheRobotsLimitsBoundThePlan) {
+  // A slower robot than the default: the re-timed plan keeps its v_max and a_max.
+  auto map = StaticMap::Build(MakeOfficeMap(), 0.3);
+  RobotParams slow;
+  slow.v_max = 0.5;
+  slow.a_max = 0.4;
+  GlobalPlanner planner(map, GlobalPlannerOptions(), slow);
+  EXPECT_EQ(planner.robot().v_max, 0.5);
+  const GlobalPlan plan = planner.Plan(OfficeStart(), OfficeGoal());
+  ExpectGoodPlan(*map, plan, OfficeStart(), OfficeGoal(), planner.options(), slow);
+  // Slower than the default robot's plan on the same route.
+  const GlobalPlan fast = GlobalPlanner(map).Plan(OfficeStart(), OfficeGoal());
+  ASSERT_TRUE(fast.ok()) << fast.message;
+  EXPECT_GT(plan.duration, fast.duration);
 }
 
 TEST(GlobalPlanner, Map1AcrossTheMap) {

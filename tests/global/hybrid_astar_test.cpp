@@ -20,9 +20,10 @@ using testing::MazeCellCenter;
 using testing::RandomFreePoint;
 
 // Dense properties of a hybrid A* trajectory: collision-free against the inflated grid at a
-// step far finer than the planner's samples, |v| <= v_max, per-axis |u| <= a_max, starts at
+// step far finer than the planner's samples, |v| <= robot.v_max, per-axis |u| <= robot.a_max, starts at
 // the start, ends at the goal at rest.
-void ExpectFeasible(const StaticMap& map, const HybridAStarResult& r, const HybridAStarOptions& o) {
+void ExpectFeasible(const StaticMap& map, const HybridAStarResult& r,
+                    const RobotParams& robot = RobotParams()) {
   const PolynomialTrajectory& traj = r.trajectory;
   ASSERT_FALSE(traj.empty());
   const double dt = 0.002;
@@ -35,8 +36,8 @@ void ExpectFeasible(const StaticMap& map, const HybridAStarResult& r, const Hybr
     max_speed = std::max(max_speed, traj.Velocity(t).norm());
     max_accel = std::max(max_accel, traj.Acceleration(t).cwiseAbs().maxCoeff());
   }
-  EXPECT_LE(max_speed, o.v_max + 1e-6);
-  EXPECT_LE(max_accel, o.a_max + 1e-6);
+  EXPECT_LE(max_speed, robot.v_max + 1e-6);
+  EXPECT_LE(max_accel, robot.a_max + 1e-6);
   EXPECT_LT((traj.Position(0.0) - r.start_used).norm(), 1e-9);
   const Vec2 end = traj.Position(traj.duration());
   EXPECT_GE(traj.Length(), (end - r.start_used).norm() - 1e-9);
@@ -73,8 +74,11 @@ TEST(HybridAStarOptions, DefaultsAreValidAndBadFieldsAreNamed) {
 TEST(HybridAStar, RejectsInvalidOptionsAndEmptyMap) {
   auto map = Maze(1);
   HybridAStarOptions o;
-  o.v_max = -1.0;
+  o.tau = -1.0;
   EXPECT_THROW(HybridAStar(map, o), InputError);
+  RobotParams robot;
+  robot.v_max = -1.0;  // the limits are the robot's
+  EXPECT_THROW(HybridAStar(map, HybridAStarOptions(), robot), InputError);
   EXPECT_THROW(HybridAStar(nullptr, HybridAStarOptions()), InputError);
 }
 
@@ -86,7 +90,7 @@ TEST(HybridAStar, Map1AcrossTheMap) {
   const Vec2 start(-3.0, 12.0), goal(23.0, 1.0);
   const HybridAStarResult r = planner.Plan(start, Vec2::Zero(), goal);
   ASSERT_EQ(r.status, HybridAStarStatus::kExact) << r.message;
-  ExpectFeasible(*map, r, o);
+  ExpectFeasible(*map, r);
   const double reference = GridShortestPath(map->inflated, start, goal);
   EXPECT_LE(r.trajectory.Length(), 1.15 * reference);
 }
@@ -109,7 +113,7 @@ void RandomPairs(const std::shared_ptr<const StaticMap>& map, std::uint64_t seed
                  std::to_string(b.y()) + ")");
     const HybridAStarResult r = planner.Plan(a, Vec2::Zero(), b, Budget(5.0, 500000));
     ASSERT_EQ(r.status, HybridAStarStatus::kExact) << r.message;
-    ExpectFeasible(*map, r, o);
+    ExpectFeasible(*map, r);
     EXPECT_LE(r.trajectory.Length(), 1.15 * reference + 0.3) << "reference " << reference;
   }
 }
@@ -126,7 +130,7 @@ TEST(HybridAStar, OfficeRouteAndRandomPairs) {
   HybridAStar planner(map, o);
   const HybridAStarResult r = planner.Plan(OfficeStart(), Vec2::Zero(), OfficeGoal());
   ASSERT_EQ(r.status, HybridAStarStatus::kExact) << r.message;
-  ExpectFeasible(*map, r, o);
+  ExpectFeasible(*map, r);
   EXPECT_LE(r.trajectory.Length(),
             1.15 * GridShortestPath(map->inflated, OfficeStart(), OfficeGoal()));
   RandomPairs(map, 5, 8, 5.0);
@@ -146,7 +150,7 @@ TEST(HybridAStar, MazeCornerToCorner) {
   const Vec2 start = MazeCellCenter(0, 0), goal = MazeCellCenter(7, 5);
   const HybridAStarResult r = planner.Plan(start, Vec2::Zero(), goal);
   ASSERT_EQ(r.status, HybridAStarStatus::kExact) << r.message;
-  ExpectFeasible(*map, r, o);
+  ExpectFeasible(*map, r);
   EXPECT_LE(r.trajectory.Length(), 1.15 * GridShortestPath(map->inflated, start, goal));
 }
 
@@ -159,7 +163,7 @@ TEST(HybridAStar, MovingStartKeepsItsVelocity) {
       planner.Plan(MazeCellCenter(0, 0), v0, MazeCellCenter(3, 3), Budget(5.0));
   ASSERT_EQ(r.status, HybridAStarStatus::kExact) << r.message;
   EXPECT_LT((r.trajectory.Velocity(0.0) - v0).norm(), 1e-12);
-  ExpectFeasible(*map, r, o);
+  ExpectFeasible(*map, r);
   // Faster than v_max is an invalid start, not a silent clamp.
   EXPECT_EQ(planner.Plan(MazeCellCenter(0, 0), Vec2(2.0, 0.0), MazeCellCenter(3, 3)).status,
             HybridAStarStatus::kInvalidStart);
@@ -210,7 +214,7 @@ TEST(HybridAStar, UnreachableGoalWithoutPrecheckExhaustsTheSpace) {
   const Vec2 end = r.trajectory.Position(r.trajectory.duration());
   EXPECT_LT(end.x(), 4.9 - 0.3);
   EXPECT_GT(end.x(), 4.0);
-  ExpectFeasible(*map, r, o);
+  ExpectFeasible(*map, r);
 }
 
 TEST(HybridAStar, BudgetGivesTimeout) {
@@ -250,12 +254,12 @@ TEST(HybridAStar, EndpointsInWallsFollowThePolicy) {
   EXPECT_TRUE(b.IsFree(r1.start_used));
   EXPECT_LE((r1.start_used - wall_start).norm(), nudge.nudge_max_distance);
   EXPECT_NE(r1.message.find("start moved"), std::string::npos) << r1.message;
-  ExpectFeasible(*map, r1, nudge);
+  ExpectFeasible(*map, r1);
   const HybridAStarResult r2 = b.Plan(free_start, Vec2::Zero(), wall_start);
   ASSERT_EQ(r2.status, HybridAStarStatus::kExact) << r2.message;
   EXPECT_TRUE(r2.goal_adjusted);
   EXPECT_TRUE(b.IsFree(r2.goal_used));
-  ExpectFeasible(*map, r2, nudge);
+  ExpectFeasible(*map, r2);
   // Deep inside a large block there is no free point within the nudge radius.
   OccupancyGrid grid(100, 100, 0.05, Vec2::Zero(), Cell::kFree);
   grid.FillPolygon({Vec2(0.0, 0.0), Vec2(3.0, 0.0), Vec2(3.0, 3.0), Vec2(0.0, 3.0)});
@@ -273,7 +277,7 @@ TEST(HybridAStar, VelocityBinsAndExpansionLog) {
   const HybridAStarResult r =
       planner.Plan(MazeCellCenter(0, 0), Vec2::Zero(), MazeCellCenter(5, 4), Budget(10.0));
   ASSERT_EQ(r.status, HybridAStarStatus::kExact) << r.message;
-  ExpectFeasible(*map, r, o);
+  ExpectFeasible(*map, r);
   EXPECT_EQ(static_cast<std::int64_t>(r.expansions_log.size()), r.expansions);
   for (const ExpansionRecord& e : r.expansions_log) EXPECT_TRUE(planner.IsFree(e.position));
 }

@@ -119,7 +119,8 @@ TEST(ObstacleLayer, InvalidOptionsAreNamed) {
 }
 
 TEST(LayeredGlobalPlanner, GoesRoundAParkedObstacleAndThroughWhenNothingElseIsLeft) {
-  LayeredGlobalPlanner planner(DefaultBaselinePlannerOptions(), ObstacleLayerOptions());
+  LayeredGlobalPlanner planner(DefaultBaselinePlannerOptions(), ObstacleLayerOptions(),
+                               RobotParams());
   planner.Reset(TwoDoorMap());
   const Vec2 start(3.0, 2.0), goal(9.0, 2.0);
   GlobalPlan direct = planner.Plan(start, goal, Vec2::Zero(), Budget());

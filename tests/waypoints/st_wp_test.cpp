@@ -80,7 +80,7 @@ Episode Drive(SpatioTemporalWaypoints* generator, int obstacles, double max_time
       q.robot.velocity = traj.Velocity(since);
     } else {
       const Vec2 d = r.subgoal - q.robot.position;
-      const double step = std::min(d.norm(), generator->options().robot.v_max * dt);
+      const double step = std::min(d.norm(), generator->robot().v_max * dt);
       q.robot.velocity = d.norm() > 1e-9 ? Vec2(d.normalized() * step / dt) : Vec2::Zero();
       q.robot.position += q.robot.velocity * dt;
     }
@@ -143,6 +143,33 @@ TEST(SpatioTemporalWaypoints, MovingObstaclesGetCheckedTrajectoriesAndTheRunIsDe
   }
 }
 
+TEST(SpatioTemporalWaypoints, TheRobotPassedAtConstructionBoundsTheTrajectories) {
+  // A slower robot: every refined trajectory keeps its v_max (within the refiner's limit
+  // tolerance), and so does every front-end drive segment.
+  RobotParams slow;
+  slow.v_max = 0.6;
+  SpatioTemporalWaypointsOptions o;
+  o.frontend.search.drive_speeds = {0.6, 0.36, 0.18};
+  SpatioTemporalWaypoints g(o, slow);
+  EXPECT_EQ(g.robot().v_max, 0.6);
+  g.Reset(Office(), OfficeStart(), OfficeGoal());
+  WaypointQuery q;
+  q.robot.position = OfficeStart();
+  int refined = 0;
+  for (int k = 0; k < 5; ++k) {
+    q.time = 0.5 * k;
+    g.Update(q);
+    for (const FrontendAction& a : g.last_frontend().actions) EXPECT_LE(a.v, 0.6 + 1e-12);
+    const backend::RefineResult& r = g.last_refine();
+    if (g.last_mid_plan().ok && r.ok() && !r.spline.empty()) {
+      ++refined;
+      EXPECT_LE(r.spline.MaxVelocityControlNorm(),
+                0.6 * (1.0 + o.ceres.refine.limit_tolerance) + 1e-9);
+    }
+  }
+  EXPECT_GT(refined, 0);
+}
+
 TEST(SpatioTemporalWaypoints, RepeatedMidFailuresTriggerAGlobalReplan) {
   SpatioTemporalWaypointsOptions o;
   o.max_mid_failures = 2;
@@ -185,6 +212,18 @@ TEST(SpatioTemporalWaypoints, RejectsBadOptionsAndMisuse) {
   SpatioTemporalWaypoints g;
   EXPECT_THROW(g.Update(WaypointQuery()), InputError);
   EXPECT_THROW(g.Reset(nullptr, Vec2::Zero(), Vec2::Ones()), InputError);
+  // The robot is a constructor argument, validated with the options that depend on it.
+  RobotParams slow;
+  slow.v_max = 0.5;  // below the front-end's default first drive speed (1 m/s)
+  try {
+    SpatioTemporalWaypoints too_fast(SpatioTemporalWaypointsOptions(), slow);
+    ADD_FAILURE() << "drive speeds above the robot's v_max were accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("drive_speeds[0]"), std::string::npos) << e.what();
+  }
+  RobotParams broken;
+  broken.radius = -1.0;
+  EXPECT_THROW((SpatioTemporalWaypoints{SpatioTemporalWaypointsOptions(), broken}), InputError);
   StwpBackend b;
   EXPECT_TRUE(StwpBackendFromString("ipopt", &b));
   EXPECT_EQ(b, StwpBackend::kIpopt);

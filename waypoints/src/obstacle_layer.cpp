@@ -127,14 +127,21 @@ std::string ObstacleLayer::Describe() const {
 // --------------------------------------------------------------------------------------------
 
 LayeredGlobalPlanner::LayeredGlobalPlanner(const GlobalPlannerOptions& planner,
-                                           const ObstacleLayerOptions& layer)
+                                           const ObstacleLayerOptions& layer,
+                                           const RobotParams& robot)
     : options_(ValidateOrThrow(planner, "<input>", "GlobalPlannerOptions", "invalid")),
+      robot_(ValidateOrThrow(robot, "<input>", "robot", "invalid")),
       layer_(layer) {}
 
 void LayeredGlobalPlanner::Reset(std::shared_ptr<const StaticMap> map) {
   if (map == nullptr) throw InputError("<input>", "map", "null", "the global planner needs a map");
+  if (map->robot_radius != robot_.radius) {
+    throw InputError("<input>", "map.robot_radius", FormatNumber(map->robot_radius),
+                     "the map must be built for the generator's robot (radius " +
+                         FormatNumber(robot_.radius) + ")");
+  }
   if (base_planner_ == nullptr || base_planner_->map() != map) {
-    base_planner_ = std::make_unique<GlobalPlanner>(map, options_);
+    base_planner_ = std::make_unique<GlobalPlanner>(map, options_, robot_);
   }
   layer_planner_.reset();
   layer_.Reset(map);
@@ -144,7 +151,7 @@ void LayeredGlobalPlanner::Reset(std::shared_ptr<const StaticMap> map) {
 GlobalPlanner& LayeredGlobalPlanner::PlannerFor(const std::shared_ptr<const StaticMap>& map) {
   if (map == base_planner_->map()) return *base_planner_;
   if (layer_planner_ == nullptr || layer_planner_->map() != map) {
-    layer_planner_ = std::make_unique<GlobalPlanner>(map, options_);
+    layer_planner_ = std::make_unique<GlobalPlanner>(map, options_, robot_);
   }
   return *layer_planner_;
 }

@@ -45,7 +45,6 @@ bool StwpBackendFromString(const std::string& name, StwpBackend* backend) {
 
 SpatioTemporalWaypointsOptions::SpatioTemporalWaypointsOptions()
     : global(DefaultBaselinePlannerOptions()) {
-  frontend.robot = robot;
   // The mid planner runs again within replan_interval: a refinement that needs more than a
   // couple of weight doublings or rebounds is better replaced by the next cycle.
   for (RefineOptions* r : {&ceres.refine, &ipopt.refine}) {
@@ -60,7 +59,7 @@ SpatioTemporalWaypointsOptions::SpatioTemporalWaypointsOptions()
 
 bool SpatioTemporalWaypointsOptions::IsValid(std::string* error) const {
   const std::string p = "SpatioTemporalWaypointsOptions::";
-  if (!robot.IsValid(error) || !global.IsValid(error) || !landmarks.IsValid(error) ||
+  if (!global.IsValid(error) || !landmarks.IsValid(error) ||
       !frontend.IsValid(error) || !subgoal.IsValid(error) || !layer.IsValid(error)) {
     return false;
   }
@@ -83,6 +82,11 @@ bool SpatioTemporalWaypointsOptions::IsValid(std::string* error) const {
          (backend_max_iterations >= 1 ||
           Fail(error, p + "backend_max_iterations",
                          std::to_string(backend_max_iterations), ">= 1"));
+}
+
+bool SpatioTemporalWaypointsOptions::IsValidFor(const RobotParams& robot,
+                                                std::string* error) const {
+  return IsValid(error) && frontend.IsValidFor(robot, error);
 }
 
 namespace {
@@ -115,8 +119,12 @@ UniformBspline NanCopy(const UniformBspline& spline) {
   return out;
 }
 
-SubgoalSelector MakeSelector(const SpatioTemporalWaypointsOptions& options) {
-  ValidateOrThrow(options, "<options>", "SpatioTemporalWaypointsOptions");
+SubgoalSelector MakeSelector(const SpatioTemporalWaypointsOptions& options,
+                             const RobotParams& robot) {
+  std::string error;
+  if (!options.IsValidFor(robot, &error)) {
+    throw InputError("<options>", "SpatioTemporalWaypointsOptions", "", error);
+  }
   return SubgoalSelector(options.subgoal);
 }
 
@@ -126,9 +134,9 @@ bool FiniteSpline(const UniformBspline& spline) {
   return !spline.empty() && spline.control_points().allFinite();
 }
 
-SpatioTemporalWaypoints::SpatioTemporalWaypoints(const SpatioTemporalWaypointsOptions& options)
-    : options_(options), selector_(MakeSelector(options)) {
-  options_.frontend.robot = options_.robot;
+SpatioTemporalWaypoints::SpatioTemporalWaypoints(const SpatioTemporalWaypointsOptions& options,
+                                                 const RobotParams& robot)
+    : options_(options), robot_(robot), selector_(MakeSelector(options, robot)) {
   if (options_.backend == StwpBackend::kCeres) {
     refiner_ = std::make_unique<CeresRefiner>(options_.ceres);
   } else if (options_.backend == StwpBackend::kIpopt) {
@@ -143,7 +151,7 @@ void SpatioTemporalWaypoints::Reset(std::shared_ptr<const StaticMap> map, const 
   if (map == nullptr) throw InputError("<input>", "map", "null", "ST-WP needs a static map");
   map_ = std::move(map);
   if (planner_ == nullptr) {
-    planner_ = std::make_unique<LayeredGlobalPlanner>(options_.global, options_.layer);
+    planner_ = std::make_unique<LayeredGlobalPlanner>(options_.global, options_.layer, robot_);
   }
   planner_->Reset(map_);
   caps_ = 0;
@@ -218,7 +226,7 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
       frontend_.status = FrontendStatus::kNoPath;
       frontend_.message = "injected fault frontend_no_path";
     } else {
-      frontend_ = PlanFrontend(fq, options_.frontend, budget);
+      frontend_ = PlanFrontend(fq, robot_, options_.frontend, budget);
       if (starved) frontend_.message = "injected fault frontend_budget: " + frontend_.message;
     }
     CountWallClockCap(budget, &caps_);
@@ -248,10 +256,10 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
     // Straight line to the target, clipped to the sensing range.
     Vec2 end = target;
     const Vec2 d = end - robot.position;
-    const double range = options_.robot.sensing_range;
+    const double range = robot_.sensing_range;
     if (d.norm() > range) end = robot.position + d * (range / d.norm());
     if ((end - robot.position).norm() < 0.05) end = robot.position + Vec2(0.05, 0.0);
-    initial = RestToRestLine(robot.position, end, ts, options_.robot.v_max);
+    initial = RestToRestLine(robot.position, end, ts, robot_.v_max);
   }
   mid_.frontend_time_s = front_watch.Seconds();
 
@@ -263,7 +271,7 @@ bool SpatioTemporalWaypoints::PlanMid(const WaypointQuery& query, const Vec2& ta
   for (const ObservedObstacle& o : query.obstacles) {
     problem.obstacles.push_back({o.position, o.velocity, o.radius});
   }
-  problem.limits = {options_.robot.v_max, options_.robot.a_max};
+  problem.limits = {robot_.v_max, robot_.a_max};
   problem.clearance = options_.clearance;
   for (size_t i = 0; i < points.size(); ++i) {
     if (times[i] > initial.duration()) break;

@@ -50,9 +50,10 @@ bool SubsamplingWaypointsOptions::IsValid(std::string* error) const {
   return true;
 }
 
-SubsamplingWaypoints::SubsamplingWaypoints(const SubsamplingWaypointsOptions& options)
+SubsamplingWaypoints::SubsamplingWaypoints(const SubsamplingWaypointsOptions& options,
+                                           const RobotParams& robot)
     : options_(ValidateOrThrow(options, "<input>", "SubsamplingWaypointsOptions", "invalid")),
-      planner_(options_.planner, options_.layer) {}
+      planner_(options_.planner, options_.layer, robot) {}
 
 std::string SubsamplingWaypoints::Replan(const Vec2& from, double time) {
   std::string note;
@@ -201,9 +202,10 @@ bool SpatialHorizonWaypointsOptions::IsValid(std::string* error) const {
   return true;
 }
 
-SpatialHorizonWaypoints::SpatialHorizonWaypoints(const SpatialHorizonWaypointsOptions& options)
+SpatialHorizonWaypoints::SpatialHorizonWaypoints(const SpatialHorizonWaypointsOptions& options,
+                                                 const RobotParams& robot)
     : options_(ValidateOrThrow(options, "<input>", "SpatialHorizonWaypointsOptions", "invalid")),
-      planner_(options_.planner, options_.layer) {}
+      planner_(options_.planner, options_.layer, robot) {}
 
 std::string SpatialHorizonWaypoints::Replan(const Vec2& from, const Vec2& velocity, double time) {
   std::string note;

@@ -30,21 +30,24 @@ struct FrontendQuery {
   const StaticMap* map = nullptr;           ///< walls; null = no static map
 };
 
-/// Options of the whole front-end: the robot, the graph and the search.
+/// Options of the whole front-end: the graph and the search. The robot (radius, v_max,
+/// omega_max, sensing_range) is not an option: PlanFrontend takes it.
 struct FrontendOptions {
-  RobotParams robot;                ///< radius, v_max, omega_max, sensing_range are used
   TimedDelaunayGraphOptions graph;  ///< horizon, slice step, frame points
   StateTimeAStarOptions search;     ///< speeds, safety distances, sampling, pool
 
   /// Returns false and names the first bad field (with its value and bound) in *error.
   bool IsValid(std::string* error) const;
+  /// IsValid, the robot's IsValid, and every drive speed <= robot.v_max.
+  bool IsValidFor(const RobotParams& robot, std::string* error) const;
 };
 
-/// Graph build + search in one call. Never throws for bad input: invalid options or
-/// non-finite values come back as FrontendStatus::kInvalidInput / kInvalidStart with a
-/// message. The budget bounds the wall time (graph build included) and the number of
-/// expansions; when it runs out the best path found so far is returned (kTimeout).
-FrontendResult PlanFrontend(const FrontendQuery& query, const FrontendOptions& options,
-                            const Budget& budget = Budget());
+/// Graph build + search in one call for `robot`. Never throws for bad input: invalid options,
+/// an invalid robot or non-finite values come back as FrontendStatus::kInvalidInput /
+/// kInvalidStart with a message. The budget bounds the wall time (graph build included) and
+/// the number of expansions; when it runs out the best path found so far is returned
+/// (kTimeout).
+FrontendResult PlanFrontend(const FrontendQuery& query, const RobotParams& robot,
+                            const FrontendOptions& options, const Budget& budget = Budget());
 
 }  // namespace stwp

@@ -26,6 +26,7 @@
 
 #include "stwp/core/bspline.hpp"
 #include "stwp/core/budget.hpp"
+#include "stwp/core/robot.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/global/disc_test.hpp"
 #include "stwp/global/double_integrator.hpp"
@@ -45,15 +46,16 @@ enum class SmootherLinearSolver {
 const char* ToString(SmootherLinearSolver solver);
 
 struct BsplineSmootherOptions {
-  double v_max = 1.0;                  ///< speed limit [m/s], > 0
-  double a_max = 1.0;                  ///< acceleration-norm limit [m/s^2], > 0
+  // The speed limit and the acceleration-norm limit are the robot's v_max and a_max
+  // (RobotParams, passed to the constructor), not options.
   double control_point_spacing = 0.3;  ///< target control point spacing at v_max [m], > 0
   double lambda_smooth = 1.0;          ///< jerk weight, >= 0
   double lambda_clearance = 20.0;      ///< clearance weight, > 0
   double lambda_feasibility = 1.0;     ///< velocity / acceleration limit weight, >= 0
   double safe_distance = 0.2;          ///< clearance term active below this d [m] (see above)
-  /// Accepted MinSplineDistance [m], >= 0 (GlobalPlanner: at most half the search's clearance,
-  /// which its trajectories keep at samples 2 clearance apart).
+  /// Accepted MinSplineDistance [m], >= 0; within a GlobalPlanner at most search.clearance / 2
+  /// (which its trajectories keep at samples 2 clearance apart; GlobalPlannerOptions::IsValid
+  /// names a larger value, it is not lowered).
   double min_clearance = 0.025;
   int samples_per_span = 3;            ///< clearance samples per knot span, >= 1
   int max_iterations = 20;             ///< solver iterations per solve, >= 1
@@ -106,11 +108,12 @@ double MinSplineDistance(const StaticMap& map, const UniformBspline& spline, dou
 
 class BsplineSmoother {
  public:
-  /// Throws InputError for a null map or invalid options. `tables` (optional): a DiscTest of
+  /// Throws InputError for a null map, invalid options or an invalid robot (its v_max and
+  /// a_max are the limits; the disc radius is the map's). `tables` (optional): a DiscTest of
   /// the same map (e.g. the search's) whose per-cell tables the shortcut's test shares
   /// (DiscTest::WithRadius) instead of building its own.
-  BsplineSmoother(std::shared_ptr<const StaticMap> map, const BsplineSmootherOptions& options,
-                  const DiscTest* tables = nullptr);
+  BsplineSmoother(std::shared_ptr<const StaticMap> map, const RobotParams& robot,
+                  const BsplineSmootherOptions& options, const DiscTest* tables = nullptr);
 
   /// Smooths `trajectory` (non-empty). The spline starts at trajectory.Position(0) with the
   /// trajectory's start velocity and ends at its last position with its end velocity.
@@ -118,6 +121,7 @@ class BsplineSmoother {
                         SmoothingSummary* summary) const;
 
   const BsplineSmootherOptions& options() const { return options_; }
+  const RobotParams& robot() const { return robot_; }
 
  private:
   // The robot disc grown by shortcut_clearance clear of the squares along the segment.
@@ -128,6 +132,7 @@ class BsplineSmoother {
 
   std::shared_ptr<const StaticMap> map_;
   BsplineSmootherOptions options_;
+  RobotParams robot_;
   DiscTest shortcut_test_;  // robot_radius + shortcut_clearance (built once per map)
 };
 

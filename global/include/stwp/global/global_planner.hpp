@@ -14,10 +14,14 @@
 namespace stwp {
 
 struct GlobalPlannerOptions {
-  HybridAStarOptions search;         ///< hybrid A* (v_max, a_max also used by smoothing)
+  HybridAStarOptions search;         ///< hybrid A*
   BsplineSmootherOptions smoothing;  ///< smoothing and re-timing
   double path_spacing = 0.1;         ///< arc-length spacing of GlobalPlan::path [m], > 0
 
+  /// The parts' IsValid, and what ties them (an error naming the field, never adjusted):
+  /// smoothing.min_clearance <= search.clearance / 2 (the search's trajectories keep that
+  /// along the whole curve), smoothing.safe_distance and smoothing.shortcut_clearance >=
+  /// smoothing.min_clearance.
   bool IsValid(std::string* error) const;
 };
 
@@ -41,16 +45,18 @@ struct GlobalPlan {
 
 class GlobalPlanner {
  public:
-  /// Throws InputError for a null map or invalid options. Options of the smoother that
-  /// duplicate the search's (v_max, a_max) are taken from the search; min_clearance is at
-  /// most half the search's clearance.
-  GlobalPlanner(std::shared_ptr<const StaticMap> map, const GlobalPlannerOptions& options = {});
+  /// Throws InputError for a null map, invalid options or an invalid robot. The search and
+  /// the smoother both take the robot's v_max and a_max; the disc radius is the map's
+  /// (StaticMap::robot_radius, built for the robot).
+  GlobalPlanner(std::shared_ptr<const StaticMap> map, const GlobalPlannerOptions& options = {},
+                const RobotParams& robot = RobotParams());
 
   /// Plans from (start, start_velocity) to goal at rest. Not thread-safe.
   GlobalPlan Plan(const Vec2& start, const Vec2& goal, const Vec2& start_velocity = Vec2::Zero(),
                   const Budget& budget = Budget());
 
   const GlobalPlannerOptions& options() const { return options_; }
+  const RobotParams& robot() const { return search_.robot(); }
   const std::shared_ptr<const StaticMap>& map() const { return map_; }
   HybridAStar& search() { return search_; }
 

@@ -27,6 +27,7 @@
 #include "stwp/core/grid_path.hpp"
 #include "stwp/core/occupancy_grid.hpp"
 #include "stwp/core/static_map.hpp"
+#include "stwp/core/robot.hpp"
 #include "stwp/core/types.hpp"
 #include "stwp/global/disc_test.hpp"
 #include "stwp/global/double_integrator.hpp"
@@ -41,8 +42,8 @@ enum class EndpointPolicy {
 const char* ToString(EndpointPolicy policy);
 
 struct HybridAStarOptions {
-  double v_max = 1.0;    ///< speed limit on |v| [m/s], > 0
-  double a_max = 1.0;    ///< per-axis input magnitude limit [m/s^2], > 0
+  // The speed limit on |v| and the per-axis input limit are the robot's v_max and a_max
+  // (RobotParams, passed to the constructor), not options.
   int accel_levels = 5;  ///< input values per axis, odd, >= 3 (25 primitives for 5)
   double tau = 0.6;      ///< primitive duration [s], > 0
   double rho = 10.0;     ///< time weight in the edge cost (|u|^2 + rho) tau, > 0
@@ -159,10 +160,13 @@ struct HybridAStarResult {
 
 class HybridAStar {
  public:
-  /// Throws InputError for a null/empty map or invalid options. Resolves the derived
-  /// options (options() returns the resolved values) and precomputes, once per map, the
+  /// Throws InputError for a null/empty map, invalid options or an invalid robot. The robot
+  /// gives the limits: |v| <= robot.v_max, per-axis |u| <= robot.a_max; the disc radius is
+  /// the map's (StaticMap::robot_radius, built for the robot). Resolves the derived options
+  /// (options() returns the resolved values) and precomputes, once per map, the
   /// connectivity labels, the coarse grid and the fallback's cell grid (O(cells)).
-  HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStarOptions& options = {});
+  HybridAStar(std::shared_ptr<const StaticMap> map, const HybridAStarOptions& options = {},
+              const RobotParams& robot = RobotParams());
 
   /// Plans from (start, start_velocity) to goal at rest. Not thread-safe (reuses buffers).
   HybridAStarResult Plan(const Vec2& start, const Vec2& start_velocity, const Vec2& goal,
@@ -174,6 +178,7 @@ class HybridAStar {
   bool IsSegmentFree(const TrajectorySegment& segment, double speed_bound) const;
 
   const HybridAStarOptions& options() const { return options_; }
+  const RobotParams& robot() const { return robot_; }
   /// The point rule's disc test (its per-cell tables serve other radii: DiscTest::WithRadius).
   const DiscTest& disc_test() const { return disc_; }
   const StaticMap& map() const { return *map_; }
@@ -211,6 +216,7 @@ class HybridAStar {
 
   std::shared_ptr<const StaticMap> map_;
   HybridAStarOptions options_;
+  RobotParams robot_;
   std::vector<Vec2> inputs_;
   std::vector<double> input_costs_;
   Vec2 goal_ = Vec2::Zero();

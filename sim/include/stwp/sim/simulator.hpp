@@ -74,6 +74,11 @@ struct SimOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// The robot of an episode: the scenario's, with the options' sensing_range and holonomic
+/// overrides applied where set. The one value the simulator drives and every planner of the
+/// episode is constructed with (docs/core-model.md#robot-and-world-defaults). Not validated.
+RobotParams EffectiveRobot(const Scenario& scenario, const SimOptions& options);
+
 enum class EpisodeStatus {
   kRunning,             ///< not finished (step-wise API only)
   kSuccess,             ///< goal reached within the limit with < 2 collisions

@@ -75,10 +75,14 @@ class ObstacleLayer {
 /// A global planner on the base map plus the obstacle layer, for every waypoint generator.
 class LayeredGlobalPlanner {
  public:
-  /// Throws InputError for invalid options.
-  LayeredGlobalPlanner(const GlobalPlannerOptions& planner, const ObstacleLayerOptions& layer);
+  /// Throws InputError for invalid options or an invalid robot (the generator's: both
+  /// planners are built for it).
+  LayeredGlobalPlanner(const GlobalPlannerOptions& planner, const ObstacleLayerOptions& layer,
+                       const RobotParams& robot);
 
-  /// Starts an episode on `map` (planners are rebuilt only when the map changes).
+  /// Starts an episode on `map` (planners are rebuilt only when the map changes). Throws
+  /// InputError for a null map or one built for another radius than the robot's
+  /// (map->robot_radius != robot.radius).
   void Reset(std::shared_ptr<const StaticMap> map);
   /// Feeds the observation to the layer; true when the layer changed.
   bool Observe(const WaypointQuery& query) { return layer_.Update(query); }
@@ -101,6 +105,7 @@ class LayeredGlobalPlanner {
   GlobalPlanner& PlannerFor(const std::shared_ptr<const StaticMap>& map);
 
   GlobalPlannerOptions options_;
+  RobotParams robot_;
   ObstacleLayer layer_;
   std::unique_ptr<GlobalPlanner> base_planner_, layer_planner_;
   std::shared_ptr<const StaticMap> planned_on_;

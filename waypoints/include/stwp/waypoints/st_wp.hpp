@@ -34,10 +34,9 @@ const char* ToString(StwpBackend backend);
 bool StwpBackendFromString(const std::string& name, StwpBackend* backend);
 
 struct SpatioTemporalWaypointsOptions {
-  RobotParams robot;            ///< v_max, a_max for the limits; copied into frontend
   GlobalPlannerOptions global;  ///< the global plan (start/goal nudged to free space)
   LandmarkOptions landmarks;    ///< paper Alg. 1; final_goal_only is the ablation
-  FrontendOptions frontend;     ///< graph + search (its robot is replaced by `robot`)
+  FrontendOptions frontend;     ///< graph + search (the robot is the generator's)
   StwpBackend backend = StwpBackend::kCeres;
   /// When backend == kCeres / kIpopt. The defaults allow at most 2 weight doublings and 5
   /// rebounds (the next cycle comes within replan_interval anyway).
@@ -75,10 +74,12 @@ struct SpatioTemporalWaypointsOptions {
   /// hopeless refinement stops here and the fallbacks take over.
   std::int64_t backend_max_iterations = 60;
 
-  /// Defaults: the baselines' global planner options (start/goal nudging), the robot's
-  /// limits everywhere.
+  /// Defaults: the baselines' global planner options (start/goal nudging).
   SpatioTemporalWaypointsOptions();
   bool IsValid(std::string* error) const;
+  /// IsValid, and the parts that depend on the robot (the robot itself, the front-end's
+  /// drive speeds <= robot.v_max).
+  bool IsValidFor(const RobotParams& robot, std::string* error) const;
 };
 
 /// True when `spline` has control points and every one is finite.
@@ -99,9 +100,12 @@ struct MidPlanReport {
 
 class SpatioTemporalWaypoints : public WaypointGenerator {
  public:
-  /// Throws InputError for invalid options.
+  /// The one robot of every stage (global plan, front-end, refinement limits, sensing
+  /// window; the radius of the map passed to Reset must be robot.radius). Throws InputError
+  /// for invalid options or robot.
   explicit SpatioTemporalWaypoints(
-      const SpatioTemporalWaypointsOptions& options = SpatioTemporalWaypointsOptions());
+      const SpatioTemporalWaypointsOptions& options = SpatioTemporalWaypointsOptions(),
+      const RobotParams& robot = RobotParams());
   ~SpatioTemporalWaypoints() override;
 
   std::string name() const override { return "ST-WP"; }
@@ -114,6 +118,7 @@ class SpatioTemporalWaypoints : public WaypointGenerator {
   const ObstacleLayer& layer() const { return planner_->layer(); }
 
   const SpatioTemporalWaypointsOptions& options() const { return options_; }
+  const RobotParams& robot() const { return robot_; }
   const GlobalPlan& plan() const { return plan_; }
   const std::vector<Landmark>& landmarks() const { return landmarks_; }
   int current_landmark() const { return current_; }
@@ -131,9 +136,10 @@ class SpatioTemporalWaypoints : public WaypointGenerator {
 
  private:
   void PlanGlobal(const Vec2& from, const Vec2& velocity, double time);
-  double knot_span() const { return options_.control_point_distance / options_.robot.v_max; }
+  double knot_span() const { return options_.control_point_distance / robot_.v_max; }
 
   SpatioTemporalWaypointsOptions options_;
+  RobotParams robot_;
   std::shared_ptr<const StaticMap> map_;
   std::unique_ptr<LayeredGlobalPlanner> planner_;
   std::unique_ptr<backend::BsplineRefiner> refiner_;

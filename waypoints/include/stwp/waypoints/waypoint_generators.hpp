@@ -47,8 +47,10 @@ struct SubsamplingWaypointsOptions {
 
 class SubsamplingWaypoints : public WaypointGenerator {
  public:
-  /// Throws InputError for invalid options.
-  explicit SubsamplingWaypoints(const SubsamplingWaypointsOptions& options = {});
+  /// Throws InputError for invalid options or robot (the global plan's limits; maps passed
+  /// to Reset must be built for robot.radius).
+  explicit SubsamplingWaypoints(const SubsamplingWaypointsOptions& options = {},
+                                const RobotParams& robot = RobotParams());
 
   std::string name() const override { return "SUB-WP"; }
   void Reset(std::shared_ptr<const StaticMap> map, const Vec2& start, const Vec2& goal) override;
@@ -120,7 +122,8 @@ struct SpatialHorizonWaypointsOptions {
 class SpatialHorizonWaypoints : public WaypointGenerator {
  public:
   /// Throws InputError for invalid options.
-  explicit SpatialHorizonWaypoints(const SpatialHorizonWaypointsOptions& options = {});
+  explicit SpatialHorizonWaypoints(const SpatialHorizonWaypointsOptions& options = {},
+                                   const RobotParams& robot = RobotParams());
 
   std::string name() const override { return "SH-WP"; }
   void Reset(std::shared_ptr<const StaticMap> map, const Vec2& start, const Vec2& goal) override;
