@@ -27,7 +27,8 @@ std::vector<std::string> PlannerOptionNames() {
   const experiments::OptionTable table(&config);
   std::vector<std::string> names;
   for (const experiments::NamedOption& o : table.options())
-    if (o.name.rfind(kPlannerPrefix, 0) == 0) names.push_back(o.name.substr(kPlannerPrefix.size()));
+    if (!o.retired && o.name.rfind(kPlannerPrefix, 0) == 0)
+      names.push_back(o.name.substr(kPlannerPrefix.size()));
   std::sort(names.begin(), names.end());
   return names;
 }

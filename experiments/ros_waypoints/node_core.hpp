@@ -133,7 +133,7 @@ struct WaypointNodeOptions {
 /// Every module option of the waypoint generators by name: stwp-experiment's option names
 /// under "planners." without that prefix ("st_wp.ceres.max_iterations", "sub_wp.spacing",
 /// "backend", ...), sorted. The ROS node reads each as the private parameter of the same path
-/// with '/' for '.' (~st_wp/ceres/max_iterations).
+/// with '/' for '.' (~st_wp/ceres/max_iterations). Retired keys are not among them.
 std::vector<std::string> PlannerOptionNames();
 
 /// One option value by name, as a parameter server gives it.
