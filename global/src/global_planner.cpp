@@ -11,21 +11,13 @@ bool GlobalPlannerOptions::IsValid(std::string* error) const {
   if (!search.IsValid(error) || !smoothing.IsValid(error)) return false;
   // The search keeps robot_radius + clearance at samples <= 2 clearance apart (so the disc
   // itself everywhere); half of it, certified along the whole curve, is the most the smoother
-  // may require, so that a spline close to the search's trajectory always passes. The
-  // clearance term and the shortcuts keep at least what the check requires.
+  // may require, so that a spline close to the search's trajectory always passes. (That the
+  // clearance term and the shortcuts keep at least min_clearance, the smoother's own IsValid
+  // checks.)
   const double most = 0.5 * search.clearance;
   if (!(smoothing.min_clearance <= most)) {
     return Fail(error, "GlobalPlannerOptions::smoothing.min_clearance", smoothing.min_clearance,
                 "<= search.clearance / 2 = " + FormatNumber(most));
-  }
-  if (!(smoothing.safe_distance >= smoothing.min_clearance)) {
-    return Fail(error, "GlobalPlannerOptions::smoothing.safe_distance", smoothing.safe_distance,
-                ">= smoothing.min_clearance = " + FormatNumber(smoothing.min_clearance));
-  }
-  if (!(smoothing.shortcut_clearance >= smoothing.min_clearance)) {
-    return Fail(error, "GlobalPlannerOptions::smoothing.shortcut_clearance",
-                smoothing.shortcut_clearance,
-                ">= smoothing.min_clearance = " + FormatNumber(smoothing.min_clearance));
   }
   if (!IsPositive(path_spacing)) {
     return Fail(error, "GlobalPlannerOptions::path_spacing", path_spacing, "> 0");

@@ -78,11 +78,11 @@ TEST(GlobalPlannerOptions, Validation) {
   o = GlobalPlannerOptions();
   o.smoothing.safe_distance = 0.5 * o.smoothing.min_clearance;
   EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("smoothing.safe_distance"), std::string::npos) << error;
+  EXPECT_NE(error.find("safe_distance"), std::string::npos) << error;
   o = GlobalPlannerOptions();
   o.smoothing.shortcut_clearance = 0.5 * o.smoothing.min_clearance;
   EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("smoothing.shortcut_clearance"), std::string::npos) << error;
+  EXPECT_NE(error.find("shortcut_clearance"), std::string::npos) << error;
   // The limits are the robot's.
   RobotParams robot;
   robot.a_max = 0.0;

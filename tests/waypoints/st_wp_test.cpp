@@ -164,7 +164,7 @@ TEST(SpatioTemporalWaypoints, TheRobotPassedAtConstructionBoundsTheTrajectories)
     if (g.last_mid_plan().ok && r.ok() && !r.spline.empty()) {
       ++refined;
       EXPECT_LE(r.spline.MaxVelocityControlNorm(),
-                0.6 * (1.0 + o.ceres.refine.limit_tolerance) + 1e-9);
+                0.6 * (1.0 + o.ceres.refine.check.limit_tolerance) + 1e-9);
     }
   }
   EXPECT_GT(refined, 0);

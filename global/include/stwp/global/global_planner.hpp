@@ -20,8 +20,7 @@ struct GlobalPlannerOptions {
 
   /// The parts' IsValid, and what ties them (an error naming the field, never adjusted):
   /// smoothing.min_clearance <= search.clearance / 2 (the search's trajectories keep that
-  /// along the whole curve), smoothing.safe_distance and smoothing.shortcut_clearance >=
-  /// smoothing.min_clearance.
+  /// along the whole curve).
   bool IsValid(std::string* error) const;
 };
 
