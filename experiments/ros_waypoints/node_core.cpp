@@ -27,7 +27,8 @@ std::vector<std::string> PlannerOptionNames() {
   const experiments::OptionTable table(&config);
   std::vector<std::string> names;
   for (const experiments::NamedOption& o : table.options())
-    if (o.name.rfind(kPlannerPrefix, 0) == 0) names.push_back(o.name.substr(kPlannerPrefix.size()));
+    if (!o.retired && o.name.rfind(kPlannerPrefix, 0) == 0)
+      names.push_back(o.name.substr(kPlannerPrefix.size()));
   std::sort(names.begin(), names.end());
   return names;
 }
@@ -247,7 +248,14 @@ bool WaypointNodeOptions::IsValid(std::string* error) const {
 
 WaypointNodeCore::WaypointNodeCore(const WaypointNodeOptions& options)
     : options_(ValidateOrThrow(options, "<params>", "options")),
-      generator_(experiments::MakeGenerator(options.generator, options.planner)) {}
+      generator_(experiments::MakeGenerator(options.generator, options.planner, options.Robot())) {}
+
+RobotParams WaypointNodeOptions::Robot() const {
+  RobotParams robot;
+  robot.radius = robot_radius;
+  robot.sensing_range = sensing_range;
+  return robot;
+}
 
 void WaypointNodeCore::SetMap(const GridMessage& message, const std::string& source) {
   SetMap(ToOccupancyGrid(message, options_.thresholds, source));
