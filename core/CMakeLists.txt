@@ -8,3 +8,5 @@ file(GLOB STWP_CORE_BENCH CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.
 if(STWP_CORE_BENCH)
   stwp_add_benchmark(stwp-bench-core SOURCES ${STWP_CORE_BENCH} DEPS stwp::core stwp::sim)
 endif()
+
+add_subdirectory(ceres)

@@ -3,7 +3,7 @@
 file(GLOB STWP_GLOBAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 stwp_add_library(global
   SOURCES ${STWP_GLOBAL_SOURCES}
-  DEPS stwp::core Ceres::ceres)
+  DEPS stwp::core stwp::bspline_ceres Ceres::ceres)
 
 file(GLOB STWP_GLOBAL_BENCH CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 if(STWP_GLOBAL_BENCH)

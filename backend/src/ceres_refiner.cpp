@@ -101,22 +101,6 @@ class RefineFirstOrderFunction final : public ceres::FirstOrderFunction {
   mutable Eigen::Matrix2Xd g_;
 };
 
-SolverStatus MapTermination(ceres::TerminationType type, int iterations, int max_iterations) {
-  switch (type) {
-    case ceres::CONVERGENCE:
-    case ceres::USER_SUCCESS:
-      return SolverStatus::kConverged;
-    case ceres::NO_CONVERGENCE:
-      return iterations >= max_iterations ? SolverStatus::kIterationLimit
-                                          : SolverStatus::kTimeLimit;
-    case ceres::FAILURE:
-      return SolverStatus::kNumericalFailure;
-    case ceres::USER_FAILURE:
-      return SolverStatus::kError;
-  }
-  return SolverStatus::kError;
-}
-
 }  // namespace
 
 SolveReport CeresRefiner::Solve(const SolveInput& input, Eigen::Matrix2Xd* q) {
@@ -168,7 +152,8 @@ SolveReport CeresRefiner::SolveLeastSquares(const SolveInput& input, Eigen::Matr
   ceres::Solve(so, &problem, &summary);
   SolveReport report;
   report.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
-  report.status = MapTermination(summary.termination_type, report.iterations, input.max_iterations);
+  report.status =
+      SolverStatusFromCeres(summary.termination_type, report.iterations, input.max_iterations);
   if (report.status != SolverStatus::kConverged) report.message = summary.message;
   if (!q->allFinite()) {
     *q = before;
@@ -198,7 +183,8 @@ SolveReport CeresRefiner::SolveGradient(const SolveInput& input, Eigen::Matrix2X
   SolveReport report;
   report.iterations = static_cast<int>(summary.iterations.size()) - 1;
   if (report.iterations < 0) report.iterations = 0;
-  report.status = MapTermination(summary.termination_type, report.iterations, input.max_iterations);
+  report.status =
+      SolverStatusFromCeres(summary.termination_type, report.iterations, input.max_iterations);
   if (report.status != SolverStatus::kConverged) report.message = summary.message;
   if (!x.allFinite()) {
     report.status = SolverStatus::kNumericalFailure;

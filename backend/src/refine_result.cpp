@@ -20,26 +20,6 @@ const char* ToString(RefineStatus status) {
   return "unknown";
 }
 
-const char* ToString(SolverStatus status) {
-  switch (status) {
-    case SolverStatus::kNotRun:
-      return "not_run";
-    case SolverStatus::kConverged:
-      return "converged";
-    case SolverStatus::kIterationLimit:
-      return "iteration_limit";
-    case SolverStatus::kTimeLimit:
-      return "time_limit";
-    case SolverStatus::kInfeasible:
-      return "infeasible";
-    case SolverStatus::kNumericalFailure:
-      return "numerical_failure";
-    case SolverStatus::kError:
-      return "error";
-  }
-  return "unknown";
-}
-
 double ConstraintViolation::worst() const {
   return std::max({pair, dynamic, velocity, acceleration});
 }

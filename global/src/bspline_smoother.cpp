@@ -9,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "stwp/bspline_ceres/term_cost_function.hpp"
 #include "stwp/core/validation.hpp"
 #include "stwp/global/chain_least_squares.hpp"
 #include "stwp/global/smoothing_terms.hpp"
@@ -269,7 +270,7 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
       };
       if (options_.lambda_smooth > 0.0) {
         for (int i = 0; i + 3 < n; ++i) {
-          if (any_free(i, 4)) add(new JerkResidual(options_.lambda_smooth), i, true);
+          if (any_free(i, 4)) add(MakeJerkResidual(options_.lambda_smooth).release(), i, true);
         }
       }
       // The cost only needs a smooth approximation of the disc's clearance (the check below
@@ -297,12 +298,15 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
       if (options_.lambda_feasibility > 0.0) {
         for (int i = 0; i + 1 < n; ++i) {
           if (any_free(i, 2)) {
-            add(new VelocityLimitResidual(ts, options_.v_max, options_.lambda_feasibility), i);
+            add(MakeVelocityLimitResidual(ts, options_.v_max, options_.lambda_feasibility).release(),
+                i);
           }
         }
         for (int i = 0; i + 2 < n; ++i) {
           if (any_free(i, 3)) {
-            add(new AccelerationLimitResidual(ts, options_.a_max, options_.lambda_feasibility), i);
+            add(MakeAccelerationLimitResidual(ts, options_.a_max, options_.lambda_feasibility)
+                    .release(),
+                i);
           }
         }
       }
@@ -319,7 +323,8 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
         s.iterations += solved.iterations;
         if (attempt == 0) s.initial_cost = solved.initial_cost;
         s.final_cost = solved.final_cost;
-        usable = solved.usable;
+        s.solver_status = solved.status;
+        usable = solved.ok();
         if (!usable) s.message = "banded LM: " + solved.message;
       } else {
         ceres::Problem::Options problem_options;
@@ -368,6 +373,10 @@ UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, c
         s.iterations += static_cast<int>(ceres_summary.iterations.size());
         if (attempt == 0) s.initial_cost = ceres_summary.initial_cost;
         s.final_cost = ceres_summary.final_cost;
+        s.solver_status =
+            SolverStatusFromCeres(ceres_summary.termination_type,
+                                  static_cast<int>(ceres_summary.iterations.size()) - 1,
+                                  options_.max_iterations);
         usable = ceres_summary.IsSolutionUsable();
         if (!usable) s.message = "ceres: " + ceres_summary.message;
       }

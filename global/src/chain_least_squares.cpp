@@ -202,12 +202,14 @@ ChainLeastSquaresSummary SolveChainLeastSquares(const std::vector<ChainTerm>& te
   Band normal;
   summary.iterations = 1;
   if (!problem.Evaluate(x, &cost, &gradient, &normal)) {
+    summary.status = SolverStatus::kNumericalFailure;
     summary.message = "a residual is not finite at the start";
     return summary;
   }
   summary.initial_cost = summary.final_cost = cost;
-  summary.usable = true;
+  summary.status = SolverStatus::kIterationLimit;
   if (n == 0) {
+    summary.status = SolverStatus::kNotRun;
     summary.message = "no free points";
     return summary;
   }
@@ -231,10 +233,12 @@ ChainLeastSquaresSummary SolveChainLeastSquares(const std::vector<ChainTerm>& te
     double gradient_max = 0.0;
     for (int i = 0; i < n; ++i) gradient_max = std::max(gradient_max, std::abs(gradient[i] / scale[i]));
     if (gradient_max <= options.gradient_tolerance) {
+      summary.status = SolverStatus::kConverged;
       summary.message = "gradient tolerance";
       break;
     }
     if (elapsed() > options.max_seconds) {
+      summary.status = SolverStatus::kTimeLimit;
       summary.message = "time limit";
       break;
     }
@@ -264,6 +268,7 @@ ChainLeastSquaresSummary SolveChainLeastSquares(const std::vector<ChainTerm>& te
         x_norm += x(row, col) * x(row, col);
       }
       if (std::sqrt(step_norm) <= 1e-8 * (std::sqrt(x_norm) + 1e-8)) {
+        summary.status = SolverStatus::kConverged;
         summary.message = "parameter tolerance";
         break;
       }
@@ -277,10 +282,12 @@ ChainLeastSquaresSummary SolveChainLeastSquares(const std::vector<ChainTerm>& te
       const bool converged = std::abs(change) <= options.function_tolerance * cost;
       cost = candidate_cost;
       if (converged) {
+        summary.status = SolverStatus::kConverged;
         summary.message = "function tolerance";
         break;
       }
       if (!problem.Evaluate(x, &cost, &gradient, &normal)) {  // not expected: cost was finite
+        summary.status = SolverStatus::kNumericalFailure;
         summary.message = "a Jacobian is not finite";
         break;
       }
@@ -291,6 +298,7 @@ ChainLeastSquaresSummary SolveChainLeastSquares(const std::vector<ChainTerm>& te
       radius /= decrease;
       decrease *= 2.0;
       if (radius < 1e-32) {
+        summary.status = SolverStatus::kConverged;
         summary.message = "trust region collapsed";
         break;
       }

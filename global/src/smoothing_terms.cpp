@@ -3,70 +3,54 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
+
+#include "stwp/bspline_ceres/term_cost_function.hpp"
 
 namespace stwp {
-namespace {
 
-// sqrt-weighted hinge on the norm of sum_k c_k Q_k over `limit`.
-bool NormLimit(double const* const* q, int n, const double* c, double limit, double w, double* r,
-               double** jacobians) {
-  Vec2 x = Vec2::Zero();
-  for (int k = 0; k < n; ++k) x += c[k] * Vec2(q[k][0], q[k][1]);
-  const double norm = x.norm();
-  const bool active = norm > limit && norm > 0.0;
-  r[0] = active ? w * (norm - limit) : 0.0;
-  if (jacobians != nullptr) {
-    const Vec2 unit = active ? Vec2(x / norm) : Vec2::Zero();
-    for (int k = 0; k < n; ++k) {
-      if (jacobians[k] == nullptr) continue;
-      jacobians[k][0] = w * c[k] * unit.x();
-      jacobians[k][1] = w * c[k] * unit.y();
-    }
-  }
-  return true;
+std::unique_ptr<ceres::CostFunction> MakeJerkResidual(double weight) {
+  JerkTerm term;
+  term.scale = HalfQuadraticResidualScale(weight);
+  return std::make_unique<TermCostFunction<JerkTerm>>(term);
 }
 
-}  // namespace
+std::unique_ptr<ceres::CostFunction> MakeVelocityLimitResidual(double ts, double limit,
+                                                               double weight) {
+  NormLimitTerm<2> term;
+  for (int k = 0; k < 2; ++k) term.comb.coeff[k] = kVelocityDifference[k] / ts;
+  term.limit = limit;
+  term.scale = HalfQuadraticResidualScale(weight);
+  return std::make_unique<TermCostFunction<NormLimitTerm<2>>>(term);
+}
 
-JerkResidual::JerkResidual(double weight) : w_(std::sqrt(weight)) {}
-
-bool JerkResidual::Evaluate(double const* const* q, double* r, double** jacobians) const {
-  static constexpr double kC[4] = {-1.0, 3.0, -3.0, 1.0};
-  for (int d = 0; d < 2; ++d) {
-    r[d] = w_ * (kC[0] * q[0][d] + kC[1] * q[1][d] + kC[2] * q[2][d] + kC[3] * q[3][d]);
-  }
-  if (jacobians != nullptr) {
-    for (int k = 0; k < 4; ++k) {
-      if (jacobians[k] == nullptr) continue;
-      double* j = jacobians[k];  // 2 x 2, row-major
-      j[0] = w_ * kC[k];
-      j[1] = 0.0;
-      j[2] = 0.0;
-      j[3] = w_ * kC[k];
-    }
-  }
-  return true;
+std::unique_ptr<ceres::CostFunction> MakeAccelerationLimitResidual(double ts, double limit,
+                                                                   double weight) {
+  NormLimitTerm<3> term;
+  for (int k = 0; k < 3; ++k) term.comb.coeff[k] = kAccelerationDifference[k] / (ts * ts);
+  term.limit = limit;
+  term.scale = HalfQuadraticResidualScale(weight);
+  return std::make_unique<TermCostFunction<NormLimitTerm<3>>>(term);
 }
 
 DistanceHingeResidual::DistanceHingeResidual(double u, double safe, double weight)
-    : safe_(safe), w_(std::sqrt(weight)) {
-  b_ = CubicBasis(u);
+    : safe_(safe), w_(HalfQuadraticResidualScale(weight)) {
+  point_.coeff = CubicBasis(u);
 }
 
 bool DistanceHingeResidual::Evaluate(double const* const* q, double* r,
                                      double** jacobians) const {
-  Vec2 p = Vec2::Zero();
-  for (int k = 0; k < 4; ++k) p += b_[k] * Vec2(q[k][0], q[k][1]);
+  const Vec2 p = point_.Value(q);
   Vec2 gradient = Vec2::Zero();
   const double d = Distance(p, &gradient);
   if (!std::isfinite(d)) return false;
-  const bool active = d < safe_;
-  r[0] = active ? w_ * (safe_ - d) : 0.0;
-  if (jacobians != nullptr) {
+  double dr_dc = 0.0;
+  r[0] = HingeResidual(safe_ - d, w_, &dr_dc);
+  if (dr_dc > 0.0) {
+    ViolationJacobians(point_.coeff, dr_dc, gradient, jacobians);
+  } else if (jacobians != nullptr) {
     for (int k = 0; k < 4; ++k) {
-      if (jacobians[k] == nullptr) continue;
-      jacobians[k][0] = active ? -w_ * b_[k] * gradient.x() : 0.0;
-      jacobians[k][1] = active ? -w_ * b_[k] * gradient.y() : 0.0;
+      if (jacobians[k] != nullptr) jacobians[k][0] = jacobians[k][1] = 0.0;
     }
   }
   return true;
@@ -135,23 +119,6 @@ SquareClearanceResidual::SquareClearanceResidual(const StaticMap* map, double u,
 
 double SquareClearanceResidual::Distance(const Vec2& p, Vec2* gradient) const {
   return SquareDistanceWithGradient(*map_, p, safe(), gradient);
-}
-
-VelocityLimitResidual::VelocityLimitResidual(double ts, double limit, double weight)
-    : c_{-1.0 / ts, 1.0 / ts}, limit_(limit), w_(std::sqrt(weight)) {}
-
-bool VelocityLimitResidual::Evaluate(double const* const* q, double* r, double** jacobians) const {
-  return NormLimit(q, 2, c_, limit_, w_, r, jacobians);
-}
-
-AccelerationLimitResidual::AccelerationLimitResidual(double ts, double limit, double weight)
-    : c_{1.0 / (ts * ts), -2.0 / (ts * ts), 1.0 / (ts * ts)},
-      limit_(limit),
-      w_(std::sqrt(weight)) {}
-
-bool AccelerationLimitResidual::Evaluate(double const* const* q, double* r,
-                                         double** jacobians) const {
-  return NormLimit(q, 3, c_, limit_, w_, r, jacobians);
 }
 
 }  // namespace stwp

@@ -2,12 +2,12 @@
 // objective: same cost, same gradient, same Jacobian columns, and the refiner reaches the
 // same result in each; the group cost function's derivatives pass ceres::GradientChecker.
 #include <ceres/ceres.h>
-#include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
 #include <random>
 #include <vector>
 
+#include "gradient_check.hpp"
 #include "scenes.hpp"
 #include "stwp/backend/ceres_cost_functions.hpp"
 #include "stwp/backend/ceres_refiner.hpp"
@@ -180,14 +180,9 @@ TEST(GroupCostFunction, PassesGradientChecker) {
     params.push_back(x.data() + offset);
     offset += 2 * g.size;
   }
-  ceres::NumericDiffOptions nd;
-  nd.relative_step_size = 1e-7;
-  nd.ridders_relative_initial_step_size = 1e-6;  // the checker uses Ridders; stay off kinks
-  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
-  ceres::GradientChecker checker(&cost, no_manifolds, nd);
-  // No ProbeResults: its members are allocated inside the Ceres library, and freeing them
-  // here is an allocator mismatch under the sanitizers.
-  EXPECT_TRUE(checker.Probe(params.data(), 1e-5, nullptr));
+  test::GradientCheckOptions check;
+  check.ridders_initial = 1e-6;  // the checker uses Ridders; stay off kinks
+  EXPECT_TRUE(test::JacobiansMatch(cost, params, check));
   // Some residual is active, so the check is not on zeros only.
   std::vector<double> r(cost.num_residuals());
   ASSERT_TRUE(cost.Evaluate(params.data(), r.data(), nullptr));

@@ -1,15 +1,15 @@
 // Derivatives of every cost term (ceres::GradientChecker on the Ceres cost functions and
 // finite differences on the assembled objective), and the penalty's continuity.
-#include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
 #include <array>
 #include <random>
 #include <string>
 
+#include "gradient_check.hpp"
 #include "scenes.hpp"
 #include "stwp/backend/ceres_cost_functions.hpp"
-#include "stwp/backend/penalty.hpp"
+#include "stwp/core/bspline_terms.hpp"
 #include "stwp/backend/refine_terms.hpp"
 
 namespace stwp::backend {
@@ -38,55 +38,22 @@ TEST(ClearancePenalty, IsC2AtBothJoins) {
   EXPECT_EQ(ClearancePenalty(-0.2, s).f, 0.0);
 }
 
-TEST(ClearanceResidual, SquaresToTheWeightedPenalty) {
+TEST(ClearancePenaltyResidual, SquaresToTheWeightedPenalty) {
   for (double c : {-0.1, 0.05, 0.4, 0.9}) {
     double dr = 0.0;
-    const double r = ClearanceResidual(c, 0.5, 1.7, &dr);
+    const double r = ClearancePenaltyResidual(c, 0.5, 1.7, &dr);
     EXPECT_NEAR(0.5 * r * r, 1.7 * ClearancePenalty(c, 0.5).f, 1e-12);
     if (c > 0) {
       double dr2 = 0.0;
       const double h = 1e-7;
       EXPECT_NEAR(
           dr,
-          (ClearanceResidual(c + h, 0.5, 1.7, &dr2) - ClearanceResidual(c - h, 0.5, 1.7, &dr2)) /
+          (ClearancePenaltyResidual(c + h, 0.5, 1.7, &dr2) -
+           ClearancePenaltyResidual(c - h, 0.5, 1.7, &dr2)) /
               (2 * h),
           1e-5);
     }
   }
-}
-
-// Analytic vs central-difference Jacobians of a cost function at `params`, for messages.
-std::string JacobianTable(const ceres::CostFunction& f, std::vector<const double*> params) {
-  const int m = f.num_residuals();
-  const int blocks = static_cast<int>(params.size());
-  std::vector<std::array<double, 2>> x(blocks);
-  std::vector<double*> xp(blocks);
-  for (int b = 0; b < blocks; ++b) {
-    x[b] = {params[b][0], params[b][1]};
-    xp[b] = x[b].data();
-  }
-  std::vector<std::vector<double>> jac(blocks, std::vector<double>(2 * m));
-  std::vector<double*> jac_ptr;
-  for (auto& j : jac) jac_ptr.push_back(j.data());
-  std::vector<double> r(m), rp(m), rm(m);
-  f.Evaluate(xp.data(), r.data(), jac_ptr.data());
-  std::string out;
-  for (int b = 0; b < blocks; ++b) {
-    for (int d = 0; d < 2; ++d) {
-      const double h = 1e-7;
-      x[b][d] += h;
-      f.Evaluate(xp.data(), rp.data(), nullptr);
-      x[b][d] -= 2 * h;
-      f.Evaluate(xp.data(), rm.data(), nullptr);
-      x[b][d] += h;
-      for (int i = 0; i < m; ++i) {
-        out += "block " + std::to_string(b) + " dim " + std::to_string(d) + " residual " +
-               std::to_string(i) + ": analytic " + std::to_string(jac[b][2 * i + d]) + " numeric " +
-               std::to_string((rp[i] - rm[i]) / (2 * h)) + "\n";
-      }
-    }
-  }
-  return out;
 }
 
 // Probes a term at random control points around `center` with the Ceres gradient checker.
@@ -94,11 +61,8 @@ template <class Term>
 void CheckTerm(const Term& term, const Vec2& center, double spread, std::uint64_t seed,
                int probes = 25) {
   TermCostFunction<Term> cost(term);
-  ceres::NumericDiffOptions nd;
-  nd.relative_step_size = 1e-7;
-  nd.ridders_relative_initial_step_size = 1e-6;  // the checker uses Ridders; stay off kinks
-  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
-  ceres::GradientChecker checker(&cost, no_manifolds, nd);
+  test::GradientCheckOptions check;
+  check.ridders_initial = 1e-6;  // the checker uses Ridders; stay off kinks
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-spread, spread);
   int active = 0;
@@ -116,11 +80,8 @@ void CheckTerm(const Term& term, const Vec2& center, double spread, std::uint64_
     double sq = 0.0;
     for (double ri : r) sq += ri * ri;
     if (sq > 0.0 && sq < 1e-8) continue;
-    // No ProbeResults: its members are allocated inside the Ceres library, and freeing them
-    // here is an allocator mismatch under the sanitizers.
-    EXPECT_TRUE(checker.Probe(params.data(), 1e-5, nullptr))
-        << Term::kName << " probe " << probe << ":\n"
-        << JacobianTable(cost, params);
+    EXPECT_TRUE(test::JacobiansMatch(cost, params, check))
+        << Term::kName << " probe " << probe;
     if (sq > 0.0) ++active;
   }
   EXPECT_GT(active, 0) << Term::kName << ": every probe was inactive, nothing was checked";
@@ -177,11 +138,9 @@ TEST(TermGradients, EsdfClearanceAwayFromCellSeams) {
   t.robot_radius = map->robot_radius;
   t.esdf = &map->esdf;
   TermCostFunction<EsdfClearanceTerm> cost(t);
-  ceres::NumericDiffOptions nd;
-  nd.relative_step_size = 1e-8;
-  nd.ridders_relative_initial_step_size = 1e-5;
-  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
-  ceres::GradientChecker checker(&cost, no_manifolds, nd);
+  test::GradientCheckOptions check;
+  check.relative_step = 1e-8;
+  check.tolerance = 1e-4;
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> cell(0, 40);
   std::uniform_real_distribution<double> frac(0.2, 0.8);
@@ -193,8 +152,7 @@ TEST(TermGradients, EsdfClearanceAwayFromCellSeams) {
     const double y = 1.9 + res * (std::floor(cell(rng)) + 0.5) + res * frac(rng);
     double p[2] = {x, y};
     const double* params[1] = {p};
-    std::vector<const double*> blocks = {p};
-    EXPECT_TRUE(checker.Probe(params, 1e-4, nullptr)) << JacobianTable(cost, blocks);
+    EXPECT_TRUE(test::JacobiansMatch(cost, {p}, check));
     double r = 0.0;
     t.Evaluate(params, &r, nullptr);
     if (r > 0) ++active;

@@ -1,12 +1,12 @@
 #include "stwp/global/smoothing_terms.hpp"
 
-#include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "gradient_check.hpp"
 #include "stwp/core/random.hpp"
 #include "stwp/core/static_map.hpp"
 #include "test_worlds.hpp"
@@ -14,49 +14,11 @@
 namespace stwp {
 namespace {
 
-// Analytic vs central-difference Jacobians, as a table for failure messages.
-std::string JacobianTable(const ceres::CostFunction& f, std::vector<Vec2> points) {
-  const int m = f.num_residuals();
-  std::vector<double*> blocks;
-  for (Vec2& p : points) blocks.push_back(p.data());
-  std::vector<std::vector<double>> jac(points.size(), std::vector<double>(2 * m));
-  std::vector<double*> jac_ptr;
-  for (auto& j : jac) jac_ptr.push_back(j.data());
-  std::vector<double> r(m), rp(m), rm(m);
-  f.Evaluate(blocks.data(), r.data(), jac_ptr.data());
-  std::string out;
-  for (std::size_t b = 0; b < points.size(); ++b) {
-    for (int d = 0; d < 2; ++d) {
-      const double h = 1e-7;
-      points[b][d] += h;
-      f.Evaluate(blocks.data(), rp.data(), nullptr);
-      points[b][d] -= 2 * h;
-      f.Evaluate(blocks.data(), rm.data(), nullptr);
-      points[b][d] += h;
-      for (int i = 0; i < m; ++i) {
-        out += "block " + std::to_string(b) + " dim " + std::to_string(d) + " residual " +
-               std::to_string(i) + ": analytic " + std::to_string(jac[b][i * 2 + d]) + " numeric " +
-               std::to_string((rp[i] - rm[i]) / (2 * h)) + "\n";
-      }
-    }
-  }
-  return out;
-}
-
-// Checks a cost function's Jacobians with ceres::GradientChecker at `points` (one 2-vector
-// per block). No ProbeResults is passed back: its Eigen members are allocated inside the Ceres
-// library and freeing them here is an allocator mismatch under the sanitizers.
-void ExpectJacobiansMatch(const ceres::CostFunction& f, std::vector<Vec2> points) {
-  ceres::NumericDiffOptions numeric;
-  // GradientChecker differentiates with Ridders' method; its default initial step (1e-2
-  // relative) would straddle many ESDF cells, whose bilinear pieces meet with kinks.
-  numeric.relative_step_size = 1e-7;
-  numeric.ridders_relative_initial_step_size = 1e-5;
-  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
-  ceres::GradientChecker checker(&f, no_manifolds, numeric);
-  std::vector<double*> blocks;
-  for (Vec2& p : points) blocks.push_back(p.data());
-  EXPECT_TRUE(checker.Probe(blocks.data(), 1e-5, nullptr)) << JacobianTable(f, points);
+// The shared gradient check (tests/common/gradient_check.hpp) at one 2-vector per block.
+void ExpectJacobiansMatch(const ceres::CostFunction& f, const std::vector<Vec2>& points) {
+  std::vector<const double*> blocks;
+  for (const Vec2& p : points) blocks.push_back(p.data());
+  EXPECT_TRUE(test::JacobiansMatch(f, blocks));
 }
 
 // Four control points within `spread` of `centre` and a parameter u in [0.1, 0.9]; returns the
@@ -74,11 +36,11 @@ Vec2 RandomWindowPoint(std::mt19937_64& rng, const Vec2& centre, double spread,
 
 TEST(SmoothingTerms, JerkJacobian) {
   std::mt19937_64 rng = MakeRng(1, 0, "jerk");
-  JerkResidual f(2.0);
+  const auto f = MakeJerkResidual(2.0);
   for (int trial = 0; trial < 10; ++trial) {
     std::vector<Vec2> q(4);
     for (Vec2& p : q) p = Vec2(UniformReal(rng, -2, 2), UniformReal(rng, -2, 2));
-    ExpectJacobiansMatch(f, q);
+    ExpectJacobiansMatch(*f, q);
   }
 }
 
@@ -164,15 +126,15 @@ TEST(SmoothingTerms, LimitJacobiansActiveAndInactive) {
   std::mt19937_64 rng = MakeRng(3, 0, "limits");
   for (int trial = 0; trial < 20; ++trial) {
     const double limit = trial % 2 == 0 ? 0.1 : 100.0;  // active, then inactive
-    VelocityLimitResidual v(0.3, limit, 1.5);
-    AccelerationLimitResidual a(0.3, limit, 1.5);
+    const auto v = MakeVelocityLimitResidual(0.3, limit, 1.5);
+    const auto a = MakeAccelerationLimitResidual(0.3, limit, 1.5);
     std::vector<Vec2> q(3);
     for (Vec2& p : q) p = Vec2(UniformReal(rng, -1, 1), UniformReal(rng, -1, 1));
-    ExpectJacobiansMatch(v, {q[0], q[1]});
-    ExpectJacobiansMatch(a, q);
+    ExpectJacobiansMatch(*v, {q[0], q[1]});
+    ExpectJacobiansMatch(*a, q);
     double r = -1.0;
     const double* blocks[3] = {q[0].data(), q[1].data(), q[2].data()};
-    a.Evaluate(blocks, &r, nullptr);
+    a->Evaluate(blocks, &r, nullptr);
     const double norm = ((q[2] - 2 * q[1] + q[0]) / 0.09).norm();
     EXPECT_NEAR(r, std::sqrt(1.5) * std::max(0.0, norm - limit), 1e-12);
   }

@@ -12,6 +12,7 @@
 #include "stwp/backend/refine_result.hpp"
 #include "stwp/backend/refine_terms.hpp"
 #include "stwp/core/budget.hpp"
+#include "stwp/core/solver_status.hpp"
 
 namespace stwp::backend {
 
@@ -23,13 +24,6 @@ struct SolveInput {
   ControlLayout layout{0};
   int max_iterations = 0;    ///< for this solve (options and budget combined), >= 1
   double max_seconds = 0.0;  ///< wall clock left in the budget, > 0
-};
-
-/// What one numerical solve reports.
-struct SolveReport {
-  SolverStatus status = SolverStatus::kNotRun;
-  int iterations = 0;
-  std::string message;
 };
 
 class BsplineRefiner {

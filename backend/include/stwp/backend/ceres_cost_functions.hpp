@@ -1,7 +1,8 @@
 #pragma once
-// The shared cost terms as Ceres cost functions (docs/backend.md#the-problem): N parameter blocks
-// of size 2 (the control points a term reads), analytic Jacobians from Term::Evaluate. Public so
-// tests can hand them to ceres::GradientChecker.
+// The back-end's cost terms as Ceres residual blocks (docs/backend.md#the-problem): one term as
+// the shared TermCostFunction (stwp/bspline_ceres/term_cost_function.hpp; N parameter blocks of
+// size 2, analytic Jacobians from Term::Evaluate), or many stacked into one GroupCostFunction.
+// Public so tests can hand them to ceres::GradientChecker.
 #include <ceres/cost_function.h>
 #include <ceres/problem.h>
 
@@ -12,25 +13,9 @@
 #include <vector>
 
 #include "stwp/backend/refine_terms.hpp"
+#include "stwp/bspline_ceres/term_cost_function.hpp"
 
 namespace stwp::backend {
-
-template <class Term>
-class TermCostFunction final : public ceres::CostFunction {
- public:
-  explicit TermCostFunction(const Term& term) : term_(term) {
-    set_num_residuals(Term::kNumResiduals);
-    for (int k = 0; k < Term::kNumPoints; ++k) mutable_parameter_block_sizes()->push_back(2);
-  }
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    return term_.Evaluate(parameters, residuals, jacobians);
-  }
-  const Term& term() const { return term_; }
-
- private:
-  Term term_;
-};
 
 /// Consecutive control points [first, first + size) held as one Ceres parameter block of
 /// 2 * size coordinates.

@@ -15,8 +15,7 @@
 #include <cmath>
 
 #include "stwp/backend/fitness_term.hpp"
-#include "stwp/backend/penalty.hpp"
-#include "stwp/backend/point_combination.hpp"
+#include "stwp/core/bspline_terms.hpp"
 
 namespace stwp::backend {
 
@@ -56,15 +55,11 @@ struct DynamicClearanceTerm {
     const Vec2 d = Combination().Value(q);
     const double dist = d.norm();
     double dr_dc = 0.0;
-    r[0] = ClearanceResidual(safe_distance - dist, penalty_scale, weight, &dr_dc);
+    r[0] = ClearancePenaltyResidual(safe_distance - dist, penalty_scale, weight, &dr_dc);
     if (jacobians != nullptr) {
       // At dist = 0 the direction is undefined; any unit vector is a valid subgradient.
       const Vec2 u = dist > 1e-12 ? Vec2(d / dist) : Vec2::UnitX();
-      for (int k = 0; k < kNumPoints; ++k) {
-        if (jacobians[k] == nullptr) continue;
-        jacobians[k][0] = -dr_dc * basis[k] * u.x();
-        jacobians[k][1] = -dr_dc * basis[k] * u.y();
-      }
+      ViolationJacobians(basis, dr_dc, u, jacobians);
     }
     return true;
   }

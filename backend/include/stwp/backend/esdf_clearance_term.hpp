@@ -4,7 +4,7 @@
 // robot disc is exact, not cell-inflated); the violation c = s_f - clearance is penalised with
 // ClearancePenalty. Needs no A*, but it pushes towards the nearest surface rather than
 // towards a detour, so a straight line through a wide obstacle can stall half-way.
-#include "stwp/backend/penalty.hpp"
+#include "stwp/core/bspline_terms.hpp"
 #include "stwp/core/esdf.hpp"
 
 namespace stwp::backend {
@@ -25,11 +25,8 @@ struct EsdfClearanceTerm {
     if (!std::isfinite(d) || !grad.allFinite()) return false;
     const double c = clearance - (d - robot_radius);
     double dr_dc = 0.0;
-    r[0] = ClearanceResidual(c, clearance, weight, &dr_dc);
-    if (jacobians != nullptr && jacobians[0] != nullptr) {
-      jacobians[0][0] = -dr_dc * grad.x();
-      jacobians[0][1] = -dr_dc * grad.y();
-    }
+    r[0] = ClearancePenaltyResidual(c, clearance, weight, &dr_dc);
+    ViolationJacobians<1>({1.0}, dr_dc, grad, jacobians);
     return true;
   }
 };

@@ -6,15 +6,16 @@
 // keeps it on the same scale as the jerk differences:
 //   cost = weight * max(0, |D| - limit_distance)^2.
 // For Ipopt the same combination D becomes the constraint |D|^2 <= limit_distance^2.
+// The evaluation is the shared EvaluateNormLimit (core/bspline_terms.hpp) at scale
+// sqrt(2 weight); the global smoother uses the same function in m/s units.
 #include <cmath>
 
-#include "stwp/backend/penalty.hpp"
-#include "stwp/backend/point_combination.hpp"
+#include "stwp/core/bspline_terms.hpp"
 
 namespace stwp::backend {
 
 template <int N>
-struct NormLimitTerm {
+struct DifferenceLimitTerm {
   static constexpr int kNumPoints = N;
   static constexpr int kNumResiduals = 1;
 
@@ -26,33 +27,21 @@ struct NormLimitTerm {
   double Excess(double const* const* q) const { return comb.Value(q).norm() - limit_distance; }
 
   bool Evaluate(double const* const* q, double* r, double** jacobians) const {
-    const Vec2 d = comb.Value(q);
-    const double norm = d.norm();
-    double dr_de = 0.0;
-    r[0] = HingeResidual(norm - limit_distance, weight, &dr_de);
-    if (jacobians != nullptr) {
-      // Active only when norm > limit_distance >= 0, so norm > 0 there.
-      const Vec2 g = dr_de > 0.0 ? Vec2(dr_de * d / norm) : Vec2::Zero();
-      for (int i = 0; i < N; ++i) {
-        if (jacobians[i] == nullptr) continue;
-        jacobians[i][0] = comb.coeff[i] * g.x();
-        jacobians[i][1] = comb.coeff[i] * g.y();
-      }
-    }
-    return true;
+    return EvaluateNormLimit(comb, limit_distance, QuadraticResidualScale(weight), q, r,
+                             jacobians);
   }
 };
 
 /// Velocity control point of Q_i, Q_{i+1}, in distance units.
-struct VelocityTerm : NormLimitTerm<2> {
+struct VelocityTerm : DifferenceLimitTerm<2> {
   static constexpr const char* kName = "velocity";
-  VelocityTerm() { comb.coeff = {-1.0, 1.0}; }
+  VelocityTerm() { comb.coeff = kVelocityDifference; }
 };
 
 /// Acceleration control point of Q_i, Q_{i+1}, Q_{i+2}, in distance units.
-struct AccelerationTerm : NormLimitTerm<3> {
+struct AccelerationTerm : DifferenceLimitTerm<3> {
   static constexpr const char* kName = "acceleration";
-  AccelerationTerm() { comb.coeff = {1.0, -2.0, 1.0}; }
+  AccelerationTerm() { comb.coeff = kAccelerationDifference; }
 };
 
 }  // namespace stwp::backend

@@ -6,6 +6,7 @@
 #include "stwp/backend/refine_terms.hpp"
 #include "stwp/backend/trajectory_check.hpp"
 #include "stwp/core/bspline.hpp"
+#include "stwp/core/solver_status.hpp"
 
 namespace stwp::backend {
 
@@ -19,18 +20,6 @@ enum class RefineStatus {
 };
 const char* ToString(RefineStatus status);
 
-/// What the (last) numerical solve reported, mapped from Ceres or Ipopt.
-enum class SolverStatus {
-  kNotRun,            ///< nothing was solved (no free control point, or invalid input)
-  kConverged,         ///< a convergence tolerance was met
-  kIterationLimit,    ///< the iteration limit (options or budget) ended the solve
-  kTimeLimit,         ///< the budget's wall clock ended the solve
-  kInfeasible,        ///< the constraints could not be satisfied (Ipopt)
-  kNumericalFailure,  ///< NaN, divergence, a failed line search or restoration
-  kError,             ///< the solver itself failed (bad option, internal error, memory)
-};
-const char* ToString(SolverStatus status);
-
 /// Violation of the collision and limit constraints at the returned control points (the
 /// Ipopt constraint set; for Ceres they are penalties). 0 = satisfied.
 struct ConstraintViolation {
@@ -43,6 +32,8 @@ struct ConstraintViolation {
 
 struct RefineResult {
   RefineStatus status = RefineStatus::kInvalidInput;
+  /// What the (last) numerical solve reported, mapped from Ceres or Ipopt (the shared
+  /// vocabulary of core/solver_status.hpp, also SmoothingSummary::solver_status).
   SolverStatus solver_status = SolverStatus::kNotRun;
   std::string backend;            ///< "ceres" | "ipopt"
   std::string solver;             ///< linear solver / method actually used

@@ -40,7 +40,7 @@ struct PlacedTerm {
   std::array<int, Term::kNumPoints> index{};
 };
 
-/// Cost per term (each a sum of 1/2 |r|^2, see penalty.hpp) at some control points.
+/// Cost per term (each a sum of 1/2 |r|^2, see core/bspline_terms.hpp) at some control points.
 struct TermCosts {
   double smoothness = 0.0;
   double static_collision = 0.0;

@@ -5,7 +5,7 @@
 // it (towards a collision-free detour). The distance of Q beyond the plane through p with normal v
 // is (Q - p) . v; the violation c = s_f - (Q - p) . v is penalised with ClearancePenalty. Ipopt
 // uses the same gap as the linear constraint (Q - p) . v >= s_f.
-#include "stwp/backend/penalty.hpp"
+#include "stwp/core/bspline_terms.hpp"
 #include "stwp/core/types.hpp"
 
 namespace stwp::backend {
@@ -32,11 +32,8 @@ struct StaticCollisionTerm {
   bool Evaluate(double const* const* q, double* r, double** jacobians) const {
     const double c = clearance - PairGap(pair, Vec2(q[0][0], q[0][1]));
     double dr_dc = 0.0;
-    r[0] = ClearanceResidual(c, clearance, weight, &dr_dc);
-    if (jacobians != nullptr && jacobians[0] != nullptr) {
-      jacobians[0][0] = -dr_dc * pair.v.x();
-      jacobians[0][1] = -dr_dc * pair.v.y();
-    }
+    r[0] = ClearancePenaltyResidual(c, clearance, weight, &dr_dc);
+    ViolationJacobians<1>({1.0}, dr_dc, pair.v, jacobians);
     return true;
   }
 };

@@ -26,6 +26,7 @@
 
 #include "stwp/core/bspline.hpp"
 #include "stwp/core/budget.hpp"
+#include "stwp/core/solver_status.hpp"
 #include "stwp/core/static_map.hpp"
 #include "stwp/global/disc_test.hpp"
 #include "stwp/global/double_integrator.hpp"
@@ -88,6 +89,9 @@ struct SmoothingSummary {
   int shortcut_vertices = 0;   ///< vertices of the straightened path (0 without shortcut)
   int solves = 0;              ///< Ceres solves (1 + rebounds used)
   int iterations = 0;          ///< Ceres iterations over all solves
+  /// How the last solve ended (the vocabulary of RefineResult::solver_status too); kNotRun
+  /// without optimisation.
+  SolverStatus solver_status = SolverStatus::kNotRun;
   double initial_cost = 0.0;   ///< Ceres cost of the fitted spline in the first solve
   double final_cost = 0.0;     ///< Ceres cost at the end of the last solve
   double min_distance = 0.0;   ///< MinSplineDistance of the returned spline [m]

@@ -23,6 +23,7 @@
 
 #include <ceres/cost_function.h>
 
+#include "stwp/core/solver_status.hpp"
 #include "stwp/core/types.hpp"
 
 namespace stwp {
@@ -45,18 +46,23 @@ struct ChainLeastSquaresOptions {
 };
 
 struct ChainLeastSquaresSummary {
-  bool usable = false;        ///< the points hold a finite solution no worse than the start
+  /// kConverged (function, gradient or parameter tolerance, or a collapsed trust region),
+  /// kIterationLimit, kTimeLimit, or kNumericalFailure (a residual not finite at the start, a
+  /// Jacobian not finite later).
+  SolverStatus status = SolverStatus::kNotRun;
   int iterations = 0;         ///< steps tried (taken or rejected) + 1 for the start
   int steps_taken = 0;
   double initial_cost = 0.0;  ///< F at the start
   double final_cost = 0.0;    ///< F at the returned points
   std::string message;
+  /// The points hold a finite solution no worse than the start (SolveReport::ok's rule).
+  bool ok() const { return SolveReport{status, iterations, message}.ok(); }
 };
 
 /// Optimises the points with index in [free_begin, free_end) of *points (a 2 x n matrix);
 /// the others are held constant. Every term must touch at most four consecutive points.
 /// A term whose Evaluate returns false makes that trial point invalid (step rejected; at the
-/// start: usable = false).
+/// start: kNumericalFailure).
 ChainLeastSquaresSummary SolveChainLeastSquares(const std::vector<ChainTerm>& terms,
                                                 int free_begin, int free_end,
                                                 const ChainLeastSquaresOptions& options,

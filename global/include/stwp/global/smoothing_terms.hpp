@@ -1,30 +1,37 @@
 #pragma once
-// Ceres residuals of the global B-spline smoother (one term per class, analytic Jacobians,
-// checked against numeric ones in tests/global/smoothing_terms_test.cpp). Every parameter
-// block is one 2-D control point.
+// Ceres residuals of the global B-spline smoother, built on the shared B-spline optimisation
+// layer (stwp/core/bspline_terms.hpp; analytic Jacobians, checked against numeric ones in
+// tests/global/smoothing_terms_test.cpp). Every parameter block is one 2-D control point. The
+// smoother's weights are "1/2 weight x^2" (HalfQuadraticResidualScale).
 #include <ceres/ceres.h>
 
 #include <array>
+#include <memory>
 
 #include "stwp/core/bspline.hpp"
+#include "stwp/core/bspline_terms.hpp"
 #include "stwp/core/esdf.hpp"
 #include "stwp/core/static_map.hpp"
 
 namespace stwp {
 
-/// Jerk: sqrt(weight) (Q3 - 3 Q2 + 3 Q1 - Q0), two residuals.
-class JerkResidual : public ceres::SizedCostFunction<2, 2, 2, 2, 2> {
- public:
-  explicit JerkResidual(double weight);
-  bool Evaluate(double const* const* q, double* residuals, double** jacobians) const override;
+/// Jerk: sqrt(weight) (Q3 - 3 Q2 + 3 Q1 - Q0), two residuals (JerkTerm).
+std::unique_ptr<ceres::CostFunction> MakeJerkResidual(double weight);
 
- private:
-  double w_;
-};
+/// Velocity limit: sqrt(weight) max(0, |(Q1 - Q0) / ts| - limit) (NormLimitTerm in m/s).
+std::unique_ptr<ceres::CostFunction> MakeVelocityLimitResidual(double ts, double limit,
+                                                               double weight);
+
+/// Acceleration limit: sqrt(weight) max(0, |(Q2 - 2 Q1 + Q0) / ts^2| - limit) (NormLimitTerm in
+/// m/s^2).
+std::unique_ptr<ceres::CostFunction> MakeAccelerationLimitResidual(double ts, double limit,
+                                                                   double weight);
 
 /// A hinge on a distance field at one point of a spline window: sqrt(weight) max(0, safe -
 /// d(p)) with p = sum_k b_k(u) Q_k; zero with zero Jacobian where d >= safe. The field is the
-/// subclass's.
+/// subclass's. The global smoother's variant of the clearance term: a quadratic hinge on the
+/// curve point (the back-end penalises the same violation with the EGO cubic
+/// ClearancePenalty).
 class DistanceHingeResidual : public ceres::SizedCostFunction<1, 2, 2, 2, 2> {
  public:
   DistanceHingeResidual(double u, double safe, double weight);
@@ -36,7 +43,7 @@ class DistanceHingeResidual : public ceres::SizedCostFunction<1, 2, 2, 2, 2> {
   double safe() const { return safe_; }
 
  private:
-  std::array<double, 4> b_;  ///< CubicBasis(u) (core/bspline.hpp)
+  PointCombination<4> point_;  ///< CubicBasis(u) (core/bspline.hpp)
   double safe_, w_;
 };
 
@@ -69,28 +76,6 @@ class SquareClearanceResidual : public DistanceHingeResidual {
  private:
   double Distance(const Vec2& p, Vec2* gradient) const override;
   const StaticMap* map_;
-};
-
-/// Velocity limit: sqrt(weight) max(0, |(Q1 - Q0) / ts| - limit).
-class VelocityLimitResidual : public ceres::SizedCostFunction<1, 2, 2> {
- public:
-  VelocityLimitResidual(double ts, double limit, double weight);
-  bool Evaluate(double const* const* q, double* residuals, double** jacobians) const override;
-
- private:
-  double c_[2];
-  double limit_, w_;
-};
-
-/// Acceleration limit: sqrt(weight) max(0, |(Q2 - 2 Q1 + Q0) / ts^2| - limit).
-class AccelerationLimitResidual : public ceres::SizedCostFunction<1, 2, 2, 2> {
- public:
-  AccelerationLimitResidual(double ts, double limit, double weight);
-  bool Evaluate(double const* const* q, double* residuals, double** jacobians) const override;
-
- private:
-  double c_[3];
-  double limit_, w_;
 };
 
 }  // namespace stwp
