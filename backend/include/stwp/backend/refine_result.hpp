@@ -7,6 +7,7 @@
 #include "stwp/backend/trajectory_check.hpp"
 #include "stwp/core/bspline.hpp"
 #include "stwp/core/enum_names.hpp"
+#include "stwp/core/solver_status.hpp"
 
 namespace stwp::backend {
 
@@ -28,28 +29,6 @@ inline constexpr EnumName<RefineStatus> kRefineStatusNames[] = {
 };
 inline const char* ToString(RefineStatus value) { return NameOf(kRefineStatusNames, value); }
 
-/// What the (last) numerical solve reported, mapped from Ceres or Ipopt.
-enum class SolverStatus {
-  kNotRun,            ///< nothing was solved (no free control point, or invalid input)
-  kConverged,         ///< a convergence tolerance was met
-  kIterationLimit,    ///< the iteration limit (options or budget) ended the solve
-  kTimeLimit,         ///< the budget's wall clock ended the solve
-  kInfeasible,        ///< the constraints could not be satisfied (Ipopt)
-  kNumericalFailure,  ///< NaN, divergence, a failed line search or restoration
-  kError,             ///< the solver itself failed (bad option, internal error, memory)
-};
-/// The names of SolverStatus's values: ToString and FromName read only this table.
-inline constexpr EnumName<SolverStatus> kSolverStatusNames[] = {
-    {SolverStatus::kNotRun, "not_run"},
-    {SolverStatus::kConverged, "converged"},
-    {SolverStatus::kIterationLimit, "iteration_limit"},
-    {SolverStatus::kTimeLimit, "time_limit"},
-    {SolverStatus::kInfeasible, "infeasible"},
-    {SolverStatus::kNumericalFailure, "numerical_failure"},
-    {SolverStatus::kError, "error"},
-};
-inline const char* ToString(SolverStatus value) { return NameOf(kSolverStatusNames, value); }
-
 /// Violation of the collision and limit constraints at the returned control points (the
 /// Ipopt constraint set; for Ceres they are penalties). 0 = satisfied.
 struct ConstraintViolation {
@@ -62,6 +41,8 @@ struct ConstraintViolation {
 
 struct RefineResult {
   RefineStatus status = RefineStatus::kInvalidInput;
+  /// What the (last) numerical solve reported, mapped from Ceres or Ipopt (the shared
+  /// vocabulary of core/solver_status.hpp, also SmoothingSummary::solver_status).
   SolverStatus solver_status = SolverStatus::kNotRun;
   std::string backend;            ///< "ceres" | "ipopt"
   std::string solver;             ///< linear solver / method actually used
