@@ -12,6 +12,10 @@
 //     without the shared data.
 //   Map1Fine/<solver>: the same 200 lines at a 0.4 s knot span (`--spacing 0 --ts 0.4`):
 //     control points 0.17 m apart on average, twice as many.
+//   Pairs/<problems>: the collision pairs of the initial control polygons alone (the
+//     windowed grid searches of CollisionPairBuilder::AddPairs, one builder per map as in a
+//     refiner), on the Horizon/0 or Map1 problems; CPU time per polygon, counters per polygon:
+//     expansions, pairs, runs without a detour.
 //
 // Each reports, over all calls, the percentiles of the wall time (p50_ms, p95_ms) and of the
 // thread CPU time (cpu_p50_ms, cpu_p95_ms: what "on one core" means on a shared machine),
@@ -21,6 +25,7 @@
 //   build/bin/stwp-bench-backend --benchmark_filter=Map1
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -29,6 +34,7 @@
 #include <vector>
 
 #include "stwp/backend/ceres_refiner.hpp"
+#include "stwp/backend/collision_pairs.hpp"
 #include "stwp/backend/ipopt_refiner.hpp"
 #include "stwp/backend/problem_generator.hpp"
 #include "stwp/backend/problem_io.hpp"
@@ -155,6 +161,30 @@ void BM_Map1(benchmark::State& state, const std::string& solver, bool fine) {
   RunRefinements(state, *problems, solver);
 }
 
+void BM_Pairs(benchmark::State& state, bool map1) {
+  const std::vector<RefineProblem>* problems = map1 ? Map1Problems(false) : &HorizonProblems(0);
+  if (problems == nullptr) {
+    state.SkipWithError(("shared data absent at " + Map1Path()).c_str());
+    return;
+  }
+  const CollisionPairOptions options;
+  CollisionPairBuilder builder((*problems)[0].map.get(), options);
+  PairBuildStats stats;
+  std::vector<CollisionPair> pairs;
+  size_t k = 0;
+  for (auto _ : state) {
+    const RefineProblem& p = (*problems)[k++ % problems->size()];
+    pairs.clear();
+    builder.AddPairs(p.initial.control_points(), ControlLayout(p.initial.num_control_points()),
+                     &pairs, &stats);
+    benchmark::DoNotOptimize(pairs.data());
+  }
+  const double calls = static_cast<double>(std::max<size_t>(k, 1));
+  state.counters["expansions"] = stats.astar_expansions / calls;
+  state.counters["pairs"] = stats.pairs_added / calls;
+  state.counters["no_detour"] = stats.astar_failures / calls;
+}
+
 const char* kSolvers[] = {"dense_qr",
                           "dense_normal_cholesky",
                           "sparse_normal_cholesky",
@@ -167,6 +197,8 @@ const char* kSolvers[] = {"dense_qr",
 
 
 void RegisterAll() {
+  benchmark::RegisterBenchmark("Pairs/horizon", BM_Pairs, false)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("Pairs/map1", BM_Pairs, true)->Unit(benchmark::kMicrosecond);
   for (const char* solver : kSolvers) {
     benchmark::RegisterBenchmark((std::string("Horizon/") + solver).c_str(), BM_Horizon, solver)
         ->Arg(0)

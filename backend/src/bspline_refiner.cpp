@@ -104,7 +104,7 @@ RefineResult BsplineRefiner::Refine(const RefineProblem& problem, const Budget& 
   Eigen::Matrix2Xd q = problem.initial.control_points();
 
   ActiveConstraints active;
-  CollisionPairBuilder builder(problem.map.get(), opt.pairs, &astar_);
+  CollisionPairBuilder builder(problem.map.get(), opt.pairs, &pair_search_);
   Stopwatch pair_watch;
   if (use_pairs) builder.AddPairs(q, layout, &active.pairs);
   res.pairs_time_s += pair_watch.Seconds();

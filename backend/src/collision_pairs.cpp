@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace stwp::backend {
 
@@ -11,8 +12,9 @@ constexpr double kSimilarDirectionCos = 0.9;
 }  // namespace
 
 CollisionPairBuilder::CollisionPairBuilder(const StaticMap* map,
-                                           const CollisionPairOptions& options, GridAStar* astar)
-    : map_(map), options_(options), astar_(astar != nullptr ? astar : &own_astar_) {}
+                                           const CollisionPairOptions& options,
+                                           GridPathSearch* search)
+    : map_(map), options_(options), search_(search != nullptr ? search : &own_search_) {}
 
 bool CollisionPairBuilder::InCollision(const Vec2& q) const {
   return map_->inflated.IsBlockedWorld(q);
@@ -174,21 +176,26 @@ int CollisionPairBuilder::AddPairs(const Eigen::Matrix2Xd& q, const ControlLayou
         hi = hi.cwiseMax(Vec2(q.col(j)));
       }
       // A window too small for the detour (a long wall) is grown until it covers the map.
+      // The path is the cells' centres (start and goal cells included).
+      GridSearchOptions search;
+      search.heuristic_weight = options_.heuristic_weight;
       double margin = options_.window_margin;
       for (int growth = 0; growth <= options_.window_growths; ++growth, margin *= 2.0) {
-        const Vec2i cell_lo = grid.WorldToCell(lo - Vec2::Constant(margin));
-        const Vec2i cell_hi = grid.WorldToCell(hi + Vec2::Constant(margin));
-        const GridAStar::Result r =
-            astar_->Search(grid, run.entry, run.exit, cell_lo, cell_hi, options_.max_expansions,
-                          options_.heuristic_weight);
-        st.astar_expansions += r.expansions;
-        if (r.status == GridAStarStatus::kFound) {
-          path = r.path;
+        search.window_lo = grid.WorldToCell(lo - Vec2::Constant(margin));
+        search.window_hi = grid.WorldToCell(hi + Vec2::Constant(margin));
+        const GridPathResult r =
+            search_->Find(grid, run.entry, run.exit,
+                          Budget(std::numeric_limits<double>::infinity(), options_.max_expansions),
+                          search);
+        st.astar_expansions += static_cast<int>(r.expansions);
+        if (r.ok()) {
+          for (const Vec2i& c : r.cells) path.push_back(grid.CellToWorld(c.x(), c.y()));
           break;
         }
-        const bool whole_map = cell_lo.x() <= 0 && cell_lo.y() <= 0 &&
-                               cell_hi.x() >= grid.width() - 1 && cell_hi.y() >= grid.height() - 1;
-        if (r.status != GridAStarStatus::kNoPath || whole_map) break;
+        const bool whole_map = search.window_lo.x() <= 0 && search.window_lo.y() <= 0 &&
+                               search.window_hi.x() >= grid.width() - 1 &&
+                               search.window_hi.y() >= grid.height() - 1;
+        if (r.status != GridPathStatus::kNoPath || whole_map) break;
       }
     }
     if (path.empty()) ++st.astar_failures;

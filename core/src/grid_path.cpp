@@ -5,6 +5,8 @@
 #include <cstring>
 #include <limits>
 
+#include "stwp/core/validation.hpp"
+
 namespace stwp {
 
 const char* ToString(GridPathStatus s) {
@@ -19,6 +21,8 @@ const char* ToString(GridPathStatus s) {
       return "NO_PATH";
     case GridPathStatus::kTimeout:
       return "TIMEOUT";
+    case GridPathStatus::kInvalidOptions:
+      return "INVALID_OPTIONS";
   }
   return "UNKNOWN";
 }
@@ -37,20 +41,27 @@ double Octile(int dx, int dy) {
 constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
 constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 
-/// The free cells of `grid` with a blocked ring of one cell around it, row-major with
-/// width + 2 columns: cell (x, y) is at (y + 1) * (width + 2) + x + 1, and every neighbour of
-/// a grid cell is in the array, so the moves need no bounds checks.
-void PadFreeCells(const OccupancyGrid& grid, std::vector<std::uint8_t>* free) {
+/// The free cells of the window [lo, hi] of `grid` (inside the grid) with a blocked ring of
+/// one cell around it, row-major with w + 2 columns for a window of w columns: cell (x, y) is
+/// at (y - lo.y + 1) * (w + 2) + x - lo.x + 1, and every neighbour of a window cell is in the
+/// array, so the moves need no bounds checks.
+void PadFreeCells(const OccupancyGrid& grid, const Vec2i& lo, const Vec2i& hi,
+                  std::vector<std::uint8_t>* free) {
   const int width = grid.width();
-  const int height = grid.height();
-  const std::size_t pw = static_cast<std::size_t>(width) + 2;
-  free->assign(pw * (static_cast<std::size_t>(height) + 2), 0);
+  const int w = hi.x() - lo.x() + 1;
+  const int h = hi.y() - lo.y() + 1;
+  const std::size_t pw = static_cast<std::size_t>(w) + 2;
+  free->assign(pw * (static_cast<std::size_t>(h) + 2), 0);
   const Cell* cells = grid.cells().data();
-  for (int y = 0; y < height; ++y) {
-    const Cell* row = cells + static_cast<std::size_t>(y) * width;
+  for (int y = 0; y < h; ++y) {
+    const Cell* row = cells + static_cast<std::size_t>(y + lo.y()) * width + lo.x();
     std::uint8_t* out = free->data() + (static_cast<std::size_t>(y) + 1) * pw + 1;
-    for (int x = 0; x < width; ++x) out[x] = row[x] == Cell::kFree ? 1 : 0;
+    for (int x = 0; x < w; ++x) out[x] = row[x] == Cell::kFree ? 1 : 0;
   }
+}
+
+void PadFreeCells(const OccupancyGrid& grid, std::vector<std::uint8_t>* free) {
+  PadFreeCells(grid, Vec2i(0, 0), Vec2i(grid.width() - 1, grid.height() - 1), free);
 }
 
 /// Calls visit(padded neighbour index, move k) for every free neighbour of the cell at
@@ -189,50 +200,83 @@ GridPathResult FindGridPath(const OccupancyGrid& grid, const Vec2& start, const 
   return search.Find(grid, start, goal, budget);
 }
 
+bool GridSearchOptions::IsValid(std::string* error) const {
+  const PrefixedFail fail(error, "GridSearchOptions::");
+  if (!std::isfinite(heuristic_weight) || heuristic_weight < 1.0) {
+    return fail("heuristic_weight", heuristic_weight, "finite and >= 1");
+  }
+  if (window_lo.x() > window_hi.x() || window_lo.y() > window_hi.y()) {
+    return fail("window_hi",
+                "(" + std::to_string(window_hi.x()) + ", " + std::to_string(window_hi.y()) + ")",
+                ">= window_lo = (" + std::to_string(window_lo.x()) + ", " +
+                    std::to_string(window_lo.y()) + ")");
+  }
+  return true;
+}
+
 GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start,
                                     const Vec2& goal, const Budget& budget) {
-  return Find(grid, start, goal, budget, LowerBound(), 1.0, false);
+  return Find(grid, start, goal, budget, GridSearchOptions());
 }
 
 GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start,
                                     const Vec2& goal, const Budget& budget,
-                                    const LowerBound& lower_bound, double weight,
-                                    bool same_grid) {
+                                    const GridSearchOptions& options) {
   Stopwatch watch;
   GridPathResult result;
+  if (!options.IsValid(&result.message)) {
+    result.status = GridPathStatus::kInvalidOptions;
+    return result;
+  }
+  const Vec2i lo = options.window_lo.cwiseMax(Vec2i(0, 0));
+  const Vec2i hi = options.window_hi.cwiseMin(Vec2i(grid.width() - 1, grid.height() - 1));
+  const bool whole_grid = lo == Vec2i(0, 0) && hi == Vec2i(grid.width() - 1, grid.height() - 1);
+  auto inside = [&](const Vec2i& c) {
+    return c.x() >= lo.x() && c.y() >= lo.y() && c.x() <= hi.x() && c.y() <= hi.y();
+  };
+  auto where = [&](const char* what, const Vec2& p) {
+    return std::string(what) + " (" + FormatNumber(p.x()) + ", " + FormatNumber(p.y()) +
+           ") is outside the " + (whole_grid ? "grid" : "search window") +
+           " or in a blocked cell";
+  };
   const Vec2i s = grid.WorldToCell(start);
   const Vec2i g = grid.WorldToCell(goal);
-  if (!start.allFinite() || grid.IsBlocked(s.x(), s.y())) {
+  if (!start.allFinite() || !inside(s) || grid.IsBlocked(s.x(), s.y())) {
     result.status = GridPathStatus::kInvalidStart;
-    result.message = "start (" + FormatNumber(start.x()) + ", " + FormatNumber(start.y()) +
-                     ") is outside the grid or in a blocked cell";
+    result.message = where("start", start);
     return result;
   }
-  if (!goal.allFinite() || grid.IsBlocked(g.x(), g.y())) {
+  if (!goal.allFinite() || !inside(g) || grid.IsBlocked(g.x(), g.y())) {
     result.status = GridPathStatus::kInvalidGoal;
-    result.message = "goal (" + FormatNumber(goal.x()) + ", " + FormatNumber(goal.y()) +
-                     ") is outside the grid or in a blocked cell";
+    result.message = where("goal", goal);
     return result;
   }
-  const int width = grid.width();
-  const int pw = width + 2;  // padded row length (PadFreeCells)
-  const std::size_t padded = static_cast<std::size_t>(pw) * (grid.height() + 2);
-  if (!same_grid || free_.size() != padded) PadFreeCells(grid, &free_);
+  const int pw = hi.x() - lo.x() + 3;  // padded row length (PadFreeCells)
+  const std::size_t padded = static_cast<std::size_t>(pw) * (hi.y() - lo.y() + 3);
+  if (!options.same_grid || free_.size() != padded || padded_lo_ != lo || padded_hi_ != hi) {
+    PadFreeCells(grid, lo, hi, &free_);
+    padded_lo_ = lo;
+    padded_hi_ = hi;
+  }
   const std::size_t n = free_.size();
-  // A new generation marks every cell untouched; the array is cleared only when its size
-  // changes or the stamps would overflow.
-  if (nodes_.size() != n || generation_ >= (std::numeric_limits<std::uint32_t>::max() >> 1)) {
+  // A new generation marks every cell untouched; the array is cleared only when it is too
+  // small or the stamps would overflow. Its layout changes with the window, which the stamps
+  // do not mind: every entry of an earlier search is older than this generation.
+  if (nodes_.size() < n || generation_ >= (std::numeric_limits<std::uint32_t>::max() >> 1)) {
+    const std::size_t size = std::max(n, nodes_.size());
     nodes_ = decltype(nodes_)();
-    nodes_.resize(n);  // zero (stamp 0 = untouched), mapped lazily
+    nodes_.resize(size);  // zero (stamp 0 = untouched), mapped lazily
     generation_ = 0;
   }
   ++generation_;
   const std::uint32_t reached = 2 * generation_;
   const std::uint32_t closed = reached + 1;
+  const double weight = options.heuristic_weight;
+  const LowerBound& lower_bound = options.lower_bound;
   // The open list pops by (f, insertion order), as a heap with an insertion counter would.
   open_.clear();
-  const int start_index = (s.y() + 1) * pw + s.x() + 1;
-  const int goal_index = (g.y() + 1) * pw + g.x() + 1;
+  const int start_index = (s.y() - lo.y() + 1) * pw + s.x() - lo.x() + 1;
+  const int goal_index = (g.y() - lo.y() + 1) * pw + g.x() - lo.x() + 1;
   nodes_[start_index] = Node{0.0, -1, reached};
   auto heuristic = [&](int dx, int dy) {
     const double octile = Octile(dx, dy);
@@ -259,8 +303,8 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
     ++result.expansions;
     const double base = nodes_[index].cost;
     // Offset of this cell from the goal (grid cells); a move adds (kDx, kDy).
-    const int rx = index % pw - 1 - g.x();
-    const int ry = index / pw - 1 - g.y();
+    const int rx = index % pw - 1 + lo.x() - g.x();
+    const int ry = index / pw - 1 + lo.y() - g.y();
     ForEachMove(free_.data(), pw, index, [&](int ni, int k) {
       Node& node = nodes_[ni];
       if (node.stamp == closed) return;
@@ -278,7 +322,7 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
     return result;
   }
   for (int i = goal_index; i != -1; i = nodes_[i].parent) {
-    result.cells.emplace_back(i % pw - 1, i / pw - 1);
+    result.cells.emplace_back(i % pw - 1 + lo.x(), i / pw - 1 + lo.y());
   }
   std::reverse(result.cells.begin(), result.cells.end());
   result.points.push_back(start);

@@ -803,18 +803,18 @@ bool HybridAStar::GridFallback(const Vec2& start_point, const Vec2& start_veloci
   // cells' octile distance less two coarse diagonals and |b - goal|, which (up to the coarse
   // cells' rounding) bounds the octile length of a path over the centres from below. On large
   // maps with long detours it expands a band along the route instead of everything closer.
-  GridPathSearch::LowerBound lower_bound;
+  GridSearchOptions search;
+  search.heuristic_weight = options_.fallback_heuristic_weight;
+  search.same_grid = grid_search_used_;
   if (options_.obstacle_heuristic) {
     const double slack =
         (b - goal).norm() + 2.0 * std::sqrt(2.0) * options_.obstacle_heuristic_resolution;
-    lower_bound = [this, slack, res](int ix, int iy) {
+    search.lower_bound = [this, slack, res](int ix, int iy) {
       const double d = CoarseGoalDistance(free_centres_.CellToWorld(ix, iy));
       return std::isfinite(d) ? std::max(0.0, (d - slack) / res) : 0.0;
     };
   }
-  const GridPathResult cells =
-      grid_search_.Find(free_centres_, a, b, Budget(), lower_bound,
-                        options_.fallback_heuristic_weight, grid_search_used_);
+  const GridPathResult cells = grid_search_.Find(free_centres_, a, b, Budget(), search);
   grid_search_used_ = true;
   *cell_expansions = cells.expansions;
   if (!cells.ok()) return false;

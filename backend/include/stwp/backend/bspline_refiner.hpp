@@ -6,12 +6,12 @@
 #include <Eigen/Core>
 #include <string>
 
-#include "stwp/backend/grid_astar.hpp"
 #include "stwp/backend/refine_options.hpp"
 #include "stwp/backend/refine_problem.hpp"
 #include "stwp/backend/refine_result.hpp"
 #include "stwp/backend/refine_terms.hpp"
 #include "stwp/core/budget.hpp"
+#include "stwp/core/grid_path.hpp"
 
 namespace stwp::backend {
 
@@ -64,7 +64,7 @@ class BsplineRefiner {
 
  private:
   RefineOptions refine_options_;
-  GridAStar astar_;  // scratch of the pair search, kept between calls
+  GridPathSearch pair_search_;  // scratch of the pair search, kept between calls
 };
 
 /// Constraint violations of control points q against the active constraints (see

@@ -1,19 +1,19 @@
 #pragma once
 // EGO-Planner style {p, v} pair generation
 // (docs/backend.md#collision-pairs-rebound-weight-doubling): walk the control polygon, find the
-// runs that lie inside obstacles of the inflated grid, run a grid A* from the free point before
-// each run to the free point after it, and give every colliding control point Q a pair:
+// runs that lie inside obstacles of the inflated grid, run the grid A* (core GridPathSearch, in
+// a window around the run) from the free point before each run to the free point after it, and give every colliding control point Q a pair:
 // v = unit direction from Q to where the A* path crosses the plane through Q normal to the
 // local tangent, p = the obstacle surface point on that ray.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
 
-#include "stwp/backend/grid_astar.hpp"
 #include "stwp/backend/refine_options.hpp"
 #include "stwp/backend/refine_problem.hpp"
 #include "stwp/backend/static_collision_term.hpp"
 #include "stwp/core/bspline.hpp"
+#include "stwp/core/grid_path.hpp"
 #include "stwp/core/static_map.hpp"
 
 namespace stwp::backend {
@@ -35,12 +35,12 @@ struct PairBuildStats {
 
 class CollisionPairBuilder {
  public:
-  /// `map` must outlive the builder; the inflated grid is the collision model. `astar`, when
+  /// `map` must outlive the builder; the inflated grid is the collision model. `search`, when
   /// given, is the search scratch to use (it must outlive the builder): a refiner keeps one
   /// across calls so the A* memory is allocated once, not per refinement.
   CollisionPairBuilder(const StaticMap* map, const CollisionPairOptions& options,
-                       GridAStar* astar = nullptr);
-  CollisionPairBuilder(const CollisionPairBuilder&) = delete;  // astar_ may point into itself
+                       GridPathSearch* search = nullptr);
+  CollisionPairBuilder(const CollisionPairBuilder&) = delete;  // search_ may point into itself
   CollisionPairBuilder& operator=(const CollisionPairBuilder&) = delete;
 
   /// True when q lies in a blocked cell of the inflated grid (outside counts as blocked).
@@ -80,8 +80,8 @@ class CollisionPairBuilder {
 
   const StaticMap* map_;
   CollisionPairOptions options_;
-  GridAStar own_astar_;  // used when no external scratch was given
-  GridAStar* astar_;
+  GridPathSearch own_search_;  // used when no external scratch was given
+  GridPathSearch* search_;
 };
 
 }  // namespace stwp::backend

@@ -1,9 +1,11 @@
 #pragma once
-// 8-connected A* shortest path on an occupancy grid (cell centres, no corner cutting). Used
-// to lay scenarios across a map's route and as a reference length for planners' tests.
+// The one 8-connected grid A* of the library (cell centres, no corner cutting): scenario
+// layout and reference routes, CADRL's stall recovery, the global planner's grid fallback and
+// the back-end's collision-pair detours (docs/core-maps.md#grid-route-search).
 #include <cstdint>
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <new>
 #include <string>
 #include <utility>
@@ -14,7 +16,16 @@
 
 namespace stwp {
 
-enum class GridPathStatus { kFound, kInvalidStart, kInvalidGoal, kNoPath, kTimeout };
+/// kTimeout: the Budget ran out, by its iteration limit (one iteration = one expansion) or its
+/// wall clock; the window searches of the back-end use it as their expansion budget.
+enum class GridPathStatus {
+  kFound,
+  kInvalidStart,  ///< start not finite, outside the window / grid, or in a blocked cell
+  kInvalidGoal,   ///< the same for the goal
+  kNoPath,        ///< no path through the free cells of the window
+  kTimeout,       ///< the budget ran out (expansions or seconds)
+  kInvalidOptions,
+};
 const char* ToString(GridPathStatus s);
 
 struct GridPathResult {
@@ -26,6 +37,32 @@ struct GridPathResult {
   std::int64_t expansions = 0;
   double time_s = 0.0;
   bool ok() const { return status == GridPathStatus::kFound; }
+};
+
+/// What a GridPathSearch may use beyond start, goal and budget. The defaults are the plain
+/// search of FindGridPath: the whole grid, weight 1, no extra bound.
+struct GridSearchOptions {
+  /// A lower bound [cells] of the path length from cell (ix, iy) to the goal's cell, such as a
+  /// coarse distance field: the search ranks cells by max(octile, it), which expands far fewer
+  /// cells on maps with long detours. With a bound that is admissible but not consistent the
+  /// path may be longer than the shortest one (closed cells are not reopened).
+  using LowerBound = std::function<double(int ix, int iy)>;
+
+  /// The cell window [window_lo, window_hi] (inclusive, clipped to the grid) the path must
+  /// stay in: cells outside count as blocked. Only the window's cells are copied and indexed,
+  /// so a search in a small window of a large grid pays for the window, not the grid.
+  Vec2i window_lo = Vec2i(0, 0);
+  Vec2i window_hi = Vec2i::Constant(std::numeric_limits<int>::max());
+  /// w >= 1 (finite): cells are ranked by cost + w max(octile, lower_bound), so the path is at
+  /// most w times the shortest (for an admissible bound), found with far fewer expansions
+  /// where many paths are equally short (open areas).
+  double heuristic_weight = 1.0;
+  LowerBound lower_bound;  ///< may be empty
+  /// `grid` and the window are those of the previous call on this object, the grid unchanged,
+  /// so its padded copy is kept (saves a pass over a large grid).
+  bool same_grid = false;
+
+  bool IsValid(std::string* error) const;
 };
 
 /// Shortest 8-connected path between the cells containing start and goal over the free cells
@@ -74,30 +111,21 @@ class GridOpenList {
 
 /// FindGridPath with its per-cell arrays kept between searches: a caller that searches the
 /// same grid (or grids of the same size) many times, such as CADRL's stall recovery at every
-/// decision, pays for allocating and clearing them once instead of per search (a generation
-/// stamp per cell tells this search's entries from older ones). Find returns exactly what
-/// FindGridPath returns for the same arguments (same cells, points, length, expansions,
-/// status). Not thread-safe: one object per thread.
+/// decision or the back-end's detours at every refinement, pays for allocating and clearing
+/// them once instead of per search (a generation stamp per cell tells this search's entries
+/// from older ones). Find returns exactly what a fresh object returns for the same arguments
+/// (same cells, points, length, expansions, status). Not thread-safe: one object per thread.
 class GridPathSearch {
  public:
+  using LowerBound = GridSearchOptions::LowerBound;
+
+  /// The search of FindGridPath.
   GridPathResult Find(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal,
                       const Budget& budget = Budget());
-
-  /// A lower bound [cells] of the path length from cell (ix, iy) to the goal's cell, such as a
-  /// coarse distance field: the search ranks cells by max(octile, it), which expands far fewer
-  /// cells on maps with long detours. With a bound that is admissible but not consistent the
-  /// path may be longer than the shortest one (closed cells are not reopened).
-  using LowerBound = std::function<double(int ix, int iy)>;
-  /// Find with an extra lower bound (may be empty) and a weight w >= 1 on the heuristic:
-  /// cells are ranked by cost + w max(octile, lower_bound), so the path is at most w times
-  /// the shortest (for an admissible bound) and far fewer cells are expanded where many
-  /// paths are equally short (open areas). `same_grid`: `grid` is the grid of the previous
-  /// call on this object, unchanged, so its padded copy is kept (saves a pass over a large
-  /// grid).
+  /// The search in a window, with a weight and an extra lower bound (GridSearchOptions).
+  /// Invalid options give kInvalidOptions with the field in `message`.
   GridPathResult Find(const OccupancyGrid& grid, const Vec2& start, const Vec2& goal,
-                      const Budget& budget, const LowerBound& lower_bound, double weight,
-                      bool same_grid);
-
+                      const Budget& budget, const GridSearchOptions& options);
 
  private:
   struct Node {
@@ -133,8 +161,11 @@ class GridPathSearch {
     template <class U>
     bool operator!=(const ZeroedAllocator<U>&) const { return false; }
   };
-  std::vector<std::uint8_t> free_;  ///< the grid's free cells with a blocked ring
-  std::vector<Node, ZeroedAllocator<Node>> nodes_;  ///< per padded cell; stamp 0: untouched
+  std::vector<std::uint8_t> free_;  ///< the window's free cells with a blocked ring
+  Vec2i padded_lo_ = Vec2i::Zero(), padded_hi_ = Vec2i::Constant(-1);  ///< free_'s window
+  /// Per padded window cell (a larger array from an earlier, larger window is kept); stamp 0:
+  /// untouched.
+  std::vector<Node, ZeroedAllocator<Node>> nodes_;
   std::uint32_t generation_ = 0;
   GridOpenList open_;  ///< keyed by f = cost + heuristic
 };
