@@ -41,27 +41,32 @@ double Octile(int dx, int dy) {
 constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
 constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 
-/// The free cells of the window [lo, hi] of `grid` (inside the grid) with a blocked ring of
-/// one cell around it, row-major with w + 2 columns for a window of w columns: cell (x, y) is
-/// at (y - lo.y + 1) * (w + 2) + x - lo.x + 1, and every neighbour of a window cell is in the
-/// array, so the moves need no bounds checks.
-void PadFreeCells(const OccupancyGrid& grid, const Vec2i& lo, const Vec2i& hi,
-                  std::vector<std::uint8_t>* free) {
-  const int width = grid.width();
+/// The padded copy of the free cells of the window [lo, hi] of `grid` (inside the grid): the
+/// window with a blocked ring of one cell around it, row-major with w + 2 columns for a window
+/// of w columns, so cell (x, y) is at (y - lo.y + 1) * (w + 2) + x - lo.x + 1 and every
+/// neighbour of a window cell is in the array (the moves need no bounds checks). This writes
+/// padded row `row` (0 and h + 1 are the ring's rows) into `data`.
+void CopyPaddedRow(const OccupancyGrid& grid, const Vec2i& lo, const Vec2i& hi, int row,
+                   std::uint8_t* data) {
   const int w = hi.x() - lo.x() + 1;
   const int h = hi.y() - lo.y() + 1;
-  const std::size_t pw = static_cast<std::size_t>(w) + 2;
-  free->assign(pw * (static_cast<std::size_t>(h) + 2), 0);
-  const Cell* cells = grid.cells().data();
-  for (int y = 0; y < h; ++y) {
-    const Cell* row = cells + static_cast<std::size_t>(y + lo.y()) * width + lo.x();
-    std::uint8_t* out = free->data() + (static_cast<std::size_t>(y) + 1) * pw + 1;
-    for (int x = 0; x < w; ++x) out[x] = row[x] == Cell::kFree ? 1 : 0;
+  std::uint8_t* out = data + static_cast<std::size_t>(row) * (w + 2);
+  if (row == 0 || row == h + 1) {
+    std::fill(out, out + w + 2, std::uint8_t{0});
+    return;
   }
+  const Cell* in = grid.cells().data() +
+                   static_cast<std::size_t>(row - 1 + lo.y()) * grid.width() + lo.x();
+  out[0] = 0;
+  for (int x = 0; x < w; ++x) out[x + 1] = in[x] == Cell::kFree ? 1 : 0;
+  out[w + 1] = 0;
 }
 
+/// The whole padded copy of `grid` (CopyPaddedRow with the window = the grid).
 void PadFreeCells(const OccupancyGrid& grid, std::vector<std::uint8_t>* free) {
-  PadFreeCells(grid, Vec2i(0, 0), Vec2i(grid.width() - 1, grid.height() - 1), free);
+  const Vec2i lo(0, 0), hi(grid.width() - 1, grid.height() - 1);
+  free->resize((static_cast<std::size_t>(grid.width()) + 2) * (grid.height() + 2));
+  for (int row = 0; row < grid.height() + 2; ++row) CopyPaddedRow(grid, lo, hi, row, free->data());
 }
 
 /// Calls visit(padded neighbour index, move k) for every free neighbour of the cell at
@@ -251,14 +256,24 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
     result.message = where("goal", goal);
     return result;
   }
-  const int pw = hi.x() - lo.x() + 3;  // padded row length (PadFreeCells)
-  const std::size_t padded = static_cast<std::size_t>(pw) * (hi.y() - lo.y() + 3);
-  if (!options.same_grid || free_.size() != padded || padded_lo_ != lo || padded_hi_ != hi) {
-    PadFreeCells(grid, lo, hi, &free_);
+  // The padded copy of the window (CopyPaddedRow) is made row by row as the search reaches
+  // the rows: a short detour in a large window copies a few rows, not the window.
+  const int pw = hi.x() - lo.x() + 3;  // padded row length
+  const int ph = hi.y() - lo.y() + 3;  // padded rows
+  const std::size_t n = static_cast<std::size_t>(pw) * ph;
+  if (!options.same_grid || padded_lo_ != lo || padded_hi_ != hi) {
+    if (free_.size() < n) free_.resize(n);
+    row_copied_.assign(ph, 0);
     padded_lo_ = lo;
     padded_hi_ = hi;
   }
-  const std::size_t n = free_.size();
+  auto copy_rows_around = [&](int row) {
+    for (int r = row - 1; r <= row + 1; ++r) {
+      if (row_copied_[r]) continue;
+      CopyPaddedRow(grid, lo, hi, r, free_.data());
+      row_copied_[r] = 1;
+    }
+  };
   // A new generation marks every cell untouched; the array is cleared only when it is too
   // small or the stamps would overflow. Its layout changes with the window, which the stamps
   // do not mind: every entry of an earlier search is older than this generation.
@@ -305,6 +320,7 @@ GridPathResult GridPathSearch::Find(const OccupancyGrid& grid, const Vec2& start
     // Offset of this cell from the goal (grid cells); a move adds (kDx, kDy).
     const int rx = index % pw - 1 + lo.x() - g.x();
     const int ry = index / pw - 1 + lo.y() - g.y();
+    copy_rows_around(index / pw);
     ForEachMove(free_.data(), pw, index, [&](int ni, int k) {
       Node& node = nodes_[ni];
       if (node.stamp == closed) return;

@@ -49,8 +49,9 @@ struct GridSearchOptions {
   using LowerBound = std::function<double(int ix, int iy)>;
 
   /// The cell window [window_lo, window_hi] (inclusive, clipped to the grid) the path must
-  /// stay in: cells outside count as blocked. Only the window's cells are copied and indexed,
-  /// so a search in a small window of a large grid pays for the window, not the grid.
+  /// stay in: cells outside count as blocked. Only the window is indexed, and only the rows of
+  /// it the search reaches are copied, so a search in a small window of a large grid pays
+  /// for what it expands, not for the grid.
   Vec2i window_lo = Vec2i(0, 0);
   Vec2i window_hi = Vec2i::Constant(std::numeric_limits<int>::max());
   /// w >= 1 (finite): cells are ranked by cost + w max(octile, lower_bound), so the path is at
@@ -59,7 +60,7 @@ struct GridSearchOptions {
   double heuristic_weight = 1.0;
   LowerBound lower_bound;  ///< may be empty
   /// `grid` and the window are those of the previous call on this object, the grid unchanged,
-  /// so its padded copy is kept (saves a pass over a large grid).
+  /// so the rows of its padded copy made so far are kept.
   bool same_grid = false;
 
   bool IsValid(std::string* error) const;
@@ -161,7 +162,10 @@ class GridPathSearch {
     template <class U>
     bool operator!=(const ZeroedAllocator<U>&) const { return false; }
   };
-  std::vector<std::uint8_t> free_;  ///< the window's free cells with a blocked ring
+  /// The window's free cells with a blocked ring, row-major (may be longer than the window);
+  /// padded row r is valid when row_copied_[r].
+  std::vector<std::uint8_t> free_;
+  std::vector<std::uint8_t> row_copied_;
   Vec2i padded_lo_ = Vec2i::Zero(), padded_hi_ = Vec2i::Constant(-1);  ///< free_'s window
   /// Per padded window cell (a larger array from an earlier, larger window is kept); stamp 0:
   /// untouched.
