@@ -1,17 +1,19 @@
 // Benchmarks of the map layer: ESDF (full and incremental), inflation, distance queries,
-// grid route search. Run: build/bin/stwp-bench-core --benchmark_filter=Esdf
+// the disc sweep, grid route search. Run: build/bin/stwp-bench-core --benchmark_filter=Esdf
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "stwp/core/esdf.hpp"
 #include "stwp/core/grid_path.hpp"
 #include "stwp/core/map_io.hpp"
 #include "stwp/core/random.hpp"
+#include "stwp/core/static_map.hpp"
 #include "stwp/sim/office_map.hpp"
 
 namespace stwp {
@@ -176,6 +178,49 @@ void BM_EsdfDistanceWithGradientQuery(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_EsdfDistanceWithGradientQuery);
+
+// The disc sweep (StaticMap::SweepClear / SweepClearFraction) on the office map: segments
+// up to 5 m long from random points, radius = Arg / 100 m (0: the occlusion ray, 35: the
+// robot disc plus a margin). Counter "clear" = the share of clear segments.
+std::vector<std::pair<Vec2, Vec2>> OfficeSegments() {
+  std::mt19937_64 rng = MakeRng(1, 0, "bench_sweeps");
+  std::vector<std::pair<Vec2, Vec2>> segments(4096);
+  for (auto& s : segments) {
+    s.first = Vec2(UniformReal(rng, 0.5, 29.5), UniformReal(rng, 0.5, 19.5));
+    s.second = s.first + Vec2(UniformReal(rng, -3.5, 3.5), UniformReal(rng, -3.5, 3.5));
+  }
+  return segments;
+}
+
+void BM_SweepClearOffice(benchmark::State& state) {
+  const auto map = StaticMap::Build(MakeOfficeMap(), 0.3);
+  const auto segments = OfficeSegments();
+  const double radius = state.range(0) / 100.0;
+  std::size_t i = 0;
+  std::int64_t clear = 0;
+  for (auto _ : state) {
+    const auto& s = segments[i++ & 4095];
+    const bool ok = map->SweepClear(s.first, s.second, radius);
+    clear += ok;
+    benchmark::DoNotOptimize(ok);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["clear"] = static_cast<double>(clear) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_SweepClearOffice)->Arg(0)->Arg(35)->ComputeStatistics("min", MinOf);
+
+void BM_SweepClearFractionOffice(benchmark::State& state) {
+  const auto map = StaticMap::Build(MakeOfficeMap(), 0.3);
+  const auto segments = OfficeSegments();
+  const double radius = state.range(0) / 100.0;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& s = segments[i++ & 4095];
+    benchmark::DoNotOptimize(map->SweepClearFraction(s.first, s.second, radius));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_SweepClearFractionOffice)->Arg(0)->Arg(35)->ComputeStatistics("min", MinOf);
 
 void BM_GridPathOffice(benchmark::State& state) {
   const OccupancyGrid inflated = MakeOfficeMap().Inflated(0.3);

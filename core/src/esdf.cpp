@@ -513,24 +513,4 @@ double Esdf::DistanceWithGradient(const Vec2& p, Vec2* gradient) const {
   return Interpolate(p, gradient ? gradient : &unused);
 }
 
-bool SweptDiscFree(const Esdf& esdf, const Vec2& a, const Vec2& b, double radius) {
-  const double res = esdf.resolution();
-  const double margin = radius + 0.5 * res;
-  const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.25 * res))));
-  for (int i = 0; i <= steps; ++i) {
-    const Vec2 p = a + (b - a) * (static_cast<double>(i) / steps);
-    if (!(esdf.Distance(p) >= margin)) return false;
-  }
-  return true;
-}
-
-double FreeDiscExtent(const Esdf& esdf, const Vec2& p, const Vec2& dir, double radius,
-                      double limit) {
-  const double step = 0.25 * esdf.resolution();
-  const double margin = radius + 0.5 * esdf.resolution();
-  double t = 0.0;
-  while (t + step <= limit && esdf.Distance(p + (t + step) * dir) >= margin) t += step;
-  return esdf.Distance(p) >= margin ? t : 0.0;
-}
-
 }  // namespace stwp

@@ -16,8 +16,6 @@ namespace stwp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Upper bound of the gradient norm of a bilinearly interpolated 1-Lipschitz grid field.
-constexpr double kBilinearLipschitz = 1.4142135623730951;
 
 struct Node {
   Vec2 p = Vec2::Zero();
@@ -125,7 +123,6 @@ class Search {
     edge_min_length_ = robot.radius + options.edge_obstacle_radius + options.safety_margin;
     if (map_ != nullptr && !map_->esdf.empty()) {
       wall_required_ = robot.radius + options.wall_clearance;
-      wall_min_step_ = 0.25 * map_->esdf.resolution();
     } else {
       map_ = nullptr;
     }
@@ -144,36 +141,13 @@ class Search {
     }
     return best;
   }
-  // A distance along p0 -> p0 + dir * length up to which the wall clearance provably stays
-  // at or above the required one; +inf when it does over the whole segment. Sphere tracing
-  // on the ESDF (Lipschitz bound L): a sample with clearance c clears the next c / L metres.
-  // Where c / L is below the minimum step, two samples h apart clear the interval between
-  // them when their mean is at least L h / 2; otherwise the segment is cut there
-  // (conservative by at most about a centimetre).
+  // The distance along p0 -> p0 + dir * length up to which the robot disc grown by the wall
+  // clearance stays clear of the walls (StaticMap::SweepClearFraction, exact); +inf when it
+  // does over the whole segment, 0 when it is not clear at p0.
   double WallHit(const Vec2& p0, const Vec2& dir, double length) const {
     if (map_ == nullptr) return kInf;
-    auto clearance = [&](double s) { return map_->esdf.Distance(p0 + dir * s) - wall_required_; };
-    double s = 0.0, c = clearance(0.0);
-    if (!(c >= 0.0)) return 0.0;
-    while (s < length) {
-      const double reach = c / kBilinearLipschitz;
-      if (reach >= wall_min_step_) {
-        const double next = std::min(length, s + reach);
-        const double c_next = clearance(next);
-        if (!(c_next >= 0.0)) return s;  // cannot happen for an exact Lipschitz bound
-        s = next;
-        c = c_next;
-      } else {
-        const double next = std::min(length, s + wall_min_step_);
-        const double c_next = clearance(next);
-        if (!(c_next >= 0.0) || 0.5 * (c + c_next) < 0.5 * kBilinearLipschitz * (next - s)) {
-          return s;
-        }
-        s = next;
-        c = c_next;
-      }
-    }
-    return kInf;
+    const double f = map_->SweepClearFraction(p0, p0 + dir * length, wall_required_);
+    return f >= 1.0 ? kInf : std::max(0.0, f) * length;
   }
   // h = distance / v_h + |heading error| / omega_max + time-to-avoid term
   // (docs/frontend.md#state-time-a).
@@ -208,7 +182,6 @@ class Search {
   std::vector<MovingDisc> discs_;
   double edge_min_length_ = 0.0;
   double wall_required_ = 0.0;
-  double wall_min_step_ = 0.01;
 
   std::vector<Node> nodes_;
   std::vector<Candidate> candidates_;
@@ -403,9 +376,9 @@ FrontendResult Search::Run(const RobotState& robot, const Budget& budget) {
     }
   }
   if (map_ != nullptr) {
-    const double c0 = map_->esdf.Distance(robot.position);
+    const double c0 = map_->SquareDistance(robot.position, wall_required_);
     if (c0 < wall_required_) {
-      wall_required_ = c0 - opt_.escape_allowance;
+      wall_required_ = std::max(0.0, c0 - opt_.escape_allowance);
       res_.start_in_collision = true;
     }
   }

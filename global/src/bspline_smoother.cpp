@@ -99,25 +99,6 @@ bool BsplineSmootherOptions::IsValid(std::string* error) const {
   return true;
 }
 
-bool BsplineSmoother::SegmentClear(const Vec2& a, const Vec2& b) const {
-  // Samples at most half a cell apart, each with the robot disc grown by shortcut_clearance
-  // clear of the squares (exact); a sample with square distance d certifies d - threshold of
-  // the segment around it (the distance is 1-Lipschitz), so those are skipped.
-  const double threshold = shortcut_test_.radius();
-  const double length = (b - a).norm();
-  const double step = 0.5 * map_->raw.resolution();
-  const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
-  const double ds = length / n;
-  int k = 0;
-  while (k <= n) {
-    const Vec2 p = a + (b - a) * (static_cast<double>(k) / n);
-    double lower = 0.0;
-    if (!shortcut_test_.Clear(p, &lower)) return false;
-    k += 1 + (ds > 0.0 ? static_cast<int>(std::max(0.0, lower - threshold) / ds) : 0);
-  }
-  return true;
-}
-
 int BsplineSmoother::ShortcutSamples(const PolynomialTrajectory& trajectory,
                                      std::vector<Vec2>* points) const {
   // Raw path by arc length (fine time samples).
@@ -141,6 +122,7 @@ int BsplineSmoother::ShortcutSamples(const PolynomialTrajectory& trajectory,
   candidates.push_back(fine);
   const int m = static_cast<int>(candidates.size());
   std::vector<Vec2> polyline = {raw[0]};
+  const double shortcut_radius = map_->robot_radius + options_.shortcut_clearance;
   int anchor = 0;
   while (anchor < m - 1) {
     int best = anchor + 1;
@@ -148,7 +130,7 @@ int BsplineSmoother::ShortcutSamples(const PolynomialTrajectory& trajectory,
       if (raw_arc[candidates[j]] - raw_arc[candidates[anchor]] > options_.shortcut_max_length) {
         break;
       }
-      if (SegmentClear(raw[candidates[anchor]], raw[candidates[j]])) {
+      if (map_->SweepClear(raw[candidates[anchor]], raw[candidates[j]], shortcut_radius)) {
         best = j;
       }
     }
@@ -200,17 +182,13 @@ double MinSplineDistance(const StaticMap& map, const UniformBspline& spline, dou
 }
 
 BsplineSmoother::BsplineSmoother(std::shared_ptr<const StaticMap> map,
-                                 const BsplineSmootherOptions& options, const DiscTest* tables)
+                                 const BsplineSmootherOptions& options)
     : map_(std::move(map)), options_(options) {
   if (map_ == nullptr || map_->esdf.empty()) {
     throw InputError("<input>", "BsplineSmoother::map", "empty",
                      "needs a StaticMap with a raw grid and its ESDF");
   }
   ValidateOrThrow(options_, "<input>", "BsplineSmootherOptions", "invalid");
-  if (options_.shortcut) {
-    const double radius = map_->robot_radius + options_.shortcut_clearance;
-    shortcut_test_ = tables != nullptr ? tables->WithRadius(radius) : DiscTest(map_.get(), radius);
-  }
 }
 
 UniformBspline BsplineSmoother::Smooth(const PolynomialTrajectory& trajectory, const Budget& budget,

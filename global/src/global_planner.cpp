@@ -38,7 +38,7 @@ GlobalPlanner::GlobalPlanner(std::shared_ptr<const StaticMap> map,
     : map_(map),
       options_(Harmonised(ValidateOrThrow(options, "<input>", "GlobalPlannerOptions", "invalid"))),
       search_(map, options_.search),
-      smoother_(map, options_.smoothing, &search_.disc_test()) {}
+      smoother_(map, options_.smoothing) {}
 
 GlobalPlan GlobalPlanner::Plan(const Vec2& start, const Vec2& goal, const Vec2& start_velocity,
                                const Budget& budget) {

@@ -303,7 +303,8 @@ bool HybridAStar::IsFree(const Vec2& p) const { return disc_.Clear(p); }
 bool HybridAStar::IsSegmentFree(const TrajectorySegment& segment, double speed_bound) const {
   // Samples at s_k = k T / n, k = 1..n, at most sample_spacing_ (<= 2 clearance) apart along
   // the curve (the arc between two samples is at most speed_bound T / n). A sample passes
-  // when the disc of radius robot_radius + clearance around it is clear of the squares; then
+  // when the disc of radius robot_radius + clearance around it is clear of the squares (DiscTest:
+  // the core disc-sweep rule at a point, StaticMap::SweepClear(p, p, r), exactly); then
   // the discs of radius `clearance` around consecutive samples cover the arc between them, so
   // the robot disc is clear everywhere on the curve. The exact square distance is
   // 1-Lipschitz: a sample whose distance is at least d certifies every point within

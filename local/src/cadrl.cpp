@@ -563,7 +563,7 @@ namespace {
 // The robot's disc of `radius` sees `target` (capped at the robot's own clearance: a robot
 // close to a wall still sees along it).
 bool RobotSees(const StaticMap& map, const Vec2& robot, const Vec2& target, double radius) {
-  return map.SegmentClear(robot, target, map.SightClearance(robot, radius));
+  return map.SweepClear(robot, target, map.SightClearance(robot, radius));
 }
 
 }  // namespace

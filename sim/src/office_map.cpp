@@ -5,7 +5,7 @@
 #include <limits>
 #include <sstream>
 
-#include "stwp/core/esdf.hpp"
+#include "stwp/core/static_map.hpp"
 #include "stwp/core/grid_path.hpp"
 #include "stwp/core/random.hpp"
 #include "stwp/core/validation.hpp"
@@ -322,7 +322,12 @@ CrowdScenario MakeCrowd(const OccupancyGrid& map, const Vec2& start, const Vec2&
                      "leaves no part of the route to place obstacles on");
   }
 
-  const Esdf esdf(map);
+  const auto walls = StaticMap::Build(map, 0.0);
+  // How far the disc moves from p along the unit vector dir (up to `limit`) and stays clear
+  // of the walls; 0 when it is not clear at p.
+  auto free_extent = [&](const Vec2& p, const Vec2& dir, double limit) {
+    return limit * std::max(0.0, walls->SweepClearFraction(p, p + limit * dir, options.radius));
+  };
   std::mt19937_64 rng = MakeRng(options.seed, 0, "crowd_scenario");
   const double span_lo = arc[eligible.front()];
   const double span_hi = arc[eligible.back()];
@@ -354,8 +359,8 @@ CrowdScenario MakeCrowd(const OccupancyGrid& map, const Vec2& start, const Vec2&
     const Vec2 dir = std::cos(tilt) * normal + std::sin(tilt) * tangent;
     // Free extent of the obstacle's disc from the anchor both ways along dir.
     const double behind_free =
-        FreeDiscExtent(esdf, anchor, -dir, options.radius, options.max_travel);
-    const double ahead_free = FreeDiscExtent(esdf, anchor, dir, options.radius, options.max_travel);
+        free_extent(anchor, -dir, options.max_travel);
+    const double ahead_free = free_extent(anchor, dir, options.max_travel);
     const double length = std::min(UniformReal(rng, options.min_travel, options.max_travel),
                                    behind_free + ahead_free);
     if (length < options.min_travel) return false;
@@ -367,7 +372,7 @@ CrowdScenario MakeCrowd(const OccupancyGrid& map, const Vec2& start, const Vec2&
     const double back = UniformReal(rng, lo, hi);
     const Vec2 a = anchor - back * dir;
     const Vec2 b = anchor + (length - back) * dir;
-    if (!SweptDiscFree(esdf, a, b, options.radius)) return false;
+    if (!walls->SweepClear(a, b, options.radius)) return false;
     if (SegmentPointDistance(a, b, start) < options.clear_of_start + options.radius ||
         SegmentPointDistance(a, b, goal) < options.clear_of_start + options.radius) {
       return false;

@@ -14,6 +14,7 @@
 #include "stwp/core/esdf.hpp"
 #include "stwp/core/grid_path.hpp"
 #include "stwp/core/random.hpp"
+#include "stwp/core/static_map.hpp"
 #include "stwp/core/validation.hpp"
 
 namespace stwp {
@@ -350,14 +351,15 @@ std::string TwoDigits(int k) {
 // Places the dynamic obstacles of one scene (docs/scenes.md, "Obstacles").
 class ObstaclePlacer {
  public:
-  ObstaclePlacer(const SceneLayout& l, const Esdf& esdf, const OccupancyGrid& inflated,
-                 const SceneFamilyOptions& o, std::uint64_t seed, int attempt, GeneratedScene* s)
+  ObstaclePlacer(const SceneLayout& l, const StaticMap& map, const SceneFamilyOptions& o,
+                 std::uint64_t seed, int attempt, GeneratedScene* s)
       : l_(l),
-        esdf_(esdf),
+        map_(map),
+        esdf_(map.esdf),
         o_(o),
         rng_(MakeRng(seed, static_cast<std::uint64_t>(attempt), "scene_obstacles")),
         s_(s),
-        blocked_inflated_(inflated) {}
+        blocked_inflated_(map.inflated) {}
 
   void Run() {
     SceneSummary& sum = s_->summary;
@@ -463,7 +465,7 @@ class ObstaclePlacer {
   bool SpotLeg(const OfficeDoor& spot, double prefer, double max_len, Vec2* end) {
     for (double sign : {prefer, -prefer}) {
       const Vec2 dir = sign * spot.across.normalized();
-      const double ext = FreeDiscExtent(esdf_, spot.center, dir, o_.obstacle_radius, max_len);
+      const double ext = FreeExtent(spot.center, dir, max_len);
       if (ext < 1.0) continue;
       const Vec2 e = spot.center + dir * std::min(ext, U(1.5, max_len));
       if (!SegmentFarFromEnds(spot.center, e)) continue;
@@ -610,20 +612,26 @@ class ObstaclePlacer {
     }
   }
 
+  // How far the obstacle's disc moves from p along the unit vector dir (up to `limit`) and
+  // stays clear of the walls (StaticMap::SweepClearFraction); 0 when it is not clear at p.
+  double FreeExtent(const Vec2& p, const Vec2& dir, double limit) const {
+    return limit * std::max(0.0, map_.SweepClearFraction(p, p + limit * dir, o_.obstacle_radius));
+  }
+
   // A straight leg through p along the unit vector dir, of length in [min_len, max_len]
   // (shortened to the free extent), with p at least `inset` of the length in from either end;
   // false when none is free, near start / goal or in a keep-out.
   bool Leg(const Vec2& p, const Vec2& dir, double min_len, double max_len, double inset, Vec2* a,
            Vec2* b) {
-    const double back = FreeDiscExtent(esdf_, p, -dir, o_.obstacle_radius, max_len);
-    const double fwd = FreeDiscExtent(esdf_, p, dir, o_.obstacle_radius, max_len);
+    const double back = FreeExtent(p, -dir, max_len);
+    const double fwd = FreeExtent(p, dir, max_len);
     const double len = std::min(U(min_len, max_len), back + fwd);
     if (len < min_len) return false;
     const double lo = std::max(len - fwd, inset * len), hi = std::min(back, (1.0 - inset) * len);
     if (lo > hi) return false;
     *a = p - dir * U(lo, hi);
     *b = *a + dir * len;
-    return SweptDiscFree(esdf_, *a, *b, o_.obstacle_radius) && SegmentFarFromEnds(*a, *b) &&
+    return map_.SweepClear(*a, *b, o_.obstacle_radius) && SegmentFarFromEnds(*a, *b) &&
            SegmentKeepsOut(*a, *b);
   }
 
@@ -670,7 +678,7 @@ class ObstaclePlacer {
           for (std::size_t e = 0; e < 4 && ok; ++e) {
             const Vec2& p = corners[e];
             const Vec2& q = corners[(e + 1) % 4];
-            ok = SweptDiscFree(esdf_, p, q, d.radius) && SegmentFarFromEnds(p, q) &&
+            ok = map_.SweepClear(p, q, d.radius) && SegmentFarFromEnds(p, q) &&
                  SegmentKeepsOut(p, q);
           }
           if (!ok) continue;
@@ -730,6 +738,7 @@ class ObstaclePlacer {
   }
 
   const SceneLayout& l_;
+  const StaticMap& map_;
   const Esdf& esdf_;
   const SceneFamilyOptions& o_;
   std::mt19937_64 rng_;
@@ -758,8 +767,9 @@ GeneratedScene GenerateScene(SceneKind kind, std::uint64_t seed, const SceneFami
     std::mt19937_64 layout_rng = MakeRng(seed, static_cast<std::uint64_t>(attempt),
                                          std::string("scene_layout_") + ToString(kind));
     const SceneLayout layout = scene_detail::MakeLayout(kind, o, &layout_rng);
-    const Esdf esdf(layout.grid);
-    const OccupancyGrid inflated = layout.grid.Inflated(o.robot_radius);
+    const auto map = StaticMap::Build(layout.grid, o.robot_radius);
+    const Esdf& esdf = map->esdf;
+    const OccupancyGrid& inflated = map->inflated;
     std::mt19937_64 route_rng = MakeRng(seed, static_cast<std::uint64_t>(attempt), "scene_route");
     RouteChoice choice;
     if (!PickStartGoal(layout, esdf, inflated, o, &route_rng, &choice)) continue;
@@ -790,7 +800,7 @@ GeneratedScene GenerateScene(SceneKind kind, std::uint64_t seed, const SceneFami
     out.summary.doors = static_cast<int>(layout.doors.size());
     out.summary.corridors = static_cast<int>(layout.corridors.size());
     out.summary.clutter = layout.clutter;
-    ObstaclePlacer(layout, esdf, inflated, o, seed, attempt, &out).Run();
+    ObstaclePlacer(layout, *map, o, seed, attempt, &out).Run();
     out.status = SceneStatus::kOk;
     out.message.clear();
     out.time_s = watch.Seconds();

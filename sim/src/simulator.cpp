@@ -372,41 +372,9 @@ void Simulator::UpdateObstacles() {
 double Simulator::WallDistance() const { return map_->esdf.Distance(robot_.position); }
 
 bool Simulator::LineOfSight(const Vec2& from, const Vec2& to) const {
-  // Amanatides-Woo grid traversal over the raw grid; the cells holding the two end points
-  // are not tested (the robot and the obstacle themselves).
-  const OccupancyGrid& g = map_->raw;
-  const double res = g.resolution();
-  const Vec2i c0 = g.WorldToCell(from);
-  const Vec2i c1 = g.WorldToCell(to);
-  if (c0 == c1) return true;
-  const Vec2 d = to - from;
-  int x = c0.x(), y = c0.y();
-  const int sx = d.x() > 0 ? 1 : -1, sy = d.y() > 0 ? 1 : -1;
-  const Vec2& o = g.origin();
-  double t_max_x = kInf, t_max_y = kInf, t_dx = kInf, t_dy = kInf;
-  if (d.x() != 0.0) {
-    const double bx = o.x() + (x + (sx > 0 ? 1 : 0)) * res;
-    t_max_x = (bx - from.x()) / d.x();
-    t_dx = res / std::abs(d.x());
-  }
-  if (d.y() != 0.0) {
-    const double by = o.y() + (y + (sy > 0 ? 1 : 0)) * res;
-    t_max_y = (by - from.y()) / d.y();
-    t_dy = res / std::abs(d.y());
-  }
-  const int max_steps = std::abs(c1.x() - c0.x()) + std::abs(c1.y() - c0.y());
-  for (int i = 0; i < max_steps; ++i) {
-    if (t_max_x < t_max_y) {
-      x += sx;
-      t_max_x += t_dx;
-    } else {
-      y += sy;
-      t_max_y += t_dy;
-    }
-    if (x == c1.x() && y == c1.y()) return true;
-    if (g.IsBlocked(x, y)) return false;
-  }
-  return true;
+  // The occlusion ray: the disc sweep of radius 0 (it may run along a wall's face or through
+  // the corner of two diagonal wall cells, not through a wall cell's inside).
+  return map_->SweepClear(from, to, 0.0);
 }
 
 void Simulator::Sense(std::vector<ObservedObstacle>* out) const {

@@ -21,30 +21,30 @@ TEST(StaticMapTest, BuildsInflatedGridAndBothFields) {
   EXPECT_EQ(map->esdf_inflated.data(), Esdf(map->inflated).data());
 }
 
-TEST(StaticMapTest, SegmentClearAndSightClearance) {
+TEST(StaticMapTest, SweepClearAndSightClearance) {
   // A 6 x 4 m room with a 0.2 m thick wall at x = 3 from y = 0 up to y = 2.
   OccupancyGrid raw(120, 80, 0.05, Vec2::Zero());
   raw.FillPolygon({Vec2(2.9, 0.0), Vec2(3.1, 0.0), Vec2(3.1, 2.0), Vec2(2.9, 2.0)});
   const auto map = StaticMap::Build(raw, 0.3);
-  // Through the wall: blocked for any disc; above it: clear for a small disc, not for one
-  // that touches the wall's end (the ESDF at (3, 2.5) is ~0.5 m, at the end cap less).
-  EXPECT_FALSE(map->SegmentClear(Vec2(1.0, 1.0), Vec2(5.0, 1.0), 0.0));
-  EXPECT_TRUE(map->SegmentClear(Vec2(1.0, 3.0), Vec2(5.0, 3.0), 0.4));
-  EXPECT_FALSE(map->SegmentClear(Vec2(1.0, 2.3), Vec2(5.0, 2.3), 0.4));
-  EXPECT_TRUE(map->SegmentClear(Vec2(1.0, 2.3), Vec2(5.0, 2.3), 0.2));
-  // Every half-cell sample of a clear segment keeps the clearance.
-  for (int k = 0; k <= 200; ++k) {
-    EXPECT_GE(map->esdf.Distance(Vec2(1.0 + 0.02 * k, 3.0)), 0.4);
-  }
+  // Through the wall: blocked for any disc, a ray too; above it: clear for a small disc, not
+  // for one that reaches the wall's end (0.3 m below the segment).
+  EXPECT_FALSE(map->SweepClear(Vec2(1.0, 1.0), Vec2(5.0, 1.0), 0.0));
+  EXPECT_TRUE(map->SweepClear(Vec2(1.0, 3.0), Vec2(5.0, 3.0), 0.4));
+  EXPECT_FALSE(map->SweepClear(Vec2(1.0, 2.3), Vec2(5.0, 2.3), 0.4));
+  EXPECT_TRUE(map->SweepClear(Vec2(1.0, 2.3), Vec2(5.0, 2.3), 0.2));
+  // The clear prefix towards the wall ends where the disc touches it.
+  const double f = map->SweepClearFraction(Vec2(1.0, 1.0), Vec2(5.0, 1.0), 0.4);
+  const Vec2 touch = Vec2(1.0, 1.0) + f * Vec2(4.0, 0.0);
+  EXPECT_NEAR(map->SquareDistance(touch, 1.0), 0.4, 1e-9);
   // A robot near the wall looking away from it sees with its own clearance, not with more.
   const Vec2 near_wall(2.7, 1.0);
-  const double own = map->esdf.Distance(near_wall);
-  EXPECT_TRUE(map->SegmentClear(near_wall, Vec2(1.0, 1.0), own));
-  EXPECT_FALSE(map->SegmentClear(near_wall, Vec2(1.0, 1.0), own + 0.1));
-  // SightClearance: the wanted value, capped by the start's own clearance, never below 0.
+  const double own = map->SightClearance(near_wall, 0.4);
+  EXPECT_TRUE(map->SweepClear(near_wall, Vec2(1.0, 1.0), own));
+  EXPECT_FALSE(map->SweepClear(near_wall, Vec2(1.0, 1.0), own + 0.01));
+  // SightClearance: the wanted value, capped by the start's exact clearance, never below 0.
   EXPECT_DOUBLE_EQ(map->SightClearance(Vec2(1.0, 3.0), 0.4), 0.4);
-  EXPECT_DOUBLE_EQ(map->SightClearance(Vec2(2.7, 1.0), 0.4), map->esdf.Distance(Vec2(2.7, 1.0)));
-  EXPECT_LT(map->SightClearance(Vec2(2.7, 1.0), 0.4), 0.4);
+  EXPECT_DOUBLE_EQ(own, map->SquareDistance(near_wall, 0.4));
+  EXPECT_LT(own, 0.4);
   EXPECT_DOUBLE_EQ(map->SightClearance(Vec2(3.0, 1.0), 0.4), 0.0);  // inside the wall
 }
 

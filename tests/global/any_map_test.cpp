@@ -245,6 +245,38 @@ TEST_P(DiscTestAt, MatchesBruteForce) {
 
 INSTANTIATE_TEST_SUITE_P(Resolutions, DiscTestAt, ::testing::Values(0.01, 0.05, 0.2, 1.0, 2.0));
 
+class DiscTestSweepAt : public ::testing::TestWithParam<double> {};
+
+// DiscTest (HybridAStar's point rule) and the core disc sweep are one test: at every point
+// DiscTest::Clear(p) == StaticMap::SweepClear(p, p, radius), and along straight segments a
+// clear sweep has every DiscTest sample clear while a sample DiscTest rejects makes the sweep
+// not clear.
+TEST_P(DiscTestSweepAt, AgreesWithTheDiscSweep) {
+  const auto map = PaintedRooms("disc_sweep", 8, GetParam());
+  const Vec2 lo = map->raw.min_corner(), hi = map->raw.max_corner();
+  for (double radius : {0.35, 0.9, 2.5}) {
+    const DiscTest test(map.get(), radius);
+    std::mt19937_64 rng = MakeRng(8, static_cast<std::uint64_t>(radius * 100), "disc-sweep");
+    int clear = 0, blocked = 0;
+    for (int n = 0; n < 600; ++n) {
+      const Vec2 a(UniformReal(rng, lo.x() - 0.1, hi.x() + 0.1),
+                   UniformReal(rng, lo.y() - 0.1, hi.y() + 0.1));
+      ASSERT_EQ(test.Clear(a), map->SweepClear(a, a, radius)) << "p (" << a.transpose() << ")";
+      const Vec2 b = a + Vec2(UniformReal(rng, -2.0, 2.0), UniformReal(rng, -2.0, 2.0));
+      const bool sweep = map->SweepClear(a, b, radius);
+      bool samples = true;
+      for (int k = 0; k <= 64 && samples; ++k) samples = test.Clear(a + (b - a) * (k / 64.0));
+      if (sweep) EXPECT_TRUE(samples) << "a (" << a.transpose() << "), b (" << b.transpose() << ")";
+      if (!samples) EXPECT_FALSE(sweep);
+      (sweep ? clear : blocked) += 1;
+    }
+    if (radius < 1.0) EXPECT_GT(clear, 20) << "radius " << radius;
+    EXPECT_GT(blocked, 20) << "radius " << radius;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Resolutions, DiscTestSweepAt, ::testing::Values(0.01, 0.05, 0.2, 1.0, 2.0));
+
 class DiscTestTablesAt : public ::testing::TestWithParam<double> {};
 
 // CentreClear (the ESDF bounds at a cell centre) answers what the brute-force distance

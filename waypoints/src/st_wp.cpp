@@ -87,17 +87,6 @@ bool SpatioTemporalWaypointsOptions::IsValid(std::string* error) const {
 
 namespace {
 
-// The segment keeps the robot disc off the walls (inflated ESDF >= 0 every 5 cm).
-bool FreeSegment(const StaticMap& map, const Vec2& a, const Vec2& b) {
-  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.05)));
-  for (int i = 0; i <= n; ++i) {
-    if (map.esdf_inflated.Distance(a + (b - a) * (static_cast<double>(i) / n)) < 0.0) {
-      return false;
-    }
-  }
-  return true;
-}
-
 std::vector<Vec2> SampleSpline(const UniformBspline& spline, double from, double dt) {
   std::vector<Vec2> out;
   if (spline.empty()) return out;
@@ -401,7 +390,8 @@ WaypointReport SpatioTemporalWaypoints::Update(const WaypointQuery& query) {
     const Vec2& next = landmarks_[current_ + 1].position;
     const bool reached = (robot - here).norm() < options_.landmark_reach_radius;
     const bool passed =
-        (robot - next).norm() < (here - next).norm() && FreeSegment(*map_, robot, next);
+        (robot - next).norm() < (here - next).norm() &&
+        map_->SweepClear(robot, next, map_->robot_radius);
     if (!reached && !passed) break;
     ++current_;
     advanced = true;

@@ -43,27 +43,6 @@ const char* ToString(SubgoalReason reason) {
 SubgoalSelector::SubgoalSelector(const SubgoalOptions& options)
     : options_(ValidateOrThrow(options, "<options>", "SubgoalOptions")) {}
 
-namespace {
-
-// The segment keeps `clearance` from the raw map. Sphere tracing on the ESDF: a step of
-// (d - clearance) / sqrt 2 cannot jump over a closer point (the bilinear field's gradient is
-// at most sqrt 2), and at least half a cell is taken.
-bool LineOfSight(const StaticMap& map, const Vec2& a, const Vec2& b, double clearance) {
-  const double length = (b - a).norm();
-  if (length < 1e-12) return map.esdf.Distance(b) >= clearance;
-  const Vec2 dir = (b - a) / length;
-  const double min_step = 0.5 * map.esdf.resolution();
-  for (double t = 0.0;;) {
-    t = std::min(t, length);
-    const double d = map.esdf.Distance(a + t * dir);
-    if (d < clearance) return false;
-    if (t >= length) return true;
-    t += std::max(min_step, (d - clearance) / std::sqrt(2.0));
-  }
-}
-
-}  // namespace
-
 Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot, const Vec2& goal,
                                 double from_time, const StaticMap* map) const {
   Subgoal out;
@@ -123,8 +102,8 @@ Subgoal SubgoalSelector::Select(const UniformBspline& spline, const Vec2& robot,
   int best = -1, last_visible = -1;
   for (int k = first; k <= steps; ++k) {
     const Vec2 p = spline.Evaluate(time_of(k));
-    path_clearance = std::min(path_clearance, map->esdf.Distance(p));
-    if (!LineOfSight(*map, robot, p, std::max(floor, path_clearance))) break;
+    path_clearance = std::min(path_clearance, map->SquareDistance(p, path_clearance));
+    if (!map->SweepClear(robot, p, std::max(floor, path_clearance))) break;
     last_visible = k;
     if (in_annulus(p)) best = k;
   }

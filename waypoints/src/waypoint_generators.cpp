@@ -299,7 +299,7 @@ SpatialHorizonWaypoints::Pick SpatialHorizonWaypoints::FindSubgoal(const Vec2& r
       map_->SightClearance(robot, map_->robot_radius + options_.line_of_sight_margin);
   int best = -1, last_visible = -1;
   for (int i = first; i <= furthest; ++i) {
-    if (!map_->SegmentClear(robot, path[i], clearance)) break;
+    if (!map_->SweepClear(robot, path[i], clearance)) break;
     last_visible = i;
     if (in_annulus(i)) best = i;
   }

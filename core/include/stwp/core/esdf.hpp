@@ -88,16 +88,4 @@ class Esdf {
   std::vector<std::int32_t> column_;
 };
 
-/// A disc of `radius` swept along the segment [a, b] touches no blocked cell centre of the
-/// grid `esdf` was computed from. The interpolated ESDF overestimates the centre distance minus
-/// half a cell by at most (sqrt(2) - 1) / 2 cells, and samples a quarter cell apart miss at
-/// most 1/8 cell between them, so requiring radius + res / 2 at the samples is sufficient.
-/// Used to keep obstacle legs collision-free when scenarios are generated.
-bool SweptDiscFree(const Esdf& esdf, const Vec2& a, const Vec2& b, double radius);
-/// How far the disc can move from p along the unit vector dir (up to `limit`) while
-/// SweptDiscFree would accept the segment, marched in quarter-cell steps; 0 when the disc
-/// at p itself fails the test.
-double FreeDiscExtent(const Esdf& esdf, const Vec2& p, const Vec2& dir, double radius,
-                      double limit);
-
 }  // namespace stwp

@@ -26,7 +26,8 @@ struct StaticMap {
   /// Cost: O(1) when the bounds below decide, else a scan of the boundary cells within cutoff.
   double SquareDistance(const Vec2& p, double cutoff) const;
   /// The disc of radius `radius` around p overlaps no blocked square (exact; same answer as
-  /// SquareDistance(p, radius) >= radius, but stops at the first square found).
+  /// SquareDistance(p, radius) >= radius, but stops at the first square found). Radius 0: p
+  /// lies in the closed map and not inside the blocked region (SweepClear(p, p, 0)).
   bool DiscClear(const Vec2& p, double radius) const;
   /// The robot disc at p keeps `margin` metres from every blocked square, exactly.
   bool DiscFree(const Vec2& p, double margin = 0.0) const {
@@ -49,12 +50,25 @@ struct StaticMap {
   bool IsFree(const Vec2& p, double clearance = 0.0) const {
     return esdf.Distance(p) - robot_radius >= clearance;
   }
-  /// The disc of radius `clearance` swept from a to b stays clear of the raw map: the raw
-  /// ESDF is >= clearance at half-cell samples of the segment after a (a itself is where the
-  /// look starts and is not tested).
-  bool SegmentClear(const Vec2& a, const Vec2& b, double clearance) const;
-  /// The clearance a straight look from `from` can ask for: `wanted`, capped at the raw ESDF
-  /// at `from` (a robot close to a wall still sees along it), and never below 0.
+  /// The disc-sweep visibility test, the one every straight clearance / line-of-sight check
+  /// uses (docs/core-maps.md#disc-sweep). The disc of `radius` (>= 0) moved along the
+  /// straight segment a -> b (both ends included) is clear when the closed capsule it sweeps
+  /// (every point within `radius` of the segment) stays inside the closed map rectangle and
+  /// does not reach into the inside of the blocked region (the union of the blocked SQUARES
+  /// of `raw`). For radius > 0 that is: every disc on the way has SquareDistance >= radius
+  /// (touching is clear, the DiscClear rule); for radius 0 the segment must not pass through
+  /// a blocked square's inside nor along an edge between two blocked cells (running along a
+  /// wall's face or through the corner of two diagonal blocked cells is clear). Exact (closed-form moving-disc-versus-square contacts, no sampling);
+  /// fast: conservative O(1) ESDF bounds skip the open stretches, the exact contacts are only
+  /// computed for the boundary squares near the stretches the bounds leave open.
+  bool SweepClear(const Vec2& a, const Vec2& b, double radius) const;
+  /// The end t of the clear prefix: the largest t in [0, 1] such that the disc is clear (as in
+  /// SweepClear) at every point of a -> a + t (b - a); 1 exactly when SweepClear(a, b, radius);
+  /// -1 when the disc at a itself is not clear (or an input is not finite).
+  double SweepClearFraction(const Vec2& a, const Vec2& b, double radius) const;
+  /// The clearance a straight look from `from` can ask for: `wanted`, capped at the exact
+  /// square distance at `from` (a robot close to a wall still sees along it), never below 0;
+  /// so the disc of that radius at `from` is clear and SweepClear decides by the rest.
   double SightClearance(const Vec2& from, double wanted) const;
 };
 

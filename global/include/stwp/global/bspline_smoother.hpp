@@ -27,7 +27,6 @@
 #include "stwp/core/bspline.hpp"
 #include "stwp/core/budget.hpp"
 #include "stwp/core/static_map.hpp"
-#include "stwp/global/disc_test.hpp"
 #include "stwp/global/double_integrator.hpp"
 
 namespace stwp {
@@ -106,11 +105,8 @@ double MinSplineDistance(const StaticMap& map, const UniformBspline& spline, dou
 
 class BsplineSmoother {
  public:
-  /// Throws InputError for a null map or invalid options. `tables` (optional): a DiscTest of
-  /// the same map (e.g. the search's) whose per-cell tables the shortcut's test shares
-  /// (DiscTest::WithRadius) instead of building its own.
-  BsplineSmoother(std::shared_ptr<const StaticMap> map, const BsplineSmootherOptions& options,
-                  const DiscTest* tables = nullptr);
+  /// Throws InputError for a null map or invalid options.
+  BsplineSmoother(std::shared_ptr<const StaticMap> map, const BsplineSmootherOptions& options);
 
   /// Smooths `trajectory` (non-empty). The spline starts at trajectory.Position(0) with the
   /// trajectory's start velocity and ends at its last position with its end velocity.
@@ -120,15 +116,12 @@ class BsplineSmoother {
   const BsplineSmootherOptions& options() const { return options_; }
 
  private:
-  // The robot disc grown by shortcut_clearance clear of the squares along the segment.
-  bool SegmentClear(const Vec2& a, const Vec2& b) const;
   // Replaces the uniform-time samples by their images on the straightened path; returns the
   // number of its vertices.
   int ShortcutSamples(const PolynomialTrajectory& trajectory, std::vector<Vec2>* points) const;
 
   std::shared_ptr<const StaticMap> map_;
   BsplineSmootherOptions options_;
-  DiscTest shortcut_test_;  // robot_radius + shortcut_clearance (built once per map)
 };
 
 }  // namespace stwp

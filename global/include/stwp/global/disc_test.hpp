@@ -23,9 +23,10 @@ namespace stwp {
 class DiscTest {
  public:
   DiscTest() = default;
-  /// `map` must outlive the test; radius >= 0. (For radius 0 a point is clear when it lies
-  /// inside the map and outside every blocked square; StaticMap::DiscClear(p, 0) says clear
-  /// everywhere.)
+  /// `map` must outlive the test; radius >= 0. For radius > 0 the answer is
+  /// StaticMap::DiscClear(p, radius) = StaticMap::SweepClear(p, p, radius) exactly. (For
+  /// radius 0 a point is clear when its half-open cell is free; DiscClear(p, 0) also calls a
+  /// point on the edge of a blocked square clear.)
   DiscTest(const StaticMap* map, double radius);
   /// The same test for another radius, sharing this test's per-cell tables (they do not
   /// depend on the radius) when they serve it; built anew only when `radius` is below a cell

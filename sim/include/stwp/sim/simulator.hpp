@@ -233,7 +233,8 @@ class Simulator {
   const LocalObservation& Observe();
   /// What the waypoint generator sees now.
   const WaypointQuery& ObserveForGenerator();
-  /// True when `p` is visible from the robot centre (no blocked raw cell on the segment).
+  /// True when `to` is visible from `from`: the segment passes through no blocked raw square
+  /// and stays in the map (StaticMap::SweepClear with radius 0).
   bool LineOfSight(const Vec2& from, const Vec2& to) const;
   /// Centre-to-surface distance from the robot centre to the nearest wall (raw ESDF).
   double WallDistance() const;
