@@ -34,35 +34,6 @@ double GoalFrameAngle(const CadrlSelf& self) {
   return to_goal.norm() > 1e-9 ? std::atan2(to_goal.y(), to_goal.x()) : self.yaw;
 }
 
-/// Distance from p along the unit direction d to the first blocked square of `grid` (the
-/// outside counts as blocked), at most `cap`: an exact cell walk (Amanatides and Woo).
-double RayToBlockedSquare(const OccupancyGrid& grid, const Vec2& p, const Vec2& d, double cap) {
-  const double res = grid.resolution();
-  const Vec2 local = (p - grid.origin()) / res;
-  int ix = static_cast<int>(std::floor(local.x())), iy = static_cast<int>(std::floor(local.y()));
-  if (grid.IsBlocked(ix, iy)) return 0.0;
-  const int sx = d.x() > 0.0 ? 1 : -1, sy = d.y() > 0.0 ? 1 : -1;
-  const double inf = std::numeric_limits<double>::infinity();
-  const double delta_x = d.x() != 0.0 ? res / std::abs(d.x()) : inf;
-  const double delta_y = d.y() != 0.0 ? res / std::abs(d.y()) : inf;
-  double next_x = d.x() != 0.0 ? (sx > 0 ? ix + 1 - local.x() : local.x() - ix) * delta_x : inf;
-  double next_y = d.y() != 0.0 ? (sy > 0 ? iy + 1 - local.y() : local.y() - iy) * delta_y : inf;
-  for (;;) {
-    double t;
-    if (next_x < next_y) {
-      t = next_x;
-      next_x += delta_x;
-      ix += sx;
-    } else {
-      t = next_y;
-      next_y += delta_y;
-      iy += sy;
-    }
-    if (t >= cap) return cap;
-    if (grid.IsBlocked(ix, iy)) return t;
-  }
-}
-
 }  // namespace
 
 int CadrlFeatureCount(std::uint32_t feature_set) {
@@ -76,8 +47,11 @@ void CadrlSenseWalls(const StaticMap& map, CadrlSelf* self) {
   const double phi = GoalFrameAngle(*self);
   for (int k = 0; k < kCadrlWallRays; ++k) {
     const double a = phi + kTwoPi * k / kCadrlWallRays;
+    // The distance to the first blocked square (or the map's edge) along the ray: the clear
+    // prefix of the disc sweep of radius 0.
+    const Vec2 end = self->position + kCadrlWallRange * Vec2(std::cos(a), std::sin(a));
     self->wall_range[static_cast<std::size_t>(k)] =
-        RayToBlockedSquare(map.raw, self->position, Vec2(std::cos(a), std::sin(a)), kCadrlWallRange);
+        kCadrlWallRange * std::max(0.0, map.SweepClearFraction(self->position, end, 0.0));
   }
 }
 
