@@ -341,6 +341,7 @@ double SweepPrefix(const StaticMap& map, const Vec2& a, const Vec2& b, double ra
   s.r2 = radius * radius;
   s.dd = s.d.squaredNorm();
   const double length = std::sqrt(s.dd);
+  if (!std::isfinite(length)) return -1.0;  // b - a overflows
   const bool indexed = radius > 0.0 &&
                        static_cast<int>(map.boundary_row_start.size()) == raw.height() + 1;
   if (length == 0.0) return 1.0;  // only the disc at a, decided above

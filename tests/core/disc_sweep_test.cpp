@@ -222,7 +222,7 @@ INSTANTIATE_TEST_SUITE_P(Resolutions, DiscSweepAt,
 INSTANTIATE_TEST_SUITE_P(Resolutions, DiscSweepTangentAt,
                          ::testing::Values(1.0 / 128.0, 1.0 / 32.0, 0.25, 1.0, 2.0));
 
-// Bad input: not finite, a negative radius.
+// Bad input: not finite, a negative radius, a segment whose length overflows.
 TEST(DiscSweep, RejectsBadInput) {
   const auto map = StaticMap::Build(SweepGrid(0.1, 4), 0.0);
   const Vec2 nan(std::numeric_limits<double>::quiet_NaN(), 0.0);
@@ -231,6 +231,7 @@ TEST(DiscSweep, RejectsBadInput) {
   EXPECT_FALSE(map->SweepClear(c, nan, 0.1));
   EXPECT_FALSE(map->SweepClear(c, c, -0.1));
   EXPECT_EQ(map->SweepClearFraction(c, c, std::numeric_limits<double>::quiet_NaN()), -1.0);
+  EXPECT_FALSE(map->SweepClear(c, Vec2(1e308, -1e308), 0.0));  // |b - a|^2 overflows
 }
 
 }  // namespace
