@@ -30,7 +30,6 @@
 #include "stwp/core/robot.hpp"
 #include "stwp/core/solver_status.hpp"
 #include "stwp/core/static_map.hpp"
-#include "stwp/global/disc_test.hpp"
 #include "stwp/global/double_integrator.hpp"
 
 namespace stwp {
@@ -132,11 +131,9 @@ double MinSplineDistance(const StaticMap& map, const UniformBspline& spline, dou
 class BsplineSmoother {
  public:
   /// Throws InputError for a null map, invalid options or an invalid robot (its v_max and
-  /// a_max are the limits; the disc radius is the map's). `tables` (optional): a DiscTest of
-  /// the same map (e.g. the search's) whose per-cell tables the shortcut's test shares
-  /// (DiscTest::WithRadius) instead of building its own.
+  /// a_max are the limits; the disc radius is the map's).
   BsplineSmoother(std::shared_ptr<const StaticMap> map, const RobotParams& robot,
-                  const BsplineSmootherOptions& options, const DiscTest* tables = nullptr);
+                  const BsplineSmootherOptions& options);
 
   /// Smooths `trajectory` (non-empty). The spline starts at trajectory.Position(0) with the
   /// trajectory's start velocity and ends at its last position with its end velocity.
@@ -147,8 +144,6 @@ class BsplineSmoother {
   const RobotParams& robot() const { return robot_; }
 
  private:
-  // The robot disc grown by shortcut_clearance clear of the squares along the segment.
-  bool SegmentClear(const Vec2& a, const Vec2& b) const;
   // Replaces the uniform-time samples by their images on the straightened path; returns the
   // number of its vertices.
   int ShortcutSamples(const PolynomialTrajectory& trajectory, std::vector<Vec2>* points) const;
@@ -156,7 +151,6 @@ class BsplineSmoother {
   std::shared_ptr<const StaticMap> map_;
   BsplineSmootherOptions options_;
   RobotParams robot_;
-  DiscTest shortcut_test_;  // robot_radius + shortcut_clearance (built once per map)
 };
 
 }  // namespace stwp
