@@ -191,7 +191,7 @@ void BM_GraphBuild(benchmark::State& state) {
     const FrontendQuery& q = scenes[static_cast<std::size_t>(i++ % kScenes)];
     Stopwatch watch;
     const double cpu0 = ThreadCpuSeconds();
-    graph.Build(q.robot, q.target, q.obstacles, opt.robot, opt.graph);
+    graph.Build(q.robot, q.target, q.obstacles, RobotParams(), opt.graph);
     cpu.push_back(ThreadCpuSeconds() - cpu0);
     wall.push_back(watch.Seconds());
     benchmark::DoNotOptimize(graph.num_slices());

@@ -526,10 +526,14 @@ CadrlDecision CadrlPolicy::Decide(const LocalObservation& obs, double epsilon, s
 
 namespace {
 
-// The robot's disc of `radius` sees `target` (capped at the robot's own clearance: a robot
-// close to a wall still sees along it).
+// The robot's disc of `radius` sees `target`: the disc sweep (docs/core-maps.md#disc-sweep)
+// with the radius capped at the clearance of both ends (a robot close to a wall still sees
+// along it; a point of the recovery's path may be close to one), less half a cell: that path
+// runs through cell centres of the inflated grid, whose centre-distance rule lets a disc there
+// come up to half a cell nearer a blocked square than the radius.
 bool RobotSees(const StaticMap& map, const Vec2& robot, const Vec2& target, double radius) {
-  return map.SweepClear(robot, target, map.SightClearance(robot, radius));
+  const double ends = std::min(map.SightClearance(robot, radius), map.SightClearance(target, radius));
+  return map.SweepClear(robot, target, std::max(0.0, ends - 0.5 * map.raw.resolution()));
 }
 
 }  // namespace

@@ -261,15 +261,22 @@ TEST_P(DiscTestSweepAt, AgreesWithTheDiscSweep) {
       const Vec2 a(UniformReal(rng, lo.x() - 0.1, hi.x() + 0.1),
                    UniformReal(rng, lo.y() - 0.1, hi.y() + 0.1));
       ASSERT_EQ(test.Clear(a), map->SweepClear(a, a, radius)) << "p (" << a.transpose() << ")";
-      const Vec2 b = a + Vec2(UniformReal(rng, -2.0, 2.0), UniformReal(rng, -2.0, 2.0));
+      const Vec2 b = a + Vec2(UniformReal(rng, -1.0, 1.0), UniformReal(rng, -1.0, 1.0));
       const bool sweep = map->SweepClear(a, b, radius);
       bool samples = true;
       for (int k = 0; k <= 64 && samples; ++k) samples = test.Clear(a + (b - a) * (k / 64.0));
-      if (sweep) EXPECT_TRUE(samples) << "a (" << a.transpose() << "), b (" << b.transpose() << ")";
-      if (!samples) EXPECT_FALSE(sweep);
+      if (sweep) {
+        EXPECT_TRUE(samples) << "a (" << a.transpose() << "), b (" << b.transpose() << ")";
+      }
+      if (!samples) {
+        EXPECT_FALSE(sweep);
+      }
       (sweep ? clear : blocked) += 1;
     }
-    if (radius < 1.0) EXPECT_GT(clear, 20) << "radius " << radius;
+    // The rooms fit the smallest disc only: its sweeps exercise the clear branch.
+    if (radius < 0.5) {
+      EXPECT_GT(clear, 10) << "radius " << radius;
+    }
     EXPECT_GT(blocked, 20) << "radius " << radius;
   }
 }

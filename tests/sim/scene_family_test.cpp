@@ -14,6 +14,7 @@
 #include "files.hpp"
 #include "stwp/core/grid_path.hpp"
 #include "stwp/core/map_io.hpp"
+#include "stwp/core/static_map.hpp"
 #include "stwp/sim/scenario.hpp"
 
 namespace stwp {
@@ -44,13 +45,17 @@ double FreeRun(const OccupancyGrid& g, const Vec2& p, const Vec2& dir) {
 
 // Every sample (a quarter cell apart) of the polyline has its cell free on `clear`, the map
 // inflated by the disc radius: the disc lies in free space.
-bool DiscPathFree(const OccupancyGrid& clear, std::vector<Vec2> path, bool closed) {
+// Every point of the path, a quarter cell apart, keeps the obstacle's disc clear of the
+// blocked squares (the exact point test; the generator's exact sweep implies it). Legs end
+// where the disc touches a wall, so the test allows 1 nm of rounding in their end points.
+bool DiscPathFree(const StaticMap& map, std::vector<Vec2> path, double radius, bool closed) {
   if (closed) path.push_back(path.front());
+  const double step = 0.25 * map.raw.resolution();
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
     const Vec2 a = path[i], b = path[i + 1];
-    const int n = std::max(1, static_cast<int>((b - a).norm() / (0.25 * clear.resolution())));
+    const int n = std::max(1, static_cast<int>((b - a).norm() / step));
     for (int k = 0; k <= n; ++k) {
-      if (clear.IsBlockedWorld(a + (b - a) * (static_cast<double>(k) / n))) return false;
+      if (!map.DiscClear(a + (b - a) * (static_cast<double>(k) / n), radius - 1e-9)) return false;
     }
   }
   return true;
@@ -161,14 +166,14 @@ TEST(SceneFamilyTest, EveryKindKeepsTheRulesOverManySeeds) {
       int cross_failures = 0;
       for (const std::string& f : s.summary.failures) cross_failures += f.rfind("cross", 0) == 0;
       EXPECT_EQ(count + cross_failures, s.summary.requested) << s.summary.Brief();
-      const OccupancyGrid disc_clear = g.Inflated(o.obstacle_radius);
+      const auto exact = StaticMap::Build(g, o.obstacle_radius);
       for (std::size_t k = 0; k < sc.dynamic_obstacles.size(); ++k) {
         const DynamicObstacle& d = sc.dynamic_obstacles[k];
         EXPECT_GE(d.speed, o.min_speed) << d.name;
         EXPECT_LE(d.speed, o.max_speed) << d.name;
         EXPECT_DOUBLE_EQ(d.radius, o.obstacle_radius) << d.name;
         EXPECT_EQ(d.name.rfind(ToString(s.roles[k]), 0), 0u) << d.name;
-        EXPECT_TRUE(DiscPathFree(disc_clear, d.path, d.mode == MotionMode::kLoop)) << d.name;
+        EXPECT_TRUE(DiscPathFree(*exact, d.path, d.radius, d.mode == MotionMode::kLoop)) << d.name;
         EXPECT_EQ(d.mode == MotionMode::kLoop, s.roles[k] == ObstacleRole::kLoop) << d.name;
         if (s.roles[k] == ObstacleRole::kDoor || s.roles[k] == ObstacleRole::kParked) {
           EXPECT_EQ(d.triggers.size(), 1u) << d.name;

@@ -161,7 +161,7 @@ TEST(SpatioTemporalWaypoints, TheRobotPassedAtConstructionBoundsTheTrajectories)
     g.Update(q);
     for (const FrontendAction& a : g.last_frontend().actions) EXPECT_LE(a.v, 0.6 + 1e-12);
     const backend::RefineResult& r = g.last_refine();
-    if (g.last_mid_plan().ok && r.ok() && !r.spline.empty()) {
+    if (g.last_mid_plan().ok() && r.ok() && !r.spline.empty()) {
       ++refined;
       EXPECT_LE(r.spline.MaxVelocityControlNorm(),
                 0.6 * (1.0 + o.ceres.refine.check.limit_tolerance) + 1e-9);

@@ -136,12 +136,14 @@ TEST(SpatialHorizonWaypoints, SubgoalInTheAnnulusAndGoalNearTheEnd) {
       if (d <= options.horizon - options.tolerance) {
         ++corner_calls;
         ASSERT_NE(it + 1, path.end());
-        // Hidden for the robot's disc (plus the margin) swept towards the next path point.
-        const double clearance = std::min(UCorridor()->robot_radius + options.line_of_sight_margin,
-                                          UCorridor()->esdf.Distance(p));
+        // Hidden for the robot's disc (plus the margin, capped at the robot's own clearance)
+        // swept towards the next path point: some point of the sweep, 1/500 of it apart, puts
+        // that disc over a blocked square (exact point test against the squares).
+        const StaticMap& m = *UCorridor();
+        const double clearance = m.SightClearance(p, m.robot_radius + options.line_of_sight_margin);
         bool hidden = false;
-        for (double s = 0.0; s <= 1.0; s += 0.002) {
-          hidden = hidden || UCorridor()->esdf.Distance(p + s * (*(it + 1) - p)) < clearance;
+        for (int j = 0; j <= 500 && !hidden; ++j) {
+          hidden = !m.DiscClear(p + (j / 500.0) * (*(it + 1) - p), clearance);
         }
         EXPECT_TRUE(hidden) << "subgoal " << d << " m away while more of the path is visible";
       }
